@@ -1,0 +1,1 @@
+radiopt_add_stage(base DEPS Eigen3::Eigen Threads::Threads)

@@ -1,0 +1,1 @@
+radiopt_add_stage(hierarchy DEPS radiopt_scene PRIVATE_DEPS embree)

@@ -1,0 +1,1 @@
+radiopt_add_stage(objective DEPS radiopt_solve radiopt_perception Ceres::ceres)

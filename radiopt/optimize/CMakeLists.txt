@@ -1,0 +1,1 @@
+radiopt_add_stage(optimize DEPS radiopt_objective Ceres::ceres)

@@ -1,0 +1,1 @@
+radiopt_add_stage(perception DEPS radiopt_base)

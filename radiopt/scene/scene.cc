@@ -1,0 +1,259 @@
+#include "radiopt/scene/scene.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace radiopt {
+
+double Surface::AreaM2() const {
+  double area = 0.0;
+  for (const Triangle& t : triangles) area += t.AreaM2();
+  return area;
+}
+
+const char* ToString(LightType type) {
+  switch (type) {
+    case LightType::kPoint: return "point";
+    case LightType::kSpot: return "spot";
+  }
+  return "unknown";
+}
+
+double Light::IntensityCd(double cos_theta) const {
+  if (type == LightType::kPoint) return flux_lm / (4.0 * kPi);
+  if (cos_theta <= 0.0) return 0.0;
+  return flux_lm * (exponent + 1.0) / (2.0 * kPi) * std::pow(cos_theta, exponent);
+}
+
+double Light::OnAxisIntensityCd() const { return IntensityCd(1.0); }
+
+int Scene::FindSurface(const std::string& name) const {
+  for (size_t i = 0; i < surfaces.size(); ++i)
+    if (surfaces[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int Scene::FindLight(const std::string& name) const {
+  for (size_t i = 0; i < lights.size(); ++i)
+    if (lights[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int Scene::TriangleCount() const {
+  int n = 0;
+  for (const Surface& s : surfaces) n += static_cast<int>(s.triangles.size());
+  return n;
+}
+
+double Scene::TotalAreaM2() const {
+  double area = 0.0;
+  for (const Surface& s : surfaces) area += s.AreaM2();
+  return area;
+}
+
+double Scene::EmittedFluxLm() const {
+  double flux = 0.0;
+  for (const Surface& s : surfaces) {
+    if (s.material < 0 || s.material >= static_cast<int>(materials.size())) continue;
+    flux += Luminance(materials[s.material].EmittedExitanceLmPerM2()) * s.AreaM2();
+  }
+  for (const Light& l : lights) flux += l.flux_lm;
+  return flux;
+}
+
+namespace {
+
+bool IsFinite(const Vec3& v) { return v.allFinite(); }
+
+std::string Describe(const std::string& source, const std::string& kind, size_t index,
+                     const std::string& name) {
+  if (!source.empty()) return source;
+  std::ostringstream os;
+  os << kind << " " << index << " '" << name << "'";
+  return os.str();
+}
+
+// Collects messages, each prefixed by the context; fails once at the end.
+class ErrorList {
+ public:
+  explicit ErrorList(std::string context) : context_(std::move(context)) {}
+  void Add(const std::string& where, const std::string& what) {
+    errors_.push_back(context_ + ": " + where + ": " + what);
+  }
+  Status ToStatus() const {
+    if (errors_.empty()) return OkStatus();
+    std::string message;
+    for (size_t i = 0; i < errors_.size(); ++i) message += (i ? "\n" : "") + errors_[i];
+    return InvalidArgumentError(message);
+  }
+
+ private:
+  std::string context_;
+  std::vector<std::string> errors_;
+};
+
+constexpr double kMinTriangleAreaM2 = 1e-12;
+constexpr double kUnitTolerance = 1e-6;
+
+}  // namespace
+
+Status ValidateScene(const Scene& scene, const std::string& context) {
+  ErrorList errors(context);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    const std::string where = Describe(m.source, "material", i, m.name);
+    if (!m.reflectance.allFinite() || (m.reflectance < 0.0).any() || (m.reflectance > 1.0).any()) {
+      std::ostringstream os;
+      os << "reflectance (" << m.reflectance.transpose()
+         << ") must be finite and within [0, 1] in every channel";
+      errors.Add(where, os.str());
+    }
+    if (!m.emission_luminance_cd_per_m2.allFinite() || (m.emission_luminance_cd_per_m2 < 0.0).any()) {
+      std::ostringstream os;
+      os << "emission (" << m.emission_luminance_cd_per_m2.transpose()
+         << " cd/m2) must be finite and non-negative";
+      errors.Add(where, os.str());
+    }
+  }
+  std::set<std::string> surface_names;
+  for (size_t i = 0; i < scene.surfaces.size(); ++i) {
+    const Surface& s = scene.surfaces[i];
+    const std::string where = Describe(s.source, "surface", i, s.name);
+    if (s.name.empty()) errors.Add(where, "surface has no name (name the glTF node)");
+    if (!s.name.empty() && !surface_names.insert(s.name).second)
+      errors.Add(where, "duplicate surface name '" + s.name + "' (surface names must be unique)");
+    if (s.material < 0 || s.material >= static_cast<int>(scene.materials.size()))
+      errors.Add(where, "material index " + std::to_string(s.material) + " does not exist");
+    if (s.triangles.empty()) errors.Add(where, "surface has no triangles");
+    int non_finite = 0, degenerate = 0;
+    for (const Triangle& t : s.triangles) {
+      if (!IsFinite(t.p0) || !IsFinite(t.p1) || !IsFinite(t.p2)) {
+        ++non_finite;
+      } else if (!(t.AreaM2() > kMinTriangleAreaM2)) {
+        ++degenerate;
+      }
+    }
+    if (non_finite > 0)
+      errors.Add(where, std::to_string(non_finite) + " triangle(s) have NaN or infinite vertices");
+    if (degenerate > 0)
+      errors.Add(where, std::to_string(degenerate) + " triangle(s) have zero area (< 1e-12 m2)");
+  }
+  std::set<std::string> light_names;
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const Light& l = scene.lights[i];
+    const std::string where = Describe(l.source, "light", i, l.name);
+    if (l.name.empty()) errors.Add(where, "light has no name (name the glTF node)");
+    if (!l.name.empty() && !light_names.insert(l.name).second)
+      errors.Add(where, "duplicate light name '" + l.name + "'");
+    if (!IsFinite(l.position_m)) errors.Add(where, "position is not finite");
+    if (!std::isfinite(l.flux_lm) || l.flux_lm < 0.0)
+      errors.Add(where, "flux " + std::to_string(l.flux_lm) + " lm must be finite and >= 0");
+    if (!l.color.allFinite() || (l.color < 0.0).any())
+      errors.Add(where, "colour must be finite and non-negative");
+    if (l.luminous_efficacy_lm_per_w && !(*l.luminous_efficacy_lm_per_w > 0.0))
+      errors.Add(where, "luminous efficacy must be > 0 lm/W");
+    if (l.type == LightType::kSpot) {
+      if (!IsFinite(l.direction) || std::abs(l.direction.norm() - 1.0) > kUnitTolerance)
+        errors.Add(where, "spot direction must be a finite unit vector");
+      if (!std::isfinite(l.exponent) || l.exponent < 0.0)
+        errors.Add(where, "spot exponent " + std::to_string(l.exponent) + " must be finite and >= 0");
+    }
+  }
+  for (size_t i = 0; i < scene.cameras.size(); ++i) {
+    const Camera& c = scene.cameras[i];
+    const std::string where = Describe(c.source, "camera", i, c.name);
+    if (!IsFinite(c.position_m) || !IsFinite(c.forward) || !IsFinite(c.up) ||
+        std::abs(c.forward.norm() - 1.0) > kUnitTolerance ||
+        std::abs(c.up.norm() - 1.0) > kUnitTolerance || std::abs(c.forward.dot(c.up)) > 1e-4)
+      errors.Add(where, "camera frame must be finite with orthonormal forward and up");
+    if (!(c.yfov_rad > 0.0 && c.yfov_rad < kPi))
+      errors.Add(where, "vertical field of view must be within (0, pi) radians");
+    if (!(c.aspect_ratio >= 0.0) || !std::isfinite(c.aspect_ratio))
+      errors.Add(where, "aspect ratio must be finite and >= 0");
+  }
+  return errors.ToStatus();
+}
+
+int SceneBuilder::AddMaterial(const std::string& name, const Rgb& reflectance,
+                              const Rgb& emission_luminance_cd_per_m2) {
+  Material m;
+  m.name = name;
+  m.reflectance = reflectance;
+  m.emission_luminance_cd_per_m2 = emission_luminance_cd_per_m2;
+  scene_.materials.push_back(m);
+  return static_cast<int>(scene_.materials.size()) - 1;
+}
+
+int SceneBuilder::AddSurface(const std::string& name, int material,
+                             std::vector<Triangle> triangles) {
+  Surface s;
+  s.name = name;
+  s.material = material;
+  s.triangles = std::move(triangles);
+  scene_.surfaces.push_back(std::move(s));
+  return static_cast<int>(scene_.surfaces.size()) - 1;
+}
+
+int SceneBuilder::AddQuad(const std::string& name, int material, const Vec3& origin,
+                          const Vec3& u, const Vec3& v) {
+  const Vec3 a = origin, b = origin + u, c = origin + u + v, d = origin + v;
+  return AddSurface(name, material, {Triangle{a, b, c}, Triangle{a, c, d}});
+}
+
+void SceneBuilder::AddBox(const std::string& name, int material, const Vec3& lo, const Vec3& hi,
+                          bool inward) {
+  const Vec3 dx(hi.x() - lo.x(), 0, 0), dy(0, hi.y() - lo.y(), 0), dz(0, 0, hi.z() - lo.z());
+  // Each face as (origin, u, v) with u × v pointing into the box.
+  struct Face {
+    const char* suffix;
+    Vec3 origin, u, v;
+  };
+  const Face faces[] = {
+      {"_floor", lo, dz, dx},           {"_ceiling", lo + dy, dx, dz},
+      {"_wall_x0", lo, dy, dz},         {"_wall_x1", lo + dx, dz, dy},
+      {"_wall_z0", lo, dx, dy},         {"_wall_z1", lo + dz, dy, dx},
+  };
+  for (const Face& f : faces) {
+    if (inward) {
+      AddQuad(name + f.suffix, material, f.origin, f.u, f.v);
+    } else {
+      AddQuad(name + f.suffix, material, f.origin, f.v, f.u);
+    }
+  }
+}
+
+int SceneBuilder::AddPointLight(const std::string& name, const Vec3& position_m, double flux_lm) {
+  Light l;
+  l.name = name;
+  l.type = LightType::kPoint;
+  l.position_m = position_m;
+  l.flux_lm = flux_lm;
+  scene_.lights.push_back(l);
+  return static_cast<int>(scene_.lights.size()) - 1;
+}
+
+int SceneBuilder::AddSpotLight(const std::string& name, const Vec3& position_m,
+                               const Vec3& direction, double exponent, double flux_lm) {
+  Light l;
+  l.name = name;
+  l.type = LightType::kSpot;
+  l.position_m = position_m;
+  l.direction = direction.normalized();
+  l.exponent = exponent;
+  l.flux_lm = flux_lm;
+  scene_.lights.push_back(l);
+  return static_cast<int>(scene_.lights.size()) - 1;
+}
+
+int SceneBuilder::AddCamera(const Camera& camera) {
+  scene_.cameras.push_back(camera);
+  return static_cast<int>(scene_.cameras.size()) - 1;
+}
+
+StatusOr<Scene> SceneBuilder::Build(const std::string& context) && {
+  RADIOPT_RETURN_IF_ERROR(ValidateScene(scene_, context));
+  return std::move(scene_);
+}
+
+}  // namespace radiopt

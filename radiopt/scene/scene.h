@@ -1,0 +1,167 @@
+// The Scene: what radiopt lights. First stage of the pipeline
+// (glTF / builder -> Scene -> hierarchy/ -> solve/ -> ...).
+//
+// A Scene holds named surface groups made of flat triangles, their diffuse
+// materials (linear-RGB reflectance and emission), point and spot lights, and
+// cameras. Units (DESIGN.md): metres, +Y up; emission is stored as the
+// luminance of the surface in cd/m² (glTF emissiveFactor × emissiveStrength)
+// and its exitance is E = π × luminance in lm/m²; a light's output is its
+// photometric flux in lumens with a colour of unit luminance.
+//
+// Spot light intensity (Kawai, Painter & Cohen 1993, normalised so that the
+// total flux does not depend on the exponent n):
+//   I(θ) = Φ (n + 1) / (2π) cos^n θ   for θ < 90°, else 0     [cd]
+// Point light: I = Φ / (4π).
+//
+// Example (a renderer handing radiopt its own geometry):
+//   SceneBuilder b;
+//   int grey = b.AddMaterial("grey", Rgb(0.5, 0.5, 0.5));
+//   b.AddQuad("Floor", grey, {0,0,0}, {1,0,0}, {0,0,-1});
+//   b.AddSpotLight("Spot", {0.5, 2, -0.5}, {0, -1, 0}, /*exponent=*/10,
+//                  /*flux_lm=*/1000);
+//   StatusOr<Scene> scene = std::move(b).Build();
+//
+// Thread safety: a Scene is a value; const access from many threads is safe.
+#ifndef RADIOPT_SCENE_SCENE_H_
+#define RADIOPT_SCENE_SCENE_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiopt/base/status.h"
+#include "radiopt/base/types.h"
+
+namespace radiopt {
+
+// A flat triangle. Its front side is the one from which p0, p1, p2 run
+// counter-clockwise (glTF's convention); surfaces are one-sided.
+struct Triangle {
+  Vec3 p0 = Vec3::Zero(), p1 = Vec3::Zero(), p2 = Vec3::Zero();
+
+  Vec3 Centroid() const { return (p0 + p1 + p2) / 3.0; }
+  // Unnormalised normal: its length is twice the area.
+  Vec3 ScaledNormal() const { return (p1 - p0).cross(p2 - p0); }
+  Vec3 Normal() const { return ScaledNormal().normalized(); }
+  double AreaM2() const { return 0.5 * ScaledNormal().norm(); }
+  const Vec3& vertex(int k) const { return k == 0 ? p0 : (k == 1 ? p1 : p2); }
+};
+
+// A diffuse material.
+struct Material {
+  std::string name;
+  // Per-channel diffuse reflectance, each in [0, 1].
+  Rgb reflectance = Rgb::Constant(0.5);
+  // Luminance of the emitting surface, cd/m² per channel (0 = not emitting).
+  Rgb emission_luminance_cd_per_m2 = Rgb::Zero();
+  // Where it came from, for messages: "material 2 'Oak'".
+  std::string source;
+
+  Rgb EmittedExitanceLmPerM2() const { return kPi * emission_luminance_cd_per_m2; }
+  bool IsEmitter() const { return (emission_luminance_cd_per_m2 > 0.0).any(); }
+};
+
+// A named group of triangles sharing one material: one glTF mesh node.
+struct Surface {
+  std::string name;
+  int material = -1;  // Index into Scene::materials.
+  std::vector<Triangle> triangles;
+  std::string source;  // "node 4 'Desk' (mesh 2 'desk_mesh')".
+
+  double AreaM2() const;
+};
+
+enum class LightType { kPoint, kSpot };
+const char* ToString(LightType type);
+
+struct Light {
+  std::string name;
+  LightType type = LightType::kPoint;
+  Vec3 position_m = Vec3::Zero();
+  // Unit axis of a spot light (ignored for point lights).
+  Vec3 direction = Vec3(0, -1, 0);
+  // Exponent n >= 0 of the cos^n distribution (spot lights only).
+  double exponent = 1.0;
+  // Total photometric flux Φ in lumens.
+  double flux_lm = 0.0;
+  // Linear-RGB colour scaled to unit luminance, so flux_lm stays photometric.
+  Rgb color = Rgb::Ones();
+  // Luminous efficacy in lm/W; when set the energy objective counts watts.
+  std::optional<double> luminous_efficacy_lm_per_w;
+  std::string source;  // "node 7 'Spot1' (light 1)".
+
+  // Luminous intensity in candela in a direction at angle θ from the axis,
+  // given cos θ (spot), or in any direction (point).
+  double IntensityCd(double cos_theta) const;
+  // Spot: Φ (n+1)/(2π); point: Φ/(4π).
+  double OnAxisIntensityCd() const;
+};
+
+// A pinhole camera.
+struct Camera {
+  std::string name;
+  Vec3 position_m = Vec3::Zero();
+  Vec3 forward = Vec3(0, 0, -1);  // Unit viewing direction.
+  Vec3 up = Vec3(0, 1, 0);        // Unit, orthogonal to forward.
+  double yfov_rad = 0.8;          // Vertical field of view, (0, π).
+  double aspect_ratio = 0.0;      // Width / height; 0 = unspecified.
+  std::string source;
+};
+
+struct Scene {
+  std::vector<Material> materials;
+  std::vector<Surface> surfaces;
+  std::vector<Light> lights;
+  std::vector<Camera> cameras;
+
+  // Index of the surface / light with that name, or -1.
+  int FindSurface(const std::string& name) const;
+  int FindLight(const std::string& name) const;
+  int TriangleCount() const;
+  double TotalAreaM2() const;
+  // Σ over emitting surfaces of E·A plus Σ over lights of Φ (lumens, Y).
+  double EmittedFluxLm() const;
+};
+
+// Checks everything the later stages rely on and returns one
+// InvalidArgument error that lists every problem (each naming the entity's
+// source), or OK: names non-empty and unique per kind, materials in range,
+// reflectance in [0, 1], emission >= 0, finite vertices, triangles of
+// positive area (> 1e-12 m²), unit spot directions, exponent >= 0, flux >= 0,
+// cameras with a valid frame. `context` (usually the file name) prefixes
+// every message.
+Status ValidateScene(const Scene& scene, const std::string& context);
+
+// Builds a Scene programmatically; Build() validates it.
+class SceneBuilder {
+ public:
+  // Returns the new material's index.
+  int AddMaterial(const std::string& name, const Rgb& reflectance,
+                  const Rgb& emission_luminance_cd_per_m2 = Rgb::Zero());
+  // Returns the new surface's index.
+  int AddSurface(const std::string& name, int material, std::vector<Triangle> triangles);
+  // A parallelogram origin, origin+u, origin+u+v, origin+v as two triangles;
+  // its front faces along u × v.
+  int AddQuad(const std::string& name, int material, const Vec3& origin, const Vec3& u,
+              const Vec3& v);
+  // An axis-aligned box [lo, hi] whose six faces are surfaces named
+  // name + "_floor", "_ceiling", "_wall_x0", "_wall_x1", "_wall_z0", "_wall_z1";
+  // `inward` makes them face into the box (a room) rather than out (a block).
+  void AddBox(const std::string& name, int material, const Vec3& lo, const Vec3& hi, bool inward);
+  int AddPointLight(const std::string& name, const Vec3& position_m, double flux_lm);
+  int AddSpotLight(const std::string& name, const Vec3& position_m, const Vec3& direction,
+                   double exponent, double flux_lm);
+  int AddCamera(const Camera& camera);
+
+  // Direct access for anything the helpers above do not cover.
+  Scene& scene() { return scene_; }
+
+  StatusOr<Scene> Build(const std::string& context = "scene builder") &&;
+
+ private:
+  Scene scene_;
+};
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_SCENE_SCENE_H_

@@ -1,0 +1,1 @@
+radiopt_add_stage(solve DEPS radiopt_hierarchy)

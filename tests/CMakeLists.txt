@@ -1,0 +1,11 @@
+# Cross-stage and tool tests. Unit tests live beside the code in radiopt/.
+file(GLOB tool_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(tool_test_sources)
+  add_executable(tools_test ${tool_test_sources})
+  target_link_libraries(tools_test PRIVATE radiopt::radiopt GTest::gtest GTest::gtest_main)
+  target_compile_definitions(tools_test PRIVATE
+    RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata"
+    RADIOPT_TOOLS_DIR="$<TARGET_FILE_DIR:radiopt_scene_info>")
+  add_dependencies(tools_test radiopt_scene_info)
+  gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
+endif()
