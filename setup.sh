@@ -60,6 +60,8 @@ case "$mode" in
   build) ;;
   run)
     "$build_dir/tools/radiopt_scene_info" --scene="$here/testdata/default/conference_room.gltf"
+    "$build_dir/tools/radiopt_solve" --scene="$here/testdata/default/conference_room.gltf" \
+      --out="$here/out/solve"
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"

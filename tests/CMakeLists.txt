@@ -5,7 +5,7 @@ if(tool_test_sources)
   target_link_libraries(tools_test PRIVATE radiopt::radiopt GTest::gtest GTest::gtest_main)
   target_compile_definitions(tools_test PRIVATE
     RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata"
-    RADIOPT_TOOLS_DIR="$<TARGET_FILE_DIR:radiopt_scene_info>")
-  add_dependencies(tools_test radiopt_scene_info)
+    RADIOPT_TOOLS_DIR="$<TARGET_FILE_DIR:tool_radiopt_scene_info>")
+  add_dependencies(tools_test ${RADIOPT_TOOL_TARGETS})
   gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 endif()

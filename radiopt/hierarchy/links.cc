@@ -1,0 +1,316 @@
+#include "radiopt/hierarchy/links.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/form_factor.h"
+
+namespace radiopt {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string FieldError(const char* field, double value, const char* rule) {
+  std::ostringstream os;
+  os << "RefinementOptions." << field << " = " << value << ": " << rule;
+  return os.str();
+}
+
+// Smallest and largest angle (as cosines) between `axis` and the directions
+// from `origin` to points of triangle `t`. The largest angle is attained at
+// a vertex (cones around an axis are convex); the smallest is 0 when the
+// axis ray pierces the triangle, else it is on an edge, which is sampled.
+void AxisAngleRange(const Vec3& origin, const Vec3& axis, const Triangle& t, double* cos_min_angle,
+                    double* cos_max_angle) {
+  double cmax = -1.0, cmin = 1.0;
+  auto visit = [&](const Vec3& p) {
+    const Vec3 d = p - origin;
+    const double len = d.norm();
+    const double c = len > 0.0 ? axis.dot(d) / len : 1.0;
+    cmax = std::max(cmax, c);
+    cmin = std::min(cmin, c);
+  };
+  constexpr int kEdgeSamples = 8;
+  for (int e = 0; e < 3; ++e) {
+    const Vec3& a = t.vertex(e);
+    const Vec3& b = t.vertex((e + 1) % 3);
+    for (int k = 0; k < kEdgeSamples; ++k) visit(a + (b - a) * (static_cast<double>(k) / kEdgeSamples));
+  }
+  // Axis ray against the triangle's plane, then an inside test.
+  const Vec3 n = t.ScaledNormal();
+  const double denom = n.dot(axis);
+  if (std::abs(denom) > 0.0) {
+    const double s = n.dot(t.p0 - origin) / denom;
+    if (s > 0.0) {
+      const Vec3 x = origin + s * axis;
+      const bool inside = n.dot((t.p1 - t.p0).cross(x - t.p0)) >= 0.0 &&
+                          n.dot((t.p2 - t.p1).cross(x - t.p1)) >= 0.0 &&
+                          n.dot((t.p0 - t.p2).cross(x - t.p2)) >= 0.0;
+      if (inside) cmax = 1.0;
+    }
+  }
+  *cos_min_angle = cmax;
+  *cos_max_angle = cmin;
+}
+
+}  // namespace
+
+Status RefinementOptions::Validate() const {
+  if (!(bf_threshold_relative > 0.0) || !std::isfinite(bf_threshold_relative))
+    return InvalidArgumentError(FieldError("bf_threshold_relative", bf_threshold_relative, "must be > 0"));
+  if (!(min_element_area_m2 > 0.0) || !std::isfinite(min_element_area_m2))
+    return InvalidArgumentError(FieldError("min_element_area_m2", min_element_area_m2, "must be > 0"));
+  if (form_factor_quadrature_points < 1 || form_factor_quadrature_points > 12)
+    return InvalidArgumentError(
+        FieldError("form_factor_quadrature_points", form_factor_quadrature_points, "must be in 1..12"));
+  if (visibility.samples < 1 || visibility.samples > 1024)
+    return InvalidArgumentError(FieldError("visibility.samples", visibility.samples, "must be in 1..1024"));
+  if (!(light_threshold_relative > 0.0) || !std::isfinite(light_threshold_relative))
+    return InvalidArgumentError(
+        FieldError("light_threshold_relative", light_threshold_relative, "must be > 0"));
+  if (!(min_light_element_area_m2 > 0.0) || !std::isfinite(min_light_element_area_m2))
+    return InvalidArgumentError(
+        FieldError("min_light_element_area_m2", min_light_element_area_m2, "must be > 0"));
+  if (light_quadrature_points < 1 || light_quadrature_points > 12)
+    return InvalidArgumentError(
+        FieldError("light_quadrature_points", light_quadrature_points, "must be in 1..12"));
+  if (threads < 1 || threads > 1024)
+    return InvalidArgumentError(FieldError("threads", threads, "must be in 1..1024"));
+  return OkStatus();
+}
+
+Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* caster,
+                 const RefinementOptions& options)
+    : scene_(scene), forest_(forest), caster_(caster), options_(options) {}
+
+void Refiner::LinkLights() {
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t l = 0; l < scene_.lights.size(); ++l) {
+    const Light& light = scene_.lights[l];
+    if (!(light.flux_lm > 0.0)) continue;
+    std::vector<int> receivers;
+    for (int r = 0; r < forest_->root_count(); ++r) {
+      const Element& e = (*forest_)[r];
+      // The light must be in front of the (one-sided) receiver.
+      if ((light.position_m - e.triangle.Centroid()).dot(e.unit_normal) <= 0.0) continue;
+      receivers.push_back(r);
+    }
+    RefineLight(static_cast<int>(l), std::move(receivers));
+  }
+  summary_.light_time_s += SecondsSince(start);
+}
+
+void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
+  const Light& light = scene_.lights[light_index];
+  const double flux = light.flux_lm;
+  const double light_threshold_lm =
+      options_.light_threshold_relative * std::max(scene_.EmittedFluxLm(), 1e-12);
+  const std::vector<TriangleQuadraturePoint>& rule =
+      TriangleQuadrature(options_.light_quadrature_points);
+  struct Evaluation {
+    double illuminance_lux_per_lm = 0.0;
+    bool split = false;
+  };
+  while (!receivers.empty()) {
+    std::vector<Evaluation> eval(receivers.size());
+    ParallelFor(static_cast<int>(receivers.size()), options_.threads, [&](int begin, int end) {
+      std::vector<Segment> segments;
+      std::vector<bool> occluded;
+      for (int k = begin; k < end; ++k) {
+        const Element& e = (*forest_)[receivers[k]];
+        segments.clear();
+        std::vector<double> unshadowed(rule.size(), 0.0);
+        for (size_t q = 0; q < rule.size(); ++q) {
+          const Vec3 x = PointOnTriangle(e.triangle, rule[q].barycentric);
+          const Vec3 d = light.position_m - x;
+          const double r2 = d.squaredNorm();
+          const double r = std::sqrt(r2);
+          const double cos_receiver = e.unit_normal.dot(d) / r;
+          if (cos_receiver <= 0.0) continue;
+          const double intensity_per_lm = light.IntensityCd(-light.direction.dot(d) / r) / flux;
+          unshadowed[q] = intensity_per_lm * cos_receiver / r2;
+          if (unshadowed[q] > 0.0) {
+            Segment s;
+            s.from = light.position_m;
+            s.to = x;
+            s.ignore_b = e.input_triangle;
+            segments.push_back(s);
+          }
+        }
+        caster_->Occluded(segments, &occluded);
+        double value = 0.0, unshadowed_value = 0.0;
+        int visible = 0, blocked = 0;
+        size_t seg = 0;
+        for (size_t q = 0; q < rule.size(); ++q) {
+          if (unshadowed[q] <= 0.0) continue;
+          unshadowed_value += rule[q].weight * unshadowed[q];
+          if (occluded[seg++]) {
+            ++blocked;
+          } else {
+            ++visible;
+            value += rule[q].weight * unshadowed[q];
+          }
+        }
+        eval[k].illuminance_lux_per_lm = value;
+        if (e.area_m2 <= options_.min_light_element_area_m2) continue;
+        // How much the received flux could be wrong if this element stays
+        // whole: the spread of the beam's intensity over the element times
+        // its solid angle (catches beams between quadrature points), the
+        // quadrature's own disagreement with the centroid value, and
+        // shadow boundaries inside the element.
+        const Vec3 c = e.triangle.Centroid();
+        const Vec3 dc = light.position_m - c;
+        double d_min2 = dc.squaredNorm();
+        for (int v = 0; v < 3; ++v)
+          d_min2 = std::min(d_min2, (light.position_m - e.triangle.vertex(v)).squaredNorm());
+        const double solid_angle_bound = std::min(2.0 * kPi, e.area_m2 / std::max(d_min2, 1e-300));
+        double variation_lm = 0.0;
+        if (light.type == LightType::kSpot) {
+          double cos_min_angle, cos_max_angle;
+          AxisAngleRange(light.position_m, light.direction, e.triangle, &cos_min_angle, &cos_max_angle);
+          variation_lm = (light.IntensityCd(cos_min_angle) - light.IntensityCd(cos_max_angle)) *
+                         solid_angle_bound;
+        }
+        const double rc = dc.norm();
+        const double cos_rc = std::max(0.0, e.unit_normal.dot(dc) / rc);
+        const double centroid_value =
+            light.IntensityCd(-light.direction.dot(dc) / rc) / flux * cos_rc / (rc * rc);
+        variation_lm = std::max(variation_lm,
+                                std::abs(centroid_value - unshadowed_value) * e.area_m2 * flux);
+        if (visible > 0 && blocked > 0)
+          variation_lm = std::max(variation_lm, unshadowed_value * e.area_m2 * flux);
+        eval[k].split = variation_lm > light_threshold_lm;
+      }
+    });
+    summary_.visibility_tests += static_cast<int64_t>(receivers.size() * rule.size());
+    std::vector<int> next;
+    for (size_t k = 0; k < receivers.size(); ++k) {
+      const int r = receivers[k];
+      if (eval[k].split) {
+        const int first = forest_->Subdivide(r);
+        for (int c = 0; c < 4; ++c) next.push_back(first + c);
+      } else if (eval[k].illuminance_lux_per_lm > 0.0) {
+        light_links_.push_back({light_index, r, eval[k].illuminance_lux_per_lm});
+      }
+    }
+    receivers = std::move(next);
+  }
+}
+
+int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
+  double radiated_lm = 0.0;
+  for (int r = 0; r < forest_->root_count() && r < static_cast<int>(radiosity_y.size()); ++r)
+    radiated_lm += radiosity_y[r] * (*forest_)[r].area_m2;
+  threshold_lm_ = options_.bf_threshold_relative *
+                  std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
+  if (!linked_) {
+    linked_ = true;
+    std::vector<Candidate> pending;
+    const int roots = forest_->root_count();
+    for (int r = 0; r < roots; ++r)
+      for (int s = 0; s < roots; ++s)
+        if (r != s) pending.push_back({r, s});
+    RefinePairs(std::move(pending), radiosity_y);
+    summary_.passes = 1;
+    return 0;
+  }
+  // Re-examine existing links against the new estimate.
+  std::vector<Candidate> refine;
+  std::vector<Link> kept;
+  kept.reserve(links_.size());
+  auto estimate = [&](int e) {
+    while (e >= static_cast<int>(radiosity_y.size())) e = (*forest_)[e].parent;
+    return radiosity_y[e];
+  };
+  for (const Link& link : links_) {
+    const Element& r = (*forest_)[link.receiver];
+    const Element& s = (*forest_)[link.source];
+    const bool splittable = std::max(r.area_m2, s.area_m2) > options_.min_element_area_m2;
+    const double bf = estimate(link.source) * link.form_factor * r.area_m2;
+    if (splittable && bf > threshold_lm_) {
+      refine.push_back({link.receiver, link.source});
+    } else {
+      kept.push_back(link);
+    }
+  }
+  links_ = std::move(kept);
+  const int64_t refined = static_cast<int64_t>(refine.size());
+  summary_.links_refined += refined;
+  RefinePairs(std::move(refine), radiosity_y);
+  ++summary_.passes;
+  return refined;
+}
+
+void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y) {
+  auto estimate = [&](int e) {
+    while (e >= static_cast<int>(radiosity_y.size())) e = (*forest_)[e].parent;
+    return e >= 0 ? radiosity_y[e] : 0.0;
+  };
+  const int quadrature = options_.form_factor_quadrature_points;
+  while (!pending.empty()) {
+    // Form factors for the whole batch, in parallel (the tree is read-only
+    // here); pairs that cannot see each other's front get exactly 0.
+    auto ff_start = std::chrono::steady_clock::now();
+    std::vector<double> ff(pending.size(), 0.0);
+    ParallelFor(static_cast<int>(pending.size()), options_.threads, [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const Element& r = (*forest_)[pending[k].receiver];
+        const Element& s = (*forest_)[pending[k].source];
+        if (!TrianglesFaceEachOther(r.triangle, s.triangle)) continue;
+        ff[k] = TriangleToTriangleFormFactor(r.triangle, s.triangle, quadrature);
+      }
+    });
+    summary_.form_factors_computed += static_cast<int64_t>(pending.size());
+    summary_.form_factor_time_s += SecondsSince(ff_start);
+
+    std::vector<Candidate> next;
+    std::vector<Link> accepted;
+    for (size_t k = 0; k < pending.size(); ++k) {
+      if (!(ff[k] > 0.0)) continue;
+      const int ri = pending[k].receiver, si = pending[k].source;
+      const double bf = estimate(si) * ff[k] * (*forest_)[ri].area_m2;
+      const double ra = (*forest_)[ri].area_m2, sa = (*forest_)[si].area_m2;
+      const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
+      const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
+      if (bf > threshold_lm_ && (split_receiver || split_source)) {
+        if (split_receiver) {
+          const int first = forest_->Subdivide(ri);
+          for (int c = 0; c < 4; ++c) next.push_back({first + c, si});
+        } else {
+          const int first = forest_->Subdivide(si);
+          for (int c = 0; c < 4; ++c) next.push_back({ri, first + c});
+        }
+      } else {
+        Link link;
+        link.receiver = ri;
+        link.source = si;
+        link.form_factor = ff[k];
+        accepted.push_back(link);
+      }
+    }
+    // Visibility only for the links that stay.
+    auto vis_start = std::chrono::steady_clock::now();
+    ParallelFor(static_cast<int>(accepted.size()), options_.threads, [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const Element& r = (*forest_)[accepted[k].receiver];
+        const Element& s = (*forest_)[accepted[k].source];
+        accepted[k].visibility = static_cast<float>(VisibilityFraction(
+            *caster_, r.triangle, r.input_triangle, s.triangle, s.input_triangle, options_.visibility));
+      }
+    }, /*min_chunk=*/16);
+    summary_.visibility_tests += static_cast<int64_t>(accepted.size()) * options_.visibility.samples;
+    summary_.visibility_time_s += SecondsSince(vis_start);
+    // Fully occluded links stay: their unoccluded form factor still counts
+    // in the row sums that solve/ normalises against.
+    links_.insert(links_.end(), accepted.begin(), accepted.end());
+    pending = std::move(next);
+  }
+}
+
+}  // namespace radiopt

@@ -1,0 +1,85 @@
+#include "radiopt/output/points_file.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "radiopt/base/file_util.h"
+
+namespace radiopt {
+
+namespace {
+
+using nlohmann::json;
+
+bool ReadVec3(const json& j, Vec3* out) {
+  if (!j.is_array() || j.size() != 3) return false;
+  for (int k = 0; k < 3; ++k) {
+    if (!j[k].is_number()) return false;
+    (*out)[k] = j[k].get<double>();
+  }
+  return out->allFinite();
+}
+
+}  // namespace
+
+StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
+                                                    const std::string& context) {
+  json root = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (root.is_discarded()) return InvalidArgumentError(context + ": not valid JSON");
+  if (!root.is_object()) return InvalidArgumentError(context + ": top level must be an object");
+  for (auto it = root.begin(); it != root.end(); ++it)
+    if (it.key() != "points")
+      return InvalidArgumentError(context + ": unknown key '" + it.key() + "' (expected 'points')");
+  if (!root.contains("points") || !root["points"].is_array())
+    return InvalidArgumentError(context + ": 'points' must be an array");
+  std::vector<CalculationPoint> points;
+  std::vector<std::string> errors;
+  const json& list = root["points"];
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string where = context + ": points[" + std::to_string(i) + "]";
+    const json& p = list[i];
+    if (!p.is_object()) {
+      errors.push_back(where + ": must be an object");
+      continue;
+    }
+    CalculationPoint point;
+    bool ok = true;
+    for (auto it = p.begin(); it != p.end(); ++it) {
+      if (it.key() != "name" && it.key() != "position" && it.key() != "normal") {
+        errors.push_back(where + ": unknown key '" + it.key() + "'");
+        ok = false;
+      }
+    }
+    if (!p.contains("name") || !p["name"].is_string() || p["name"].get<std::string>().empty()) {
+      errors.push_back(where + ": 'name' must be a non-empty string");
+      ok = false;
+    } else {
+      point.name = p["name"].get<std::string>();
+    }
+    if (!p.contains("position") || !ReadVec3(p["position"], &point.position_m)) {
+      errors.push_back(where + ": 'position' must be an array of 3 finite numbers (metres)");
+      ok = false;
+    }
+    Vec3 normal;
+    if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) || !(normal.norm() > 0.0)) {
+      errors.push_back(where + ": 'normal' must be an array of 3 finite numbers, not all zero");
+      ok = false;
+    } else {
+      point.normal = normal.normalized();
+    }
+    if (ok) points.push_back(point);
+  }
+  if (!errors.empty()) {
+    std::string message;
+    for (size_t i = 0; i < errors.size(); ++i) message += (i ? "\n" : "") + errors[i];
+    return InvalidArgumentError(message);
+  }
+  return points;
+}
+
+StatusOr<std::vector<CalculationPoint>> ReadPointsFile(const std::string& path) {
+  RADIOPT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
+  return ParsePoints(text, path);
+}
+
+}  // namespace radiopt

@@ -1,0 +1,66 @@
+#include "radiopt/output/solution_json.h"
+
+#include <nlohmann/json.hpp>
+
+#include "radiopt/base/file_util.h"
+#include "radiopt/solve/surface_statistics.h"
+
+namespace radiopt {
+
+std::string SolutionToJson(const RadiositySolution& solution, const RadiositySummary& summary,
+                           const std::vector<PointIlluminance>& points) {
+  using nlohmann::json;
+  json root;
+  json surfaces = json::array();
+  for (const SurfaceStatistics& s : ComputeSurfaceStatistics(solution)) {
+    surfaces.push_back({{"name", s.name},
+                        {"area_m2", s.area_m2},
+                        {"leaves", s.leaves},
+                        {"mean_illuminance_lux", s.mean_illuminance_lux},
+                        {"min_illuminance_lux", s.min_illuminance_lux},
+                        {"max_illuminance_lux", s.max_illuminance_lux},
+                        {"mean_radiosity_lm_per_m2", s.mean_radiosity_lm_per_m2},
+                        {"mean_luminance_cd_per_m2", s.mean_luminance_cd_per_m2}});
+  }
+  root["surfaces"] = surfaces;
+  json point_rows = json::array();
+  for (const PointIlluminance& p : points) {
+    point_rows.push_back({{"name", p.name},
+                          {"illuminance_lux", p.illuminance_lux()},
+                          {"direct_illuminance_lux", Luminance(p.direct_lux)}});
+  }
+  root["points"] = point_rows;
+  double emitted = 0.0;
+  const LightingParameters& params = solution.parameters();
+  for (size_t s = 0; s < solution.scene().surfaces.size(); ++s)
+    emitted += Luminance(params.surface_exitance_lm_per_m2[s]) * solution.scene().surfaces[s].AreaM2();
+  for (double flux : params.light_flux_lm) emitted += flux;
+  root["totals"] = {{"emitted_flux_lm", emitted},
+                    {"absorbed_flux_lm", solution.AbsorbedFluxLm()},
+                    {"elements", summary.elements},
+                    {"leaves", summary.leaves},
+                    {"links", summary.links},
+                    {"light_links", summary.light_links},
+                    {"sweeps", summary.sweeps},
+                    {"solver_iterations", summary.solver_iterations},
+                    {"refinement_passes", summary.refinement_passes},
+                    {"channels", summary.channels},
+                    {"outcome", ToString(summary.outcome)},
+                    {"relative_residual", summary.relative_residual},
+                    {"rows_normalized", summary.rows_normalized},
+                    {"time_s",
+                     {{"setup", summary.setup_time_s},
+                      {"lights", summary.light_time_s},
+                      {"refine", summary.refine_time_s},
+                      {"solve", summary.solve_time_s},
+                      {"total", summary.total_time_s}}}};
+  return root.dump(2) + "\n";
+}
+
+Status WriteSolutionJson(const std::string& path, const RadiositySolution& solution,
+                         const RadiositySummary& summary,
+                         const std::vector<PointIlluminance>& points) {
+  return WriteFileAtomically(path, SolutionToJson(solution, summary, points));
+}
+
+}  // namespace radiopt

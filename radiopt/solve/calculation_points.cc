@@ -1,0 +1,97 @@
+#include "radiopt/solve/calculation_points.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/form_factor.h"
+
+namespace radiopt {
+
+Status CalculationPointOptions::Validate() const {
+  if (!(threshold_relative > 0.0) || !std::isfinite(threshold_relative))
+    return InvalidArgumentError("CalculationPointOptions.threshold_relative must be > 0");
+  if (visibility_samples < 1 || visibility_samples > 1024)
+    return InvalidArgumentError("CalculationPointOptions.visibility_samples must be in 1..1024");
+  if (!(surface_offset_m >= 0.0) || !std::isfinite(surface_offset_m))
+    return InvalidArgumentError("CalculationPointOptions.surface_offset_m must be >= 0");
+  if (threads < 1 || threads > 1024)
+    return InvalidArgumentError("CalculationPointOptions.threads must be in 1..1024");
+  return OkStatus();
+}
+
+StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
+    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
+    const CalculationPointOptions& options) {
+  RADIOPT_RETURN_IF_ERROR(options.Validate());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const CalculationPoint& p = points[i];
+    if (!p.position_m.allFinite() || !p.normal.allFinite() ||
+        std::abs(p.normal.norm() - 1.0) > 1e-6) {
+      std::ostringstream os;
+      os << "calculation point " << i << " '" << p.name
+         << "': position must be finite and normal a finite unit vector";
+      return InvalidArgumentError(os.str());
+    }
+  }
+  const Scene& scene = solution.scene();
+  const ElementForest& forest = solution.forest();
+  const RayCaster& caster = solution.ray_caster();
+  const TransportOperator& transport = solution.transport();
+  // RGB radiosity on every tree node (area-weighted means of the leaves).
+  Eigen::MatrixX3d element_radiosity(forest.size(), 3);
+  for (int c = 0; c < 3; ++c)
+    element_radiosity.col(c) = transport.PullToElements(solution.leaf_radiosity().col(c));
+  const double total_area = scene.TotalAreaM2();
+  const double threshold_lux =
+      options.threshold_relative * std::max(scene.EmittedFluxLm(), 1e-12) / std::max(total_area, 1e-12);
+  VisibilityOptions visibility;
+  visibility.samples = options.visibility_samples;
+
+  std::vector<PointIlluminance> results(points.size());
+  ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
+    std::vector<Segment> segments(1);
+    std::vector<bool> occluded;
+    std::vector<int> stack;
+    for (int i = begin; i < end; ++i) {
+      const CalculationPoint& p = points[i];
+      const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
+      PointIlluminance& out = results[i];
+      out.name = p.name;
+      for (size_t l = 0; l < scene.lights.size(); ++l) {
+        const Light& light = scene.lights[l];
+        const Vec3 d = light.position_m - p.position_m;
+        const double r2 = d.squaredNorm();
+        const double r = std::sqrt(r2);
+        const double cos_receiver = p.normal.dot(d) / r;
+        if (!(cos_receiver > 0.0)) continue;
+        Light current = light;
+        current.flux_lm = solution.parameters().light_flux_lm[l];
+        const double lux = current.IntensityCd(-light.direction.dot(d) / r) * cos_receiver / r2;
+        if (!(lux > 0.0)) continue;
+        segments[0] = Segment{x, light.position_m, -1, -1};
+        caster.Occluded(segments, &occluded);
+        if (!occluded[0]) out.direct_lux += lux * light.color;
+      }
+      stack.clear();
+      for (int r = 0; r < forest.root_count(); ++r) stack.push_back(r);
+      while (!stack.empty()) {
+        const int e = stack.back();
+        stack.pop_back();
+        const Element& el = forest[e];
+        const double ff = PointToTriangleFormFactor(p.position_m, p.normal, el.triangle);
+        if (!(ff > 0.0)) continue;
+        const Rgb b = element_radiosity.row(e).transpose().array();
+        if (!el.is_leaf() && ff * Luminance(b) > threshold_lux) {
+          for (int c = 0; c < 4; ++c) stack.push_back(el.first_child + c);
+          continue;
+        }
+        const double v = PointVisibilityFraction(caster, x, el.triangle, el.input_triangle, visibility);
+        out.indirect_lux += ff * v * b;
+      }
+    }
+  }, /*min_chunk=*/1);
+  return results;
+}
+
+}  // namespace radiopt

@@ -1,0 +1,58 @@
+// Illuminance at calculation points (solve/): what lighting designers call a
+// calculation grid — points with normals, on a surface or in free space.
+//
+//   H(x) = Σ_lights I_l(θ) cos θ_x / r² V(x, l)
+//        + Σ_elements F(x -> e) V(x, e) B_e                       [lux]
+// The second sum walks each element tree from the root and opens an element
+// while F(x -> e) B_e exceeds the threshold, with the exact point-to-polygon
+// form factor (hierarchy/form_factor.h) and ray-sampled visibility. A point
+// lying on a surface is lifted by `surface_offset_m` along its normal before
+// rays are cast, so the surface it lies on cannot shadow it.
+//
+// Thread safety: reentrant; the solution is only read.
+#ifndef RADIOPT_SOLVE_CALCULATION_POINTS_H_
+#define RADIOPT_SOLVE_CALCULATION_POINTS_H_
+
+#include <string>
+#include <vector>
+
+#include "radiopt/base/status.h"
+#include "radiopt/solve/radiosity.h"
+
+namespace radiopt {
+
+struct CalculationPoint {
+  std::string name;
+  Vec3 position_m = Vec3::Zero();
+  Vec3 normal = Vec3(0, 1, 0);  // Unit; the side that receives light.
+};
+
+struct CalculationPointOptions {
+  // Open an element while F B_e > threshold_relative × (emitted flux / total
+  // area), > 0.
+  double threshold_relative = 1e-5;
+  // Rays per element for visibility, >= 1.
+  int visibility_samples = 4;
+  // Lift along the normal before casting rays, in metres, >= 0.
+  double surface_offset_m = 1e-6;
+  int threads = 1;
+
+  Status Validate() const;
+};
+
+struct PointIlluminance {
+  std::string name;
+  Rgb direct_lux = Rgb::Zero();    // From point and spot lights.
+  Rgb indirect_lux = Rgb::Zero();  // From surfaces (emitting and reflecting).
+  double illuminance_lux() const { return Luminance(direct_lux + indirect_lux); }
+};
+
+// InvalidArgument for a non-unit or non-finite normal or position (naming the
+// point) or bad options.
+StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
+    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
+    const CalculationPointOptions& options);
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_SOLVE_CALCULATION_POINTS_H_

@@ -1,0 +1,376 @@
+#include "radiopt/solve/radiosity.h"
+
+#include "radiopt/hierarchy/form_factor.h"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace radiopt {
+namespace {
+
+// The matrix-free operator A = I - diag(ρ) K, in the form Eigen's iterative
+// solvers accept (Eigen's documented "matrix-free solver" pattern).
+class TransportSystem;
+
+}  // namespace
+}  // namespace radiopt
+
+namespace Eigen {
+namespace internal {
+template <>
+struct traits<radiopt::TransportSystem> : public traits<Eigen::SparseMatrix<double>> {};
+}  // namespace internal
+}  // namespace Eigen
+
+namespace radiopt {
+namespace {
+
+class TransportSystem : public Eigen::EigenBase<TransportSystem> {
+ public:
+  using Scalar = double;
+  using RealScalar = double;
+  using StorageIndex = int;
+  enum {
+    ColsAtCompileTime = Eigen::Dynamic,
+    MaxColsAtCompileTime = Eigen::Dynamic,
+    IsRowMajor = false
+  };
+
+  TransportSystem(const TransportOperator& transport, const Eigen::VectorXd& rho)
+      : transport_(transport), rho_(rho) {}
+
+  Eigen::Index rows() const { return transport_.leaf_count(); }
+  Eigen::Index cols() const { return transport_.leaf_count(); }
+
+  template <typename Rhs>
+  Eigen::Product<TransportSystem, Rhs, Eigen::AliasFreeProduct> operator*(
+      const Eigen::MatrixBase<Rhs>& x) const {
+    return Eigen::Product<TransportSystem, Rhs, Eigen::AliasFreeProduct>(*this, x.derived());
+  }
+
+  // y = A x.
+  void Multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
+    Eigen::VectorXd h;
+    transport_.Apply(x, &h);
+    *y = x - rho_.cwiseProduct(h);
+    ++applications_;
+  }
+  int applications() const { return applications_; }
+
+ private:
+  const TransportOperator& transport_;
+  const Eigen::VectorXd& rho_;
+  mutable int applications_ = 0;
+};
+
+}  // namespace
+}  // namespace radiopt
+
+namespace Eigen {
+namespace internal {
+template <typename Rhs>
+struct generic_product_impl<radiopt::TransportSystem, Rhs, SparseShape, DenseShape, GemvProduct>
+    : generic_product_impl_base<radiopt::TransportSystem, Rhs,
+                                generic_product_impl<radiopt::TransportSystem, Rhs>> {
+  using Scalar = typename Product<radiopt::TransportSystem, Rhs>::Scalar;
+  template <typename Dest>
+  static void scaleAndAddTo(Dest& dst, const radiopt::TransportSystem& lhs, const Rhs& rhs,
+                            const Scalar& alpha) {
+    Eigen::VectorXd y;
+    lhs.Multiply(Eigen::VectorXd(rhs), &y);
+    dst += alpha * y;
+  }
+};
+}  // namespace internal
+}  // namespace Eigen
+
+namespace radiopt {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+bool IsGrey(const Rgb& c) { return c[0] == c[1] && c[1] == c[2]; }
+
+bool SceneIsGrey(const Scene& scene) {
+  for (const Material& m : scene.materials)
+    if (!IsGrey(m.reflectance) || !IsGrey(m.emission_luminance_cd_per_m2)) return false;
+  for (const Light& l : scene.lights)
+    if (!IsGrey(l.color)) return false;
+  return true;
+}
+
+std::string OptionError(const char* field, double value, const char* rule) {
+  std::ostringstream os;
+  os << "RadiosityOptions." << field << " = " << value << ": " << rule;
+  return os.str();
+}
+
+}  // namespace
+
+Status RadiosityOptions::Validate() const {
+  RADIOPT_RETURN_IF_ERROR(refinement.Validate());
+  if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
+    return InvalidArgumentError(OptionError("tolerance_relative", tolerance_relative, "must be in (0, 1)"));
+  if (max_solver_iterations < 1)
+    return InvalidArgumentError(OptionError("max_solver_iterations", max_solver_iterations, "must be >= 1"));
+  if (max_refinement_passes < 0 || max_refinement_passes > 100)
+    return InvalidArgumentError(
+        OptionError("max_refinement_passes", max_refinement_passes, "must be in 0..100"));
+  if (threads < 1 || threads > 1024)
+    return InvalidArgumentError(OptionError("threads", threads, "must be in 1..1024"));
+  return OkStatus();
+}
+
+const char* ToString(SolveOutcome outcome) {
+  return outcome == SolveOutcome::kConverged ? "converged" : "not converged";
+}
+
+std::string RadiositySummary::BriefReport() const {
+  std::ostringstream os;
+  os << ToString(outcome) << ": " << leaves << " leaves, " << links << " links, " << sweeps
+     << " sweeps, residual " << relative_residual << ", " << total_time_s << " s";
+  return os.str();
+}
+
+std::string RadiositySummary::FullReport() const {
+  std::ostringstream os;
+  os << "outcome             " << ToString(outcome) << "\n"
+     << "channels            " << channels << "\n"
+     << "refinement passes   " << refinement_passes << "\n"
+     << "elements            " << elements << "\n"
+     << "leaves              " << leaves << "\n"
+     << "links               " << links << "\n"
+     << "light links         " << light_links << "\n"
+     << "visibility tests    " << visibility_tests << "\n"
+     << "solver iterations   " << solver_iterations << "\n"
+     << "sweeps              " << sweeps << "\n"
+     << "relative residual   " << relative_residual << "\n"
+     << "rows normalized     " << (rows_normalized ? "yes" : "no") << "\n"
+     << "setup time s        " << setup_time_s << "\n"
+     << "light time s        " << light_time_s << "\n"
+     << "refine time s       " << refine_time_s << "\n"
+     << "solve time s        " << solve_time_s << "\n"
+     << "total time s        " << total_time_s << "\n";
+  return os.str();
+}
+
+LightingParameters LightingParameters::FromScene(const Scene& scene) {
+  LightingParameters p;
+  for (const Surface& s : scene.surfaces) {
+    p.surface_reflectance.push_back(scene.materials[s.material].reflectance);
+    p.surface_exitance_lm_per_m2.push_back(scene.materials[s.material].EmittedExitanceLmPerM2());
+  }
+  for (const Light& l : scene.lights) p.light_flux_lm.push_back(l.flux_lm);
+  return p;
+}
+
+int SolveTransportSystem(const TransportOperator& transport, const Eigen::VectorXd& rho,
+                         const Eigen::VectorXd& rhs, double tolerance_relative, int max_iterations,
+                         Eigen::VectorXd* x, double* relative_residual) {
+  const double rhs_norm = rhs.norm();
+  if (!(rhs_norm > 0.0)) {
+    x->setZero(rhs.size());
+    *relative_residual = 0.0;
+    return 0;
+  }
+  TransportSystem system(transport, rho);
+  // Already converged (e.g. a warm start from the same parameters)?
+  Eigen::VectorXd ax;
+  system.Multiply(*x, &ax);
+  const double start_residual = (rhs - ax).norm() / rhs_norm;
+  if (start_residual <= tolerance_relative) {
+    *relative_residual = start_residual;
+    return 0;
+  }
+  Eigen::BiCGSTAB<TransportSystem, Eigen::IdentityPreconditioner> solver;
+  solver.setTolerance(tolerance_relative);
+  solver.setMaxIterations(max_iterations);
+  solver.compute(system);
+  *x = solver.solveWithGuess(rhs, *x);
+  // Eigen's error estimate is the recursive residual; recompute it.
+  system.Multiply(*x, &ax);
+  *relative_residual = (rhs - ax).norm() / rhs_norm;
+  return static_cast<int>(solver.iterations());
+}
+
+Eigen::VectorXd RadiositySolution::ElementRadiosityY() const {
+  Eigen::VectorXd leaf_y = leaf_radiosity_ * LuminanceWeights().matrix();
+  return transport_->PullToElements(leaf_y);
+}
+
+double RadiositySolution::AbsorbedFluxLm() const {
+  double absorbed = 0.0;
+  const std::vector<int>& leaves = transport_->leaves();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const Element& e = (*forest_)[leaves[k]];
+    const Rgb rho = parameters_.surface_reflectance[e.surface];
+    const Rgb h = leaf_irradiance_.row(k).transpose().array();
+    absorbed += e.area_m2 * Luminance((1.0 - rho) * h);
+  }
+  return absorbed;
+}
+
+Status RadiositySolution::SolveChannels(const RadiosityOptions& options,
+                                        RadiositySummary* summary) {
+  const int n = transport_->leaf_count();
+  const std::vector<int>& leaves = transport_->leaves();
+  // Direct illuminance: light links on any level, pushed to the leaves.
+  Eigen::MatrixX3d direct_elements = Eigen::MatrixX3d::Zero(forest_->size(), 3);
+  for (const LightLink& link : light_links_) {
+    const Light& light = scene_.lights[link.light];
+    const Rgb lux = parameters_.light_flux_lm[link.light] * link.illuminance_lux_per_lm * light.color;
+    direct_elements.row(link.receiver) += lux.matrix().transpose();
+  }
+  leaf_direct_irradiance_.resize(n, 3);
+  for (int c = 0; c < 3; ++c)
+    leaf_direct_irradiance_.col(c) = transport_->PushToLeaves(direct_elements.col(c));
+  if (leaf_radiosity_.rows() != n) leaf_radiosity_ = Eigen::MatrixX3d::Zero(n, 3);
+  leaf_irradiance_.resize(n, 3);
+
+  double worst_residual = 0.0;
+  bool converged = true;
+  for (int c = 0; c < channels_; ++c) {
+    Eigen::VectorXd rho(n), emission(n);
+    for (int k = 0; k < n; ++k) {
+      const int surface = (*forest_)[leaves[k]].surface;
+      rho[k] = parameters_.surface_reflectance[surface][c];
+      emission[k] = parameters_.surface_exitance_lm_per_m2[surface][c];
+    }
+    const Eigen::VectorXd rhs = emission + rho.cwiseProduct(leaf_direct_irradiance_.col(c));
+    Eigen::VectorXd x = leaf_radiosity_.col(c);
+    double residual = 0.0;
+    const int iterations = SolveTransportSystem(*transport_, rho, rhs, options.tolerance_relative,
+                                                options.max_solver_iterations, &x, &residual);
+    if (!x.allFinite()) return InternalError("radiosity solve produced non-finite values");
+    leaf_radiosity_.col(c) = x;
+    Eigen::VectorXd gathered;
+    transport_->Apply(x, &gathered);
+    leaf_irradiance_.col(c) = gathered + leaf_direct_irradiance_.col(c);
+    if (summary) {
+      summary->solver_iterations += iterations;
+      summary->sweeps += 2 * iterations + 2;
+    }
+    worst_residual = std::max(worst_residual, residual);
+    converged = converged && residual <= options.tolerance_relative;
+  }
+  for (int c = channels_; c < 3; ++c) {
+    leaf_radiosity_.col(c) = leaf_radiosity_.col(0);
+    leaf_irradiance_.col(c) = leaf_irradiance_.col(0);
+  }
+  if (summary) {
+    summary->relative_residual = worst_residual;
+    summary->outcome = converged ? SolveOutcome::kConverged : SolveOutcome::kNotConverged;
+  }
+  return OkStatus();
+}
+
+Status RadiositySolution::Resolve(const LightingParameters& parameters,
+                                  const RadiosityOptions& options, RadiositySummary* summary) {
+  if (parameters.surface_reflectance.size() != scene_.surfaces.size() ||
+      parameters.surface_exitance_lm_per_m2.size() != scene_.surfaces.size() ||
+      parameters.light_flux_lm.size() != scene_.lights.size())
+    return InvalidArgumentError("LightingParameters do not match the scene's surfaces and lights");
+  parameters_ = parameters;
+  const auto start = std::chrono::steady_clock::now();
+  RadiositySummary local;
+  RADIOPT_RETURN_IF_ERROR(SolveChannels(options, summary ? summary : &local));
+  if (summary) summary->solve_time_s = SecondsSince(start);
+  return OkStatus();
+}
+
+StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOptions& options,
+                                           RadiositySummary* summary) {
+  RADIOPT_RETURN_IF_ERROR(options.Validate());
+  RADIOPT_RETURN_IF_ERROR(ValidateScene(scene, "scene"));
+  RadiositySummary local;
+  RadiositySummary& s = summary ? *summary : local;
+  s = RadiositySummary();
+  s.solver_iterations = 0;
+  s.sweeps = 0;
+  const auto total_start = std::chrono::steady_clock::now();
+
+  RadiositySolution solution;
+  solution.scene_ = scene;
+  solution.parameters_ = LightingParameters::FromScene(scene);
+  solution.channels_ = SceneIsGrey(scene) ? 1 : 3;
+  s.channels = solution.channels_;
+
+  auto setup_start = std::chrono::steady_clock::now();
+  RADIOPT_ASSIGN_OR_RETURN(std::unique_ptr<RayCaster> caster,
+                           MakeEmbreeRayCaster(FlattenTriangles(scene)));
+  solution.caster_ = std::move(caster);
+  solution.forest_ = std::make_shared<ElementForest>(scene);
+  s.setup_time_s = SecondsSince(setup_start);
+
+  RefinementOptions refinement = options.refinement;
+  refinement.threads = options.threads;
+  Refiner refiner(solution.scene_, solution.forest_.get(), solution.caster_.get(), refinement);
+  refiner.LinkLights();
+  solution.light_links_ = refiner.light_links();
+
+  // First linking against the emission alone; later passes see the solve.
+  auto refine_start = std::chrono::steady_clock::now();
+  Eigen::VectorXd estimate(solution.forest_->size());
+  for (int e = 0; e < solution.forest_->size(); ++e)
+    estimate[e] = Luminance(solution.parameters_.surface_exitance_lm_per_m2[(*solution.forest_)[e].surface]);
+  refiner.LinkElements(std::vector<double>(estimate.data(), estimate.data() + estimate.size()));
+  double refine_time = SecondsSince(refine_start);
+  double solve_time = 0.0;
+
+  // Intermediate solves only steer the oracle: a loose tolerance serves.
+  RadiosityOptions pass_options = options;
+  pass_options.tolerance_relative = std::max(options.tolerance_relative, 1e-4);
+  for (int pass = 0; pass < options.max_refinement_passes; ++pass) {
+    solution.transport_ = std::make_shared<TransportOperator>(
+        *solution.forest_, refiner.links(), /*normalize_rows=*/false,
+        refinement.form_factor_quadrature_points, options.threads);
+    auto solve_start = std::chrono::steady_clock::now();
+    RADIOPT_RETURN_IF_ERROR(solution.SolveChannels(pass_options, &s));
+    solve_time += SecondsSince(solve_start);
+    refine_start = std::chrono::steady_clock::now();
+    const Eigen::VectorXd b = solution.ElementRadiosityY();
+    const int64_t refined = refiner.LinkElements(std::vector<double>(b.data(), b.data() + b.size()));
+    refine_time += SecondsSince(refine_start);
+    if (refined == 0) break;
+  }
+
+  // Normalising costs leaves × roots × quadrature point form factors; kAuto
+  // pays it unless that exceeds a budget (large scenes), where it is skipped.
+  constexpr double kAutoNormalizationBudget = 6e7;
+  const double normalization_work = static_cast<double>(solution.forest_->LeafCount()) *
+                                    solution.forest_->root_count() *
+                                    TriangleQuadrature(refinement.form_factor_quadrature_points).size();
+  const bool normalize =
+      options.row_normalization == RowNormalization::kOn ||
+      (options.row_normalization == RowNormalization::kAuto &&
+       normalization_work <= kAutoNormalizationBudget);
+  auto final_start = std::chrono::steady_clock::now();
+  solution.transport_ = std::make_shared<TransportOperator>(
+      *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,
+      options.threads);
+  refine_time += SecondsSince(final_start);
+  auto solve_start = std::chrono::steady_clock::now();
+  RADIOPT_RETURN_IF_ERROR(solution.SolveChannels(options, &s));
+  solve_time += SecondsSince(solve_start);
+
+  const RefinementSummary& r = refiner.summary();
+  s.refinement_passes = r.passes;
+  s.elements = solution.forest_->size();
+  s.leaves = solution.transport_->leaf_count();
+  s.links = solution.transport_->link_count();
+  s.light_links = static_cast<int64_t>(solution.light_links_.size());
+  s.visibility_tests = r.visibility_tests;
+  s.rows_normalized = normalize;
+  s.light_time_s = r.light_time_s;
+  s.refine_time_s = refine_time;
+  s.solve_time_s = solve_time;
+  s.total_time_s = SecondsSince(total_start);
+  return solution;
+}
+
+}  // namespace radiopt

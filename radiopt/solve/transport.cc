@@ -1,0 +1,113 @@
+#include "radiopt/solve/transport.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/form_factor.h"
+
+namespace radiopt {
+
+TransportOperator::TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
+                                     bool normalize_rows, int quadrature_points, int threads)
+    : forest_(forest), threads_(std::max(1, threads)) {
+  const int n = forest.size();
+  leaf_slot_.assign(n, -1);
+  for (int e = 0; e < n; ++e) {
+    if (forest[e].is_leaf()) {
+      leaf_slot_[e] = static_cast<int>(leaves_.size());
+      leaves_.push_back(e);
+    }
+  }
+  // Rows sorted by receiver, then source, so gathering sums in a fixed order.
+  std::vector<int> order(links.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return links[a].receiver != links[b].receiver ? links[a].receiver < links[b].receiver
+                                                  : links[a].source < links[b].source;
+  });
+  Eigen::VectorXd unoccluded_sum = Eigen::VectorXd::Zero(n);
+  for (int k : order) {
+    const Link& link = links[k];
+    unoccluded_sum[link.receiver] += link.form_factor;
+    const double coefficient = link.form_factor * link.visibility;
+    if (!(coefficient > 0.0)) continue;
+    if (receivers_.empty() || receivers_.back() != link.receiver) {
+      receivers_.push_back(link.receiver);
+      row_begin_.push_back(static_cast<int>(sources_.size()));
+    }
+    sources_.push_back(link.source);
+    coefficients_.push_back(coefficient);
+  }
+  row_begin_.push_back(static_cast<int>(sources_.size()));
+
+  normalization_ = Eigen::VectorXd::Ones(leaf_count());
+  if (!normalize_rows) return;
+  const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum);
+  const std::vector<TriangleQuadraturePoint>& rule = TriangleQuadrature(quadrature_points);
+  const int roots = forest.root_count();
+  ParallelFor(leaf_count(), threads_, [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      const Element& leaf = forest[leaves_[k]];
+      double exact = 0.0;
+      for (const TriangleQuadraturePoint& q : rule) {
+        const Vec3 x = PointOnTriangle(leaf.triangle, q.barycentric);
+        double sum = 0.0;
+        for (int r = 0; r < roots; ++r) {
+          if (forest[r].input_triangle == leaf.input_triangle) continue;
+          sum += PointToTriangleFormFactor(x, leaf.unit_normal, forest[r].triangle);
+        }
+        exact += q.weight * sum;
+      }
+      const double s = hierarchical_sum[k];
+      if (s > 0.0 && exact > 0.0) normalization_[k] = exact / s;
+    }
+  }, /*min_chunk=*/8);
+}
+
+Eigen::VectorXd TransportOperator::PullToElements(const Eigen::VectorXd& leaf_values) const {
+  const int n = element_count();
+  Eigen::VectorXd values(n);
+  for (int e = n - 1; e >= 0; --e) {
+    const Element& el = forest_[e];
+    if (el.is_leaf()) {
+      values[e] = leaf_values[leaf_slot_[e]];
+    } else {
+      // Children have equal areas (a quarter each), so the area-weighted
+      // mean is the plain mean.
+      const int c = el.first_child;
+      values[e] = 0.25 * (values[c] + values[c + 1] + values[c + 2] + values[c + 3]);
+    }
+  }
+  return values;
+}
+
+Eigen::VectorXd TransportOperator::PushToLeaves(const Eigen::VectorXd& element_values) const {
+  const int n = element_count();
+  Eigen::VectorXd accumulated(n);
+  for (int e = 0; e < n; ++e) {
+    const int parent = forest_[e].parent;
+    accumulated[e] = element_values[e] + (parent >= 0 ? accumulated[parent] : 0.0);
+  }
+  Eigen::VectorXd leaf_values(leaf_count());
+  for (int k = 0; k < leaf_count(); ++k) leaf_values[k] = accumulated[leaves_[k]];
+  return leaf_values;
+}
+
+void TransportOperator::Apply(const Eigen::VectorXd& leaf_radiosity,
+                              Eigen::VectorXd* leaf_irradiance) const {
+  const Eigen::VectorXd radiosity = PullToElements(leaf_radiosity);
+  Eigen::VectorXd gathered = Eigen::VectorXd::Zero(element_count());
+  const int rows = static_cast<int>(receivers_.size());
+  ParallelFor(rows, threads_, [&](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      double sum = 0.0;
+      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+        sum += coefficients_[k] * radiosity[sources_[k]];
+      gathered[receivers_[r]] = sum;
+    }
+  }, /*min_chunk=*/256);
+  *leaf_irradiance = PushToLeaves(gathered).cwiseProduct(normalization_);
+}
+
+}  // namespace radiopt

@@ -1,0 +1,147 @@
+// radiopt_solve: hierarchical radiosity for a glTF scene, with optional
+// calculation points. Writes DIR/solution.json (schema in the README).
+//
+//   radiopt_solve                       # the bundled default scene
+//   radiopt_solve --scene=room.glb --points=grid.json --out=out/room
+//
+// Exit codes: 0 solved (also when the solver did not reach its tolerance:
+// the summary says so); 1 the scene, points or output failed; 2 bad flags.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "radiopt/base/file_util.h"
+#include "radiopt/base/parallel.h"
+#include "radiopt/output/points_file.h"
+#include "radiopt/output/solution_json.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/radiosity.h"
+
+DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
+              "glTF 2.0 scene (.gltf or .glb).");
+DEFINE_string(out, "out/solve", "Output folder for solution.json (created if missing).");
+DEFINE_string(points, "", "Optional points.json with calculation points.");
+DEFINE_double(bf_threshold, 1e-4,
+              "BF refinement threshold, as a fraction of the radiated flux; in (0, 1).");
+DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
+DEFINE_int32(visibility_samples, 16, "Ray samples per element link; 1..1024.");
+DEFINE_int32(quadrature_points, 3, "Receiver quadrature points per form factor; 1..12.");
+DEFINE_double(tolerance, 1e-7, "Relative residual of the linear solve; in (0, 1).");
+DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linking; 0..100.");
+DEFINE_string(row_normalization, "auto", "Row normalisation: auto, on or off.");
+DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
+DEFINE_bool(verbose, false, "Print the full solver summary.");
+
+namespace {
+
+// Every flag check, so a bad command line fails before any work is done.
+bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
+  auto fail = [&](const std::string& message) {
+    *error = message;
+    return false;
+  };
+  if (FLAGS_scene.empty()) return fail("--scene must name a glTF file");
+  if (FLAGS_out.empty()) return fail("--out must name a folder");
+  if (!(FLAGS_bf_threshold > 0 && FLAGS_bf_threshold < 1))
+    return fail("--bf_threshold=" + std::to_string(FLAGS_bf_threshold) + " must be in (0, 1)");
+  if (!(FLAGS_min_element_area > 0) || !std::isfinite(FLAGS_min_element_area))
+    return fail("--min_element_area=" + std::to_string(FLAGS_min_element_area) + " must be > 0");
+  if (FLAGS_visibility_samples < 1 || FLAGS_visibility_samples > 1024)
+    return fail("--visibility_samples=" + std::to_string(FLAGS_visibility_samples) +
+                " must be in 1..1024");
+  if (FLAGS_quadrature_points < 1 || FLAGS_quadrature_points > 12)
+    return fail("--quadrature_points=" + std::to_string(FLAGS_quadrature_points) +
+                " must be in 1..12");
+  if (!(FLAGS_tolerance > 0 && FLAGS_tolerance < 1))
+    return fail("--tolerance=" + std::to_string(FLAGS_tolerance) + " must be in (0, 1)");
+  if (FLAGS_max_refinement_passes < 0 || FLAGS_max_refinement_passes > 100)
+    return fail("--max_refinement_passes=" + std::to_string(FLAGS_max_refinement_passes) +
+                " must be in 0..100");
+  if (FLAGS_threads < 0 || FLAGS_threads > 1024)
+    return fail("--threads=" + std::to_string(FLAGS_threads) + " must be in 0..1024");
+  if (FLAGS_row_normalization == "auto") {
+    options->row_normalization = radiopt::RowNormalization::kAuto;
+  } else if (FLAGS_row_normalization == "on") {
+    options->row_normalization = radiopt::RowNormalization::kOn;
+  } else if (FLAGS_row_normalization == "off") {
+    options->row_normalization = radiopt::RowNormalization::kOff;
+  } else {
+    return fail("--row_normalization=" + FLAGS_row_normalization + " must be auto, on or off");
+  }
+  options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
+  options->refinement.min_element_area_m2 = FLAGS_min_element_area;
+  options->refinement.visibility.samples = FLAGS_visibility_samples;
+  options->refinement.form_factor_quadrature_points = FLAGS_quadrature_points;
+  options->tolerance_relative = FLAGS_tolerance;
+  options->max_refinement_passes = FLAGS_max_refinement_passes;
+  options->threads = FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [accuracy flags]");
+  gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
+  if (argc > 1) {
+    std::cerr << "radiopt_solve: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
+    return 2;
+  }
+  radiopt::RadiosityOptions options;
+  std::string flag_error;
+  if (!ValidateFlags(&options, &flag_error)) {
+    std::cerr << "radiopt_solve: " << flag_error << "\n";
+    return 2;
+  }
+
+  radiopt::StatusOr<radiopt::Scene> scene = radiopt::ReadGltfScene(FLAGS_scene);
+  if (!scene.ok()) {
+    std::cerr << scene.status().message() << "\n";
+    return 1;
+  }
+  std::vector<radiopt::CalculationPoint> points;
+  if (!FLAGS_points.empty()) {
+    radiopt::StatusOr<std::vector<radiopt::CalculationPoint>> read = radiopt::ReadPointsFile(FLAGS_points);
+    if (!read.ok()) {
+      std::cerr << read.status().message() << "\n";
+      return 1;
+    }
+    points = std::move(read).value();
+  }
+
+  radiopt::RadiositySummary summary;
+  radiopt::StatusOr<radiopt::RadiositySolution> solution =
+      radiopt::SolveRadiosity(*scene, options, &summary);
+  if (!solution.ok()) {
+    std::cerr << FLAGS_scene << ": " << solution.status() << "\n";
+    return 1;
+  }
+  std::vector<radiopt::PointIlluminance> illuminance;
+  if (!points.empty()) {
+    radiopt::CalculationPointOptions point_options;
+    point_options.threads = options.threads;
+    radiopt::StatusOr<std::vector<radiopt::PointIlluminance>> computed =
+        radiopt::ComputePointIlluminance(*solution, points, point_options);
+    if (!computed.ok()) {
+      std::cerr << FLAGS_points << ": " << computed.status() << "\n";
+      return 1;
+    }
+    illuminance = std::move(computed).value();
+  }
+
+  const std::string path = FLAGS_out + "/solution.json";
+  radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
+  if (written.ok()) written = radiopt::WriteSolutionJson(path, *solution, summary, illuminance);
+  if (!written.ok()) {
+    std::cerr << "radiopt_solve: " << written << "\n";
+    return 1;
+  }
+  std::cerr << (FLAGS_verbose ? summary.FullReport() : summary.BriefReport() + "\n");
+  std::cout << "wrote " << path << "\n";
+  return 0;
+}
