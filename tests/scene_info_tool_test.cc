@@ -73,7 +73,8 @@ TEST(SceneInfoTool, RejectsEveryBadFile) {
     const ToolRun run = RunTool({"--scene=" + entry.path().string()});
     EXPECT_EQ(run.exit_code, 1) << name << " (-1 means it crashed)\nstderr: " << run.err;
     EXPECT_NE(run.err.find(name + ": "), std::string::npos)
-        << name << ": stderr does not name the file:\n" << run.err;
+        << name << ": stderr does not name the file:\n"
+        << run.err;
     EXPECT_TRUE(run.out.empty()) << name << ": printed a summary for a bad file:\n" << run.out;
   }
   EXPECT_GE(files, 18);

@@ -70,8 +70,7 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
   std::printf("\ncameras (%zu):\n", scene.cameras.size());
   for (const radiopt::Camera& c : scene.cameras) {
     std::printf("  %s: at %s m, forward %s, up %s, yfov %.3f rad", c.name.c_str(),
-                Vec(c.position_m).c_str(), Vec(c.forward).c_str(), Vec(c.up).c_str(),
-                c.yfov_rad);
+                Vec(c.position_m).c_str(), Vec(c.forward).c_str(), Vec(c.up).c_str(), c.yfov_rad);
     if (c.aspect_ratio > 0.0) std::printf(", aspect %.3f", c.aspect_ratio);
     std::printf("\n");
   }

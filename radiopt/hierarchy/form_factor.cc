@@ -7,11 +7,12 @@ namespace radiopt {
 namespace {
 
 // x counts as lying in the source's plane when its height above it is below
-// this fraction of its distance to the source's first vertex plus the
-// length of the first edge (an elevation of ~1e-10 rad). Rounding of coordinates is ~1e-16 relative, so coplanar
-// points land well inside; points above the tolerance are far enough from
-// the plane that the cross products of the contour integral keep ~6
-// significant digits even right next to an edge.
+// this fraction of (its distance to the source's first vertex plus the
+// length of the first edge): an elevation of ~1e-10 rad. Coordinates round
+// at ~1e-16 relative, so coplanar points land well inside; points above the
+// tolerance are far enough from the plane that the cross products of the
+// contour integral keep ~6 significant digits even right next to an edge,
+// and F is continuous across the threshold (tested to O(offset)).
 constexpr double kPlaneTolerance = 1e-10;
 
 // In the in-plane limit, a vertex closer to x than this fraction of the
@@ -44,12 +45,18 @@ inline double EdgeAngle(double s, double c) {
   const bool big = lo > 0.66 * hi;
   const double x = (big ? lo - hi : lo) / (big ? lo + hi : hi);
   const double z = x * x;
-  const double p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z -
-                     7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
-                   6.485021904942025371773e1;
-  const double q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z +
-                     4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
-                   1.945506571482613964425e2;
+  // Horner forms of P(z) (degree 4) and Q(z) (monic, degree 5).
+  constexpr double kP[5] = {-8.750608600031904122785e-1, -1.615753718733365076637e1,
+                            -7.500855792314704667340e1, -1.228866684490136173410e2,
+                            -6.485021904942025371773e1};
+  constexpr double kQ[5] = {2.485846490142306297962e1, 1.650270098316988542046e2,
+                            4.328810604912902668951e2, 4.853903996359136964868e2,
+                            1.945506571482613964425e2};
+  double p = kP[0], q = z + kQ[0];
+  for (int i = 1; i < 5; ++i) {
+    p = p * z + kP[i];
+    q = q * z + kQ[i];
+  }
   double a = (x + x * z * p / q) + (big ? 0.25 * kPi + 0.5 * kMoreBits : 0.0);
   a = s > abs_c ? (0.5 * kPi - a) + kMoreBits : a;
   return c < 0.0 ? (kPi - a) + 2.0 * kMoreBits : a;
@@ -152,8 +159,7 @@ inline double InPlaneLimit(const Vec3& x, const Vec3& n, const Vec3* v, int coun
   u /= std::sqrt(u_norm2);
   double extent2 = 0.0;
   for (int k = 0; k < count; ++k) extent2 = std::max(extent2, (v[k] - x).squaredNorm());
-  const InPlaneLimitEdgeTerm edge{
-      n, u, kCoincidenceTolerance * kCoincidenceTolerance * extent2};
+  const InPlaneLimitEdgeTerm edge{n, u, kCoincidenceTolerance * kCoincidenceTolerance * extent2};
   return ClippedContourSum(x, n, v, count, edge);
 }
 
@@ -310,8 +316,7 @@ std::vector<TriangleQuadraturePoint> BuildRule(int points) {
     default:  // 12
       AddOrbit3(&rule, 0.50142650965817915742, 0.116786275726379366030);
       AddOrbit3(&rule, 0.87382197101699554332, 0.050844906370206816921);
-      AddOrbit6(&rule, 0.05314504984481694735, 0.31035245103378440542,
-                0.082851075618373575194);
+      AddOrbit6(&rule, 0.05314504984481694735, 0.31035245103378440542, 0.082851075618373575194);
       break;
   }
   return Normalised(std::move(rule));
@@ -360,10 +365,9 @@ double TriangleToTriangleFormFactor(const Triangle& receiver, const Vec3& receiv
   // Whole-pair rejection, exact by convexity: if no receiver vertex is
   // above the source's plane no quadrature point is. (Borderline pairs fall
   // through; the point factor handles them.)
-  const double receiver_height =
-      std::max({(receiver.p0 - source.p0).dot(source_unit_normal),
-                (receiver.p1 - source.p0).dot(source_unit_normal),
-                (receiver.p2 - source.p0).dot(source_unit_normal)});
+  const double receiver_height = std::max({(receiver.p0 - source.p0).dot(source_unit_normal),
+                                           (receiver.p1 - source.p0).dot(source_unit_normal),
+                                           (receiver.p2 - source.p0).dot(source_unit_normal)});
   if (!(receiver_height > 0.0)) return 0.0;
   // Every quadrature point lies in the receiver's plane, so the source is
   // clipped to its front once per pair rather than once per point.

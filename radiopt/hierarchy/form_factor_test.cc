@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <utility>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace radiopt {
@@ -42,10 +42,9 @@ double HowellC11(double a, double b, double c) {
 double HowellC14(double w, double h, double l) {
   const double W = w / l, H = h / l;
   const double W2 = W * W, H2 = H * H, R = std::sqrt(W2 + H2);
-  const double log_term =
-      std::log((1.0 + W2) * (1.0 + H2) / (1.0 + W2 + H2)) +
-      W2 * std::log(W2 * (1.0 + W2 + H2) / ((1.0 + W2) * (W2 + H2))) +
-      H2 * std::log(H2 * (1.0 + H2 + W2) / ((1.0 + H2) * (H2 + W2)));
+  const double log_term = std::log((1.0 + W2) * (1.0 + H2) / (1.0 + W2 + H2)) +
+                          W2 * std::log(W2 * (1.0 + W2 + H2) / ((1.0 + W2) * (W2 + H2))) +
+                          H2 * std::log(H2 * (1.0 + H2 + W2) / ((1.0 + H2) * (H2 + W2)));
   return (W * std::atan(1.0 / W) + H * std::atan(1.0 / H) - R * std::atan(1.0 / R) +
           0.25 * log_term) /
          (kPi * W);
@@ -74,7 +73,8 @@ double SetToSetFormFactor(const std::vector<Triangle>& receivers,
                           const std::vector<Triangle>& sources, int points) {
   double sum = 0.0, area = 0.0;
   for (const Triangle& r : receivers) {
-    for (const Triangle& s : sources) sum += r.AreaM2() * TriangleToTriangleFormFactor(r, s, points);
+    for (const Triangle& s : sources)
+      sum += r.AreaM2() * TriangleToTriangleFormFactor(r, s, points);
     area += r.AreaM2();
   }
   return sum / area;
@@ -194,10 +194,9 @@ TEST(PointToPolygonFormFactor, CentreBelowSquareMatchesHowellB3) {
       const double f = PointToPolygonFormFactor(Vec3::Zero(), Vec3::UnitZ(), v, 4);
       EXPECT_NEAR(f, expected, 1e-9) << "side " << side << " height " << height;
       // The two-triangle split gives the same value.
-      const double f2 = PointToTriangleFormFactor(Vec3::Zero(), Vec3::UnitZ(),
-                                                  Triangle{v[0], v[1], v[2]}) +
-                        PointToTriangleFormFactor(Vec3::Zero(), Vec3::UnitZ(),
-                                                  Triangle{v[0], v[2], v[3]});
+      const double f2 =
+          PointToTriangleFormFactor(Vec3::Zero(), Vec3::UnitZ(), Triangle{v[0], v[1], v[2]}) +
+          PointToTriangleFormFactor(Vec3::Zero(), Vec3::UnitZ(), Triangle{v[0], v[2], v[3]});
       EXPECT_NEAR(f2, expected, 1e-9) << "side " << side << " height " << height;
     }
   }
@@ -332,11 +331,11 @@ TEST(PointToPolygonFormFactor, PointOnSharedEdgeGivesTheLimitFromTheReceiver) {
 
 TEST(PointToPolygonFormFactor, PointOnEdgeIsFiniteAndContinuousForAnyDihedralAngle) {
   // Receiver planes through the floor's edge y = z = 0 at dihedral angle
-  // phi to the floor; x on the edge (at the middle, at a point not on any
-  // quadrature-friendly fraction, and at both vertices).
+  // phi to the floor; x on the edge (at its middle, at an arbitrary point
+  // and at both vertices).
   for (double phi_deg : {10.0, 45.0, 90.0, 120.0, 170.0}) {
     const double phi = phi_deg * kPi / 180.0;
-    const Vec3 u(0, std::cos(phi), std::sin(phi));       // Into the receiver.
+    const Vec3 u(0, std::cos(phi), std::sin(phi));          // Into the receiver.
     const Vec3 n = Vec3(0, std::sin(phi), -std::cos(phi));  // Its normal (faces the floor).
     for (const Vec3& x : {Vec3(0.5, 0, 0), Vec3(0.7310001, 0, 0), Vec3(0, 0, 0), Vec3(1, 0, 0)}) {
       for (const Triangle& t : Floor()) {
@@ -396,8 +395,8 @@ TEST(TriangleToTriangleFormFactor, PerpendicularSquaresSharingAnEdgeMatchHowellC
   double error12 = 0.0;
   for (const RuleCase& c : kRules) {
     const double f = SetToSetFormFactor(Wall(), Floor(), c.points);
-    std::printf("perpendicular squares, %2d points: F = %.6f, relative error %+.2e\n", c.points,
-                f, f / expected - 1.0);
+    std::printf("perpendicular squares, %2d points: F = %.6f, relative error %+.2e\n", c.points, f,
+                f / expected - 1.0);
     if (c.points == 12) error12 = f / expected - 1.0;
   }
   EXPECT_NEAR(error12, 0.0, 5e-3) << "12 points";
@@ -448,8 +447,8 @@ TEST(TriangleToTriangleFormFactor, RowsOfClosedEnclosuresSumToOne) {
         for (size_t j = 0; j < tris.size(); ++j)
           if (j != i) row += TriangleToTriangleFormFactor(tris[i], tris[j], c.points);
         worst = std::max(worst, std::abs(row - 1.0));
-        EXPECT_NEAR(row, 1.0, 1e-9) << "enclosure " << e << " receiver " << i << ", "
-                                    << c.points << " points";
+        EXPECT_NEAR(row, 1.0, 1e-9)
+            << "enclosure " << e << " receiver " << i << ", " << c.points << " points";
       }
       std::printf("enclosure %zu (%zu triangles), %2d points: max |row sum - 1| = %.1e\n", e,
                   tris.size(), c.points, worst);
@@ -526,8 +525,8 @@ TEST(TriangleToTriangleFormFactor, IsReciprocalForSeparatedPairs) {
       EXPECT_LT(rel, c.tolerance) << c.name << " pair " << pairs << ": A_i F_ij = " << ab
                                   << ", A_j F_ji = " << ba;
     }
-    std::printf("reciprocity, %s pairs (%d), 12 points: max relative error %.1e\n", c.name,
-                pairs, worst);
+    std::printf("reciprocity, %s pairs (%d), 12 points: max relative error %.1e\n", c.name, pairs,
+                worst);
   }
 }
 
@@ -580,9 +579,10 @@ TEST(TriangleToTriangleFormFactor, ReciprocityAtSharedEdgesConvergesUnderSubdivi
     worst_split = std::max(worst_split, split);
     EXPECT_LT(split, 1e-3) << "pair " << pairs;
   }
-  std::printf("reciprocity at shared edges (%d pairs), 12 points: max relative error %.1e "
-              "unsplit, %.1e with receivers split 4 levels\n",
-              pairs, worst_single, worst_split);
+  std::printf(
+      "reciprocity at shared edges (%d pairs), 12 points: max relative error %.1e "
+      "unsplit, %.1e with receivers split 4 levels\n",
+      pairs, worst_single, worst_split);
 }
 
 TEST(TriangleToTriangleFormFactor, PrecomputedNormalsGiveTheSameValue) {

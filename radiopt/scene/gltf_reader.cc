@@ -2,6 +2,7 @@
 
 #include <tiny_gltf.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -16,8 +17,6 @@
 #include <sstream>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace radiopt {
 namespace {
@@ -206,8 +205,8 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
     ok = binary ? loader.LoadBinaryFromMemory(model, &err, &warn, bytes.data(), length,
                                               fs_context.base_dir)
                 : loader.LoadASCIIFromString(model, &err, &warn,
-                                             reinterpret_cast<const char*>(bytes.data()),
-                                             length, fs_context.base_dir);
+                                             reinterpret_cast<const char*>(bytes.data()), length,
+                                             fs_context.base_dir);
   } catch (const std::exception& e) {
     ok = false;
     err += e.what();
@@ -251,26 +250,37 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
 int ComponentSizeBytes(int component_type) {
   switch (component_type) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+      return 8;
   }
   return 0;
 }
 
 int ComponentCount(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    case TINYGLTF_TYPE_MAT2: return 4;
-    case TINYGLTF_TYPE_MAT3: return 9;
-    case TINYGLTF_TYPE_MAT4: return 16;
+    case TINYGLTF_TYPE_SCALAR:
+      return 1;
+    case TINYGLTF_TYPE_VEC2:
+      return 2;
+    case TINYGLTF_TYPE_VEC3:
+      return 3;
+    case TINYGLTF_TYPE_VEC4:
+      return 4;
+    case TINYGLTF_TYPE_MAT2:
+      return 4;
+    case TINYGLTF_TYPE_MAT3:
+      return 9;
+    case TINYGLTF_TYPE_MAT4:
+      return 16;
   }
   return 0;
 }
@@ -364,7 +374,8 @@ Vec3 ReadFloat3(const ElementView& v, size_t i) {
 uint32_t ReadIndex(const ElementView& v, size_t i) {
   const unsigned char* p = v.data + i * v.stride_bytes;
   switch (v.component_type) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return *p;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
       uint16_t x;
       std::memcpy(&x, p, 2);
@@ -380,13 +391,20 @@ uint32_t ReadIndex(const ElementView& v, size_t i) {
 
 const char* ModeName(int mode) {
   switch (mode) {
-    case TINYGLTF_MODE_POINTS: return "POINTS";
-    case TINYGLTF_MODE_LINE: return "LINES";
-    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
-    case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
-    case TINYGLTF_MODE_TRIANGLES: return "TRIANGLES";
-    case TINYGLTF_MODE_TRIANGLE_STRIP: return "TRIANGLE_STRIP";
-    case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
+    case TINYGLTF_MODE_POINTS:
+      return "POINTS";
+    case TINYGLTF_MODE_LINE:
+      return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP:
+      return "LINE_LOOP";
+    case TINYGLTF_MODE_LINE_STRIP:
+      return "LINE_STRIP";
+    case TINYGLTF_MODE_TRIANGLES:
+      return "TRIANGLES";
+    case TINYGLTF_MODE_TRIANGLE_STRIP:
+      return "TRIANGLE_STRIP";
+    case TINYGLTF_MODE_TRIANGLE_FAN:
+      return "TRIANGLE_FAN";
   }
   return "unknown";
 }
@@ -570,8 +588,7 @@ std::optional<Mat4> LocalTransform(const tinygltf::Node& node, std::string* erro
       return std::nullopt;
     }
     // glTF stores x, y, z, w; Eigen's constructor takes w first.
-    q = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1],
-                           node.rotation[2]);
+    q = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
     const double norm = q.norm();
     if (!std::isfinite(norm) || norm < 1e-12) {
       *error = "rotation quaternion is zero or not finite";
@@ -597,7 +614,8 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
                              Problems* problems) {
   RadioptExtras out;
   if (!node.extras.IsObject()) return out;
-  auto read_number = [&](const tinygltf::Value& v, const std::string& key) -> std::optional<double> {
+  auto read_number = [&](const tinygltf::Value& v,
+                         const std::string& key) -> std::optional<double> {
     if (!v.IsNumber()) {
       problems->Add(node_label, key + " must be a number");
       return std::nullopt;
@@ -678,13 +696,13 @@ class Reader {
           ext->second.Has("emissiveStrength")) {
         const tinygltf::Value& v = ext->second.Get("emissiveStrength");
         if (!v.IsNumber()) {
-          problems_->Add(m.source, std::string(kExtEmissiveStrength) +
-                                       ".emissiveStrength must be a number");
+          problems_->Add(m.source,
+                         std::string(kExtEmissiveStrength) + ".emissiveStrength must be a number");
         } else {
           strength = v.GetNumberAsDouble();
           if (!(strength >= 0.0) || !std::isfinite(strength)) {
-            problems_->Add(m.source, "emissive strength " + Num(strength) +
-                                         " must be finite and >= 0");
+            problems_->Add(m.source,
+                           "emissive strength " + Num(strength) + " must be finite and >= 0");
             strength = 0.0;
           }
         }
@@ -878,8 +896,9 @@ class Reader {
     s.name = !node.name.empty() ? node.name : mesh.name;
     s.source = node_label + " (" + Label("mesh", node.mesh, mesh.name) + ")";
     if (s.name.empty()) {
-      problems_->Add(s.source, "a mesh node needs a name (name the node or its mesh): it names "
-                               "the surface group");
+      problems_->Add(s.source,
+                     "a mesh node needs a name (name the node or its mesh): it names "
+                     "the surface group");
     }
     if (!meshes_[node.mesh]) meshes_[node.mesh] = ReadMesh(model_, node.mesh, problems_);
     const MeshGeometry& geometry = *meshes_[node.mesh];
@@ -918,8 +937,9 @@ class Reader {
       return;
     }
     if (gl.type != "point" && gl.type != "spot") {
-      problems_->Add(l.source, "unknown light type '" + gl.type + "' (radiopt reads point and "
-                               "spot lights)");
+      problems_->Add(l.source, "unknown light type '" + gl.type +
+                                   "' (radiopt reads point and "
+                                   "spot lights)");
       return;
     }
     l.type = gl.type == "spot" ? LightType::kSpot : LightType::kPoint;
@@ -958,8 +978,8 @@ class Reader {
     } else if (extras.exponent) {
       l.exponent = *extras.exponent;
       if (!(l.exponent >= 0.0) || !std::isfinite(l.exponent)) {
-        problems_->Add(l.source, "extras.radiopt.exponent " + Num(l.exponent) +
-                                     " must be finite and >= 0");
+        problems_->Add(l.source,
+                       "extras.radiopt.exponent " + Num(l.exponent) + " must be finite and >= 0");
         ok = false;
       }
       l.flux_lm = 2.0 * kPi * intensity_cd / (l.exponent + 1.0);
@@ -985,10 +1005,9 @@ class Reader {
     const tinygltf::Node& node = model_.nodes[node_index];
     const int ci = node.camera;
     if (ci < 0 || ci >= static_cast<int>(model_.cameras.size())) {
-      problems_->Add(NodeLabel(node_index), "camera " + std::to_string(ci) +
-                                                " does not exist (the file has " +
-                                                std::to_string(model_.cameras.size()) +
-                                                " cameras)");
+      problems_->Add(NodeLabel(node_index),
+                     "camera " + std::to_string(ci) + " does not exist (the file has " +
+                         std::to_string(model_.cameras.size()) + " cameras)");
       return;
     }
     const tinygltf::Camera& gc = model_.cameras[ci];

@@ -57,11 +57,13 @@ void ExpectRejected(const std::string& file, StatusCode code,
       << scene.status().message();
   const std::string& message = scene.status().message();
   EXPECT_EQ(message.find('\n'), std::string::npos)
-      << file << " should have exactly one problem, got:\n" << message;
+      << file << " should have exactly one problem, got:\n"
+      << message;
   EXPECT_EQ(message.rfind(path, 0), 0u) << "message must start with the path: " << message;
   for (const std::string& part : parts)
     EXPECT_NE(message.find(part), std::string::npos)
-        << file << ": message lacks \"" << part << "\":\n" << message;
+        << file << ": message lacks \"" << part << "\":\n"
+        << message;
 }
 
 constexpr StatusCode kInvalid = StatusCode::kInvalidArgument;
@@ -86,7 +88,8 @@ TEST(GltfBadCorpus, BufferTooShortForView) {
 TEST(GltfBadCorpus, AccessorOutOfRange) {
   ExpectRejected("accessor_out_of_range.gltf", kInvalid,
                  {"accessor_out_of_range.gltf: accessor 0 'floor_positions' (POSITION of mesh 0 "
-                  "'floor_mesh' primitive 0): out of range", "100 elements"});
+                  "'floor_mesh' primitive 0): out of range",
+                  "100 elements"});
 }
 TEST(GltfBadCorpus, IndexBeyondVertexCount) {
   ExpectRejected("index_out_of_range.gltf", kInvalid,
@@ -195,16 +198,32 @@ TEST(GltfBadCorpus, PositionNotFloat) {
 
 // Each file in testdata/bad has a test above, and the corpus is complete.
 TEST(GltfBadCorpus, EveryFileHasATest) {
-  const std::set<std::string> tested = {
-      "truncated_json.gltf", "not_json.gltf", "missing_buffer.gltf", "short_buffer.gltf",
-      "accessor_out_of_range.gltf", "index_out_of_range.gltf", "lines_mode.gltf",
-      "nan_vertex.gltf", "reflectance_negative.gltf", "reflectance_above_one.gltf",
-      "negative_emissive_strength.gltf", "degenerate_triangles.gltf", "unknown_light_type.gltf",
-      "directional_light.gltf", "duplicate_surface_names.gltf", "missing_material.gltf",
-      "unnamed_mesh_node.gltf", "mixed_materials.gltf", "unknown_extras_key.gltf",
-      "extras_not_object.gltf", "negative_spot_exponent.gltf", "zero_luminance_light.gltf",
-      "truncated.glb", "node_cycle.gltf", "orthographic_camera.gltf",
-      "position_not_float.gltf"};
+  const std::set<std::string> tested = {"truncated_json.gltf",
+                                        "not_json.gltf",
+                                        "missing_buffer.gltf",
+                                        "short_buffer.gltf",
+                                        "accessor_out_of_range.gltf",
+                                        "index_out_of_range.gltf",
+                                        "lines_mode.gltf",
+                                        "nan_vertex.gltf",
+                                        "reflectance_negative.gltf",
+                                        "reflectance_above_one.gltf",
+                                        "negative_emissive_strength.gltf",
+                                        "degenerate_triangles.gltf",
+                                        "unknown_light_type.gltf",
+                                        "directional_light.gltf",
+                                        "duplicate_surface_names.gltf",
+                                        "missing_material.gltf",
+                                        "unnamed_mesh_node.gltf",
+                                        "mixed_materials.gltf",
+                                        "unknown_extras_key.gltf",
+                                        "extras_not_object.gltf",
+                                        "negative_spot_exponent.gltf",
+                                        "zero_luminance_light.gltf",
+                                        "truncated.glb",
+                                        "node_cycle.gltf",
+                                        "orthographic_camera.gltf",
+                                        "position_not_float.gltf"};
   std::set<std::string> present;
   for (const auto& entry : fs::directory_iterator(kBad)) {
     const std::string ext = entry.path().extension().string();
@@ -493,8 +512,8 @@ const std::vector<Vec3> kSquare = {{0, 0, 0}, {1, 0, 0}, {1, 0, -1}, {0, 0, -1}}
 const std::vector<uint16_t> kSquareIndices = {0, 1, 2, 0, 2, 3};
 
 void ExpectNear(const Vec3& got, const Vec3& want, double tol, const std::string& what) {
-  EXPECT_LE((got - want).norm(), tol) << what << ": got " << got.transpose() << ", want "
-                                      << want.transpose();
+  EXPECT_LE((got - want).norm(), tol)
+      << what << ": got " << got.transpose() << ", want " << want.transpose();
 }
 
 // Parent T(1,0,0) R_y(90°) S(2) over child T(0,1,0): world = Tp Rp Sp Tc v.
@@ -595,7 +614,10 @@ TEST(GltfReader, SpotExponentFittedToCone) {
                 {"type", "spot"},
                 {"intensity", 800.0},
                 {"spot", {{"innerConeAngle", 0.1}, {"outerConeAngle", 0.5}}}},
-               {{"name", "default_cone"}, {"type", "spot"}, {"intensity", 100.0}, {"spot", json::object()}}});
+               {{"name", "default_cone"},
+                {"type", "spot"},
+                {"intensity", 100.0},
+                {"spot", json::object()}}});
   const double s = std::sqrt(0.5);
   // Rotation -90° about x turns -Z into -Y: the spots point down.
   g.AddNode({{"name", "Cone"},
@@ -643,8 +665,8 @@ TEST(GltfReader, SpotExponentFromExtrasAndPointLight) {
              {"rotation", {-std::sqrt(0.5), 0, 0, std::sqrt(0.5)}},
              {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}},
              {"extras", {{"radiopt", {{"exponent", 20}, {"luminous_efficacy_lm_per_w", 90}}}}}});
-  g.AddNode({{"translation", {0, 2, 0}},
-             {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+  g.AddNode(
+      {{"translation", {0, 2, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
   const StatusOr<Scene> scene =
       ReadGltfScene(g.Write(dir, "lights.gltf", TinyGltf::BufferIn::kBase64));
   ASSERT_TRUE(scene.ok()) << scene.status();
