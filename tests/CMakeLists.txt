@@ -2,7 +2,9 @@
 file(GLOB tool_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 if(tool_test_sources)
   add_executable(tools_test ${tool_test_sources})
-  target_link_libraries(tools_test PRIVATE radiopt::radiopt GTest::gtest GTest::gtest_main)
+  target_link_libraries(tools_test PRIVATE radiopt::radiopt nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main)
+  target_include_directories(tools_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(tools_test PRIVATE
     RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata"
     RADIOPT_TOOLS_DIR="$<TARGET_FILE_DIR:tool_radiopt_scene_info>")

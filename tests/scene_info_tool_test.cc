@@ -1,7 +1,10 @@
 // Runs the radiopt_scene_info binary as a user would: on the default scene,
 // on every file of the bad-input corpus, and with bad command lines.
 #include <gtest/gtest.h>
+
+#include "tests/tool_runner.h"
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -14,35 +17,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kTool = std::string(RADIOPT_TOOLS_DIR) + "/radiopt_scene_info";
+const std::string kTool = radiopt_testing::ToolPath("radiopt_scene_info");
 const std::string kTestdata = RADIOPT_TESTDATA_DIR;
 
-struct ToolRun {
-  int exit_code = -1;  // -1: did not exit normally (crashed).
-  std::string out, err;
-};
+using radiopt_testing::ToolRun;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-// Arguments are single-quoted for the shell; none of ours contains a quote.
 ToolRun RunTool(const std::vector<std::string>& args) {
-  static int counter = 0;
-  const fs::path dir = fs::temp_directory_path() / "radiopt_scene_info_tool_test";
-  fs::create_directories(dir);
-  const fs::path out = dir / ("out" + std::to_string(counter) + ".txt");
-  const fs::path err = dir / ("err" + std::to_string(counter++) + ".txt");
-  std::string command = "'" + kTool + "'";
-  for (const std::string& a : args) command += " '" + a + "'";
-  command += " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
-  const int status = std::system(command.c_str());
-  ToolRun run;
-  if (status != -1 && WIFEXITED(status)) run.exit_code = WEXITSTATUS(status);
-  run.out = Slurp(out);
-  run.err = Slurp(err);
-  return run;
+  return radiopt_testing::RunTool(kTool, args);
 }
 
 TEST(SceneInfoTool, DescribesTheDefaultScene) {

@@ -32,7 +32,7 @@ DEFINE_int32(visibility_samples, 16, "Ray samples per element link; 1..1024.");
 DEFINE_int32(quadrature_points, 3, "Receiver quadrature points per form factor; 1..12.");
 DEFINE_double(tolerance, 1e-7, "Relative residual of the linear solve; in (0, 1).");
 DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linking; 0..100.");
-DEFINE_string(row_normalization, "auto", "Row normalisation: auto, on or off.");
+DEFINE_bool(normalize_rows, true, "Normalise each leaf's row sum to its exact unoccluded value.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
 
@@ -63,15 +63,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
                 " must be in 0..100");
   if (FLAGS_threads < 0 || FLAGS_threads > 1024)
     return fail("--threads=" + std::to_string(FLAGS_threads) + " must be in 0..1024");
-  if (FLAGS_row_normalization == "auto") {
-    options->row_normalization = radiopt::RowNormalization::kAuto;
-  } else if (FLAGS_row_normalization == "on") {
-    options->row_normalization = radiopt::RowNormalization::kOn;
-  } else if (FLAGS_row_normalization == "off") {
-    options->row_normalization = radiopt::RowNormalization::kOff;
-  } else {
-    return fail("--row_normalization=" + FLAGS_row_normalization + " must be auto, on or off");
-  }
+  options->normalize_rows = FLAGS_normalize_rows;
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
   options->refinement.visibility.samples = FLAGS_visibility_samples;

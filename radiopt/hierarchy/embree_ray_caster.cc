@@ -29,13 +29,20 @@ constexpr size_t kChunkRays = 1024;
 
 const char* RtcErrorName(RTCError code) {
   switch (code) {
-    case RTC_ERROR_NONE: return "no error";
-    case RTC_ERROR_UNKNOWN: return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-    case RTC_ERROR_CANCELLED: return "cancelled";
+    case RTC_ERROR_NONE:
+      return "no error";
+    case RTC_ERROR_UNKNOWN:
+      return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "unsupported CPU";
+    case RTC_ERROR_CANCELLED:
+      return "cancelled";
   }
   return "unrecognised error code";
 }
@@ -197,8 +204,8 @@ class EmbreeRayCaster final : public RayCaster {
         rays.push_back(ray);
       }
       if (rays.empty()) continue;
-      rtcOccluded1M(scene_.get(), &context.base, rays.data(), static_cast<unsigned int>(rays.size()),
-                    sizeof(RTCRay));
+      rtcOccluded1M(scene_.get(), &context.base, rays.data(),
+                    static_cast<unsigned int>(rays.size()), sizeof(RTCRay));
       // Embree marks an occluded ray by setting tfar to -inf.
       for (const RTCRay& ray : rays) {
         if (ray.tfar < 0.0f) (*occluded)[ray.id] = true;

@@ -35,12 +35,12 @@
 //   double g = TriangleToTriangleFormFactor(a.triangle, a.unit_normal,
 //                                           b.triangle, b.unit_normal, 7);
 //
-// Cost (Release, x86-64 without FMA, 2.1 GHz, CPU time; see
-// form_factor_benchmark.cc): ~75 ns per point-to-triangle factor, and
-// TriangleToTriangleFormFactor with cached normals ~70 / 170 / 370 / 620 ns
-// at 1 / 3 / 7 / 12 points (the source is clipped to the receiver's plane
-// once per pair; each point then costs one angle per clipped edge). No heap
-// allocation anywhere.
+// Cost (Release, x86-64 without FMA, 2.1 GHz, CPU time on a shared machine,
+// ±30 %; see form_factor_benchmark.cc): ~60 ns per point-to-triangle
+// factor, and TriangleToTriangleFormFactor with cached normals ~70 / 170 /
+// 370 / 620 ns at 1 / 3 / 7 / 12 points (the source is clipped to the
+// receiver's plane once per pair; each point then costs one angle per
+// clipped edge). No heap allocation anywhere.
 //
 // Units: form factors are dimensionless; lengths in metres.
 // Thread safety: all functions are pure (TriangleQuadrature's tables are

@@ -59,6 +59,9 @@ void AxisAngleRange(const Vec3& origin, const Vec3& axis, const Triangle& t, dou
   *cos_max_angle = cmin;
 }
 
+// Rays that first probe a link's visibility.
+constexpr int kProbeRays = 4;
+
 }  // namespace
 
 Status RefinementOptions::Validate() const {
@@ -296,15 +299,29 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     }
     // Visibility only for the links that stay.
     auto vis_start = std::chrono::steady_clock::now();
+    VisibilityOptions probe = options_.visibility;
+    probe.samples = std::min(options_.visibility.samples, kProbeRays);
+    std::vector<int> rays_cast(accepted.size(), 0);
     ParallelFor(static_cast<int>(accepted.size()), options_.threads, [&](int begin, int end) {
       for (int k = begin; k < end; ++k) {
         const Element& r = (*forest_)[accepted[k].receiver];
         const Element& s = (*forest_)[accepted[k].source];
-        accepted[k].visibility = static_cast<float>(VisibilityFraction(
-            *caster_, r.triangle, r.input_triangle, s.triangle, s.input_triangle, options_.visibility));
+        // Most pairs in a room are wholly visible or wholly hidden: a few
+        // probe rays settle those, and only pairs the probes find partly
+        // occluded get the full sample count.
+        double v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
+                                      s.input_triangle, probe);
+        int rays = probe.samples;
+        if (v > 0.0 && v < 1.0 && options_.visibility.samples > probe.samples) {
+          v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
+                                 s.input_triangle, options_.visibility);
+          rays += options_.visibility.samples;
+        }
+        accepted[k].visibility = static_cast<float>(v);
+        rays_cast[k] = rays;
       }
     }, /*min_chunk=*/16);
-    summary_.visibility_tests += static_cast<int64_t>(accepted.size()) * options_.visibility.samples;
+    for (int rays : rays_cast) summary_.visibility_tests += rays;
     summary_.visibility_time_s += SecondsSince(vis_start);
     // Fully occluded links stay: their unoccluded form factor still counts
     // in the row sums that solve/ normalises against.

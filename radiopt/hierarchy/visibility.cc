@@ -115,8 +115,7 @@ Vec3 SquareToTriangle(const Triangle& t, const Vec2& xy) {
 // Distance by which an end point leaves its plane: relative to the largest
 // coordinate (float rounding) and to the segment's length.
 double EndOffsetM(const Vec3& p, const Vec3& q) {
-  const double scale =
-      std::max({p.cwiseAbs().maxCoeff(), q.cwiseAbs().maxCoeff(), (q - p).norm()});
+  const double scale = std::max({p.cwiseAbs().maxCoeff(), q.cwiseAbs().maxCoeff(), (q - p).norm()});
   return kRelativeNormalOffset * scale;
 }
 
@@ -181,7 +180,8 @@ double VisibilityFraction(const RayCaster& caster, const Triangle& a_in, int id_
   if (samples == 1) {
     add(a.Centroid(), b.Centroid());
   } else {
-    uint64_t h = HashCombine(Mix64(options.seed), static_cast<uint64_t>(static_cast<int64_t>(id_a)));
+    uint64_t h =
+        HashCombine(Mix64(options.seed), static_cast<uint64_t>(static_cast<int64_t>(id_a)));
     h = HashCombine(HashTriangle(h, a), static_cast<uint64_t>(static_cast<int64_t>(id_b)));
     h = HashTriangle(h, b);
     // Two independent patterns: each permutes its own sample order, so
@@ -203,7 +203,8 @@ double PointVisibilityFraction(const RayCaster& caster, const Vec3& point, const
   thread_local std::vector<Segment> segments;
   segments.clear();
   auto add = [&](const Vec3& q) {
-    segments.push_back(Segment{point, OffsetTowards(q, n_b, point, EndOffsetM(point, q)), id_b, -1});
+    segments.push_back(
+        Segment{point, OffsetTowards(q, n_b, point, EndOffsetM(point, q)), id_b, -1});
   };
   if (samples == 1) {
     add(b.Centroid());

@@ -60,7 +60,8 @@ class RayCaster {
   // excluded, with a relative tolerance of about 1e-6 of its length).
   // `occluded` is resized to segments.size(). A segment of zero or
   // non-finite length is unoccluded. Back faces occlude too.
-  virtual void Occluded(const std::vector<Segment>& segments, std::vector<bool>* occluded) const = 0;
+  virtual void Occluded(const std::vector<Segment>& segments,
+                        std::vector<bool>* occluded) const = 0;
   // Number of segment tests performed so far (a counter for reports).
   virtual int64_t segments_tested() const = 0;
 };
@@ -92,9 +93,9 @@ struct VisibilityOptions {
 // its triangle's plane, toward the other end, by 1e-6 of the larger of the
 // segment's length and its largest coordinate (about 16 single-precision
 // steps), so that coplanar neighbours of an element do not block it. The
-// sample pattern splits each triangle along the median from p0: with an
-// even number of rows (samples = 4, 16, 36, ...) exactly half of the samples
-// lie on either side of it.
+// sample pattern splits each triangle along the median from p0: when
+// samples is the square of an even number (4, 16, 36, ...) exactly half of
+// the samples lie on either side of it.
 double VisibilityFraction(const RayCaster& caster, const Triangle& a, int id_a, const Triangle& b,
                           int id_b, const VisibilityOptions& options);
 

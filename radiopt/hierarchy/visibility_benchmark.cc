@@ -83,8 +83,8 @@ void BM_OccludedBatch(benchmark::State& state) {
     tested += batch;
     next = (next + 1) % batches.size();
   }
-  state.counters["segments/s"] = benchmark::Counter(static_cast<double>(tested),
-                                                    benchmark::Counter::kIsRate);
+  state.counters["segments/s"] =
+      benchmark::Counter(static_cast<double>(tested), benchmark::Counter::kIsRate);
   state.counters["occluded_fraction"] = static_cast<double>(blocked) / tested;
 }
 BENCHMARK(BM_OccludedBatch)->Arg(1)->Arg(16)->Arg(256)->Arg(4096);

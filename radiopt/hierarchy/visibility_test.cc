@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <memory>
 #include <random>
 #include <thread>
@@ -169,6 +170,8 @@ TEST(VisibilityFraction, HalfPlaneBlockerAlignedToStrataBlocksHalf) {
       }
     }
     EXPECT_NEAR(sum / (2 * kSeeds), 0.5, 1e-3) << samples << " samples";
+    std::cout << "half-plane blocker, " << samples << " samples: mean visibility "
+              << sum / (2 * kSeeds) << " over " << 2 * kSeeds << " pairs\n";
   }
 }
 
@@ -193,6 +196,8 @@ TEST(PointVisibilityFraction, HalfPlaneBlockerAlignedToStrataBlocksHalf) {
     }
   }
   EXPECT_EQ(exact, total) << "some sample sets were split unevenly by the exact median shadow";
+  std::cout << "half-plane blocker from a point: " << exact << " of " << total
+            << " sample sets exactly 0.5\n";
 }
 
 TEST(PointVisibilityFraction, UnoccludedAndOccludedPoint) {
@@ -207,7 +212,8 @@ TEST(PointVisibilityFraction, UnoccludedAndOccludedPoint) {
   const Vec3 light(0.5, 0.99, 0.5);
   for (int samples : {1, 4, 16}) {
     EXPECT_EQ(PointVisibilityFraction(*open, light, t[kBottom0], kBottom0, Samples(samples)), 1.0);
-    EXPECT_EQ(PointVisibilityFraction(*closed, light, t[kBottom0], kBottom0, Samples(samples)), 0.0);
+    EXPECT_EQ(PointVisibilityFraction(*closed, light, t[kBottom0], kBottom0, Samples(samples)),
+              0.0);
   }
 }
 
@@ -242,7 +248,6 @@ std::vector<Eigen::Isometry3d> CornerPoses() {
   tilted.rotate(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
   return {Eigen::Isometry3d::Identity(), tilted};
 }
-
 
 TEST(VisibilityFraction, SubTrianglesOfOneInputTriangleSeeEachOther) {
   // One input triangle of a floor of several, split 4 ways twice; every pair
@@ -307,9 +312,9 @@ TEST(VisibilityFraction, FloorAndWallSharingAnEdgeSeeEachOther) {
     for (int samples : {1, 4, 16}) {
       for (int f = Corner::kFloorBegin; f < Corner::kFloorEnd; ++f) {
         for (int w = Corner::kWallBegin; w < Corner::kWallEnd; ++w) {
-          EXPECT_EQ(VisibilityFraction(*caster, c.triangles[f], f, c.triangles[w], w,
-                                       Samples(samples)),
-                    1.0)
+          EXPECT_EQ(
+              VisibilityFraction(*caster, c.triangles[f], f, c.triangles[w], w, Samples(samples)),
+              1.0)
               << "floor " << f << ", wall " << w << ", " << samples << " samples";
         }
       }
@@ -350,8 +355,8 @@ TEST(VisibilityFraction, TinyElementsAtTheSharedEdgeSeeEachOther) {
         for (const Element& w : wall) {
           EXPECT_EQ(VisibilityFraction(*caster, f.t, f.id, w.t, w.id, Samples(samples)), 1.0)
               << "floor element at " << f.t.p0.transpose() << " (id " << f.id
-              << "), wall element at " << w.t.p0.transpose() << " (id " << w.id << "), "
-              << samples << " samples";
+              << "), wall element at " << w.t.p0.transpose() << " (id " << w.id << "), " << samples
+              << " samples";
         }
       }
     }
@@ -373,8 +378,7 @@ TEST(PointVisibilityFraction, CoplanarNeighboursDoNotBlockRaysFromNearTheirShare
     const Vec3 into_t0 = (t0.p1 - t0.p0).normalized();
     for (double s : {0.1, 0.5, 0.9}) {
       const Vec3 on_diagonal = t0.p0 + s * (t0.p2 - t0.p0);
-      const Triangle element{on_diagonal, on_diagonal + 1e-4 * into_t0,
-                             on_diagonal + 1e-4 * along};
+      const Triangle element{on_diagonal, on_diagonal + 1e-4 * into_t0, on_diagonal + 1e-4 * along};
       ASSERT_EQ(ContainingId(c.triangles, 0, 8, element.Centroid()), 0);
       for (double height_m : {1e-4, 1e-3, 0.1}) {
         const Vec3 light = t1.Centroid() + height_m * up;
@@ -447,12 +451,15 @@ TEST(EmbreeRayCaster, SegmentsThroughASharedEdgeOrVertexAreBlocked) {
     if (occluded[k]) continue;
     if (++leaks <= 5) {
       ADD_FAILURE() << "segment " << k << " (aimed at the "
-                    << (k % 3 == 0 ? "diagonal" : k % 3 == 1 ? "fan edge" : "fan centre")
+                    << (k % 3 == 0   ? "diagonal"
+                        : k % 3 == 1 ? "fan edge"
+                                     : "fan centre")
                     << ") leaked: (" << segments[k].from.transpose() << ") -> ("
                     << segments[k].to.transpose() << ")";
     }
   }
   EXPECT_EQ(leaks, 0) << "of " << segments.size();
+  std::cout << "watertight: " << leaks << " of " << segments.size() << " segments leaked\n";
 }
 
 TEST(EmbreeRayCaster, IgnoredTrianglesAndEndPointsDoNotOcclude) {
@@ -465,15 +472,15 @@ TEST(EmbreeRayCaster, IgnoredTrianglesAndEndPointsDoNotOcclude) {
   ASSERT_NE(caster, nullptr);
   const Vec3 lo(0, 0, 0), hi(0, 4, 0);
   std::vector<Segment> segments = {
-      {lo, hi, -1, -1},                           // 0: blocked.
-      {lo, Vec3(0, 1.5, 0), 0, -1},               // 1: only plane 0, ignored.
-      {lo, Vec3(0, 1.5, 0), -1, 0},               // 2: likewise via ignore_b.
-      {lo, Vec3(0, 2.5, 0), 0, -1},               // 3: plane 1 still blocks.
-      {Vec3(0, 1, 0), Vec3(0, 2, 0), -1, -1},     // 4: ends on planes 0 and 1: open.
-      {Vec3(0, 1.5, 0), Vec3(0, 1.5, 0), -1, -1}, // 5: empty segment: open.
-      {Vec3(0, 2.5, 0), Vec3(0, 1.5, 0), -1, -1}, // 6: downward through plane 1.
-      {lo, hi, 0, 2},                             // 7: plane 1 remains.
-      {Vec3(0, 1.5, 0), hi, 1, 2},                // 8: both ignored: open.
+      {lo, hi, -1, -1},                            // 0: blocked.
+      {lo, Vec3(0, 1.5, 0), 0, -1},                // 1: only plane 0, ignored.
+      {lo, Vec3(0, 1.5, 0), -1, 0},                // 2: likewise via ignore_b.
+      {lo, Vec3(0, 2.5, 0), 0, -1},                // 3: plane 1 still blocks.
+      {Vec3(0, 1, 0), Vec3(0, 2, 0), -1, -1},      // 4: ends on planes 0 and 1: open.
+      {Vec3(0, 1.5, 0), Vec3(0, 1.5, 0), -1, -1},  // 5: empty segment: open.
+      {Vec3(0, 2.5, 0), Vec3(0, 1.5, 0), -1, -1},  // 6: downward through plane 1.
+      {lo, hi, 0, 2},                              // 7: plane 1 remains.
+      {Vec3(0, 1.5, 0), hi, 1, 2},                 // 8: both ignored: open.
   };
   const std::vector<bool> expected = {true, false, false, true, false, false, true, true, false};
   std::vector<bool> occluded;
@@ -575,6 +582,8 @@ TEST(VisibilityFraction, IsDeterministicSymmetricAndThreadIndependent) {
   }
   // The scene is meant to exercise partial visibility.
   EXPECT_GT(partial, n);
+  std::cout << "cluttered room: " << n * n << " ordered pairs, " << partial
+            << " partly visible, identical on 2 threads and under swapping\n";
   // A different seed moves the samples.
   EXPECT_NE(AllPairs(*caster, t, Samples(16, 43), 0, 1), first);
 }
@@ -672,6 +681,8 @@ TEST(RayCaster, BruteForceUserImplementationAgreesWithEmbree) {
     }
   }
   EXPECT_EQ(differ, 0);
+  std::cout << "brute force vs Embree: " << differ << " of " << segments.size()
+            << " segments differ (" << blocked << " occluded)\n";
   // Both answers must occur for the comparison to mean anything.
   EXPECT_GT(blocked, 100);
   EXPECT_LT(blocked, 900);

@@ -1,6 +1,7 @@
 #include "radiopt/scene/gltf_reader.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -34,13 +35,24 @@ void WriteBytes(const std::string& path, const std::string& bytes) {
   out << bytes;
 }
 
-// A fresh folder for files written by one test.
-std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("radiopt_gltf_reader_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+// A fresh folder for the files one test writes, removed when the test ends.
+class ScopedTempDir {
+ public:
+  explicit ScopedTempDir(const std::string& name)
+      : path_(fs::temp_directory_path() /
+              ("radiopt_gltf_reader_test_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScopedTempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string path() const { return path_.string(); }
+
+ private:
+  fs::path path_;
+};
 
 // ------------------------------------------------------------ Bad corpus.
 
@@ -518,7 +530,8 @@ void ExpectNear(const Vec3& got, const Vec3& want, double tol, const std::string
 
 // Parent T(1,0,0) R_y(90°) S(2) over child T(0,1,0): world = Tp Rp Sp Tc v.
 TEST(GltfReader, ComposesParentScaleRotationTranslation) {
-  const std::string dir = TempDir("transform");
+  const ScopedTempDir tmp("transform");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   const int mesh = g.AddMesh("tri", {{0, 0, 0}, {1, 0, 0}, {0, 0, -1}}, {}, grey);
@@ -547,7 +560,8 @@ TEST(GltfReader, ComposesParentScaleRotationTranslation) {
 
 // The same transform given as a column-major matrix reads identically.
 TEST(GltfReader, MatrixEqualsTrs) {
-  const std::string dir = TempDir("matrix");
+  const ScopedTempDir tmp("matrix");
+  const std::string dir = tmp.path();
   const Eigen::Affine3d trs = Eigen::Translation3d(0.5, 2, -1) *
                               Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()) *
                               Eigen::Scaling(1.5, 0.5, 2.0);
@@ -579,7 +593,8 @@ TEST(GltfReader, MatrixEqualsTrs) {
 // A mirror (scale -1 in x) would turn the square's front to -Y; the reader
 // swaps the winding so the front stays +Y.
 TEST(GltfReader, NegativeDeterminantKeepsTheFront) {
-  const std::string dir = TempDir("mirror");
+  const ScopedTempDir tmp("mirror");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   const int mesh = g.AddMesh("square", kSquare, kSquareIndices, grey);
@@ -606,7 +621,8 @@ double FittedExponent(double inner, double outer) {
 }
 
 TEST(GltfReader, SpotExponentFittedToCone) {
-  const std::string dir = TempDir("spot_fit");
+  const ScopedTempDir tmp("spot_fit");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   g.AddNode({{"name", "Floor"}, {"mesh", g.AddMesh("square", kSquare, kSquareIndices, grey)}});
@@ -651,7 +667,8 @@ TEST(GltfReader, SpotExponentFittedToCone) {
 }
 
 TEST(GltfReader, SpotExponentFromExtrasAndPointLight) {
-  const std::string dir = TempDir("lights");
+  const ScopedTempDir tmp("lights");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   g.AddNode({{"name", "Floor"}, {"mesh", g.AddMesh("square", kSquare, kSquareIndices, grey)}});
@@ -686,7 +703,8 @@ TEST(GltfReader, SpotExponentFromExtrasAndPointLight) {
 }
 
 TEST(GltfReader, MaterialsEmissionAndDefault) {
-  const std::string dir = TempDir("materials");
+  const ScopedTempDir tmp("materials");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int lamp = g.AddMaterial("Lamp", Rgb(0.2, 0.3, 0.4));
   g.AddNode({{"name", "Lamp"}, {"mesh", g.AddMesh("lamp", kSquare, kSquareIndices, lamp)}});
@@ -713,7 +731,8 @@ TEST(GltfReader, MaterialsEmissionAndDefault) {
 }
 
 TEST(GltfReader, CameraFrame) {
-  const std::string dir = TempDir("camera");
+  const ScopedTempDir tmp("camera");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   g.AddNode({{"name", "Floor"}, {"mesh", g.AddMesh("square", kSquare, kSquareIndices, grey)}});
@@ -741,7 +760,8 @@ TEST(GltfReader, CameraFrame) {
 // .gltf and .glb, with the buffer embedded (base64 / BIN chunk) or in an
 // external .bin, all read to the same scene.
 TEST(GltfReader, GlbAndGltfEmbeddedOrExternalAgree) {
-  const std::string dir = TempDir("containers");
+  const ScopedTempDir tmp("containers");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb(0.3, 0.4, 0.5));
   const int mesh = g.AddMesh("square", kSquare, kSquareIndices, grey);
@@ -778,7 +798,8 @@ TEST(GltfReader, GlbAndGltfEmbeddedOrExternalAgree) {
 }
 
 TEST(GltfReader, NonIndexedGeometry) {
-  const std::string dir = TempDir("non_indexed");
+  const ScopedTempDir tmp("non_indexed");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Grey", Rgb::Constant(0.5));
   std::vector<Vec3> corners;
@@ -793,7 +814,8 @@ TEST(GltfReader, NonIndexedGeometry) {
 
 // Problems are collected, not reported one at a time.
 TEST(GltfReader, ReportsEveryProblemAtOnce) {
-  const std::string dir = TempDir("many");
+  const ScopedTempDir tmp("many");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int bright = g.AddMaterial("TooBright", Rgb(1.5, 0.5, 0.5));
   const int mesh = g.AddMesh("square", kSquare, kSquareIndices, bright);
@@ -818,7 +840,8 @@ TEST(GltfReader, ReportsEveryProblemAtOnce) {
 }
 
 TEST(GltfReader, RejectTexturesOption) {
-  const std::string dir = TempDir("textures");
+  const ScopedTempDir tmp("textures");
+  const std::string dir = tmp.path();
   TinyGltf g;
   const int grey = g.AddMaterial("Tiled", Rgb::Constant(0.5));
   g.AddNode({{"name", "Floor"}, {"mesh", g.AddMesh("square", kSquare, kSquareIndices, grey)}});

@@ -1,7 +1,5 @@
 #include "radiopt/solve/radiosity.h"
 
-#include "radiopt/hierarchy/form_factor.h"
-
 #include <Eigen/IterativeLinearSolvers>
 #include <chrono>
 #include <cmath>
@@ -313,11 +311,25 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   refiner.LinkLights();
   solution.light_links_ = refiner.light_links();
 
-  // First linking against the emission alone; later passes see the solve.
+  // First linking against an ambient estimate (Cohen et al. 1988): every
+  // surface receives the emitted flux spread over the whole area and
+  // inter-reflected at the mean reflectance, so the first pass already
+  // refines reflectors roughly as much as they will need; later passes see
+  // the solve.
   auto refine_start = std::chrono::steady_clock::now();
+  double area = 0.0, reflected = 0.0;
+  for (const Surface& surface : scene.surfaces) {
+    area += surface.AreaM2();
+    reflected += surface.AreaM2() * Luminance(scene.materials[surface.material].reflectance);
+  }
+  const double mean_rho = area > 0.0 ? std::min(reflected / area, 0.99) : 0.0;
+  const double ambient_lux = area > 0.0 ? scene.EmittedFluxLm() / area / (1.0 - mean_rho) : 0.0;
   Eigen::VectorXd estimate(solution.forest_->size());
-  for (int e = 0; e < solution.forest_->size(); ++e)
-    estimate[e] = Luminance(solution.parameters_.surface_exitance_lm_per_m2[(*solution.forest_)[e].surface]);
+  for (int e = 0; e < solution.forest_->size(); ++e) {
+    const int surface = (*solution.forest_)[e].surface;
+    estimate[e] = Luminance(solution.parameters_.surface_exitance_lm_per_m2[surface]) +
+                  Luminance(solution.parameters_.surface_reflectance[surface]) * ambient_lux;
+  }
   refiner.LinkElements(std::vector<double>(estimate.data(), estimate.data() + estimate.size()));
   double refine_time = SecondsSince(refine_start);
   double solve_time = 0.0;
@@ -339,16 +351,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
     if (refined == 0) break;
   }
 
-  // Normalising costs leaves × roots × quadrature point form factors; kAuto
-  // pays it unless that exceeds a budget (large scenes), where it is skipped.
-  constexpr double kAutoNormalizationBudget = 6e7;
-  const double normalization_work = static_cast<double>(solution.forest_->LeafCount()) *
-                                    solution.forest_->root_count() *
-                                    TriangleQuadrature(refinement.form_factor_quadrature_points).size();
-  const bool normalize =
-      options.row_normalization == RowNormalization::kOn ||
-      (options.row_normalization == RowNormalization::kAuto &&
-       normalization_work <= kAutoNormalizationBudget);
+  const bool normalize = options.normalize_rows;
   auto final_start = std::chrono::steady_clock::now();
   solution.transport_ = std::make_shared<TransportOperator>(
       *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,

@@ -43,12 +43,6 @@
 
 namespace radiopt {
 
-enum class RowNormalization {
-  kAuto,  // On unless leaves × roots × quadrature points exceeds 6e7.
-  kOn,
-  kOff,
-};
-
 struct RadiosityOptions {
   RefinementOptions refinement;
   // Stop when ||residual|| <= tolerance_relative × ||right-hand side||, in (0, 1).
@@ -57,7 +51,9 @@ struct RadiosityOptions {
   int max_solver_iterations = 1000;
   // Refinement passes after the first linking, >= 0.
   int max_refinement_passes = 6;
-  RowNormalization row_normalization = RowNormalization::kAuto;
+  // Scale each leaf's gathered light to its exact unoccluded row sum
+  // (TransportOperator); keeps highly reflective rooms accurate.
+  bool normalize_rows = true;
   // Worker threads for refinement and gathering, >= 1 (results do not
   // depend on it).
   int threads = 1;

@@ -256,3 +256,36 @@ TEST(Radiosity, RejectsBadOptions) {
 
 }  // namespace
 }  // namespace radiopt
+
+namespace radiopt {
+namespace {
+
+TEST(CalculationPoints, FreeSpacePointInAFurnaceSeesTheUniformRadiosity) {
+  // Inside a closed box of uniform radiosity B the view sum is 1 from any
+  // point and direction, so the illuminance is B.
+  StatusOr<RadiositySolution> solution = SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
+      *solution,
+      {{"up", Vec3(0.5, 0.5, 0.5), Vec3(0, 1, 0)},
+       {"tilted", Vec3(0.3, 0.6, 0.7), Vec3(1, 1, 1).normalized()},
+       {"on floor", Vec3(0.4, 0.0, 0.3), Vec3(0, 1, 0)}},
+      CalculationPointOptions());
+  ASSERT_TRUE(points.ok()) << points.status();
+  for (const PointIlluminance& p : *points) {
+    EXPECT_NEAR(p.illuminance_lux(), 2.0, 2e-3) << p.name;
+    EXPECT_EQ(Luminance(p.direct_lux), 0.0) << p.name;
+  }
+}
+
+TEST(CalculationPoints, RejectsNonUnitNormalNamingThePoint) {
+  StatusOr<RadiositySolution> solution = SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
+  ASSERT_TRUE(solution.ok());
+  StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
+      *solution, {{"Bad", Vec3(0.5, 0.5, 0.5), Vec3(0, 2, 0)}}, CalculationPointOptions());
+  ASSERT_FALSE(points.ok());
+  EXPECT_NE(points.status().message().find("'Bad'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace radiopt

@@ -26,43 +26,49 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
     return links[a].receiver != links[b].receiver ? links[a].receiver < links[b].receiver
                                                   : links[a].source < links[b].source;
   });
+  // Every link stays in the table, fully occluded ones too: their
+  // unoccluded form factor counts in the row sums that normalisation uses.
   Eigen::VectorXd unoccluded_sum = Eigen::VectorXd::Zero(n);
   for (int k : order) {
     const Link& link = links[k];
     unoccluded_sum[link.receiver] += link.form_factor;
-    const double coefficient = link.form_factor * link.visibility;
-    if (!(coefficient > 0.0)) continue;
     if (receivers_.empty() || receivers_.back() != link.receiver) {
       receivers_.push_back(link.receiver);
       row_begin_.push_back(static_cast<int>(sources_.size()));
     }
     sources_.push_back(link.source);
-    coefficients_.push_back(coefficient);
+    form_factors_.push_back(link.form_factor);
+    coefficients_.push_back(link.form_factor * link.visibility);
   }
   row_begin_.push_back(static_cast<int>(sources_.size()));
+  row_of_element_.assign(n, -1);
+  for (size_t r = 0; r < receivers_.size(); ++r) row_of_element_[receivers_[r]] = static_cast<int>(r);
 
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
   if (!normalize_rows) return;
+  // A leaf's own links were integrated at its own quadrature points; only
+  // its ancestors' links were not. Re-integrating those at the leaf's points
+  // gives the leaf's exact unoccluded row sum U (the sources of a leaf's
+  // links and its ancestors' partition everything it faces), at a cost of
+  // one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum);
-  const std::vector<TriangleQuadraturePoint>& rule = TriangleQuadrature(quadrature_points);
-  const int roots = forest.root_count();
   ParallelFor(leaf_count(), threads_, [&](int begin, int end) {
     for (int k = begin; k < end; ++k) {
       const Element& leaf = forest[leaves_[k]];
-      double exact = 0.0;
-      for (const TriangleQuadraturePoint& q : rule) {
-        const Vec3 x = PointOnTriangle(leaf.triangle, q.barycentric);
-        double sum = 0.0;
-        for (int r = 0; r < roots; ++r) {
-          if (forest[r].input_triangle == leaf.input_triangle) continue;
-          sum += PointToTriangleFormFactor(x, leaf.unit_normal, forest[r].triangle);
+      double exact = unoccluded_sum[leaves_[k]];
+      for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
+        const int row = row_of_element_[a];
+        if (row < 0) continue;
+        for (int j = row_begin_[row]; j < row_begin_[row + 1]; ++j) {
+          const Element& source = forest[sources_[j]];
+          exact += TriangleToTriangleFormFactor(leaf.triangle, leaf.unit_normal, source.triangle,
+                                                source.unit_normal, quadrature_points);
         }
-        exact += q.weight * sum;
       }
       const double s = hierarchical_sum[k];
       if (s > 0.0 && exact > 0.0) normalization_[k] = exact / s;
     }
-  }, /*min_chunk=*/8);
+  }, /*min_chunk=*/16);
 }
 
 Eigen::VectorXd TransportOperator::PullToElements(const Eigen::VectorXd& leaf_values) const {

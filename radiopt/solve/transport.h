@@ -10,12 +10,14 @@
 // solver, and objective/ reuses it for influence vectors.
 //
 // Row normalisation: with exact (contour-integral) point form factors, the
-// unoccluded view sum U_p = Σ_roots F(x_p -> root) at a leaf's quadrature
-// points is exact (1 in a closed enclosure), but the hierarchy integrates
-// ancestors' links over the ancestors' quadrature points, so the leaf's
-// row sum S_p differs from U_p by quadrature error. Scaling the leaf's
-// gathered irradiance by U_p / S_p removes it; that error would otherwise be
-// multiplied by 1 / (1 - ρ) in a highly reflective room.
+// unoccluded view sum U_p of a leaf, integrated at the leaf's own quadrature
+// points over the sources of its own and its ancestors' links (which
+// partition everything it faces), is exact (1 in a closed enclosure). The
+// hierarchy instead integrates ancestors' links over the ancestors'
+// quadrature points, so the leaf's row sum S_p differs from U_p by
+// quadrature error. Scaling the leaf's gathered irradiance by U_p / S_p
+// removes it; that error would otherwise be multiplied by 1 / (1 - ρ) in a
+// highly reflective room. Cost: one form factor per (leaf, ancestor link).
 //
 // Thread safety: Apply is const and may run concurrently on distinct
 // outputs; it parallelises internally over `threads`.
@@ -34,8 +36,8 @@ namespace radiopt {
 class TransportOperator {
  public:
   // Builds the compressed link table. With `normalize_rows`, computes the
-  // leaves' normalisation factors (cost: leaves × roots point form factors,
-  // with `quadrature_points` per leaf).
+  // leaves' normalisation factors, integrating with `quadrature_points`
+  // (the rule the links were built with).
   TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                     bool normalize_rows, int quadrature_points, int threads);
 
@@ -44,7 +46,7 @@ class TransportOperator {
   // Element index of leaf slot k, and the slot of element e (-1 if not a leaf).
   const std::vector<int>& leaves() const { return leaves_; }
   int leaf_slot(int element) const { return leaf_slot_[element]; }
-  // Links with non-zero transport.
+  // Element links (fully occluded ones included).
   int64_t link_count() const { return static_cast<int64_t>(sources_.size()); }
   // Per-leaf factor U/S (all 1 without normalisation).
   const Eigen::VectorXd& normalization() const { return normalization_; }
@@ -66,7 +68,9 @@ class TransportOperator {
   std::vector<int> receivers_;
   std::vector<int> row_begin_;
   std::vector<int> sources_;
+  std::vector<double> form_factors_;  // F, unoccluded.
   std::vector<double> coefficients_;  // F V.
+  std::vector<int> row_of_element_;   // Row index of an element, or -1.
   Eigen::VectorXd normalization_;
 };
 

@@ -1,0 +1,99 @@
+// Runs radiopt_solve as a user would: the default scene with calculation
+// points, bad flags, bad points files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/tool_runner.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using radiopt_testing::RunTool;
+using radiopt_testing::ToolRun;
+
+const std::string kTool = radiopt_testing::ToolPath("radiopt_solve");
+const std::string kTestdata = RADIOPT_TESTDATA_DIR;
+
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("radiopt_solve_tool_" + name + "_" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+TEST(SolveTool, WritesSolutionForTheDefaultSceneWithPoints) {
+  const std::string out = TempDir("default");
+  fs::create_directories(out);
+  const std::string points = out + "/points.json";
+  WriteText(points, R"({"points": [
+      {"name": "DeskCentre", "position": [0, 0.75, 0], "normal": [0, 1, 0]},
+      {"name": "MidAir", "position": [0, 1.5, 0], "normal": [0, 1, 0]}]})");
+  const ToolRun run = RunTool(kTool, {"--out=" + out, "--points=" + points, "--threads=2"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream in(out + "/solution.json");
+  ASSERT_TRUE(in) << "no solution.json";
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["surfaces"].size(), 21u);
+  bool found_desk = false;
+  for (const auto& s : j["surfaces"]) {
+    EXPECT_GT(s["area_m2"].get<double>(), 0.0);
+    EXPECT_LE(s["min_illuminance_lux"].get<double>(), s["mean_illuminance_lux"].get<double>() + 1e-9);
+    EXPECT_GE(s["max_illuminance_lux"].get<double>(), s["mean_illuminance_lux"].get<double>() - 1e-9);
+    if (s["name"] == "DeskTop") {
+      found_desk = true;
+      // Four 3000 lm panels and a 1000 lm spot over a 6 x 4 m room: some
+      // hundreds of lux on the desk.
+      EXPECT_GT(s["mean_illuminance_lux"].get<double>(), 100.0);
+      EXPECT_LT(s["mean_illuminance_lux"].get<double>(), 2000.0);
+    }
+  }
+  EXPECT_TRUE(found_desk);
+  ASSERT_EQ(j["points"].size(), 2u);
+  EXPECT_EQ(j["points"][0]["name"], "DeskCentre");
+  EXPECT_GT(j["points"][0]["illuminance_lux"].get<double>(), 0.0);
+  // A closed room absorbs what it emits (within the solver's accuracy).
+  const double emitted = j["totals"]["emitted_flux_lm"].get<double>();
+  EXPECT_NEAR(emitted, 14400.0, 1e-3);
+  EXPECT_NEAR(j["totals"]["absorbed_flux_lm"].get<double>(), emitted, 0.03 * emitted);
+  fs::remove_all(out);
+}
+
+TEST(SolveTool, BadFlagsExitTwoNamingTheFlag) {
+  for (const std::string& flag :
+       {std::string("--bf_threshold=0"), std::string("--bf_threshold=2"),
+        std::string("--visibility_samples=0"), std::string("--quadrature_points=13"),
+        std::string("--tolerance=-1"), std::string("--threads=-3"),
+        std::string("--min_element_area=0"), std::string("--max_refinement_passes=1000")}) {
+    const ToolRun run = RunTool(kTool, {flag, "--out=" + TempDir("badflag")});
+    EXPECT_EQ(run.exit_code, 2) << flag;
+    const std::string name = flag.substr(0, flag.find('='));
+    EXPECT_NE(run.err.find(name), std::string::npos) << run.err;
+  }
+  EXPECT_EQ(RunTool(kTool, {"stray"}).exit_code, 2);
+}
+
+TEST(SolveTool, BadInputsExitOneAndWriteNothing) {
+  const std::string out = TempDir("badinput");
+  fs::create_directories(out);
+  const std::string points = out + "/points.json";
+  WriteText(points, R"({"points": [{"name": "A", "position": [0, 1], "normal": [0, 1, 0]}]})");
+  ToolRun run = RunTool(kTool, {"--out=" + out, "--points=" + points});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(points), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out + "/solution.json"));
+
+  run = RunTool(kTool, {"--out=" + out, "--scene=" + kTestdata + "/bad/nan_vertex.gltf"});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("nan_vertex.gltf"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out + "/solution.json"));
+  fs::remove_all(out);
+}
+
+}  // namespace
