@@ -39,7 +39,8 @@ namespace radiopt {
 
 struct RefinementOptions {
   // BF oracle threshold as a fraction of the scene's radiated flux, > 0.
-  // Smaller refines more; 1e-4 resolves typical rooms to about 1 %.
+  // Smaller refines more; 1e-4 resolves typical rooms to about 2 % of a
+  // dense reference (area-weighted surface means), 1e-5 to about 0.1 %.
   double bf_threshold_relative = 1e-4;
   // Elements smaller than this are not split, > 0.
   double min_element_area_m2 = 1e-3;

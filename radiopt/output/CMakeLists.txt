@@ -1,1 +1,1 @@
-radiopt_add_stage(output DEPS radiopt_solve PRIVATE_DEPS nlohmann_json::nlohmann_json)
+radiopt_add_stage(output DEPS radiopt_solve PRIVATE_DEPS nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

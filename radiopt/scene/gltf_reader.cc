@@ -688,6 +688,7 @@ class Reader {
       Material m;
       m.name = gm.name;
       m.source = Label("material", i, gm.name);
+      m.gltf_material = static_cast<int>(i);
       const std::vector<double>& base = gm.pbrMetallicRoughness.baseColorFactor;
       if (base.size() >= 3) m.reflectance = Rgb(base[0], base[1], base[2]);
       double strength = 1.0;
@@ -895,6 +896,7 @@ class Reader {
     Surface s;
     s.name = !node.name.empty() ? node.name : mesh.name;
     s.source = node_label + " (" + Label("mesh", node.mesh, mesh.name) + ")";
+    s.gltf_node = node_index;
     if (s.name.empty()) {
       problems_->Add(s.source,
                      "a mesh node needs a name (name the node or its mesh): it names "
@@ -927,6 +929,8 @@ class Reader {
     Light l;
     l.name = !node.name.empty() ? node.name : gl.name;
     l.source = NodeLabel(node_index) + " (" + Label("light", light_index, gl.name) + ")";
+    l.gltf_node = node_index;
+    l.gltf_light = light_index;
     bool ok = true;
     if (l.name.empty()) {
       problems_->Add(l.source, "a light node needs a name (name the node or its light)");

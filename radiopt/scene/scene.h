@@ -56,6 +56,9 @@ struct Material {
   Rgb emission_luminance_cd_per_m2 = Rgb::Zero();
   // Where it came from, for messages: "material 2 'Oak'".
   std::string source;
+  // Index in the glTF file it was read from (-1 if none): lets a writer put
+  // optimised parameters back.
+  int gltf_material = -1;
 
   Rgb EmittedExitanceLmPerM2() const { return kPi * emission_luminance_cd_per_m2; }
   bool IsEmitter() const { return (emission_luminance_cd_per_m2 > 0.0).any(); }
@@ -67,6 +70,7 @@ struct Surface {
   int material = -1;  // Index into Scene::materials.
   std::vector<Triangle> triangles;
   std::string source;  // "node 4 'Desk' (mesh 2 'desk_mesh')".
+  int gltf_node = -1;  // glTF node index, -1 if not from a file.
 
   double AreaM2() const;
 };
@@ -89,6 +93,8 @@ struct Light {
   // Luminous efficacy in lm/W; when set the energy objective counts watts.
   std::optional<double> luminous_efficacy_lm_per_w;
   std::string source;  // "node 7 'Spot1' (light 1)".
+  int gltf_node = -1;   // glTF node and KHR_lights_punctual light index,
+  int gltf_light = -1;  // -1 if not from a file.
 
   // Luminous intensity in candela in a direction at angle θ from the axis,
   // given cos θ (spot), or in any direction (point).

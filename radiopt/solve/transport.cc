@@ -117,3 +117,43 @@ void TransportOperator::Apply(const Eigen::VectorXd& leaf_radiosity,
 }
 
 }  // namespace radiopt
+
+namespace radiopt {
+
+void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
+                                   Eigen::MatrixXd* leaf_irradiance) const {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const int n = element_count();
+  const int m = static_cast<int>(leaf_radiosity.cols());
+  // Row-major so that one element's values for all right-hand sides are
+  // contiguous: each link then touches one cache line run.
+  RowMajor radiosity(n, m);
+  for (int e = n - 1; e >= 0; --e) {
+    const Element& el = forest_[e];
+    if (el.is_leaf()) {
+      radiosity.row(e) = leaf_radiosity.row(leaf_slot_[e]);
+    } else {
+      const int c = el.first_child;
+      radiosity.row(e) =
+          0.25 * (radiosity.row(c) + radiosity.row(c + 1) + radiosity.row(c + 2) + radiosity.row(c + 3));
+    }
+  }
+  RowMajor accumulated = RowMajor::Zero(n, m);
+  const int rows = static_cast<int>(receivers_.size());
+  ParallelFor(rows, threads_, [&](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      auto out = accumulated.row(receivers_[r]);
+      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+        out += coefficients_[k] * radiosity.row(sources_[k]);
+    }
+  }, /*min_chunk=*/256);
+  for (int e = 0; e < n; ++e) {
+    const int parent = forest_[e].parent;
+    if (parent >= 0) accumulated.row(e) += accumulated.row(parent);
+  }
+  leaf_irradiance->resize(leaf_count(), m);
+  for (int k = 0; k < leaf_count(); ++k)
+    leaf_irradiance->row(k) = accumulated.row(leaves_[k]) * normalization_[k];
+}
+
+}  // namespace radiopt

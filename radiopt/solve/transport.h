@@ -54,6 +54,10 @@ class TransportOperator {
   // H = K B for one colour channel, both indexed by leaf slot.
   void Apply(const Eigen::VectorXd& leaf_radiosity, Eigen::VectorXd* leaf_irradiance) const;
 
+  // H = K B for several right-hand sides at once (columns), sharing one
+  // traversal of the links.
+  void ApplyMulti(const Eigen::MatrixXd& leaf_radiosity, Eigen::MatrixXd* leaf_irradiance) const;
+
   // Area-weighted means of leaf values on every element (pull).
   Eigen::VectorXd PullToElements(const Eigen::VectorXd& leaf_values) const;
   // Sum of a per-element quantity down each tree (push), read at the leaves.

@@ -1,0 +1,106 @@
+#include "radiopt/hierarchy/element_tree.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "radiopt/hierarchy/links.h"
+#include "radiopt/hierarchy/visibility.h"
+
+namespace radiopt {
+namespace {
+
+Scene UnitQuadScene() {
+  SceneBuilder b;
+  const int m = b.AddMaterial("grey", Rgb::Constant(0.5));
+  b.AddQuad("Floor", m, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  return *std::move(b).Build();
+}
+
+TEST(ElementForest, SubdivisionKeepsAreaOrientationAndOrder) {
+  ElementForest forest(UnitQuadScene());
+  ASSERT_EQ(forest.root_count(), 2);
+  const int first = forest.Subdivide(0);
+  EXPECT_EQ(forest.Subdivide(0), first) << "subdividing twice must not add children";
+  double area = 0.0;
+  for (int c = 0; c < 4; ++c) {
+    const Element& child = forest[first + c];
+    EXPECT_EQ(child.parent, 0);
+    EXPECT_EQ(child.level, 1);
+    EXPECT_GT(first + c, child.parent) << "children come after their parent";
+    EXPECT_NEAR(child.triangle.AreaM2(), forest[0].area_m2 / 4, 1e-15);
+    EXPECT_GT(child.triangle.Normal().dot(forest[0].unit_normal), 0.999999) << "child " << c;
+    area += child.area_m2;
+  }
+  EXPECT_NEAR(area, forest[0].area_m2, 1e-15);
+  EXPECT_EQ(forest.LeafCount(), 5);
+  EXPECT_EQ(forest.RootOf(first + 3), 0);
+}
+
+TEST(ElementForest, LeafNeighboursFollowSharedEdgesAcrossLevels) {
+  ElementForest forest(UnitQuadScene());
+  // Split root 0 twice on one corner so neighbours differ in level
+  // (T-junctions along the diagonal shared with root 1).
+  const int first = forest.Subdivide(0);
+  forest.Subdivide(first + 1);
+  const std::vector<std::vector<int>> neighbours = forest.LeafNeighbours();
+  // Root 1 is a leaf sharing the diagonal with every child of root 0 that
+  // touches it along a segment.
+  const std::vector<int>& of_root1 = neighbours[1];
+  EXPECT_FALSE(of_root1.empty());
+  for (int n : of_root1) EXPECT_EQ(forest.RootOf(n), 0);
+  // Symmetry, and only leaves take part.
+  for (int i = 0; i < forest.size(); ++i) {
+    if (!forest[i].is_leaf()) {
+      EXPECT_TRUE(neighbours[i].empty());
+      continue;
+    }
+    for (int n : neighbours[i]) {
+      EXPECT_TRUE(forest[n].is_leaf());
+      EXPECT_NE(std::find(neighbours[n].begin(), neighbours[n].end(), i), neighbours[n].end());
+    }
+  }
+  // The central child of a split triangle touches its three siblings.
+  const int centre = first + 3;
+  int sibling_neighbours = 0;
+  for (int n : neighbours[centre]) sibling_neighbours += forest[n].parent == 0 ? 1 : 0;
+  EXPECT_EQ(sibling_neighbours, 2) << "two leaf siblings; the third sibling was split";
+}
+
+TEST(Refiner, NarrowBeamIsFoundAndResolved) {
+  // A n = 1000 spot (≈ 4° wide) above one big floor triangle pair: the
+  // quadrature points of the roots all miss the beam, the angle bound must
+  // still find it, and the receivers under it must end small.
+  SceneBuilder b;
+  const int black = b.AddMaterial("black", Rgb::Zero());
+  b.AddQuad("Floor", black, Vec3(-5, 0, -5), Vec3(0, 0, 10), Vec3(10, 0, 0));
+  b.AddSpotLight("Spot", Vec3(1.3, 2, 0.7), Vec3(0, -1, 0), 1000.0, 1000.0);
+  Scene scene = *std::move(b).Build();
+  StatusOr<std::unique_ptr<RayCaster>> caster = MakeEmbreeRayCaster(FlattenTriangles(scene));
+  ASSERT_TRUE(caster.ok());
+  ElementForest forest(scene);
+  Refiner refiner(scene, &forest, caster->get(), RefinementOptions());
+  refiner.LinkLights();
+  double flux = 0.0, smallest_lit_area = 1e9;
+  for (const LightLink& link : refiner.light_links()) {
+    flux += link.illuminance_lux_per_lm * 1000.0 * forest[link.receiver].area_m2;
+    smallest_lit_area = std::min(smallest_lit_area, forest[link.receiver].area_m2);
+  }
+  EXPECT_NEAR(flux, 1000.0, 5.0) << "all of a narrow beam lands on the floor";
+  // Beam radius at 2 m ≈ 2 tan(2°) ≈ 7 cm: elements must be a few cm across.
+  EXPECT_LT(smallest_lit_area, 1e-3);
+}
+
+TEST(RefinementOptions, ValidateNamesTheField) {
+  RefinementOptions options;
+  options.visibility.samples = 0;
+  Status s = options.Validate();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("visibility.samples"), std::string::npos) << s.message();
+  options = RefinementOptions();
+  options.bf_threshold_relative = 0.0;
+  EXPECT_NE(options.Validate().message().find("bf_threshold_relative"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace radiopt

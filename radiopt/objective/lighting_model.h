@@ -1,0 +1,124 @@
+// The lighting at a design point and its influence factors (objective/).
+//
+// For a design vector x (DesignSpace) the model holds, per leaf element of a
+// fixed refined hierarchy (a RadiositySolution's), the photometric radiosity
+// B (lm/m²) and illuminance H (lux), and — when a gradient is asked for —
+// their derivatives with respect to every design-vector entry, the
+// influence vectors of Kawai, Painter & Cohen (1993):
+//   (I - diag ρ K) ∂B/∂x_j = s_j,    ∂H/∂x_j = K ∂B/∂x_j + ∂H^lights/∂x_j,
+// where the "delta shot" s_j is, per colour channel,
+//   emission of surface S:     c_S on S's leaves                (× scale)
+//   reflectance of surface S:  c_S H on S's leaves              (× scale)
+//   flux of light L:           ρ ∂H^L/∂Φ                          (× scale)
+//   direction / exponent of L: ρ ∂H^L/∂V, ρ ∂H^L/∂n               (analytic)
+// All influence systems are solved together (one traversal of the links per
+// sweep for all right-hand sides, solve/block_solver.h), warm-started from
+// the previous point's vectors. When only emissions and fluxes are free the
+// lighting is affine in x: the vectors are computed once and each later
+// evaluation is a weighted sum with no solve at all. A cost-only evaluation
+// computes no influence vectors.
+//
+// Direct light from point and spot lights is integrated per leaf at fixed
+// quadrature points whose shadow rays are cast once (the lights do not
+// move), so a spot's direction and exponent change H^lights analytically:
+//   H_i = Σ_k w_k I(θ_k) cos θ_r,k / r_k² V_k,
+//   I(θ) = Φ (n+1)/(2π) cos^n θ,  cos θ = V·d_k / |V|.
+// The leaves stay those refined for the initial beams; radiopt_optimize
+// re-solves the final design on a freshly refined hierarchy.
+//
+// Evaluate is memoised on x: the terms of an objective all read one state.
+// Thread safety: not thread-safe (it caches); use one model per thread.
+#ifndef RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
+#define RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "radiopt/base/status.h"
+#include "radiopt/objective/design_space.h"
+#include "radiopt/solve/radiosity.h"
+
+namespace radiopt {
+
+struct LightingState {
+  // Per leaf (TransportOperator slot order), photometric (Y).
+  Eigen::VectorXd radiosity_lm_per_m2;
+  Eigen::VectorXd illuminance_lux;
+  // Leaves × design entries: column j is ∂/∂x_j. Empty without a gradient.
+  Eigen::MatrixXd d_radiosity;
+  Eigen::MatrixXd d_illuminance;
+  bool has_gradient = false;
+};
+
+struct LightingModelOptions {
+  // Relative residual for radiosity and influence solves, in (0, 1).
+  double tolerance_relative = 1e-8;
+  int max_solver_iterations = 1000;
+  int threads = 1;
+  // Quadrature points per leaf for direct light from point/spot lights.
+  int light_quadrature_points = 7;
+
+  Status Validate() const;
+};
+
+// What the model did: measured, not hoped for.
+struct LightingCounters {
+  int64_t evaluations = 0;             // Evaluate calls that computed a state.
+  int64_t cost_only_evaluations = 0;   // ... of which without gradient.
+  int64_t radiosity_solves = 0;        // Linear solves for B (per channel).
+  int64_t influence_solves = 0;        // Influence right-hand sides solved.
+  int64_t setup_radiosity_solves = 0;  // During Create (also in the above).
+  int64_t setup_influence_solves = 0;
+};
+
+class LightingModel {
+ public:
+  // Reuses `solution`'s refined hierarchy and ray caster. Solves the
+  // lighting at space.InitialPoint().
+  static StatusOr<std::unique_ptr<LightingModel>> Create(RadiositySolution solution,
+                                                         DesignSpace space,
+                                                         const LightingModelOptions& options);
+
+  // The state at x (size space().size()); recomputed only when x changed
+  // or a gradient is newly needed. InvalidArgument if x is infeasible;
+  // Internal if the solve produced non-finite values.
+  StatusOr<const LightingState*> Evaluate(const double* x, bool with_gradient);
+
+  const DesignSpace& space() const { return space_; }
+  const RadiositySolution& solution() const { return solution_; }
+  const LightingCounters& counters() const { return counters_; }
+  int leaf_count() const { return static_cast<int>(leaf_area_m2_.size()); }
+  // Per leaf: area, scene surface, unit normal, and the leaves that share an
+  // edge with it on the same surface (for non-uniformity).
+  const Eigen::VectorXd& leaf_area_m2() const { return leaf_area_m2_; }
+  const std::vector<int>& leaf_surface() const { return leaf_surface_; }
+  const std::vector<Vec3>& leaf_normal() const { return leaf_normal_; }
+  const std::vector<std::vector<int>>& leaf_neighbours() const { return leaf_neighbours_; }
+
+  ~LightingModel();
+
+ private:
+  struct Impl;
+  LightingModel(RadiositySolution solution, DesignSpace space, const LightingModelOptions& options);
+  Status Compute(const double* x, bool with_gradient);
+
+  RadiositySolution solution_;
+  DesignSpace space_;
+  LightingModelOptions options_;
+  LightingCounters counters_;
+  Eigen::VectorXd leaf_area_m2_;
+  std::vector<int> leaf_surface_;
+  std::vector<Vec3> leaf_normal_;
+  std::vector<std::vector<int>> leaf_neighbours_;
+  std::unique_ptr<Impl> impl_;
+  LightingState state_;
+  Eigen::VectorXd state_x_;
+  bool state_valid_ = false;
+};
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_

@@ -1,0 +1,175 @@
+// Influence factors against central differences through full re-solves.
+#include "radiopt/objective/lighting_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace radiopt {
+namespace {
+
+// A small closed room with an emissive panel, a coloured wall, a desk block
+// and a spot light: every variable kind has something to act on.
+Scene SmallRoom() {
+  SceneBuilder b;
+  const int wall = b.AddMaterial("wall", Rgb(0.6, 0.55, 0.5));
+  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
+  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
+  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
+  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
+  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
+  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
+  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
+  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
+  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
+  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
+  b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
+  return *std::move(b).Build();
+}
+
+// Central differences of solves need solves far tighter than the step.
+std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
+  RadiosityOptions options;
+  options.refinement.bf_threshold_relative = 1e-3;
+  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
+  EXPECT_TRUE(solution.ok()) << solution.status();
+  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
+  EXPECT_TRUE(space.ok()) << space.status();
+  LightingModelOptions model_options;
+  model_options.tolerance_relative = 1e-12;
+  StatusOr<std::unique_ptr<LightingModel>> model =
+      LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return std::move(model).value();
+}
+
+std::vector<VariableSpec> EveryKind(const Scene& scene) {
+  return {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+          {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9},
+          {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+          {VariableKind::kDirection, scene.FindLight("Spot")},
+          {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}};
+}
+
+TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const DesignSpace& space = model->space();
+  Eigen::VectorXd x = space.InitialPoint();
+  StatusOr<const LightingState*> state = model->Evaluate(x.data(), true);
+  ASSERT_TRUE(state.ok()) << state.status();
+  const Eigen::MatrixXd d_b = (*state)->d_radiosity, d_h = (*state)->d_illuminance;
+  const Eigen::VectorXd area = model->leaf_area_m2();
+  for (int j = 0; j < space.size(); ++j) {
+    const double step = 1e-4;
+    Eigen::VectorXd plus = x, minus = x;
+    plus[j] += step;
+    minus[j] -= step;
+    StatusOr<const LightingState*> sp = model->Evaluate(plus.data(), false);
+    ASSERT_TRUE(sp.ok());
+    const Eigen::VectorXd b_plus = (*sp)->radiosity_lm_per_m2, h_plus = (*sp)->illuminance_lux;
+    StatusOr<const LightingState*> sm = model->Evaluate(minus.data(), false);
+    ASSERT_TRUE(sm.ok());
+    const Eigen::VectorXd fd_b = (b_plus - (*sm)->radiosity_lm_per_m2) / (2 * step);
+    const Eigen::VectorXd fd_h = (h_plus - (*sm)->illuminance_lux) / (2 * step);
+    // Area-weighted norms: what the objectives integrate.
+    auto norm = [&](const Eigen::VectorXd& v) { return std::sqrt((area.array() * v.array().square()).sum()); };
+    const double scale_b = std::max(norm(fd_b), 1e-9), scale_h = std::max(norm(fd_h), 1e-9);
+    const double err_b = norm(fd_b - d_b.col(j)) / scale_b;
+    const double err_h = norm(fd_h - d_h.col(j)) / scale_h;
+    EXPECT_LT(err_b, 1e-4) << "entry " << j << " (" << space.Describe(space.variable_of_entry(j))
+                           << ") radiosity";
+    EXPECT_LT(err_h, 1e-4) << "entry " << j << " (" << space.Describe(space.variable_of_entry(j))
+                           << ") illuminance";
+    // A free spot direction moves the light for real.
+    if (space.variables()[space.variable_of_entry(j)].kind != VariableKind::kDirection)
+      EXPECT_GT(norm(fd_b), 0.0) << "entry " << j << " has no effect";
+  }
+  EXPECT_GT(model->counters().influence_solves, 0);
+}
+
+TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+  const LightingCounters setup = model->counters();
+  EXPECT_GT(setup.setup_radiosity_solves, 0);
+  Eigen::VectorXd x = model->space().InitialPoint();
+  for (int i = 0; i < 5; ++i) {
+    x[0] = 0.1 + 0.15 * i;
+    x[1] = 0.9 - 0.1 * i;
+    ASSERT_TRUE(model->Evaluate(x.data(), i % 2 == 0).ok());
+  }
+  EXPECT_EQ(model->counters().radiosity_solves, setup.radiosity_solves);
+  EXPECT_EQ(model->counters().influence_solves, setup.influence_solves);
+  EXPECT_EQ(model->counters().evaluations, 5);
+  // Affine: the weighted sum equals a solve at the same point. A model that
+  // also frees a reflectance (left at its value) must solve each time; the
+  // same scene refines to the same hierarchy, so leaves correspond.
+  std::unique_ptr<LightingModel> solving =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+                        {VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}});
+  Eigen::VectorXd x_solving = solving->space().InitialPoint();
+  x_solving.head(2) = x;
+  const Eigen::VectorXd b_sum = (*model->Evaluate(x.data(), false))->radiosity_lm_per_m2;
+  const int64_t solves = solving->counters().radiosity_solves;
+  const Eigen::VectorXd b_solved = (*solving->Evaluate(x_solving.data(), false))->radiosity_lm_per_m2;
+  EXPECT_GT(solving->counters().radiosity_solves, solves);
+  ASSERT_EQ(b_sum.size(), b_solved.size());
+  EXPECT_LT((b_sum - b_solved).norm(), 1e-8 * b_solved.norm());
+}
+
+TEST(LightingModel, CostOnlyEvaluationComputesNoInfluence) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const int64_t before = model->counters().influence_solves;
+  Eigen::VectorXd x = model->space().InitialPoint();
+  x[0] = 0.3;
+  StatusOr<const LightingState*> s = model->Evaluate(x.data(), false);
+  ASSERT_TRUE(s.ok());
+  EXPECT_FALSE((*s)->has_gradient);
+  EXPECT_EQ(model->counters().influence_solves, before);
+  EXPECT_EQ(model->counters().cost_only_evaluations, 1);
+  // The same point again is memoised.
+  ASSERT_TRUE(model->Evaluate(x.data(), false).ok());
+  EXPECT_EQ(model->counters().evaluations, 1);
+}
+
+TEST(DesignSpace, RejectsImpossibleVariablesNamingThem) {
+  const Scene scene = SmallRoom();
+  StatusOr<DesignSpace> space = DesignSpace::Create(
+      scene, {{VariableKind::kReflectance, scene.FindSurface("Floor"), 0.2, 1.5},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 10.0, 5.0},
+              {VariableKind::kEmission, 99, 0.0, 1.0}});
+  ASSERT_FALSE(space.ok());
+  const std::string& msg = space.status().message();
+  EXPECT_NE(msg.find("variable 0 (reflectance)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("variable 1 (flux)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("variable 2 (emission): target 99"), std::string::npos) << msg;
+}
+
+TEST(DesignSpace, ApplyWritesPhysicalValuesAndSplitsSharedMaterials) {
+  const Scene scene = SmallRoom();
+  StatusOr<DesignSpace> space = DesignSpace::Create(
+      scene, {{VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.1, 0.9},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+  ASSERT_TRUE(space.ok()) << space.status();
+  Eigen::VectorXd x = space->InitialPoint();
+  EXPECT_NEAR(space->Physical(x.data(), 1), 800.0, 1e-9);
+  x[0] = 0.5;
+  x[1] = 0.25;
+  const Scene applied = space->Apply(x.data());
+  const Surface& wall = applied.surfaces[applied.FindSurface("WallX0")];
+  EXPECT_NEAR(Luminance(applied.materials[wall.material].reflectance), 0.5, 1e-12);
+  // The other walls share the original material and keep it.
+  const Surface& other = applied.surfaces[applied.FindSurface("WallX1")];
+  EXPECT_NE(other.material, wall.material);
+  EXPECT_EQ(applied.materials[other.material].reflectance[0], 0.6);
+  EXPECT_NEAR(applied.lights[0].flux_lm, 500.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace radiopt

@@ -1,0 +1,102 @@
+// report.json: what radiopt_optimize found (output/).
+//
+// One file per optimisation, for people (what changed, which goals hold)
+// and for scripts (the benchmark harness compares counters). Schema, keys in
+// this order:
+//
+//   {"variables": [{"target": "Spot1", "kind": "flux",
+//                   "initial": 1000, "final": 640},
+//                  {"target": "Spot1", "kind": "direction",
+//                   "initial": [0, -1, 0], "final": [0.1, -0.99, 0]}],
+//    "objective": {"initial": 3.2, "final": 1.1,
+//                  "terms": {"energy": {"initial": 1.44, "final": 0.9}, ...}},
+//    "constraints": [{"surfaces": ["DeskTop"], "quantity": "illuminance",
+//                     "aggregate": "mean", "target": {"min": 150},
+//                     "initial": 480, "achieved": 151.2, "satisfied": true}],
+//    "iterations": 37, "termination": "Function tolerance reached ...",
+//    "time_s": 12.5, "evaluations": 52, "radiosity_solves": 52,
+//    "influence_solves": 38}
+//
+// * variables: `kind` is emission (luminous exitance, lm/m²), reflectance
+//   (luminous, 1), flux (lm), direction (unit vector [x, y, z]) or exponent
+//   (cos^n exponent); `target` names the surface or light.
+// * objective: the weighted total Σ W_t f_t and each weighted term, at the
+//   initial and the final point, terms in the order given.
+// * constraints: `target` holds the goal's "equal", or "min" and/or "max"
+//   (lux for illuminance, lm/m² for radiosity); `initial` and `achieved` are
+//   the group's aggregate value before and after; `satisfied` whether the
+//   goal holds at the end (within the tolerance the caller applied).
+// * counters: BFGS iterations, Ceres' termination message, wall time,
+//   objective evaluations, radiosity solves and influence-vector solves.
+// Numbers are written with full double precision; a non-finite number
+// (a counter that was never filled) is written as null.
+//
+// Example:
+//   OptimizationReport report;
+//   report.variables.push_back({"Spot1", "flux", {1000.0}, {640.0}});
+//   Status s = WriteReportJson("out/report.json", report);
+//
+// Thread safety: plain data and free functions; no shared state.
+#ifndef RADIOPT_OUTPUT_REPORT_JSON_H_
+#define RADIOPT_OUTPUT_REPORT_JSON_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiopt/base/status.h"
+
+namespace radiopt {
+
+struct ReportVariable {
+  std::string target;  // Surface or light name.
+  // "emission", "reflectance", "flux", "direction" or "exponent".
+  std::string kind;
+  // One number (physical units) for a scalar kind; x, y, z for a direction.
+  std::vector<double> initial_value;
+  std::vector<double> final_value;
+};
+
+struct ReportTerm {
+  std::string name;  // "energy", "impression private", "constraint ...".
+  double initial_value = 0.0;  // Weighted.
+  double final_value = 0.0;
+};
+
+struct ReportConstraint {
+  std::vector<std::string> surfaces;
+  std::string quantity;   // "illuminance" or "radiosity".
+  std::string aggregate;  // "mean", "each", "min" or "max".
+  std::optional<double> equal, min, max;  // The target: lux or lm/m².
+  double initial_value = 0.0;
+  double achieved = 0.0;
+  bool satisfied = false;
+};
+
+struct OptimizationReport {
+  std::vector<ReportVariable> variables;
+  double initial_objective = 0.0;
+  double final_objective = 0.0;
+  std::vector<ReportTerm> terms;  // Names must be unique.
+  std::vector<ReportConstraint> constraints;
+  int iterations = -1;
+  std::string termination;
+  double time_s = -1.0;
+  int64_t evaluations = -1;
+  int64_t radiosity_solves = -1;
+  int64_t influence_solves = -1;
+};
+
+// The report as JSON text (2-space indented, keys in schema order).
+// InvalidArgument naming the entry for an unknown kind, a value of the wrong
+// size (1 for scalars, 3 for directions), an empty target or term name, a
+// repeated term name, or a constraint without a target.
+StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report);
+
+// Writes OptimizationReportToJson atomically to `path`.
+Status WriteReportJson(const std::string& path, const OptimizationReport& report);
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_OUTPUT_REPORT_JSON_H_

@@ -1,0 +1,34 @@
+// Many radiosity systems with one operator (solve/): the influence vectors
+// of objective/ and every colour channel's solve share the link network K,
+// so their BiCGSTAB iterations run in lockstep and each iteration applies K
+// to all right-hand sides in one traversal of the links
+// (TransportOperator::ApplyMulti). Each column keeps its own scalars
+// (van der Vorst 1992) and stops when its own relative residual is met.
+//
+// Thread safety: reentrant.
+#ifndef RADIOPT_SOLVE_BLOCK_SOLVER_H_
+#define RADIOPT_SOLVE_BLOCK_SOLVER_H_
+
+#include <Eigen/Core>
+
+#include "radiopt/solve/transport.h"
+
+namespace radiopt {
+
+struct BlockSolveResult {
+  int iterations = 0;            // Lockstep iterations (2 traversals each).
+  int traversals = 0;            // Applications of K to the block.
+  double worst_relative_residual = 0.0;
+  bool converged = false;
+};
+
+// Solves (I - diag(rho) K) X = rhs column by column, starting from *x (same
+// size as rhs; a size mismatch resets it to zero).
+BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
+                                       const Eigen::VectorXd& rho, const Eigen::MatrixXd& rhs,
+                                       double tolerance_relative, int max_iterations,
+                                       Eigen::MatrixXd* x);
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_SOLVE_BLOCK_SOLVER_H_

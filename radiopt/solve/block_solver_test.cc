@@ -1,0 +1,48 @@
+#include "radiopt/solve/block_solver.h"
+
+#include <gtest/gtest.h>
+
+#include "radiopt/solve/radiosity.h"
+
+namespace radiopt {
+namespace {
+
+TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
+  SceneBuilder b;
+  const int m = b.AddMaterial("grey", Rgb::Constant(0.8), Rgb::Constant(1.0 / kPi));
+  b.AddBox("room", m, Vec3(0, 0, 0), Vec3(3, 2, 2), /*inward=*/true);
+  b.AddBox("block", m, Vec3(1, 0.01, 0.5), Vec3(1.5, 0.8, 1.2), /*inward=*/false);
+  StatusOr<RadiositySolution> solution = SolveRadiosity(*std::move(b).Build(), RadiosityOptions(), nullptr);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  const Eigen::VectorXd rho = Eigen::VectorXd::Constant(n, 0.8);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, 4).cwiseAbs();
+  rhs.col(2).setZero();  // A zero right-hand side stays zero.
+  Eigen::MatrixXd x;
+  const BlockSolveResult result = SolveTransportSystems(t, rho, rhs, 1e-10, 500, &x);
+  EXPECT_TRUE(result.converged);
+  EXPECT_LT(result.worst_relative_residual, 1e-9);
+  EXPECT_EQ(result.traversals, 2 * result.iterations + 2);
+  for (int j = 0; j < 4; ++j) {
+    Eigen::VectorXd single = Eigen::VectorXd::Zero(n);
+    double residual = 0.0;
+    SolveTransportSystem(t, rho, rhs.col(j), 1e-12, 500, &single, &residual);
+    const double scale = std::max(single.norm(), 1e-300);
+    EXPECT_LT((x.col(j) - single).norm() / (j == 2 ? 1.0 : scale), 1e-8) << "column " << j;
+  }
+  // ApplyMulti agrees with Apply column by column.
+  Eigen::MatrixXd multi;
+  t.ApplyMulti(rhs, &multi);
+  for (int j = 0; j < 4; ++j) {
+    Eigen::VectorXd one;
+    t.Apply(rhs.col(j), &one);
+    EXPECT_LT((multi.col(j) - one).norm(), 1e-12 * std::max(1.0, one.norm()));
+  }
+  // A warm start at the answer needs no iteration.
+  const BlockSolveResult again = SolveTransportSystems(t, rho, rhs, 1e-8, 500, &x);
+  EXPECT_EQ(again.iterations, 0);
+}
+
+}  // namespace
+}  // namespace radiopt

@@ -1,0 +1,149 @@
+// Micro-benchmarks of the radiosity engine on the default scene
+// (testdata/default/conference_room.gltf, default RadiosityOptions):
+//   BM_SolveRadiosity/threads:N   the whole SolveRadiosity (N = 1, 2);
+//   BM_TransportApply             one H = K B sweep on the refined hierarchy;
+//   BM_RefineFirstPass            light links plus the first element linking
+//                                 against the ambient estimate (ray caster and
+//                                 forest built outside the timed loop).
+// Run:
+//   build/<dir>/radiopt/solve/radiosity_benchmark --benchmark_min_time=2
+// The scene-level harness with error measurements is tools/radiopt_bench.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "radiopt/hierarchy/element_tree.h"
+#include "radiopt/hierarchy/links.h"
+#include "radiopt/hierarchy/visibility.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/radiosity.h"
+
+namespace radiopt {
+namespace {
+
+// Benchmark binaries get no RADIOPT_TESTDATA_DIR from RadioptStage.cmake
+// (only test binaries do), so the default scene is found from this file's
+// own path: radiopt/solve/ -> ../../testdata.
+std::string DefaultScenePath() {
+#ifdef RADIOPT_TESTDATA_DIR
+  return RADIOPT_TESTDATA_DIR "/default/conference_room.gltf";
+#else
+  std::string here = __FILE__;
+  for (int up = 0; up < 3; ++up) here = here.substr(0, here.find_last_of('/'));
+  return here + "/testdata/default/conference_room.gltf";
+#endif
+}
+
+// Null when the scene cannot be read; the benchmarks then report the error.
+const StatusOr<Scene>& DefaultScene() {
+  static const StatusOr<Scene>* const kScene = new StatusOr<Scene>(ReadGltfScene(DefaultScenePath()));
+  return *kScene;
+}
+
+void BM_SolveRadiosity(benchmark::State& state) {
+  const StatusOr<Scene>& scene = DefaultScene();
+  if (!scene.ok()) {
+    state.SkipWithError(scene.status().message().c_str());
+    return;
+  }
+  RadiosityOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  RadiositySummary summary;
+  for (auto _ : state) {
+    StatusOr<RadiositySolution> solution = SolveRadiosity(*scene, options, &summary);
+    if (!solution.ok()) {
+      state.SkipWithError(solution.status().message().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(solution->leaf_radiosity().data());
+  }
+  state.counters["leaves"] = summary.leaves;
+  state.counters["links"] = static_cast<double>(summary.links);
+  state.counters["sweeps"] = summary.sweeps;
+  state.counters["refine_s"] = summary.refine_time_s;
+  state.counters["solve_s"] = summary.solve_time_s;
+}
+BENCHMARK(BM_SolveRadiosity)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The refined default scene, solved once with default options.
+const StatusOr<RadiositySolution>& DefaultSolution() {
+  static const StatusOr<RadiositySolution>* const kSolution = [] {
+    const StatusOr<Scene>& scene = DefaultScene();
+    if (!scene.ok()) return new StatusOr<RadiositySolution>(scene.status());
+    return new StatusOr<RadiositySolution>(SolveRadiosity(*scene, RadiosityOptions(), nullptr));
+  }();
+  return *kSolution;
+}
+
+void BM_TransportApply(benchmark::State& state) {
+  const StatusOr<RadiositySolution>& solution = DefaultSolution();
+  if (!solution.ok()) {
+    state.SkipWithError(solution.status().message().c_str());
+    return;
+  }
+  const TransportOperator& transport = solution->transport();
+  const Eigen::VectorXd radiosity = solution->leaf_radiosity().col(1);
+  Eigen::VectorXd irradiance(transport.leaf_count());
+  for (auto _ : state) {
+    transport.Apply(radiosity, &irradiance);
+    benchmark::DoNotOptimize(irradiance.data());
+  }
+  state.counters["leaves"] = transport.leaf_count();
+  state.counters["links"] = static_cast<double>(transport.link_count());
+  // Links gathered per second: the operator's throughput.
+  state.SetItemsProcessed(state.iterations() * transport.link_count());
+}
+BENCHMARK(BM_TransportApply)->Unit(benchmark::kMicrosecond);
+
+void BM_RefineFirstPass(benchmark::State& state) {
+  const StatusOr<Scene>& scene = DefaultScene();
+  if (!scene.ok()) {
+    state.SkipWithError(scene.status().message().c_str());
+    return;
+  }
+  StatusOr<std::unique_ptr<RayCaster>> caster = MakeEmbreeRayCaster(FlattenTriangles(*scene));
+  if (!caster.ok()) {
+    state.SkipWithError(caster.status().message().c_str());
+    return;
+  }
+  // The per-root estimate SolveRadiosity links against first: emission plus
+  // reflectance × the ambient illuminance of the emitted flux inter-reflected
+  // at the mean reflectance (kept in step with radiosity.cc by hand).
+  const LightingParameters parameters = LightingParameters::FromScene(*scene);
+  double area = 0.0, reflected = 0.0;
+  for (size_t s = 0; s < scene->surfaces.size(); ++s) {
+    area += scene->surfaces[s].AreaM2();
+    reflected += scene->surfaces[s].AreaM2() * Luminance(parameters.surface_reflectance[s]);
+  }
+  const double mean_rho = std::min(reflected / area, 0.99);
+  const double ambient_lux = scene->EmittedFluxLm() / area / (1.0 - mean_rho);
+  const ElementForest roots(*scene);
+  std::vector<double> estimate(roots.root_count());
+  for (int r = 0; r < roots.root_count(); ++r) {
+    const int s = roots[r].surface;
+    estimate[r] = Luminance(parameters.surface_exitance_lm_per_m2[s]) +
+                  Luminance(parameters.surface_reflectance[s]) * ambient_lux;
+  }
+  RefinementOptions options;
+  int64_t links = 0;
+  int leaves = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ElementForest forest(*scene);
+    state.ResumeTiming();
+    Refiner refiner(*scene, &forest, caster->get(), options);
+    refiner.LinkLights();
+    refiner.LinkElements(estimate);
+    links = static_cast<int64_t>(refiner.links().size());
+    leaves = forest.LeafCount();
+  }
+  state.counters["leaves"] = leaves;
+  state.counters["links"] = static_cast<double>(links);
+}
+BENCHMARK(BM_RefineFirstPass)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace radiopt
