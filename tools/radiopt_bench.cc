@@ -35,9 +35,9 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -46,12 +46,11 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/scene/gltf_reader.h"
@@ -197,7 +196,7 @@ struct SurfaceResult {
   double area_m2 = 0.0;
   double radiosity_rgb[3] = {0, 0, 0};  // Area-weighted mean, lm/m² per channel.
   double radiosity_y = 0.0;
-  double illuminance_y = 0.0;           // Area-weighted mean, lux.
+  double illuminance_y = 0.0;  // Area-weighted mean, lux.
 };
 
 // Solves `repeat` times and returns the fastest run's numbers as JSON. Runs
@@ -256,17 +255,19 @@ json SolveAndMeasure(const radiopt::Scene& scene, const radiopt::RadiosityOption
     const radiopt::Element& e = solution.forest()[leaves[slot]];
     SurfaceResult& s = surfaces[e.surface];
     s.area_m2 += e.area_m2;
-    for (int c = 0; c < 3; ++c) s.radiosity_rgb[c] += e.area_m2 * solution.leaf_radiosity()(slot, c);
+    for (int c = 0; c < 3; ++c)
+      s.radiosity_rgb[c] += e.area_m2 * solution.leaf_radiosity()(slot, c);
   }
   json per_surface = json::array();
   for (size_t i = 0; i < surfaces.size(); ++i) {
     SurfaceResult& s = surfaces[i];
     for (int c = 0; c < 3; ++c) s.radiosity_rgb[c] /= std::max(s.area_m2, 1e-300);
-    per_surface.push_back({{"name", scene.surfaces[i].name},
-                           {"area_m2", s.area_m2},
-                           {"radiosity_rgb", {s.radiosity_rgb[0], s.radiosity_rgb[1], s.radiosity_rgb[2]}},
-                           {"radiosity_y", stats[i].mean_radiosity_lm_per_m2},
-                           {"illuminance_y", stats[i].mean_illuminance_lux}});
+    per_surface.push_back(
+        {{"name", scene.surfaces[i].name},
+         {"area_m2", s.area_m2},
+         {"radiosity_rgb", {s.radiosity_rgb[0], s.radiosity_rgb[1], s.radiosity_rgb[2]}},
+         {"radiosity_y", stats[i].mean_radiosity_lm_per_m2},
+         {"illuminance_y", stats[i].mean_illuminance_lux}});
   }
   result["surfaces"] = std::move(per_surface);
   return result;
@@ -330,15 +331,15 @@ json RunInChild(const radiopt::Scene& scene, const radiopt::RadiosityOptions& op
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
     return {{"ok", false},
-            {"message", sig == SIGALRM ? "timed out after --max_run_seconds=" +
-                                             std::to_string(max_seconds)
-                                       : "child killed by signal " + std::to_string(sig)}};
+            {"message", sig == SIGALRM
+                            ? "timed out after --max_run_seconds=" + std::to_string(max_seconds)
+                            : "child killed by signal " + std::to_string(sig)}};
   }
   json result = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (result.is_discarded() || !result.is_object()) {
     return {{"ok", false},
-            {"message", "child exited with status " + std::to_string(WEXITSTATUS(status)) +
-                            " and no result"}};
+            {"message",
+             "child exited with status " + std::to_string(WEXITSTATUS(status)) + " and no result"}};
   }
   return result;
 }
@@ -378,15 +379,16 @@ Reference SelfReference(const json& reference_run, double threshold) {
   kind << "self-converged (radiosity Y per surface, BF " << threshold << ")";
   std::map<std::string, double> ref;
   for (const json& s : reference_run["surfaces"]) ref[s["name"]] = s["radiosity_y"].get<double>();
-  return {kind.str(), [ref](const json& run) {
-            std::vector<ErrorTerm> terms;
-            for (const json& s : run["surfaces"]) {
-              auto it = ref.find(s["name"].get<std::string>());
-              if (it == ref.end()) continue;
-              terms.push_back({s["area_m2"].get<double>(), s["radiosity_y"].get<double>(), it->second});
-            }
-            return RelativeL1(terms);
-          }};
+  return {
+      kind.str(), [ref](const json& run) {
+        std::vector<ErrorTerm> terms;
+        for (const json& s : run["surfaces"]) {
+          auto it = ref.find(s["name"].get<std::string>());
+          if (it == ref.end()) continue;
+          terms.push_back({s["area_m2"].get<double>(), s["radiosity_y"].get<double>(), it->second});
+        }
+        return RelativeL1(terms);
+      }};
 }
 
 // The closed forms of testdata/manifest.json, by scene file.
@@ -394,13 +396,14 @@ std::optional<Reference> AnalyticReference(const std::string& file, const json& 
   auto number = [&](const char* key) { return analytic.value(key, std::nan("")); };
   if (file == "analytic/furnace_box.gltf") {
     const double b = number("radiosity_lm_per_m2");
-    return Reference{"analytic: radiosity " + std::to_string(b) + " lm/m2 on every surface (Y)",
-                     [b](const json& run) {
-                       std::vector<ErrorTerm> terms;
-                       for (const json& s : run["surfaces"])
-                         terms.push_back({s["area_m2"].get<double>(), s["radiosity_y"].get<double>(), b});
-                       return RelativeL1(terms);
-                     }};
+    return Reference{
+        "analytic: radiosity " + std::to_string(b) + " lm/m2 on every surface (Y)",
+        [b](const json& run) {
+          std::vector<ErrorTerm> terms;
+          for (const json& s : run["surfaces"])
+            terms.push_back({s["area_m2"].get<double>(), s["radiosity_y"].get<double>(), b});
+          return RelativeL1(terms);
+        }};
   }
   if (file == "analytic/lamp_box.gltf") {
     const double h = number("area_weighted_mean_illuminance_lux");
@@ -416,10 +419,10 @@ std::optional<Reference> AnalyticReference(const std::string& file, const json& 
   }
   if (file == "analytic/parallel_squares.gltf" || file == "analytic/perpendicular_squares.gltf") {
     const double h = number("receiver_mean_illuminance_lux");
-    return Reference{"analytic: Receiver mean illuminance " + std::to_string(h) + " lx",
-                     [h](const json& run) {
-                       return RelativeL1({{1.0, SurfaceValue(run, "Receiver", "illuminance_y"), h}});
-                     }};
+    return Reference{
+        "analytic: Receiver mean illuminance " + std::to_string(h) + " lx", [h](const json& run) {
+          return RelativeL1({{1.0, SurfaceValue(run, "Receiver", "illuminance_y"), h}});
+        }};
   }
   if (file == "analytic/spot_over_floor.glb" || file == "analytic/point_over_floor.gltf") {
     // Floor flux = mean illuminance × area; the spot's closed form is an
@@ -470,7 +473,8 @@ std::optional<PeerReference> ReadPeerReference(const std::string& dir, std::stri
   for (const json& p : doc["per_polygon"]) {
     if (!p.contains("name") || !p.contains("area") || !p.contains("mean_B") ||
         p["mean_B"].size() != 3) {
-      *message = "peer comparison skipped: " + path + ": a per_polygon entry lacks name, area or mean_B[3]";
+      *message = "peer comparison skipped: " + path +
+                 ": a per_polygon entry lacks name, area or mean_B[3]";
       return std::nullopt;
     }
     PeerReference::Polygon polygon;
@@ -642,12 +646,37 @@ double Number(const json& j, const char* key) {
                                                : std::numeric_limits<double>::quiet_NaN();
 }
 
-const char* kCsvColumns[] = {"suite",   "scene",      "role",      "bf_threshold", "threads",   "repeat",
-                             "ok",      "outcome",    "channels",     "triangles",     "elements",  "leaves",
-                             "links",   "light_links", "links_per_leaf", "sweeps", "solver_iterations",
-                             "relative_residual", "setup_s", "lights_s", "refine_s", "solve_s",
-                             "total_s", "wall_s", "peak_rss_mib", "load_1min", "error",
-                             "error_reference", "peer_error_rgb", "peer_error_y", "message"};
+const char* kCsvColumns[] = {"suite",
+                             "scene",
+                             "role",
+                             "bf_threshold",
+                             "threads",
+                             "repeat",
+                             "ok",
+                             "outcome",
+                             "channels",
+                             "triangles",
+                             "elements",
+                             "leaves",
+                             "links",
+                             "light_links",
+                             "links_per_leaf",
+                             "sweeps",
+                             "solver_iterations",
+                             "relative_residual",
+                             "setup_s",
+                             "lights_s",
+                             "refine_s",
+                             "solve_s",
+                             "total_s",
+                             "wall_s",
+                             "peak_rss_mib",
+                             "load_1min",
+                             "error",
+                             "error_reference",
+                             "peer_error_rgb",
+                             "peer_error_y",
+                             "message"};
 
 std::string CsvCell(const json& row, const std::string& key) {
   if (!row.contains(key) || row[key].is_null()) return "";
@@ -720,7 +749,8 @@ void Plot(const std::string& out, const std::string& scene, const std::vector<js
   }
   if (!have_gnuplot) return;
   const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
-  if (std::system(command.c_str()) != 0) std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+  if (std::system(command.c_str()) != 0)
+    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
 }
 
 void PrintHeader() {
@@ -729,7 +759,8 @@ void PrintHeader() {
             << std::setw(7) << "sweeps" << std::setw(8) << "setup" << std::setw(8) << "lights"
             << std::setw(8) << "refine" << std::setw(8) << "solve" << std::setw(9) << "total"
             << std::setw(9) << "RSS MiB" << std::setw(6) << "load" << std::setw(11) << "error"
-            << std::setw(9) << "vs peer" << "\n";
+            << std::setw(9) << "vs peer"
+            << "\n";
 }
 
 void PrintRow(const json& r) {
@@ -777,7 +808,8 @@ int main(int argc, char** argv) {
       "[--thresholds=3e-3,1e-3,...] [--threads=N] [--repeat=3]");
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
-    std::cerr << "radiopt_bench: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
+    std::cerr << "radiopt_bench: unexpected argument '" << argv[1]
+              << "' (flags are --name=value)\n";
     return 2;
   }
   Config config;
@@ -884,7 +916,8 @@ int main(int argc, char** argv) {
       }
     }
     summary["time_to_1pct_s"] = std::isnan(best_time) ? json(nullptr) : json(best_time);
-    summary["threshold_to_1pct"] = std::isnan(best_threshold) ? json(nullptr) : json(best_threshold);
+    summary["threshold_to_1pct"] =
+        std::isnan(best_threshold) ? json(nullptr) : json(best_threshold);
     scene_summaries.push_back(summary);
     if (reference) {
       Plot(FLAGS_out, s.name, rows, peer && s.peer ? &peer->table : nullptr, have_gnuplot);
@@ -919,25 +952,26 @@ int main(int argc, char** argv) {
 
   const double elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  json doc = {{"tool", "radiopt_bench"},
-              {"flags",
-               {{"suite", FLAGS_suite},
-                {"thresholds", config.thresholds},
-                {"reference_factor", FLAGS_reference_factor},
-                {"large_floors", FLAGS_large_floors},
-                {"large_threshold", FLAGS_large_threshold},
-                {"threads", FLAGS_threads},
-                {"repeat", FLAGS_repeat},
-                {"large_repeat", FLAGS_large_repeat}}},
-              {"machine",
-               {{"cores_online", sysconf(_SC_NPROCESSORS_ONLN)},
-                {"load_1min_start", start_load},
-                {"load_1min_end", LoadAverage1()}}},
-              {"elapsed_s", elapsed_s},
-              {"error_definition",
-               "relative L1 of area-weighted means: sum_s A_s |x_s - x_ref,s| / sum_s A_s |x_ref,s|"},
-              {"scenes", scene_summaries},
-              {"runs", runs}};
+  json doc = {
+      {"tool", "radiopt_bench"},
+      {"flags",
+       {{"suite", FLAGS_suite},
+        {"thresholds", config.thresholds},
+        {"reference_factor", FLAGS_reference_factor},
+        {"large_floors", FLAGS_large_floors},
+        {"large_threshold", FLAGS_large_threshold},
+        {"threads", FLAGS_threads},
+        {"repeat", FLAGS_repeat},
+        {"large_repeat", FLAGS_large_repeat}}},
+      {"machine",
+       {{"cores_online", sysconf(_SC_NPROCESSORS_ONLN)},
+        {"load_1min_start", start_load},
+        {"load_1min_end", LoadAverage1()}}},
+      {"elapsed_s", elapsed_s},
+      {"error_definition",
+       "relative L1 of area-weighted means: sum_s A_s |x_s - x_ref,s| / sum_s A_s |x_ref,s|"},
+      {"scenes", scene_summaries},
+      {"runs", runs}};
   if (peer) {
     doc["peer"] = {{"reference", peer->source}, {"readme_table", peer->table}};
   } else if (!peer_message.empty()) {
@@ -947,10 +981,12 @@ int main(int argc, char** argv) {
   for (size_t c = 0; c < std::size(kCsvColumns); ++c) csv << (c ? "," : "") << kCsvColumns[c];
   csv << "\n";
   for (const json& r : runs) {
-    for (size_t c = 0; c < std::size(kCsvColumns); ++c) csv << (c ? "," : "") << CsvCell(r, kCsvColumns[c]);
+    for (size_t c = 0; c < std::size(kCsvColumns); ++c)
+      csv << (c ? "," : "") << CsvCell(r, kCsvColumns[c]);
     csv << "\n";
   }
-  radiopt::Status written = radiopt::WriteFileAtomically(FLAGS_out + "/bench.json", doc.dump(1) + "\n");
+  radiopt::Status written =
+      radiopt::WriteFileAtomically(FLAGS_out + "/bench.json", doc.dump(1) + "\n");
   if (written.ok()) written = radiopt::WriteFileAtomically(FLAGS_out + "/bench.csv", csv.str());
   if (!written.ok()) {
     std::cerr << "radiopt_bench: " << written << "\n";

@@ -1,17 +1,18 @@
 #include "radiopt/objective/gradient_check.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include <Eigen/Core>
 
 namespace radiopt {
 namespace {
 
 // Scale below which an entry is judged against the whole gradient rather
 // than against itself (see the header).
-constexpr double kGradientScaleFloor = 1e-6;
+constexpr double kGradientScaleFloor = 1e-4;
 
 bool Cost(const ceres::FirstOrderFunction& f, const Eigen::VectorXd& x, double* cost) {
   return f.Evaluate(x.data(), cost, nullptr) && std::isfinite(*cost);

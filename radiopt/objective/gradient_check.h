@@ -15,12 +15,14 @@
 // irrelevant on the sphere).
 //
 // Error per entry: |analytic − numeric| / max(|analytic|, |numeric|,
-// 1e-6 × G), G the largest |analytic| or |numeric| over all entries, so an
-// entry that is a millionth of the gradient's scale is judged against that
-// scale, not against its own round-off. With a LightingModel the function
-// is re-solved at every perturbed point; tighten the model's solve tolerance
-// well below relative_step² (e.g. 1e-12 for h = 1e-5), or the solver's
-// residual, divided by 2h, dominates the difference.
+// 1e-4 × G), G the largest |analytic| or |numeric| over all entries: an
+// entry of at least 1e-4 G is judged relative to itself, a smaller one
+// (typically an exact 0 whose difference is round-off, ~ε|f|/h) against
+// 1e-4 G, so it cannot hide an error of more than 1e-4 G × tolerance. With a
+// LightingModel the function is re-solved at every perturbed point; tighten
+// the model's solve tolerance well below relative_step² (e.g. 1e-12 for
+// h = 1e-5), or the solver's residual, divided by 2h, dominates the
+// difference.
 //
 // Example:
 //   SumFunction f(model.get(), terms);
@@ -33,11 +35,11 @@
 #ifndef RADIOPT_OBJECTIVE_GRADIENT_CHECK_H_
 #define RADIOPT_OBJECTIVE_GRADIENT_CHECK_H_
 
-#include <ceres/first_order_function.h>
-
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <ceres/first_order_function.h>
 
 #include "radiopt/objective/design_space.h"
 

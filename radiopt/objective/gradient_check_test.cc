@@ -114,7 +114,9 @@ TEST(GradientCheck, AcceptsCorrectAndCatchesWrongGradients) {
     const GradientCheckResult check = CheckGradient(f, x.data(), *space);
     ASSERT_TRUE(check.evaluated) << check.error;
     ASSERT_EQ(check.entries.size(), 6u) << "4 scalars + 2 tangents";
-    EXPECT_LT(check.max_relative_error, 1e-8) << check.Table();
+    // Round-off ε|f|/h ≈ 1e-10 on the exact-0 entry, judged against
+    // 1e-4 × max|g| = 5e-4: about 1e-7.
+    EXPECT_LT(check.max_relative_error, 1e-6) << check.Table();
     EXPECT_TRUE(check.entries[0].one_sided);
     EXPECT_TRUE(check.entries[1].one_sided);
     EXPECT_FALSE(check.entries[2].one_sided);

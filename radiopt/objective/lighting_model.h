@@ -55,7 +55,7 @@ struct LightingState {
 
 struct LightingModelOptions {
   // Relative residual for radiosity and influence solves, in (0, 1).
-  double tolerance_relative = 1e-8;
+  double tolerance_relative = 1e-6;
   int max_solver_iterations = 1000;
   int threads = 1;
   // Quadrature points per leaf for direct light from point/spot lights.

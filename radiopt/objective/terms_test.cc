@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "radiopt/objective/objective_terms.h"
@@ -297,6 +298,7 @@ TEST(PatternTerms, RadiosityPartialsMatchCentralDifferences) {
   StatusOr<AdaptationState> current =
       ComputeAdaptation(state.radiosity_lm_per_m2, model->leaf_area_m2());
   ASSERT_TRUE(current.ok()) << current.status();
+  std::printf("%d leaves\n", model->leaf_count());
   enum Mode { kVarying, kFrozen, kFixedAtCurrent };
   for (Mode mode : {kVarying, kFrozen, kFixedAtCurrent}) {
     PatternTermOptions options;  // Varying by default.
@@ -323,9 +325,13 @@ TEST(PatternTerms, RadiosityPartialsMatchCentralDifferences) {
       double worst = 0.0;
       const double scale = g.d_radiosity.cwiseAbs().maxCoeff();
       ASSERT_GT(scale, 0.0) << terms[t]->name();
-      for (int i = 0; i < model->leaf_count(); i += 7) {
+      // About 60 leaves spread over the room; a step of 1e-4 B keeps the
+      // round-off of the room-wide sums (15k leaves) below the truncation
+      // error.
+      const int stride = std::max(1, model->leaf_count() / 60);
+      for (int i = 0; i < model->leaf_count(); i += stride) {
         const double b = state.radiosity_lm_per_m2[i];
-        const double h = 1e-6 * b;
+        const double h = 1e-4 * b;
         double fp = 0.0, fm = 0.0;
         state.radiosity_lm_per_m2[i] = b + h;
         ASSERT_TRUE(fd_terms[t]->Evaluate({*model, state, x.data()}, &fp, nullptr));

@@ -56,9 +56,9 @@ std::string Describe(const json& j) {
 
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
-  for (size_t i = 0; i < names.size() && i < kMaxListedNames; ++i) out += (i ? ", " : "") + names[i];
-  if (names.size() > kMaxListedNames)
-    out += ", ... (" + std::to_string(names.size()) + " in all)";
+  for (size_t i = 0; i < names.size() && i < kMaxListedNames; ++i)
+    out += (i ? ", " : "") + names[i];
+  if (names.size() > kMaxListedNames) out += ", ... (" + std::to_string(names.size()) + " in all)";
   return out;
 }
 
@@ -117,9 +117,9 @@ const char* KindName(VariableKind kind) {
 
 // The objective stage's enum spellings (objective_terms.h ToString); kept
 // here as tables so that parsing needs only that header.
-const std::pair<const char*, SurfaceClass> kClasses[] = {
-    {"wall", SurfaceClass::kWall}, {"horizontal", SurfaceClass::kHorizontal},
-    {"other", SurfaceClass::kOther}};
+const std::pair<const char*, SurfaceClass> kClasses[] = {{"wall", SurfaceClass::kWall},
+                                                         {"horizontal", SurfaceClass::kHorizontal},
+                                                         {"other", SurfaceClass::kOther}};
 const std::pair<const char*, ConstraintQuantity> kQuantities[] = {
     {"illuminance", ConstraintQuantity::kIlluminance},
     {"radiosity", ConstraintQuantity::kRadiosity}};
@@ -259,8 +259,8 @@ class GoalsParser {
     if (!name) return -1;
     const int s = scene_.FindSurface(*name);
     if (s < 0)
-      Error(path, "no surface named '" + *name + "' (surfaces: " + JoinNames(surface_names_) +
-                      ")" + Suggestion(*name, surface_names_));
+      Error(path, "no surface named '" + *name + "' (surfaces: " + JoinNames(surface_names_) + ")" +
+                      Suggestion(*name, surface_names_));
     return s;
   }
 
@@ -302,8 +302,7 @@ class GoalsParser {
         }
         if (entry.contains("reflectance")) {
           frees = true;
-          AddBounded(entry["reflectance"], Key(path, "reflectance"), VariableKind::kReflectance,
-                     s);
+          AddBounded(entry["reflectance"], Key(path, "reflectance"), VariableKind::kReflectance, s);
         }
         if (!frees) Error(path, "frees nothing: give 'emission' and/or 'reflectance'");
       } else {
@@ -385,8 +384,8 @@ class GoalsParser {
     } else {
       for (const auto& [key, v] : {std::pair<const char*, double>{"min", *lo}, {"max", *hi}}) {
         if (v < 0.0) {
-          Error(Key(path, key), Num(v) + " must be >= 0 (" + KindName(kind) +
-                                    " cannot be negative)");
+          Error(Key(path, key),
+                Num(v) + " must be >= 0 (" + KindName(kind) + " cannot be negative)");
           ok = false;
         }
       }
@@ -480,8 +479,8 @@ class GoalsParser {
                                       : c.key() == "peripheral"  ? &o.peripheral
                                                                  : nullptr;
         if (slot == nullptr) {
-          Error(cpath, "unknown impression coefficient (coefficients: " +
-                           JoinNames(coefficients) + ")" + Suggestion(c.key(), coefficients));
+          Error(cpath, "unknown impression coefficient (coefficients: " + JoinNames(coefficients) +
+                           ")" + Suggestion(c.key(), coefficients));
           continue;
         }
         *slot = Number(c.value(), cpath);
@@ -496,8 +495,8 @@ class GoalsParser {
       const std::string path = Key("classes", it.key());
       const int s = scene_.FindSurface(it.key());
       if (s < 0)
-        Error(path, "no surface named '" + it.key() + "' (surfaces: " +
-                        JoinNames(surface_names_) + ")" + Suggestion(it.key(), surface_names_));
+        Error(path, "no surface named '" + it.key() + "' (surfaces: " + JoinNames(surface_names_) +
+                        ")" + Suggestion(it.key(), surface_names_));
       const std::optional<SurfaceClass> c = Choice(it.value(), path, kClasses, "class");
       if (s >= 0 && c) goals_.classes[s] = *c;
     }
@@ -573,8 +572,8 @@ class GoalsParser {
           continue;
         }
         (std::string(key) == "equal" ? goal.spec.equal
-                                     : std::string(key) == "min" ? goal.spec.min : goal.spec.max) =
-            *v;
+         : std::string(key) == "min" ? goal.spec.min
+                                     : goal.spec.max) = *v;
       }
       const bool has_equal = c.contains("equal"), has_min = c.contains("min"),
                  has_max = c.contains("max");
@@ -585,8 +584,8 @@ class GoalsParser {
         Error(Key(path, "equal"), "excludes 'min' and 'max' (give an equality or a range)");
         ok = false;
       } else if (goal.spec.min && goal.spec.max && *goal.spec.min > *goal.spec.max) {
-        Error(Key(path, "min"), Num(*goal.spec.min) + " must not exceed max " +
-                                    Num(*goal.spec.max));
+        Error(Key(path, "min"),
+              Num(*goal.spec.min) + " must not exceed max " + Num(*goal.spec.max));
         ok = false;
       }
       if (c.contains("weight")) {
@@ -629,8 +628,8 @@ class GoalsParser {
   void ParseSolver(const json& j) {
     if (!ExpectObject(j, "solver")) return;
     CheckKeys(j, "solver",
-              {"max_iterations", "max_time_s", "barrier_weight", "adaptation",
-               "function_tolerance", "gradient_tolerance", "parameter_tolerance"});
+              {"max_iterations", "max_time_s", "barrier_weight", "adaptation", "function_tolerance",
+               "gradient_tolerance", "parameter_tolerance"});
     OptimizerOptions& o = goals_.optimizer;
     if (j.contains("max_iterations")) {
       const json& v = j["max_iterations"];

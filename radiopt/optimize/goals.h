@@ -186,8 +186,7 @@ StatusOr<Goals> ReadGoalsFile(const std::string& path, const Scene& scene);
 
 // Parses goals JSON text; `context` (usually the file name) prefixes every
 // message. InvalidArgument listing every problem, one per line.
-StatusOr<Goals> ParseGoals(const std::string& text, const std::string& context,
-                           const Scene& scene);
+StatusOr<Goals> ParseGoals(const std::string& text, const std::string& context, const Scene& scene);
 
 }  // namespace radiopt
 

@@ -20,8 +20,8 @@ const std::string kGoalsDir = std::string(RADIOPT_TESTDATA_DIR) + "/goals";
 
 const Scene& DefaultScene() {
   static const Scene* scene = [] {
-    StatusOr<Scene> s = ReadGltfScene(std::string(RADIOPT_TESTDATA_DIR) +
-                                      "/default/conference_room.gltf");
+    StatusOr<Scene> s =
+        ReadGltfScene(std::string(RADIOPT_TESTDATA_DIR) + "/default/conference_room.gltf");
     EXPECT_TRUE(s.ok()) << s.status();
     return new Scene(s.ok() ? *s : Scene());
   }();
@@ -53,15 +53,29 @@ TEST(Goals, EveryExampleFileParsesAgainstTheDefaultScene) {
     EXPECT_EQ(goals->variables.size(), goals->variable_sources.size());
     EXPECT_EQ(goals->objective_weights.size(), std::size(kGoalObjectiveTerms));
     for (const VariableSpec& v : goals->variables) {
-      const bool surface = v.kind == VariableKind::kEmission || v.kind == VariableKind::kReflectance;
-      const int count = surface ? static_cast<int>(scene.surfaces.size())
-                                : static_cast<int>(scene.lights.size());
+      const bool surface =
+          v.kind == VariableKind::kEmission || v.kind == VariableKind::kReflectance;
+      const int count =
+          surface ? static_cast<int>(scene.surfaces.size()) : static_cast<int>(scene.lights.size());
       EXPECT_GE(v.target, 0) << entry.path();
       EXPECT_LT(v.target, count) << entry.path();
       if (v.kind != VariableKind::kDirection) EXPECT_LT(v.lower, v.upper) << entry.path();
     }
   }
   EXPECT_EQ(files, 4) << "default, clear, private, emission_only";
+}
+
+// What ParseGoals accepts, DesignSpace must accept too (it re-checks the
+// same rules: spots only, no parameter twice, bounds, reflectance channels).
+TEST(Goals, ExampleVariablesAreAcceptedByDesignSpace) {
+  const Scene& scene = DefaultScene();
+  for (const char* name : {"default", "clear", "private", "emission_only"}) {
+    StatusOr<Goals> goals = ReadGoalsFile(kGoalsDir + "/" + name + ".json", scene);
+    ASSERT_TRUE(goals.ok()) << goals.status();
+    StatusOr<DesignSpace> space = DesignSpace::Create(scene, goals->variables);
+    ASSERT_TRUE(space.ok()) << name << ": " << space.status();
+    EXPECT_EQ(space->IsLinear(), std::string(name) == "emission_only") << name;
+  }
 }
 
 TEST(Goals, DefaultFileResolvesNamesBoundsAndDefaults) {

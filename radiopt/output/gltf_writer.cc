@@ -93,17 +93,17 @@ Status LoadModel(const std::string& path, tinygltf::Model* model, ImageBytes* im
   try {
     const auto size = static_cast<unsigned int>(bytes.size());
     ok = bytes.compare(0, 4, "glTF") == 0
-             ? loader.LoadBinaryFromMemory(
-                   model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), size,
-                   base_dir)
+             ? loader.LoadBinaryFromMemory(model, &err, &warn,
+                                           reinterpret_cast<const unsigned char*>(bytes.data()),
+                                           size, base_dir)
              : loader.LoadASCIIFromString(model, &err, &warn, bytes.data(), size, base_dir);
   } catch (const std::exception& e) {
     ok = false;
     err += e.what();
   }
   if (!ok)
-    return InvalidArgumentError(path + ": cannot load the glTF: " +
-                                (err.empty() ? std::string("no reason given") : err));
+    return InvalidArgumentError(
+        path + ": cannot load the glTF: " + (err.empty() ? std::string("no reason given") : err));
   return OkStatus();
 }
 
@@ -236,12 +236,12 @@ MaterialValues ValuesOf(const tinygltf::Material& m) {
   if (base.size() >= 3) v.reflectance = Rgb(base[0], base[1], base[2]);
   double strength = 1.0;
   const auto ext = m.extensions.find(kExtEmissiveStrength);
-  if (ext != m.extensions.end() && ext->second.IsObject() &&
-      ext->second.Has("emissiveStrength") && ext->second.Get("emissiveStrength").IsNumber())
+  if (ext != m.extensions.end() && ext->second.IsObject() && ext->second.Has("emissiveStrength") &&
+      ext->second.Get("emissiveStrength").IsNumber())
     strength = ext->second.Get("emissiveStrength").GetNumberAsDouble();
   if (m.emissiveFactor.size() == 3)
-    v.luminance_cd_per_m2 = Rgb(m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]) *
-                            strength;
+    v.luminance_cd_per_m2 =
+        Rgb(m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]) * strength;
   return v;
 }
 
@@ -372,8 +372,7 @@ class Updater {
         continue;
       }
       const std::string& name = node.name.empty() ? model_.meshes[node.mesh].name : node.name;
-      if (name != s.name)
-        problems.push_back(where + ": " + node_label + " names another surface");
+      if (name != s.name) problems.push_back(where + ": " + node_label + " names another surface");
       if (s.material < 0 || s.material >= static_cast<int>(scene_.materials.size()))
         problems.push_back(where + ": material " + std::to_string(s.material) +
                            " does not exist in the scene");
@@ -405,7 +404,8 @@ class Updater {
     if (problems.empty()) return OkStatus();
     std::string message;
     for (const std::string& p : problems)
-      message += (message.empty() ? "" : "\n") + path_ + ": the scene does not match the file: " + p;
+      message +=
+          (message.empty() ? "" : "\n") + path_ + ": the scene does not match the file: " + p;
     return InvalidArgumentError(message);
   }
 
@@ -439,6 +439,10 @@ class Updater {
       if (gltf_of[s.material] == kUnassigned) {
         if (IsUnchangedDefault(material)) {
           gltf_of[s.material] = -1;
+        } else if (current >= 0 && claimed.insert(current).second) {
+          // The surface's own glTF material, which no Scene material in use
+          // claims any more: reuse it rather than leave it orphaned.
+          gltf_of[s.material] = current;
         } else {
           tinygltf::Material gm;
           if (current >= 0) {
@@ -530,7 +534,8 @@ Status WriteOptimizedGltf(const std::string& input_path, const Scene& optimized,
   const auto in = std::filesystem::weakly_canonical(input_path, ec);
   const auto out = std::filesystem::weakly_canonical(output_path, ec);
   if (in == out || std::filesystem::equivalent(input_path, output_path, ec))
-    return InvalidArgumentError(output_path + ": is the input file; radiopt never overwrites "
+    return InvalidArgumentError(output_path +
+                                ": is the input file; radiopt never overwrites "
                                 "its input");
 
   tinygltf::Model model;

@@ -29,10 +29,11 @@
 //   rotation. Children of the light node turn with it.
 // * Materials split by DesignSpace::Apply (a freed surface gets a material of
 //   its own; its gltf_material may be -1 or a copy of the shared one's): each
-//   glTF material keeps the values of the lowest-indexed Scene material that
-//   claims it, and every other Scene material in use gets a new glTF
-//   material (a copy of the one its surface used, named "<name> (<surface>)"
-//   when the name is taken). The surface's mesh primitives are pointed at it;
+//   glTF material keeps the values of the lowest-indexed Scene material in
+//   use that claims it; another Scene material in use takes over its
+//   surface's glTF material if nothing else claims that, else gets a new
+//   glTF material (a copy of the one its surface used, named
+//   "<name> (<surface>)" when the name is taken). The surface's mesh primitives are pointed at it;
 //   a mesh that other nodes share is cloned first, so only that node changes.
 //   A light shared by several nodes is cloned the same way.
 //

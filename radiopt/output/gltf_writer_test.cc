@@ -62,9 +62,9 @@ void ExpectSameScene(const Scene& expected, const Scene& actual) {
       EXPECT_LE(RelativeError(am.reflectance[k], em.reflectance[k]), 1e-12)
           << e.name << " reflectance channel " << k << ": " << am.reflectance[k] << " vs "
           << em.reflectance[k];
-      EXPECT_LE(RelativeError(am.emission_luminance_cd_per_m2[k],
-                              em.emission_luminance_cd_per_m2[k]),
-                1e-12)
+      EXPECT_LE(
+          RelativeError(am.emission_luminance_cd_per_m2[k], em.emission_luminance_cd_per_m2[k]),
+          1e-12)
           << e.name << " luminance channel " << k << ": " << am.emission_luminance_cd_per_m2[k]
           << " vs " << em.emission_luminance_cd_per_m2[k];
     }
@@ -145,7 +145,8 @@ TEST(GltfWriter, DefaultSceneRoundTripsEveryChangedParameter) {
   ASSERT_TRUE(reread.ok()) << reread.status();
   ExpectSameScene(optimized, *reread);
   // The other walls keep the paint.
-  const Material& south = reread->materials[reread->surfaces[reread->FindSurface("WallSouth")].material];
+  const Material& south =
+      reread->materials[reread->surfaces[reread->FindSurface("WallSouth")].material];
   EXPECT_NEAR(south.reflectance[0], 0.64, 1e-15);
 
   // Self-contained, and the input untouched.
@@ -157,7 +158,8 @@ TEST(GltfWriter, DefaultSceneRoundTripsEveryChangedParameter) {
   bool strength_used = false;
   for (const json& e : j["extensionsUsed"]) strength_used |= e == "KHR_materials_emissive_strength";
   EXPECT_TRUE(strength_used);
-  EXPECT_EQ(j["materials"].size(), 15u) << "13 + one for CeilingLight1 + one for WallNorth";
+  EXPECT_EQ(j["materials"].size(), 14u)
+      << "13 + one for WallNorth; CeilingLight1's split copy reuses its unshared slot";
   StatusOr<std::string> input_after = ReadFileToString(kDefaultScene);
   ASSERT_TRUE(input_after.ok());
   EXPECT_TRUE(*input_after == *input_before) << "the input file changed";
@@ -193,8 +195,9 @@ std::string WriteNestedScene(const std::string& dir) {
   };
   // A rotation × positive scale as a column-major matrix.
   Eigen::Matrix4d trs = Eigen::Matrix4d::Identity();
-  trs.block<3, 3>(0, 0) = Eigen::AngleAxisd(0.7, Vec3(0.2, 1, 0.1).normalized()).toRotationMatrix() *
-                          Vec3(1.5, 0.5, 2.0).asDiagonal();
+  trs.block<3, 3>(0, 0) =
+      Eigen::AngleAxisd(0.7, Vec3(0.2, 1, 0.1).normalized()).toRotationMatrix() *
+      Vec3(1.5, 0.5, 2.0).asDiagonal();
   trs.block<3, 1>(0, 3) = Vec3(0.3, -0.2, 0.4);
   Eigen::Matrix4d shear = Eigen::Matrix4d::Identity();
   shear(0, 1) = 0.4;
@@ -245,8 +248,12 @@ std::string WriteNestedScene(const std::string& dir) {
       {"materials",
        {{{"name", "Grey"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.4, 0.5, 0.6, 1.0}}}}}}},
       {"accessors",
-       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
-         {"min", {-1, 0, -1}}, {"max", {1, 0, 1}}},
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {-1, 0, -1}},
+         {"max", {1, 0, 1}}},
         {{"bufferView", 1}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}},
       {"bufferViews",
        {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", sizeof positions}},
@@ -255,8 +262,8 @@ std::string WriteNestedScene(const std::string& dir) {
       {"extensions",
        {{"KHR_lights_punctual",
          {{"lights",
-           {{{"type", "spot"}, {"intensity", 500.0}},
-            {{"type", "spot"}, {"intensity", 800.0}},
+           {{{"type", "spot"}, {"intensity", 500.0}, {"spot", {{"outerConeAngle", 0.7}}}},
+            {{"type", "spot"}, {"intensity", 800.0}, {"spot", {{"outerConeAngle", 0.7}}}},
             {{"type", "spot"},
              {"intensity", 300.0},
              {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}}},

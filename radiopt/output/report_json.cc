@@ -57,8 +57,7 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
   std::set<std::string> names;
   for (const ReportTerm& t : report.terms) {
     if (t.name.empty() || !names.insert(t.name).second) {
-      problems.push_back("report objective terms: term name '" + t.name +
-                         "' is empty or repeated");
+      problems.push_back("report objective terms: term name '" + t.name + "' is empty or repeated");
       continue;
     }
     terms[t.name] = {{"initial", Number(t.initial_value)}, {"final", Number(t.final_value)}};

@@ -59,15 +59,15 @@ struct ReportVariable {
 };
 
 struct ReportTerm {
-  std::string name;  // "energy", "impression private", "constraint ...".
+  std::string name;            // "energy", "impression private", "constraint ...".
   double initial_value = 0.0;  // Weighted.
   double final_value = 0.0;
 };
 
 struct ReportConstraint {
   std::vector<std::string> surfaces;
-  std::string quantity;   // "illuminance" or "radiosity".
-  std::string aggregate;  // "mean", "each", "min" or "max".
+  std::string quantity;                   // "illuminance" or "radiosity".
+  std::string aggregate;                  // "mean", "each", "min" or "max".
   std::optional<double> equal, min, max;  // The target: lux or lm/m².
   double initial_value = 0.0;
   double achieved = 0.0;

@@ -57,8 +57,8 @@ void AppendQuad(const Vec3& origin, const Vec3& u, const Vec3& v, int k,
 }
 
 // Like AppendQuad, but orders the edges so the front faces along `facing`.
-void AppendFacingQuad(const Vec3& origin, const Vec3& u, const Vec3& v, const Vec3& facing,
-                      int k, std::vector<Triangle>* triangles) {
+void AppendFacingQuad(const Vec3& origin, const Vec3& u, const Vec3& v, const Vec3& facing, int k,
+                      std::vector<Triangle>* triangles) {
   if (u.cross(v).dot(facing) >= 0.0) {
     AppendQuad(origin, u, v, k, triangles);
   } else {
@@ -138,12 +138,10 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
   t.clear();
   AppendFacingQuad(corner + h * ey, w * ex, d * ez, -ey, k, &t);
   b->AddSurface(prefix + "Ceiling", m.ceiling, std::move(t));
-  b->AddSurface(prefix + "WallX0", m.paint,
-                WallTriangles(corner, ez, d, h, ex, /*door=*/i > 0, o));
+  b->AddSurface(prefix + "WallX0", m.paint, WallTriangles(corner, ez, d, h, ex, /*door=*/i > 0, o));
   b->AddSurface(prefix + "WallX1", m.paint,
                 WallTriangles(corner + w * ex, ez, d, h, -ex, /*door=*/i + 1 < o.rooms_x, o));
-  b->AddSurface(prefix + "WallZ0", m.paint,
-                WallTriangles(corner, ex, w, h, ez, /*door=*/j > 0, o));
+  b->AddSurface(prefix + "WallZ0", m.paint, WallTriangles(corner, ex, w, h, ez, /*door=*/j > 0, o));
   b->AddSurface(prefix + "WallZ1", m.paint,
                 WallTriangles(corner + d * ez, ex, w, h, -ez, /*door=*/j + 1 < o.rooms_z, o));
 
@@ -153,8 +151,9 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
   const double cx = corner.x() + 0.5 * w + rng->Uniform(-0.3, 0.3);
   const double cz = corner.z() + 0.5 * d + rng->Uniform(-0.15, 0.15);
   const double half_x = 0.8, half_z = 0.45, leg = 0.05, inset = 0.05;
-  b->AddSurface(prefix + "TableTop", m.wood,
-                BoxTriangles({cx - half_x, 0.72, cz - half_z}, {cx + half_x, 0.76, cz + half_z}, k));
+  b->AddSurface(
+      prefix + "TableTop", m.wood,
+      BoxTriangles({cx - half_x, 0.72, cz - half_z}, {cx + half_x, 0.76, cz + half_z}, k));
   const std::array<std::pair<double, double>, 4> legs = {
       std::make_pair(-1.0, -1.0), std::make_pair(1.0, -1.0), std::make_pair(-1.0, 1.0),
       std::make_pair(1.0, 1.0)};
@@ -169,8 +168,8 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
   // Chairs: a 0.45 m seat block 10 cm from the table and a full-height
   // backrest 1 cm behind it, so no two boxes touch.
   struct Place {
-    double x, z;      // Seat centre relative to the table centre.
-    double bx, bz;    // Unit direction from the seat to its backrest.
+    double x, z;    // Seat centre relative to the table centre.
+    double bx, bz;  // Unit direction from the seat to its backrest.
   };
   const double seat = 0.45, gap = 0.10, back = 0.05;
   const double side = half_z + gap + 0.5 * seat, end = half_x + gap + 0.5 * seat;
@@ -229,8 +228,8 @@ Status ProceduralFloorOptions::Validate() const {
   std::ostringstream error;
   auto range = [&](const char* field, double value, double lo, double hi) {
     if (!(value >= lo && value <= hi)) {
-      error << "ProceduralFloorOptions." << field << " = " << value << " must be in [" << lo
-            << ", " << hi << "]; ";
+      error << "ProceduralFloorOptions." << field << " = " << value << " must be in [" << lo << ", "
+            << hi << "]; ";
     }
   };
   range("rooms_x", rooms_x, 1, 64);
@@ -247,8 +246,8 @@ Status ProceduralFloorOptions::Validate() const {
   range("spot_exponent", spot_exponent, 0.0, 1e6);
   if (error.tellp() == 0) {
     const double rooms = static_cast<double>(rooms_x) * rooms_z;
-    const double interior = static_cast<double>(rooms_x - 1) * rooms_z +
-                            static_cast<double>(rooms_x) * (rooms_z - 1);
+    const double interior =
+        static_cast<double>(rooms_x - 1) * rooms_z + static_cast<double>(rooms_x) * (rooms_z - 1);
     const double boxes = 6 + 2 * chairs_per_room;
     const double quads = rooms * (6 + 6 * boxes + 4) + 4 * interior;  // At most 4 panels.
     const double triangles = 2.0 * subdivision * subdivision * quads;

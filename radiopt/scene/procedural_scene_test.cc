@@ -107,8 +107,7 @@ TEST(MakeFurnishedFloor, CountsFollowTheOptions) {
     }
     const int boxes = 6 + 2 * o.chairs_per_room;
     EXPECT_EQ(static_cast<int>(scene->surfaces.size()), rooms * (6 + boxes) + panels);
-    EXPECT_EQ(scene->TriangleCount(),
-              2 * o.subdivision * o.subdivision * ExpectedQuads(o, panels));
+    EXPECT_EQ(scene->TriangleCount(), 2 * o.subdivision * o.subdivision * ExpectedQuads(o, panels));
     EXPECT_EQ(static_cast<int>(scene->lights.size()), rooms);
     EXPECT_NEAR(scene->EmittedFluxLm(),
                 panels * kPi * o.panel_luminance_cd_per_m2 * 0.36 + rooms * o.spot_flux_lm,
@@ -214,10 +213,11 @@ TEST(MakeFurnishedFloor, BoxesAreClosedFaceOutwardAndStayApart) {
       for (size_t a = 0; a < list.size(); ++a) {
         for (size_t b = a + 1; b < list.size(); ++b) {
           // Disjoint boxes are separated by a gap along at least one axis.
-          const Vec3 gap = (list[a].first - list[b].second).cwiseMax(list[b].first - list[a].second);
+          const Vec3 gap =
+              (list[a].first - list[b].second).cwiseMax(list[b].first - list[a].second);
           EXPECT_GT(gap.maxCoeff(), 0.005)
-              << "room " << room.first << "_" << room.second << " seed " << seed << ": boxes "
-              << a << " and " << b << " touch or overlap";
+              << "room " << room.first << "_" << room.second << " seed " << seed << ": boxes " << a
+              << " and " << b << " touch or overlap";
         }
       }
     }

@@ -39,7 +39,8 @@ std::string DefaultScenePath() {
 
 // Null when the scene cannot be read; the benchmarks then report the error.
 const StatusOr<Scene>& DefaultScene() {
-  static const StatusOr<Scene>* const kScene = new StatusOr<Scene>(ReadGltfScene(DefaultScenePath()));
+  static const StatusOr<Scene>* const kScene =
+      new StatusOr<Scene>(ReadGltfScene(DefaultScenePath()));
   return *kScene;
 }
 

@@ -126,8 +126,12 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
   const int n = element_count();
   const int m = static_cast<int>(leaf_radiosity.cols());
   // Row-major so that one element's values for all right-hand sides are
-  // contiguous: each link then touches one cache line run.
-  RowMajor radiosity(n, m);
+  // contiguous: each link then touches one cache line run. The buffers are
+  // kept per thread: solvers call this hundreds of times with the same
+  // shape, and fresh multi-megabyte allocations cost more in page faults
+  // than the gathering itself.
+  thread_local RowMajor radiosity, accumulated;
+  radiosity.resize(n, m);
   for (int e = n - 1; e >= 0; --e) {
     const Element& el = forest_[e];
     if (el.is_leaf()) {
@@ -138,7 +142,7 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
           0.25 * (radiosity.row(c) + radiosity.row(c + 1) + radiosity.row(c + 2) + radiosity.row(c + 3));
     }
   }
-  RowMajor accumulated = RowMajor::Zero(n, m);
+  accumulated.setZero(n, m);
   const int rows = static_cast<int>(receivers_.size());
   ParallelFor(rows, threads_, [&](int begin, int end) {
     for (int r = begin; r < end; ++r) {

@@ -1,0 +1,225 @@
+// radiopt_optimize: goal-based lighting design. Reads a glTF scene and a
+// goals.json, finds the light outputs, reflectances, spot aims and beam
+// widths that best meet the goals (Ceres line-search BFGS on influence-factor
+// gradients), and writes DIR/report.json, DIR/solution.json (the final design
+// solved on a freshly refined hierarchy) and DIR/optimized.gltf.
+//
+//   radiopt_optimize                      # default scene and goals
+//   radiopt_optimize --scene=room.glb --goals=goals.json --out=out/room
+//
+// Progress goes to stderr, one line per BFGS iteration. Ctrl-C stops at the
+// end of the current iteration and writes the best design so far.
+// Exit codes: 0 done (also when a goal stays unmet: the report says which);
+// 1 bad scene/goals or a failed write; 2 bad flags.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "radiopt/base/file_util.h"
+#include "radiopt/base/parallel.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/output/gltf_writer.h"
+#include "radiopt/output/report_json.h"
+#include "radiopt/output/solution_json.h"
+#include "radiopt/scene/gltf_reader.h"
+
+DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
+              "glTF 2.0 scene (.gltf or .glb).");
+DEFINE_string(goals, RADIOPT_TESTDATA_DIR "/goals/default.json", "goals.json with the design goals.");
+DEFINE_string(out, "out/optimize", "Output folder (created if missing).");
+DEFINE_int32(max_iterations, -1, "BFGS iterations; -1 = goals.json's solver.max_iterations; 0..100000.");
+DEFINE_double(bf_threshold, 1e-4, "BF refinement threshold (fraction of radiated flux); in (0, 1).");
+DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
+DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
+DEFINE_bool(quiet, false, "No per-iteration progress lines.");
+
+namespace {
+
+std::atomic<bool> g_cancel{false};
+
+void HandleInterrupt(int) { g_cancel.store(true); }
+
+// A goal holds when its normalised violation is below 1 % of its target.
+constexpr double kSatisfiedViolation = 0.01;
+
+std::vector<double> VariableValue(const radiopt::DesignSpace& space, const double* x, int v) {
+  if (space.variables()[v].kind == radiopt::VariableKind::kDirection) {
+    const radiopt::Vec3 d = space.Direction(x, v);
+    return {d.x(), d.y(), d.z()};
+  }
+  return {space.Physical(x, v)};
+}
+
+std::string TargetName(const radiopt::Scene& scene, const radiopt::VariableSpec& spec) {
+  const bool surface =
+      spec.kind == radiopt::VariableKind::kEmission || spec.kind == radiopt::VariableKind::kReflectance;
+  return surface ? scene.surfaces[spec.target].name : scene.lights[spec.target].name;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  gflags::SetUsageMessage("radiopt_optimize --scene=FILE --goals=FILE [--out=DIR] [--max_iterations=N]");
+  gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
+  if (argc > 1) {
+    std::cerr << "radiopt_optimize: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
+    return 2;
+  }
+  if (FLAGS_scene.empty() || FLAGS_goals.empty() || FLAGS_out.empty()) {
+    std::cerr << "radiopt_optimize: --scene, --goals and --out must not be empty\n";
+    return 2;
+  }
+  if (FLAGS_max_iterations < -1 || FLAGS_max_iterations > 100000) {
+    std::cerr << "radiopt_optimize: --max_iterations=" << FLAGS_max_iterations << " must be -1 or in 0..100000\n";
+    return 2;
+  }
+  if (!(FLAGS_bf_threshold > 0 && FLAGS_bf_threshold < 1)) {
+    std::cerr << "radiopt_optimize: --bf_threshold=" << FLAGS_bf_threshold << " must be in (0, 1)\n";
+    return 2;
+  }
+  if (!(FLAGS_min_element_area > 0)) {
+    std::cerr << "radiopt_optimize: --min_element_area=" << FLAGS_min_element_area << " must be > 0\n";
+    return 2;
+  }
+  if (FLAGS_threads < 0 || FLAGS_threads > 1024) {
+    std::cerr << "radiopt_optimize: --threads=" << FLAGS_threads << " must be in 0..1024\n";
+    return 2;
+  }
+  const auto start = std::chrono::steady_clock::now();
+
+  radiopt::StatusOr<radiopt::Scene> scene = radiopt::ReadGltfScene(FLAGS_scene);
+  if (!scene.ok()) {
+    std::cerr << scene.status().message() << "\n";
+    return 1;
+  }
+  radiopt::StatusOr<radiopt::Goals> goals = radiopt::ReadGoalsFile(FLAGS_goals, *scene);
+  if (!goals.ok()) {
+    std::cerr << goals.status().message() << "\n";
+    return 1;
+  }
+  radiopt::OptimizerOptions optimizer = goals->optimizer;
+  if (FLAGS_max_iterations >= 0) optimizer.max_iterations = FLAGS_max_iterations;
+
+  radiopt::DesignProblemOptions options;
+  options.radiosity.threads = FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
+  options.radiosity.refinement.bf_threshold_relative = FLAGS_bf_threshold;
+  options.radiosity.refinement.min_element_area_m2 = FLAGS_min_element_area;
+  radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> built =
+      radiopt::BuildDesignProblem(*scene, *goals, options);
+  if (!built.ok()) {
+    std::cerr << FLAGS_goals << ": " << built.status() << "\n";
+    return 1;
+  }
+  radiopt::DesignProblem& problem = **built;
+  const radiopt::DesignSpace& space = problem.model->space();
+  const Eigen::VectorXd x0 = space.InitialPoint();
+
+  // Everything the report needs about the start.
+  radiopt::OptimizationReport report;
+  double initial_objective = 0.0;
+  problem.objective->Evaluate(x0.data(), &initial_objective, nullptr);
+  const std::vector<double> initial_terms = problem.objective->last_values();
+  std::vector<double> initial_achieved;
+  {
+    radiopt::StatusOr<radiopt::TermInput> input = problem.InputAt(x0.data());
+    for (const auto& c : problem.constraints) initial_achieved.push_back(input.ok() ? c->Achieved(*input) : 0.0);
+  }
+  if (!FLAGS_quiet) {
+    std::fprintf(stderr, "%zu variables (%d design entries), %zu terms, %d leaves, %lld links\n",
+                 space.variables().size(), space.size(), problem.objective->terms().size(),
+                 problem.model->leaf_count(), static_cast<long long>(problem.initial_solve.links));
+  }
+
+  optimizer.cancel = &g_cancel;
+  optimizer.callback = [&](const radiopt::IterationReport& it) {
+    if (FLAGS_quiet) return true;
+    std::string terms;
+    for (size_t t = 0; t < it.term_names.size(); ++t) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "  %s=%.5g", it.term_names[t].c_str(), it.term_values[t]);
+      terms += buf;
+    }
+    std::fprintf(stderr, "iter %3d  objective %.6g%s  worst_violation %.3g  %.2f s\n", it.iteration,
+                 it.objective, terms.c_str(), problem.WorstViolation(it.x), it.time_s);
+    return true;
+  };
+  std::signal(SIGINT, HandleInterrupt);
+  radiopt::OptimizerSummary summary;
+  radiopt::StatusOr<Eigen::VectorXd> best = radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+  std::signal(SIGINT, SIG_DFL);
+  if (!best.ok()) {
+    std::cerr << "radiopt_optimize: " << best.status() << "\n";
+    return 1;
+  }
+  const Eigen::VectorXd& x = *best;
+  double final_objective = 0.0;
+  problem.objective->Evaluate(x.data(), &final_objective, nullptr);
+  const std::vector<double> final_terms = problem.objective->last_values();
+
+  for (size_t v = 0; v < space.variables().size(); ++v) {
+    radiopt::ReportVariable row;
+    row.target = TargetName(*scene, space.variables()[v]);
+    row.kind = radiopt::ToString(space.variables()[v].kind);
+    row.initial_value = VariableValue(space, x0.data(), static_cast<int>(v));
+    row.final_value = VariableValue(space, x.data(), static_cast<int>(v));
+    report.variables.push_back(row);
+  }
+  report.initial_objective = initial_objective;
+  report.final_objective = final_objective;
+  for (size_t t = 0; t < problem.objective->terms().size(); ++t)
+    report.terms.push_back({problem.objective->terms()[t].term->name(), initial_terms[t], final_terms[t]});
+  radiopt::StatusOr<radiopt::TermInput> final_input = problem.InputAt(x.data());
+  for (size_t c = 0; c < problem.constraints.size(); ++c) {
+    const radiopt::ConstraintSpec& spec = problem.constraints[c]->spec();
+    radiopt::ReportConstraint row;
+    row.surfaces = problem.goals.constraints[c].surface_names;
+    row.quantity = radiopt::ToString(spec.quantity);
+    row.aggregate = radiopt::ToString(spec.aggregate);
+    row.equal = spec.equal;
+    row.min = spec.min;
+    row.max = spec.max;
+    row.initial_value = initial_achieved[c];
+    if (final_input.ok()) {
+      row.achieved = problem.constraints[c]->Achieved(*final_input);
+      row.satisfied = problem.constraints[c]->Violation(*final_input) <= kSatisfiedViolation;
+    }
+    report.constraints.push_back(row);
+  }
+  report.iterations = summary.iterations;
+  report.termination = std::string(radiopt::ToString(summary.outcome)) + ": " + summary.termination;
+  report.evaluations = problem.model->counters().evaluations;
+  report.radiosity_solves = problem.model->counters().radiosity_solves;
+  report.influence_solves = problem.model->counters().influence_solves;
+
+  // The final design, solved on a hierarchy refined for it.
+  const radiopt::Scene optimized = space.Apply(x.data());
+  radiopt::RadiositySummary final_summary;
+  radiopt::StatusOr<radiopt::RadiositySolution> final_solution =
+      radiopt::SolveRadiosity(optimized, options.radiosity, &final_summary);
+  if (!final_solution.ok()) {
+    std::cerr << "radiopt_optimize: final solve: " << final_solution.status() << "\n";
+    return 1;
+  }
+  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
+  if (written.ok()) written = radiopt::WriteReportJson(FLAGS_out + "/report.json", report);
+  if (written.ok())
+    written = radiopt::WriteSolutionJson(FLAGS_out + "/solution.json", *final_solution, final_summary, {});
+  if (written.ok()) written = radiopt::WriteOptimizedGltf(FLAGS_scene, optimized, FLAGS_out + "/optimized.gltf");
+  if (!written.ok()) {
+    std::cerr << "radiopt_optimize: " << written << "\n";
+    return 1;
+  }
+  std::cerr << summary.BriefReport() << "\n";
+  std::cout << "wrote " << FLAGS_out << "/report.json, solution.json, optimized.gltf\n";
+  return 0;
+}
