@@ -52,6 +52,8 @@ function(radiopt_add_stage name)
       get_filename_component(bench ${src} NAME_WE)
       add_executable(${bench} ${src})
       target_link_libraries(${bench} PRIVATE ${target} benchmark::benchmark benchmark::benchmark_main)
+      target_compile_definitions(${bench} PRIVATE
+        RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
     endforeach()
   endif()
 endfunction()

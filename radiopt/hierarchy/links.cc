@@ -214,12 +214,25 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
                   std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
   if (!linked_) {
     linked_ = true;
-    std::vector<Candidate> pending;
+    // Receivers in batches, with only facing pairs enumerated, so memory
+    // follows the links rather than the square of the input triangles.
+    constexpr int kReceiverBatch = 64;
     const int roots = forest_->root_count();
-    for (int r = 0; r < roots; ++r)
-      for (int s = 0; s < roots; ++s)
-        if (r != s) pending.push_back({r, s});
-    RefinePairs(std::move(pending), radiosity_y);
+    for (int first = 0; first < roots; first += kReceiverBatch) {
+      const int last = std::min(roots, first + kReceiverBatch);
+      std::vector<std::vector<Candidate>> per_receiver(last - first);
+      ParallelFor(last - first, options_.threads, [&](int begin, int end) {
+        for (int k = begin; k < end; ++k) {
+          const int r = first + k;
+          for (int s = 0; s < roots; ++s)
+            if (r != s && TrianglesFaceEachOther((*forest_)[r].triangle, (*forest_)[s].triangle))
+              per_receiver[k].push_back({r, s});
+        }
+      }, /*min_chunk=*/4);
+      std::vector<Candidate> pending;
+      for (const std::vector<Candidate>& c : per_receiver) pending.insert(pending.end(), c.begin(), c.end());
+      RefinePairs(std::move(pending), radiosity_y);
+    }
     summary_.passes = 1;
     return 0;
   }

@@ -338,9 +338,11 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   RadiosityOptions pass_options = options;
   pass_options.tolerance_relative = std::max(options.tolerance_relative, 1e-4);
   for (int pass = 0; pass < options.max_refinement_passes; ++pass) {
+    refine_start = std::chrono::steady_clock::now();
     solution.transport_ = std::make_shared<TransportOperator>(
         *solution.forest_, refiner.links(), /*normalize_rows=*/false,
         refinement.form_factor_quadrature_points, options.threads);
+    refine_time += SecondsSince(refine_start);
     auto solve_start = std::chrono::steady_clock::now();
     RADIOPT_RETURN_IF_ERROR(solution.SolveChannels(pass_options, &s));
     solve_time += SecondsSince(solve_start);

@@ -1,0 +1,488 @@
+// Known-answer tests of the goal-based optimiser: small scenes whose optimum
+// is known in closed form (Howell's form factor), by construction (a design
+// solved once at a known value) or by a 1-D search of the same objective.
+#include "radiopt/optimize/optimizer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "radiopt/objective/design_space.h"
+#include "radiopt/objective/lighting_model.h"
+#include "radiopt/objective/objective_terms.h"
+#include "radiopt/objective/terms.h"
+#include "radiopt/solve/radiosity.h"
+#include "radiopt/solve/surface_statistics.h"
+
+namespace radiopt {
+namespace {
+
+// Coarse refinement: these tests check the optimiser, not the solver, and
+// must run in seconds on a loaded machine.
+RadiosityOptions CoarseOptions() {
+  RadiosityOptions options;
+  options.refinement.bf_threshold_relative = 1e-3;
+  options.refinement.min_element_area_m2 = 1e-2;
+  return options;
+}
+
+std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs,
+                                         const RadiosityOptions& radiosity = CoarseOptions()) {
+  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, radiosity, nullptr);
+  EXPECT_TRUE(solution.ok()) << solution.status();
+  if (!solution.ok()) return nullptr;
+  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
+  EXPECT_TRUE(space.ok()) << space.status();
+  if (!space.ok()) return nullptr;
+  StatusOr<std::unique_ptr<LightingModel>> model = LightingModel::Create(
+      std::move(solution).value(), std::move(space).value(), LightingModelOptions());
+  EXPECT_TRUE(model.ok()) << model.status();
+  if (!model.ok()) return nullptr;
+  return std::move(model).value();
+}
+
+std::shared_ptr<ConstraintTerm> MakeConstraint(const Scene& scene, ConstraintSpec spec) {
+  StatusOr<std::shared_ptr<ConstraintTerm>> term = ConstraintTerm::Create(scene, std::move(spec));
+  EXPECT_TRUE(term.ok()) << term.status();
+  return term.ok() ? *term : nullptr;
+}
+
+// The aggregate a constraint sees at x, through the model.
+double AchievedAt(LightingModel* model, const ConstraintTerm& term, const Eigen::VectorXd& x) {
+  StatusOr<const LightingState*> state = model->Evaluate(x.data(), false);
+  EXPECT_TRUE(state.ok()) << state.status();
+  if (!state.ok()) return std::nan("");
+  return term.Achieved(TermInput{*model, **state, x.data()});
+}
+
+// Howell's catalogue C-11: parallel, directly opposed a × b rectangles at
+// distance c.
+double ParallelRectanglesFormFactor(double a, double b, double c) {
+  const double x = a / c, y = b / c;
+  const double x2 = x * x, y2 = y * y;
+  return 2.0 / (kPi * x * y) *
+         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
+          x * std::sqrt(1 + y2) * std::atan(x / std::sqrt(1 + y2)) +
+          y * std::sqrt(1 + x2) * std::atan(y / std::sqrt(1 + x2)) - x * std::atan(x) -
+          y * std::atan(y));
+}
+
+// A closed 4 × 2.5 × 3 m room: an emissive ceiling panel, a desk, a point
+// lamp and a spot. `wall_x0_reflectance` is WallX0's (grey) reflectance.
+Scene SmallRoom(double wall_x0_reflectance) {
+  SceneBuilder b;
+  const int wall = b.AddMaterial("wall", Rgb::Constant(0.6));
+  const int wall_x0 = b.AddMaterial("wall_x0", Rgb::Constant(wall_x0_reflectance));
+  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
+  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
+  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
+  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
+  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
+  b.AddQuad("WallX0", wall_x0, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
+  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
+  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
+  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
+  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
+  b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), 1000.0);
+  b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
+  StatusOr<Scene> scene = std::move(b).Build();
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  return *std::move(scene);
+}
+
+// 1. H_receiver = F E for a black pair of parallel unit squares 1 m apart,
+// so the exitance that gives 50 lx is 50 / F.
+TEST(Optimizer, EmitterExitanceForATargetIlluminanceMatchesHowell) {
+  SceneBuilder b;
+  const int emitter = b.AddMaterial("emitter", Rgb::Zero(), Rgb::Constant(100.0 / kPi));
+  const int black = b.AddMaterial("black", Rgb::Zero());
+  b.AddQuad("Emitter", emitter, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1));  // Faces -Y.
+  b.AddQuad("Receiver", black, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));  // Faces +Y.
+  StatusOr<Scene> built = std::move(b).Build();
+  ASSERT_TRUE(built.ok()) << built.status();
+  const Scene& scene = *built;
+  const double target_lux = 50.0;
+  const double form_factor = ParallelRectanglesFormFactor(1, 1, 1);
+  const double expected_exitance = target_lux / form_factor;
+
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Emitter"), 0.0, 1000.0}});
+  ASSERT_NE(model, nullptr);
+  ConstraintSpec spec;
+  spec.surfaces = {scene.FindSurface("Receiver")};
+  spec.equal = target_lux;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{goal, 1.0}, {std::make_shared<BarrierTerm>(), 1e-6}});
+  const Eigen::VectorXd x0 = model->space().InitialPoint();
+  ASSERT_NEAR(model->space().Physical(x0.data(), 0), 100.0, 1e-9);
+
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
+  const double exitance = model->space().Physical(x->data(), 0);
+  const double achieved = AchievedAt(model.get(), *goal, *x);
+  EXPECT_NEAR(exitance, expected_exitance, 0.01 * expected_exitance)
+      << "F (Howell) " << form_factor << ", model F " << achieved / exitance << "\n"
+      << summary.FullReport();
+  EXPECT_NEAR(achieved, target_lux, 1e-3 * target_lux) << summary.FullReport();
+  std::cout << "[ numbers  ] exitance " << exitance << " lm/m2 (expected " << expected_exitance
+            << ", rel err " << (exitance - expected_exitance) / expected_exitance << "), achieved "
+            << achieved << " lx, " << summary.BriefReport() << "\n";
+}
+
+// 2. Maximising a small target's illuminance turns the spot towards it.
+TEST(Optimizer, SpotAimedAtAnOffAxisTargetPointsAtIt) {
+  SceneBuilder b;
+  const int black = b.AddMaterial("black", Rgb::Zero());
+  // An 8 × 8 m floor of four quads, facing up.
+  for (int i = 0; i < 2; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      b.AddQuad("Floor" + std::to_string(2 * i + k), black, Vec3(-4.0 + 4 * i, 0, -4.0 + 4 * k),
+                Vec3(0, 0, 4), Vec3(4, 0, 0));
+    }
+  }
+  const Vec3 target_centre(2.0, 0.02, 1.0);
+  const double half = 0.2;
+  b.AddQuad("Target", black, target_centre - Vec3(half, 0, half), Vec3(0, 0, 2 * half),
+            Vec3(2 * half, 0, 0));
+  const Vec3 light_position(0, 3, 0);
+  b.AddSpotLight("Spot", light_position, Vec3(0, -1, 0), 20.0, 1000.0);
+  StatusOr<Scene> built = std::move(b).Build();
+  ASSERT_TRUE(built.ok()) << built.status();
+  const Scene& scene = *built;
+
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kDirection, scene.FindLight("Spot")}});
+  ASSERT_NE(model, nullptr);
+  // Aimed at it, the target gets I0 cos θ_r / r² ≈ 3342 × 0.80 / 14 ≈ 190
+  // lx: a minimum of 1000 lx is never met, so its penalty keeps pulling
+  // towards the brightest aim.
+  ConstraintSpec spec;
+  spec.surfaces = {scene.FindSurface("Target")};
+  spec.min = 1000.0;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{goal, 1.0}});
+  const Eigen::VectorXd x0 = model->space().InitialPoint();
+  const double initial_lux = AchievedAt(model.get(), *goal, x0);
+
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_NE(summary.outcome, OptimizerOutcome::kFailed) << summary.FullReport();
+  const Vec3 aim = model->space().Direction(x->data(), 0);
+  const Vec3 wanted = (target_centre - light_position).normalized();
+  const double angle_deg = std::acos(std::clamp(aim.dot(wanted), -1.0, 1.0)) * 180.0 / kPi;
+  const double final_lux = AchievedAt(model.get(), *goal, *x);
+  EXPECT_LT(angle_deg, 2.0) << "aim (" << aim.transpose() << "), wanted (" << wanted.transpose()
+                            << "); target " << initial_lux << " -> " << final_lux << " lx\n"
+                            << summary.FullReport();
+  EXPECT_GT(final_lux, 150.0) << "aimed at the target it should get ~190 lx";
+  std::cout << "[ numbers  ] aim error " << angle_deg << " deg, target " << initial_lux << " -> "
+            << final_lux << " lx, " << summary.BriefReport() << "\n";
+}
+
+// 3. The reflectance that gives a wall the radiosity it had at ρ = 0.5 is 0.5.
+TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
+  const double known_reflectance = 0.5;
+  const Scene reference = SmallRoom(known_reflectance);
+  StatusOr<RadiositySolution> solved = SolveRadiosity(reference, CoarseOptions(), nullptr);
+  ASSERT_TRUE(solved.ok()) << solved.status();
+  const double target = ComputeSurfaceStatistics(*solved)[reference.FindSurface("WallX0")]
+                            .mean_radiosity_lm_per_m2;
+  ASSERT_GT(target, 0.0);
+
+  const Scene scene = SmallRoom(0.2);
+  const int wall = scene.FindSurface("WallX0");
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kReflectance, wall, 0.05, 0.95}});
+  ASSERT_NE(model, nullptr);
+  ConstraintSpec spec;
+  spec.surfaces = {wall};
+  spec.quantity = ConstraintQuantity::kRadiosity;
+  spec.equal = target;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{goal, 1.0}, {std::make_shared<BarrierTerm>(), 1e-6}});
+  const Eigen::VectorXd x0 = model->space().InitialPoint();
+  ASSERT_NEAR(model->space().Physical(x0.data(), 0), 0.2, 1e-9);
+
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
+  const double reflectance = model->space().Physical(x->data(), 0);
+  const double achieved = AchievedAt(model.get(), *goal, *x);
+  EXPECT_NEAR(reflectance, known_reflectance, 0.01 * known_reflectance)
+      << "target radiosity " << target << " lm/m2\n" << summary.FullReport();
+  EXPECT_NEAR(achieved, target, 1e-3 * target) << summary.FullReport();
+  EXPECT_GT(model->counters().radiosity_solves, model->counters().setup_radiosity_solves)
+      << "a free reflectance needs re-solves";
+  std::cout << "[ numbers  ] reflectance " << reflectance << " (rel err "
+            << (reflectance - known_reflectance) / known_reflectance << "), radiosity " << achieved
+            << " vs " << target << " lm/m2, " << summary.BriefReport() << "\n";
+}
+
+// Minimises a 1-D function on [0, 1] by a dense scan and golden-section
+// refinement of the best bracket.
+double MinimiseOnUnitInterval(const std::function<double(double)>& f) {
+  const int n = 200;
+  int best = 0;
+  double best_value = f(0.0);
+  for (int i = 1; i <= n; ++i) {
+    const double v = f(static_cast<double>(i) / n);
+    if (v < best_value) {
+      best_value = v;
+      best = i;
+    }
+  }
+  double lo = std::max(0, best - 1) / static_cast<double>(n);
+  double hi = std::min(n, best + 1) / static_cast<double>(n);
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double a = hi - g * (hi - lo), c = lo + g * (hi - lo);
+  double fa = f(a), fc = f(c);
+  while (hi - lo > 1e-10) {
+    if (fa < fc) {
+      hi = c;
+      c = a;
+      fc = fa;
+      a = hi - g * (hi - lo);
+      fa = f(a);
+    } else {
+      lo = a;
+      a = c;
+      fa = fc;
+      c = lo + g * (hi - lo);
+      fc = f(c);
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+// 4. Energy against a desk minimum: f(Φ) = w Φ + W ((H_min − H(Φ))/H_min)²
+// + barrier is 1-D; the optimiser must find the minimum a scan finds.
+TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
+  const Scene scene = SmallRoom(0.6);
+  const int lamp = scene.FindLight("Lamp");
+  const double upper_lm = 5000.0;
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kFlux, lamp, 0.0, upper_lm}});
+  ASSERT_NE(model, nullptr);
+  const int desk = scene.FindSurface("Desk");
+  // Desk illuminance per lumen of the lamp (the panel adds a constant).
+  ConstraintSpec probe_spec;
+  probe_spec.surfaces = {desk};
+  probe_spec.min = 1.0;
+  std::shared_ptr<ConstraintTerm> probe = MakeConstraint(scene, probe_spec);
+  ASSERT_NE(probe, nullptr);
+  Eigen::VectorXd x_probe(1);
+  x_probe[0] = 0.0;
+  const double h_at_zero = AchievedAt(model.get(), *probe, x_probe);
+  x_probe[0] = 1.0;
+  const double lux_per_lm = (AchievedAt(model.get(), *probe, x_probe) - h_at_zero) / upper_lm;
+  ASSERT_GT(lux_per_lm, 0.0);
+  // The goal alone would need 2500 lm; an energy weight that costs ~5 % of
+  // it at the optimum (w = 2 s W a / H_min for a shortfall s).
+  const double goal_lux = h_at_zero + lux_per_lm * 2500.0;
+  const double goal_weight = 1.0;
+  const double energy_weight = 2.0 * 0.05 * goal_weight * lux_per_lm / goal_lux;
+  ConstraintSpec spec;
+  spec.surfaces = {desk};
+  spec.min = goal_lux;
+  spec.weight = goal_weight;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), energy_weight},
+                                      {goal, 1.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+
+  OptimizerSummary summary;
+  const Eigen::VectorXd x0 = model->space().InitialPoint();
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
+  const double flux = model->space().Physical(x->data(), 0);
+
+  int failed = 0;
+  const double u_best = MinimiseOnUnitInterval([&](double u) {
+    double cost = 0.0;
+    if (!objective.Evaluate(&u, &cost, nullptr)) {
+      ++failed;
+      return std::numeric_limits<double>::infinity();
+    }
+    return cost;
+  });
+  EXPECT_EQ(failed, 0) << "the objective failed at points inside the bounds";
+  Eigen::VectorXd x_best(1);
+  x_best[0] = u_best;
+  const double scan_flux = model->space().Physical(x_best.data(), 0);
+  EXPECT_NEAR(flux, scan_flux, 0.005 * scan_flux) << summary.FullReport();
+  // A real trade-off: the goal is missed by a few per cent, not abandoned.
+  const double achieved = AchievedAt(model.get(), *goal, *x);
+  EXPECT_LT(achieved, goal_lux);
+  EXPECT_GT(achieved, 0.9 * goal_lux);
+  std::cout << "[ numbers  ] flux " << flux << " lm vs scan " << scan_flux << " (rel "
+            << (flux - scan_flux) / scan_flux << "), desk " << achieved << " of " << goal_lux
+            << " lx, " << summary.BriefReport() << "\n";
+}
+
+// 5. A heavy energy weight pushes every output to its lower bound; the
+// barrier (and Ceres shortening steps where it is undefined) keeps every
+// iterate inside the bounds.
+TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+                        {VariableKind::kFlux, scene.FindLight("Spot"), 100.0, 2000.0}});
+  ASSERT_NE(model, nullptr);
+  const DesignSpace& space = model->space();
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+  int reports = 0;
+  std::vector<std::string> outside;
+  OptimizerOptions options;
+  options.callback = [&](const IterationReport& it) {
+    ++reports;
+    if (!space.IsFeasible(it.x)) outside.push_back("iteration " + std::to_string(it.iteration));
+    for (size_t v = 0; v < space.variables().size(); ++v) {
+      const VariableSpec& s = space.variables()[v];
+      const double value = space.Physical(it.x, static_cast<int>(v));
+      if (!(value >= s.lower && value <= s.upper)) {
+        std::ostringstream os;
+        os << "iteration " << it.iteration << ": " << space.Describe(static_cast<int>(v)) << " = "
+           << value;
+        outside.push_back(os.str());
+      }
+    }
+    return true;
+  };
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, space, space.InitialPoint(), options, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_NE(summary.outcome, OptimizerOutcome::kFailed) << summary.FullReport();
+  EXPECT_GT(summary.iterations, 0);
+  EXPECT_GT(reports, 1);
+  for (const std::string& o : outside) ADD_FAILURE() << "outside the bounds at " << o;
+  EXPECT_TRUE(space.IsFeasible(x->data()));
+  std::ostringstream numbers;
+  for (size_t v = 0; v < space.variables().size(); ++v) {
+    const VariableSpec& s = space.variables()[v];
+    const double value = space.Physical(x->data(), static_cast<int>(v));
+    const double fraction = (value - s.lower) / (s.upper - s.lower);
+    EXPECT_GE(value, s.lower) << space.Describe(static_cast<int>(v));
+    EXPECT_LT(fraction, 0.01) << space.Describe(static_cast<int>(v)) << " = " << value
+                              << " is not near its lower bound " << s.lower << "\n"
+                              << summary.FullReport();
+    numbers << " " << space.Describe(static_cast<int>(v)) << " " << value;
+  }
+  std::cout << "[ numbers  ]" << numbers.str() << "; " << reports << " callbacks, "
+            << summary.BriefReport() << "\n";
+}
+
+// 6. Emissions and fluxes only: the lighting is affine in x, so after
+// set-up no radiosity or influence solve runs, however many iterations.
+TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
+  const Scene scene = SmallRoom(0.6);
+  auto run = [&](std::vector<VariableSpec> specs, int max_iterations, LightingCounters* counters,
+                 OptimizerSummary* summary) {
+    std::unique_ptr<LightingModel> model = MakeModel(scene, std::move(specs));
+    ASSERT_NE(model, nullptr);
+    ConstraintSpec spec;
+    spec.surfaces = {scene.FindSurface("Desk")};
+    spec.min = 400.0;
+    std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+    ASSERT_NE(goal, nullptr);
+    SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1e-4},
+                                        {goal, 10.0},
+                                        {std::make_shared<BarrierTerm>(), 1e-4}});
+    OptimizerOptions options;
+    options.max_iterations = max_iterations;
+    StatusOr<Eigen::VectorXd> x =
+        Optimize(&objective, model->space(), model->space().InitialPoint(), options, summary);
+    ASSERT_TRUE(x.ok()) << x.status();
+    *counters = model->counters();
+  };
+  LightingCounters linear;
+  OptimizerSummary summary;
+  run({{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+       {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+       {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}},
+      200, &linear, &summary);
+  EXPECT_GT(summary.iterations, 0) << summary.FullReport();
+  EXPECT_GT(linear.evaluations, 0);
+  EXPECT_GT(linear.setup_radiosity_solves, 0);
+  EXPECT_EQ(linear.radiosity_solves, linear.setup_radiosity_solves) << summary.FullReport();
+  EXPECT_EQ(linear.influence_solves, linear.setup_influence_solves) << summary.FullReport();
+  std::cout << "[ numbers  ] linear: " << summary.iterations << " iterations, "
+            << linear.evaluations << " evaluations, radiosity solves " << linear.radiosity_solves
+            << " (setup " << linear.setup_radiosity_solves << "), influence solves "
+            << linear.influence_solves << " (setup " << linear.setup_influence_solves << ")\n";
+
+  // Control: the same counters do move once a reflectance is free.
+  LightingCounters nonlinear;
+  OptimizerSummary summary2;
+  run({{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+       {VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}},
+      3, &nonlinear, &summary2);
+  EXPECT_GT(summary2.iterations, 0) << summary2.FullReport();
+  EXPECT_GT(nonlinear.radiosity_solves, nonlinear.setup_radiosity_solves);
+  EXPECT_GT(nonlinear.influence_solves, nonlinear.setup_influence_solves);
+  std::cout << "[ numbers  ] with a reflectance: radiosity solves " << nonlinear.radiosity_solves
+            << " (setup " << nonlinear.setup_radiosity_solves << "), influence solves "
+            << nonlinear.influence_solves << " (setup " << nonlinear.setup_influence_solves
+            << ")\n";
+}
+
+// 7. A cancel flag raised at iteration 2 stops the solve there with a
+// feasible design.
+TEST(Optimizer, CancelStopsAtTheNextIterationWithAFeasibleDesign) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+  ASSERT_NE(model, nullptr);
+  ConstraintSpec spec;
+  spec.surfaces = {scene.FindSurface("Desk")};
+  spec.min = 400.0;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1e-4},
+                                      {goal, 10.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+  std::atomic<bool> cancel{false};
+  int last_iteration = -1;
+  OptimizerOptions options;
+  options.cancel = &cancel;
+  options.callback = [&](const IterationReport& it) {
+    last_iteration = it.iteration;
+    if (it.iteration == 2) cancel.store(true);
+    return true;
+  };
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x =
+      Optimize(&objective, model->space(), model->space().InitialPoint(), options, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kCancelled) << summary.FullReport();
+  EXPECT_EQ(last_iteration, 2) << "callbacks ran after the cancel";
+  EXPECT_EQ(summary.iterations, 2) << summary.FullReport();
+  EXPECT_TRUE(model->space().IsFeasible(x->data()));
+  EXPECT_LE(summary.final_objective, summary.initial_objective) << summary.FullReport();
+  std::cout << "[ numbers  ] " << summary.BriefReport() << "\n";
+}
+
+}  // namespace
+}  // namespace radiopt

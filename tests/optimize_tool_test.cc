@@ -1,0 +1,256 @@
+// Runs radiopt_optimize as a user would: a short emission-only optimisation
+// of the default scene (every report.json key, the baked glTF re-read), every
+// broken goals file, bad flags and a missing goals file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "radiopt/base/types.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/scene/scene.h"
+#include "tests/tool_runner.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using radiopt_testing::RunTool;
+using radiopt_testing::Slurp;
+using radiopt_testing::ToolRun;
+
+const std::string kTool = radiopt_testing::ToolPath("radiopt_optimize");
+const std::string kSceneInfo = radiopt_testing::ToolPath("radiopt_scene_info");
+const std::string kTestdata = RADIOPT_TESTDATA_DIR;
+const std::string kScene = kTestdata + "/default/conference_room.gltf";
+const std::string kGoals = kTestdata + "/goals/emission_only.json";
+
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("radiopt_optimize_tool_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+// The keys of a JSON object, for diagnostics.
+std::string Keys(const json& j) {
+  std::string keys;
+  if (!j.is_object()) return "(not an object: " + j.dump() + ")";
+  for (auto it = j.begin(); it != j.end(); ++it) keys += (keys.empty() ? "" : ", ") + it.key();
+  return keys;
+}
+
+// Expects `j` to be an object with exactly the keys `expected`.
+void ExpectExactKeys(const json& j, const std::set<std::string>& expected, const std::string& where) {
+  ASSERT_TRUE(j.is_object()) << where << " is not an object: " << j.dump();
+  std::set<std::string> got;
+  for (auto it = j.begin(); it != j.end(); ++it) got.insert(it.key());
+  EXPECT_EQ(got, expected) << where << " has keys " << Keys(j);
+}
+
+TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
+  ASSERT_TRUE(fs::exists(kTool)) << kTool;
+  const std::string scene_before = Slurp(kScene), goals_before = Slurp(kGoals);
+  ASSERT_FALSE(scene_before.empty());
+  ASSERT_FALSE(goals_before.empty());
+  const std::string out = TempDir("emission_only");
+  // Coarse refinement keeps the run to seconds; the optimisation is the
+  // same problem.
+  const ToolRun run = RunTool(kTool, {"--goals=" + kGoals, "--max_iterations=5", "--out=" + out,
+                                      "--bf_threshold=1e-3", "--min_element_area=1e-2",
+                                      "--threads=2"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find(out + "/report.json"), std::string::npos) << run.out;
+  EXPECT_NE(run.err.find("iter "), std::string::npos) << "no progress lines:\n" << run.err;
+
+  // report.json: every key of the schema (radiopt/output/report_json.h).
+  std::ifstream in(out + "/report.json");
+  ASSERT_TRUE(in) << "no report.json in " << out;
+  const json report = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  ASSERT_FALSE(report.is_discarded()) << "report.json is not JSON";
+  ExpectExactKeys(report,
+                  {"variables", "objective", "constraints", "iterations", "termination", "time_s",
+                   "evaluations", "radiosity_solves", "influence_solves"},
+                  "report");
+
+  // Variables: four panel emissions then three spot fluxes, in goals order.
+  const json& variables = report["variables"];
+  ASSERT_TRUE(variables.is_array());
+  ASSERT_EQ(variables.size(), 7u) << variables.dump(1);
+  const std::vector<std::string> targets = {"CeilingLight1", "CeilingLight2", "CeilingLight3",
+                                            "CeilingLight4", "Spot1",         "Spot2",
+                                            "Spot3"};
+  std::map<std::string, double> final_value;
+  for (size_t i = 0; i < variables.size(); ++i) {
+    const json& v = variables[i];
+    const std::string where = "variables[" + std::to_string(i) + "]";
+    ExpectExactKeys(v, {"target", "kind", "initial", "final"}, where);
+    EXPECT_EQ(v["target"], targets[i]) << where;
+    EXPECT_EQ(v["kind"], i < 4 ? "emission" : "flux") << where;
+    ASSERT_TRUE(v["initial"].is_number()) << where << ": " << v.dump();
+    ASSERT_TRUE(v["final"].is_number()) << where << ": " << v.dump();
+    const double upper = i < 4 ? 20000.0 : 5000.0;
+    EXPECT_GE(v["final"].get<double>(), 0.0) << where;
+    EXPECT_LE(v["final"].get<double>(), upper) << where;
+    final_value[targets[i]] = v["final"].get<double>();
+  }
+
+  // Objective: totals and the weighted terms, which sum to the totals.
+  const json& objective = report["objective"];
+  ExpectExactKeys(objective, {"initial", "final", "terms"}, "objective");
+  ASSERT_TRUE(objective["initial"].is_number());
+  ASSERT_TRUE(objective["final"].is_number());
+  EXPECT_LE(objective["final"].get<double>(), objective["initial"].get<double>())
+      << "the optimiser made the objective worse";
+  const json& terms = objective["terms"];
+  ASSERT_TRUE(terms.is_object());
+  EXPECT_TRUE(terms.contains("energy")) << Keys(terms);
+  EXPECT_TRUE(terms.contains("barrier")) << Keys(terms);
+  EXPECT_EQ(terms.size(), 3u) << "energy, the desk goal and the barrier: " << Keys(terms);
+  double initial_sum = 0.0, final_sum = 0.0;
+  for (auto it = terms.begin(); it != terms.end(); ++it) {
+    ExpectExactKeys(it.value(), {"initial", "final"}, "objective.terms." + it.key());
+    initial_sum += it.value()["initial"].get<double>();
+    final_sum += it.value()["final"].get<double>();
+  }
+  EXPECT_NEAR(initial_sum, objective["initial"].get<double>(),
+              1e-9 * std::abs(objective["initial"].get<double>()));
+  EXPECT_NEAR(final_sum, objective["final"].get<double>(),
+              1e-9 * std::abs(objective["final"].get<double>()));
+
+  // Constraints: the desk minimum of 500 lx.
+  const json& constraints = report["constraints"];
+  ASSERT_TRUE(constraints.is_array());
+  ASSERT_EQ(constraints.size(), 1u);
+  const json& c = constraints[0];
+  ExpectExactKeys(c, {"surfaces", "quantity", "aggregate", "target", "initial", "achieved", "satisfied"},
+                  "constraints[0]");
+  EXPECT_EQ(c["surfaces"], json::array({"DeskTop"}));
+  EXPECT_EQ(c["quantity"], "illuminance");
+  EXPECT_EQ(c["aggregate"], "mean");
+  EXPECT_EQ(c["target"], json({{"min", 500.0}}));
+  ASSERT_TRUE(c["initial"].is_number());
+  ASSERT_TRUE(c["achieved"].is_number());
+  EXPECT_GT(c["initial"].get<double>(), 0.0);
+  EXPECT_GT(c["achieved"].get<double>(), 0.0);
+  ASSERT_TRUE(c["satisfied"].is_boolean());
+  // `satisfied` means within 1 % of the goal (radiopt_optimize.cc).
+  EXPECT_EQ(c["satisfied"].get<bool>(), c["achieved"].get<double>() >= 0.99 * 500.0)
+      << c.dump();
+
+  ASSERT_TRUE(report["iterations"].is_number_integer());
+  EXPECT_GE(report["iterations"].get<int>(), 1);
+  EXPECT_LE(report["iterations"].get<int>(), 5) << "--max_iterations=5 was ignored";
+  ASSERT_TRUE(report["termination"].is_string());
+  EXPECT_FALSE(report["termination"].get<std::string>().empty());
+  ASSERT_TRUE(report["time_s"].is_number());
+  EXPECT_GT(report["time_s"].get<double>(), 0.0);
+  ASSERT_TRUE(report["evaluations"].is_number_integer());
+  EXPECT_GT(report["evaluations"].get<int64_t>(), 0);
+  ASSERT_TRUE(report["radiosity_solves"].is_number_integer());
+  ASSERT_TRUE(report["influence_solves"].is_number_integer());
+  EXPECT_GE(report["radiosity_solves"].get<int64_t>(), 1) << "the set-up solves B";
+  // Emission-only: the influence vectors are solved once, one per design
+  // entry (per channel at most), however many iterations ran.
+  EXPECT_GE(report["influence_solves"].get<int64_t>(), 7);
+  EXPECT_LE(report["influence_solves"].get<int64_t>(), 3 * 7);
+
+  // solution.json of the final design.
+  std::ifstream solution_in(out + "/solution.json");
+  ASSERT_TRUE(solution_in) << "no solution.json";
+  const json solution = json::parse(solution_in, nullptr, false);
+  ASSERT_FALSE(solution.is_discarded()) << "solution.json is not JSON";
+  ASSERT_TRUE(solution.contains("surfaces")) << Keys(solution);
+  EXPECT_EQ(solution["surfaces"].size(), 21u);
+
+  // optimized.gltf: valid for radiopt_scene_info, and it carries the final
+  // design.
+  const std::string gltf = out + "/optimized.gltf";
+  ASSERT_TRUE(fs::exists(gltf));
+  const ToolRun info = RunTool(kSceneInfo, {"--scene=" + gltf});
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  radiopt::StatusOr<radiopt::Scene> baked = radiopt::ReadGltfScene(gltf);
+  ASSERT_TRUE(baked.ok()) << baked.status();
+  for (const std::string& name : {"CeilingLight1", "CeilingLight4"}) {
+    const int s = baked->FindSurface(name);
+    ASSERT_GE(s, 0) << name;
+    const double exitance =
+        radiopt::kPi * radiopt::Luminance(baked->materials[baked->surfaces[s].material].emission_luminance_cd_per_m2);
+    EXPECT_NEAR(exitance, final_value[name], 1e-4 * std::max(1.0, final_value[name]))
+        << name << " in optimized.gltf";
+  }
+  for (const std::string& name : {"Spot1", "Spot3"}) {
+    const int l = baked->FindLight(name);
+    ASSERT_GE(l, 0) << name;
+    EXPECT_NEAR(baked->lights[l].flux_lm, final_value[name], 1e-4 * std::max(1.0, final_value[name]))
+        << name << " in optimized.gltf";
+  }
+
+  // Inputs are never modified.
+  EXPECT_TRUE(Slurp(kScene) == scene_before) << kScene << " changed";
+  EXPECT_TRUE(Slurp(kGoals) == goals_before) << kGoals << " changed";
+  fs::remove_all(out);
+}
+
+// Every broken goals file: exit 1, a message naming the file, no output.
+// The scene each is read against comes from testdata/goals/bad/README.md.
+TEST(OptimizeTool, RejectsEveryBadGoalsFileNamingIt) {
+  const std::string bad_dir = kTestdata + "/goals/bad";
+  const std::string table = Slurp(bad_dir + "/README.md");
+  std::map<std::string, std::string> scene_of;
+  const std::regex row(R"(\| `([^`]+\.json)` \| `([^`]+)` \|)");
+  for (auto it = std::sregex_iterator(table.begin(), table.end(), row); it != std::sregex_iterator(); ++it)
+    scene_of[(*it)[1]] = (*it)[2];
+  ASSERT_FALSE(scene_of.empty()) << "no table rows in " << bad_dir << "/README.md";
+  int files = 0;
+  const std::string out = TempDir("bad_goals");
+  for (const auto& entry : fs::directory_iterator(bad_dir)) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    const std::string name = entry.path().filename().string();
+    ASSERT_TRUE(scene_of.count(name)) << name << " has no row in README.md";
+    const ToolRun run = RunTool(kTool, {"--scene=" + kTestdata + "/" + scene_of[name],
+                                        "--goals=" + entry.path().string(), "--out=" + out});
+    EXPECT_EQ(run.exit_code, 1) << name << " (-1 means it crashed)\nstderr: " << run.err;
+    EXPECT_NE(run.err.find(name + ": "), std::string::npos)
+        << name << ": stderr does not name the file:\n" << run.err;
+    EXPECT_FALSE(fs::exists(out + "/report.json")) << name << ": wrote a report";
+  }
+  EXPECT_EQ(files, static_cast<int>(scene_of.size())) << "README rows and files differ";
+  EXPECT_GE(files, 19);
+  fs::remove_all(out);
+}
+
+TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
+  const std::string out = TempDir("bad_flags");
+  for (const std::string& flag : {std::string("--max_iterations=-5"), std::string("--bf_threshold=0")}) {
+    const ToolRun run = RunTool(kTool, {flag, "--goals=" + kGoals, "--out=" + out});
+    EXPECT_EQ(run.exit_code, 2) << flag << "\nstderr: " << run.err;
+    const std::string name = flag.substr(0, flag.find('='));
+    EXPECT_NE(run.err.find(name), std::string::npos) << flag << ": " << run.err;
+  }
+  const ToolRun stray = RunTool(kTool, {"--goals=" + kGoals, "--out=" + out, "stray"});
+  EXPECT_EQ(stray.exit_code, 2) << stray.err;
+  EXPECT_NE(stray.err.find("stray"), std::string::npos) << stray.err;
+  EXPECT_FALSE(fs::exists(out + "/report.json"));
+  fs::remove_all(out);
+}
+
+TEST(OptimizeTool, MissingGoalsFileExitsOneNamingIt) {
+  const std::string out = TempDir("missing");
+  const std::string missing = out + "_no_such_goals.json";
+  const ToolRun run = RunTool(kTool, {"--goals=" + missing, "--out=" + out});
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find(missing), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out + "/report.json"));
+  fs::remove_all(out);
+}
+
+}  // namespace
