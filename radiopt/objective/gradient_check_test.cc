@@ -59,6 +59,7 @@ std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<Variabl
   EXPECT_TRUE(space.ok()) << space.status();
   LightingModelOptions model_options;
   model_options.tolerance_relative = 1e-12;
+  model_options.influence_tolerance_relative = 1e-12;
   StatusOr<std::unique_ptr<LightingModel>> model =
       LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
   EXPECT_TRUE(model.ok()) << model.status();

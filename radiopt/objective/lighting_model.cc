@@ -24,6 +24,8 @@ struct LightSample {
 Status LightingModelOptions::Validate() const {
   if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
     return InvalidArgumentError("LightingModelOptions.tolerance_relative must be in (0, 1)");
+  if (!(influence_tolerance_relative > 0.0 && influence_tolerance_relative < 1.0))
+    return InvalidArgumentError("LightingModelOptions.influence_tolerance_relative must be in (0, 1)");
   if (max_solver_iterations < 1)
     return InvalidArgumentError("LightingModelOptions.max_solver_iterations must be >= 1");
   if (threads < 1 || threads > 1024)
@@ -44,6 +46,8 @@ struct LightingModel::Impl {
   // vectors (one leaves × entries block per channel).
   Eigen::MatrixXd previous_radiosity;
   std::vector<Eigen::MatrixXd> previous_influence;
+  // Scratch blocks reused across evaluations (same shapes every time).
+  Eigen::MatrixXd shots, d_direct, d_h;
   // Affine problems: the state at x0 and its constant derivatives.
   bool linear = false;
   bool linear_ready = false;
@@ -259,11 +263,19 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     }
   }
 
-  Eigen::VectorXd radiosity_y = Eigen::VectorXd::Zero(n), illuminance_y = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd d_radiosity_y, d_illuminance_y;
+  Eigen::VectorXd& radiosity_y = state_.radiosity_lm_per_m2;
+  Eigen::VectorXd& illuminance_y = state_.illuminance_lux;
+  Eigen::MatrixXd& d_radiosity_y = state_.d_radiosity;
+  Eigen::MatrixXd& d_illuminance_y = state_.d_illuminance;
+  state_.has_gradient = false;
+  radiosity_y.setZero(n);
+  illuminance_y.setZero(n);
   if (with_gradient) {
-    d_radiosity_y = Eigen::MatrixXd::Zero(n, dim);
-    d_illuminance_y = Eigen::MatrixXd::Zero(n, dim);
+    d_radiosity_y.setZero(n, dim);
+    d_illuminance_y.setZero(n, dim);
+  } else {
+    d_radiosity_y.resize(0, 0);
+    d_illuminance_y.resize(0, 0);
   }
   if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixXd::Zero(n, 3);
   impl.previous_influence.resize(3);
@@ -293,8 +305,10 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     if (!with_gradient || dim == 0) continue;
 
     // Delta shots, one column per design entry.
-    Eigen::MatrixXd shots = Eigen::MatrixXd::Zero(n, dim);
-    Eigen::MatrixXd d_direct = Eigen::MatrixXd::Zero(n, dim);
+    Eigen::MatrixXd& shots = impl.shots;
+    Eigen::MatrixXd& d_direct = impl.d_direct;
+    shots.setZero(n, dim);
+    d_direct.setZero(n, dim);
     for (size_t s = 0; s < surfaces; ++s) {
       const int e = impl.surface_emission_entry[s];
       const int r = impl.surface_reflectance_entry[s];
@@ -314,20 +328,16 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     }
     shots += leaf_rho.asDiagonal() * d_direct;
     Eigen::MatrixXd& influence = impl.previous_influence[c];
-    SolveTransportSystems(transport, leaf_rho, shots, options_.tolerance_relative,
+    SolveTransportSystems(transport, leaf_rho, shots, options_.influence_tolerance_relative,
                           options_.max_solver_iterations, &influence);
     counters_.influence_solves += dim;
     if (!influence.allFinite()) return InternalError("LightingModel: influence solve produced non-finite values");
-    Eigen::MatrixXd d_h;
+    Eigen::MatrixXd& d_h = impl.d_h;
     transport.ApplyMulti(influence, &d_h);
     d_h += d_direct;
     d_radiosity_y += y_weight * influence;
     d_illuminance_y += y_weight * d_h;
   }
-  state_.radiosity_lm_per_m2 = std::move(radiosity_y);
-  state_.illuminance_lux = std::move(illuminance_y);
-  state_.d_radiosity = std::move(d_radiosity_y);
-  state_.d_illuminance = std::move(d_illuminance_y);
   state_.has_gradient = with_gradient;
   return OkStatus();
 }

@@ -54,8 +54,12 @@ struct LightingState {
 };
 
 struct LightingModelOptions {
-  // Relative residual for radiosity and influence solves, in (0, 1).
-  double tolerance_relative = 1e-6;
+  // Relative residual of the radiosity solves, in (0, 1). Tight, because
+  // line searches compare costs of nearby points.
+  double tolerance_relative = 1e-8;
+  // Relative residual of the influence solves, in (0, 1): a gradient good
+  // to ~1e-6 serves BFGS as well as an exact one.
+  double influence_tolerance_relative = 1e-8;
   int max_solver_iterations = 1000;
   int threads = 1;
   // Quadrature points per leaf for direct light from point/spot lights.

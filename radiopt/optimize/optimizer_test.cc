@@ -333,6 +333,9 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
   const double achieved = AchievedAt(model.get(), *goal, *x);
   EXPECT_LT(achieved, goal_lux);
   EXPECT_GT(achieved, 0.9 * goal_lux);
+  // Stationarity of w Φ + W ((H_min − H)/H_min)² with H affine in Φ puts
+  // the optimum at a 5 % shortfall (the barrier moves it by ~1e-5).
+  EXPECT_NEAR(achieved / goal_lux, 0.95, 1e-3) << "closed-form optimum missed";
   std::cout << "[ numbers  ] flux " << flux << " lm vs scan " << scan_flux << " (rel "
             << (flux - scan_flux) / scan_flux << "), desk " << achieved << " of " << goal_lux
             << " lx, " << summary.BriefReport() << "\n";

@@ -23,12 +23,17 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
     ++result.traversals;
   };
   Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
-  Eigen::MatrixXd ax;
+  // Work blocks are kept per thread: influence solves repeat with the same
+  // shape every optimiser iteration, and fresh multi-megabyte blocks cost
+  // more in page faults than the arithmetic.
+  thread_local Eigen::MatrixXd ax, r, r0, p, v, s, t;
   apply(*x, &ax);
-  Eigen::MatrixXd r = rhs - ax;
-  Eigen::MatrixXd r0 = r;
-  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(n, m), v = Eigen::MatrixXd::Zero(n, m);
-  Eigen::MatrixXd s(n, m), t(n, m);
+  r = rhs - ax;
+  r0 = r;
+  p.setZero(n, m);
+  v.setZero(n, m);
+  s.resize(n, m);
+  t.resize(n, m);
   std::vector<double> rho_old(m, 1.0), alpha(m, 1.0), omega(m, 1.0);
   std::vector<bool> active(m);
   auto relative = [&](int j) {

@@ -44,5 +44,24 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   EXPECT_EQ(again.iterations, 0);
 }
 
+TEST(TransportOperator, ApplyMultiIsTheSameOnTwoThreads) {
+  SceneBuilder b;
+  const int m = b.AddMaterial("grey", Rgb::Constant(0.6), Rgb::Constant(1.0 / kPi));
+  b.AddBox("room", m, Vec3(0, 0, 0), Vec3(3, 2, 2), /*inward=*/true);
+  const Scene scene = *std::move(b).Build();
+  RadiosityOptions one, two;
+  two.threads = 2;
+  StatusOr<RadiositySolution> a = SolveRadiosity(scene, one, nullptr);
+  StatusOr<RadiositySolution> c = SolveRadiosity(scene, two, nullptr);
+  ASSERT_TRUE(a.ok() && c.ok());
+  const int n = a->transport().leaf_count();
+  ASSERT_EQ(n, c->transport().leaf_count());
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, 5);
+  Eigen::MatrixXd ha, hc;
+  a->transport().ApplyMulti(x, &ha);
+  c->transport().ApplyMulti(x, &hc);
+  EXPECT_EQ((ha - hc).cwiseAbs().maxCoeff(), 0.0);
+}
+
 }  // namespace
 }  // namespace radiopt

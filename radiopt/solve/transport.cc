@@ -130,7 +130,11 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
   // kept per thread: solvers call this hundreds of times with the same
   // shape, and fresh multi-megabyte allocations cost more in page faults
   // than the gathering itself.
-  thread_local RowMajor radiosity, accumulated;
+  // The pool threads below must see the caller's buffers, not their own
+  // thread-local ones: bind references first and capture those.
+  thread_local RowMajor radiosity_buffer, accumulated_buffer;
+  RowMajor& radiosity = radiosity_buffer;
+  RowMajor& accumulated = accumulated_buffer;
   radiosity.resize(n, m);
   for (int e = n - 1; e >= 0; --e) {
     const Element& el = forest_[e];
