@@ -61,11 +61,9 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   ASSERT_FALSE(scene_before.empty());
   ASSERT_FALSE(goals_before.empty());
   const std::string out = TempDir("emission_only");
-  // Coarse refinement keeps the run to seconds; the optimisation is the
-  // same problem.
-  const ToolRun run = RunTool(kTool, {"--goals=" + kGoals, "--max_iterations=5", "--out=" + out,
-                                      "--bf_threshold=1e-3", "--min_element_area=1e-2",
-                                      "--threads=2"});
+  // The default refinement: ~6 s on two cores (emission-only problems
+  // solve once, whatever the iteration count).
+  const ToolRun run = RunTool(kTool, {"--goals=" + kGoals, "--max_iterations=5", "--out=" + out});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find(out + "/report.json"), std::string::npos) << run.out;
   EXPECT_NE(run.err.find("iter "), std::string::npos) << "no progress lines:\n" << run.err;

@@ -126,7 +126,10 @@ int main(int argc, char** argv) {
   // Everything the report needs about the start.
   radiopt::OptimizationReport report;
   double initial_objective = 0.0;
-  problem.objective->Evaluate(x0.data(), &initial_objective, nullptr);
+  if (!problem.objective->Evaluate(x0.data(), &initial_objective, nullptr)) {
+    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
+    return 1;
+  }
   const std::vector<double> initial_terms = problem.objective->last_values();
   std::vector<double> initial_achieved;
   {
@@ -162,7 +165,10 @@ int main(int argc, char** argv) {
   }
   const Eigen::VectorXd& x = *best;
   double final_objective = 0.0;
-  problem.objective->Evaluate(x.data(), &final_objective, nullptr);
+  if (!problem.objective->Evaluate(x.data(), &final_objective, nullptr)) {
+    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the final design\n";
+    return 1;
+  }
   const std::vector<double> final_terms = problem.objective->last_values();
 
   for (size_t v = 0; v < space.variables().size(); ++v) {

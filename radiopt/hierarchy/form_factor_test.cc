@@ -1,4 +1,5 @@
 #include "radiopt/hierarchy/form_factor.h"
+#include "radiopt/hierarchy/analytic_form_factors.h"
 
 #include <gtest/gtest.h>
 
@@ -13,42 +14,10 @@
 namespace radiopt {
 namespace {
 
-// ---------------------------------------------------------------------------
-// Closed forms (J. R. Howell, "A Catalog of Radiation Heat Transfer
-// Configuration Factors").
-
-// B-3: differential area to a parallel a × b rectangle at distance c, the
-// area's normal passing through a corner of the rectangle.
-double HowellB3(double a, double b, double c) {
-  const double x = a / c, y = b / c;
-  const double sx = std::sqrt(1.0 + x * x), sy = std::sqrt(1.0 + y * y);
-  return (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy)) / (2.0 * kPi);
-}
-
-// C-11: between identical, parallel, directly opposed a × b rectangles c
-// apart.
-double HowellC11(double a, double b, double c) {
-  const double x = a / c, y = b / c;
-  const double x2 = x * x, y2 = y * y;
-  return 2.0 / (kPi * x * y) *
-         (0.5 * std::log((1.0 + x2) * (1.0 + y2) / (1.0 + x2 + y2)) +
-          x * std::sqrt(1.0 + y2) * std::atan(x / std::sqrt(1.0 + y2)) +
-          y * std::sqrt(1.0 + x2) * std::atan(y / std::sqrt(1.0 + x2)) - x * std::atan(x) -
-          y * std::atan(y));
-}
-
-// C-14: from a w × l rectangle to an h × l rectangle perpendicular to it,
-// sharing the edge of length l.
-double HowellC14(double w, double h, double l) {
-  const double W = w / l, H = h / l;
-  const double W2 = W * W, H2 = H * H, R = std::sqrt(W2 + H2);
-  const double log_term = std::log((1.0 + W2) * (1.0 + H2) / (1.0 + W2 + H2)) +
-                          W2 * std::log(W2 * (1.0 + W2 + H2) / ((1.0 + W2) * (W2 + H2))) +
-                          H2 * std::log(H2 * (1.0 + H2 + W2) / ((1.0 + H2) * (H2 + W2)));
-  return (W * std::atan(1.0 / W) + H * std::atan(1.0 / H) - R * std::atan(1.0 / R) +
-          0.25 * log_term) /
-         (kPi * W);
-}
+// Closed forms: Howell's catalogue (hierarchy/analytic_form_factors.h).
+double HowellB3(double a, double b, double c) { return PointToParallelRectangleFormFactor(a, b, c); }
+double HowellC11(double a, double b, double c) { return ParallelRectanglesFormFactor(a, b, c); }
+double HowellC14(double w, double h, double l) { return PerpendicularRectanglesFormFactor(w, h, l); }
 
 // ---------------------------------------------------------------------------
 // Geometry helpers.

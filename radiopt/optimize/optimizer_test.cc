@@ -3,6 +3,8 @@
 // solved once at a known value) or by a 1-D search of the same objective.
 #include "radiopt/optimize/optimizer.h"
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,18 +64,6 @@ double AchievedAt(LightingModel* model, const ConstraintTerm& term, const Eigen:
   EXPECT_TRUE(state.ok()) << state.status();
   if (!state.ok()) return std::nan("");
   return term.Achieved(TermInput{*model, **state, x.data()});
-}
-
-// Howell's catalogue C-11: parallel, directly opposed a × b rectangles at
-// distance c.
-double ParallelRectanglesFormFactor(double a, double b, double c) {
-  const double x = a / c, y = b / c;
-  const double x2 = x * x, y2 = y * y;
-  return 2.0 / (kPi * x * y) *
-         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
-          x * std::sqrt(1 + y2) * std::atan(x / std::sqrt(1 + y2)) +
-          y * std::sqrt(1 + x2) * std::atan(y / std::sqrt(1 + x2)) - x * std::atan(x) -
-          y * std::atan(y));
 }
 
 // A closed 4 × 2.5 × 3 m room: an emissive ceiling panel, a desk, a point

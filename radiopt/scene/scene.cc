@@ -64,6 +64,20 @@ double Scene::EmittedFluxLm() const {
 
 namespace {
 
+bool IsGrey(const Rgb& c) { return c[0] == c[1] && c[1] == c[2]; }
+
+}  // namespace
+
+bool IsGreyScene(const Scene& scene) {
+  for (const Material& m : scene.materials)
+    if (!IsGrey(m.reflectance) || !IsGrey(m.emission_luminance_cd_per_m2)) return false;
+  for (const Light& l : scene.lights)
+    if (!IsGrey(l.color)) return false;
+  return true;
+}
+
+namespace {
+
 bool IsFinite(const Vec3& v) { return v.allFinite(); }
 
 std::string Describe(const std::string& source, const std::string& kind, size_t index,

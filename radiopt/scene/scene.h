@@ -129,6 +129,10 @@ struct Scene {
   double EmittedFluxLm() const;
 };
 
+// True when every material and light colour has equal channels: such a scene
+// needs one colour channel only.
+bool IsGreyScene(const Scene& scene);
+
 // Checks everything the later stages rely on and returns one
 // InvalidArgument error that lists every problem (each naming the entity's
 // source), or OK: names non-empty and unique per kind, materials in range,

@@ -25,16 +25,6 @@ std::string OptionError(const char* field, double value, const char* rule) {
   return os.str();
 }
 
-bool IsGrey(const Rgb& c) { return c[0] == c[1] && c[1] == c[2]; }
-
-bool SceneIsGrey(const Scene& scene) {
-  for (const Material& m : scene.materials)
-    if (!IsGrey(m.reflectance) || !IsGrey(m.emission_luminance_cd_per_m2)) return false;
-  for (const Light& l : scene.lights)
-    if (!IsGrey(l.color)) return false;
-  return true;
-}
-
 // `t` split uniformly `levels` times at edge midpoints (ElementForest's split).
 std::vector<Triangle> UniformSplit(const Triangle& t, int levels) {
   std::vector<Triangle> parts{t};
@@ -123,7 +113,7 @@ StatusOr<DenseReferenceSolution> SolveDenseReference(const Scene& scene,
   for (int i = 0; i < n; ++i) leaf[i] = &forest[leaf_index[i]];
 
   DenseReferenceSolution solution;
-  solution.channels = SceneIsGrey(scene) ? 1 : 3;
+  solution.channels = IsGreyScene(scene) ? 1 : 3;
   solution.leaves.resize(n);
   solution.leaf_surface.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -260,33 +250,11 @@ StatusOr<DenseReferenceSolution> SolveDenseReference(const Scene& scene,
 
 std::vector<SurfaceStatistics> DenseSurfaceStatistics(const Scene& scene,
                                                       const DenseReferenceSolution& solution) {
-  std::vector<SurfaceStatistics> stats(scene.surfaces.size());
-  for (size_t s = 0; s < stats.size(); ++s) {
-    stats[s].name = scene.surfaces[s].name;
-    stats[s].min_illuminance_lux = std::numeric_limits<double>::infinity();
-    stats[s].max_illuminance_lux = -std::numeric_limits<double>::infinity();
-  }
-  const Eigen::VectorXd h = solution.irradiance * LuminanceWeights().matrix();
-  const Eigen::VectorXd b = solution.radiosity * LuminanceWeights().matrix();
-  for (size_t k = 0; k < solution.leaves.size(); ++k) {
-    SurfaceStatistics& st = stats[solution.leaf_surface[k]];
-    const double area_m2 = solution.leaves[k].AreaM2();
-    st.area_m2 += area_m2;
-    ++st.leaves;
-    st.mean_illuminance_lux += area_m2 * h[k];
-    st.mean_radiosity_lm_per_m2 += area_m2 * b[k];
-    st.min_illuminance_lux = std::min(st.min_illuminance_lux, h[k]);
-    st.max_illuminance_lux = std::max(st.max_illuminance_lux, h[k]);
-  }
-  for (SurfaceStatistics& st : stats) {
-    if (st.area_m2 > 0.0) {
-      st.mean_illuminance_lux /= st.area_m2;
-      st.mean_radiosity_lm_per_m2 /= st.area_m2;
-    }
-    if (st.leaves == 0) st.min_illuminance_lux = st.max_illuminance_lux = 0.0;
-    st.mean_luminance_cd_per_m2 = st.mean_radiosity_lm_per_m2 / kPi;
-  }
-  return stats;
+  Eigen::VectorXd area(solution.leaves.size());
+  for (size_t k = 0; k < solution.leaves.size(); ++k) area[k] = solution.leaves[k].AreaM2();
+  return SurfaceStatisticsFromLeaves(scene, solution.leaf_surface, area,
+                                     solution.irradiance * LuminanceWeights().matrix(),
+                                     solution.radiosity * LuminanceWeights().matrix());
 }
 
 double DenseAbsorbedFluxLm(const Scene& scene, const DenseReferenceSolution& solution) {

@@ -2,6 +2,8 @@
 // solver measured against it on a small furnished room.
 #include "radiopt/solve/dense_reference.h"
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,17 +18,6 @@
 namespace radiopt {
 namespace {
 
-// Howell's catalogue C-11: parallel, directly opposed a × b rectangles at
-// distance c.
-double HowellParallelRectangles(double a, double b, double c) {
-  const double x = a / c, y = b / c;
-  const double x2 = x * x, y2 = y * y;
-  return 2.0 / (kPi * x * y) *
-         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
-          x * std::sqrt(1 + y2) * std::atan(x / std::sqrt(1 + y2)) +
-          y * std::sqrt(1 + x2) * std::atan(y / std::sqrt(1 + x2)) - x * std::atan(x) -
-          y * std::atan(y));
-}
 
 const SurfaceStatistics& Named(const std::vector<SurfaceStatistics>& all, const std::string& name) {
   for (const SurfaceStatistics& s : all)
@@ -95,8 +86,8 @@ TEST(DenseReference, ParallelSquaresMatchHowell) {
   ASSERT_TRUE(scene.ok()) << scene.status();
   StatusOr<DenseReferenceSolution> dense = SolveDenseReference(*scene, {}, nullptr);
   ASSERT_TRUE(dense.ok()) << dense.status();
-  const double expected_lux = 100.0 * HowellParallelRectangles(1, 1, 1);
-  ASSERT_NEAR(HowellParallelRectangles(1, 1, 1), 0.19982, 5e-5) << "Howell's tabulated value";
+  const double expected_lux = 100.0 * ParallelRectanglesFormFactor(1, 1, 1);
+  ASSERT_NEAR(ParallelRectanglesFormFactor(1, 1, 1), 0.19982, 5e-5) << "Howell's tabulated value";
   const double got_lux =
       Named(DenseSurfaceStatistics(*scene, *dense), "Receiver").mean_illuminance_lux;
   std::cout << std::setprecision(9) << "parallel squares: " << got_lux << " lux, Howell "

@@ -92,16 +92,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-bool IsGrey(const Rgb& c) { return c[0] == c[1] && c[1] == c[2]; }
-
-bool SceneIsGrey(const Scene& scene) {
-  for (const Material& m : scene.materials)
-    if (!IsGrey(m.reflectance) || !IsGrey(m.emission_luminance_cd_per_m2)) return false;
-  for (const Light& l : scene.lights)
-    if (!IsGrey(l.color)) return false;
-  return true;
-}
-
 std::string OptionError(const char* field, double value, const char* rule) {
   std::ostringstream os;
   os << "RadiosityOptions." << field << " = " << value << ": " << rule;
@@ -295,7 +285,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   RadiositySolution solution;
   solution.scene_ = scene;
   solution.parameters_ = LightingParameters::FromScene(scene);
-  solution.channels_ = SceneIsGrey(scene) ? 1 : 3;
+  solution.channels_ = IsGreyScene(scene) ? 1 : 3;
   s.channels = solution.channels_;
 
   auto setup_start = std::chrono::steady_clock::now();

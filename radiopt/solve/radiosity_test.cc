@@ -5,36 +5,12 @@
 
 #include <cmath>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
 namespace {
-
-// Howell's catalogue C-11: parallel, directly opposed a × b rectangles at
-// distance c.
-double ParallelRectanglesFormFactor(double a, double b, double c) {
-  const double x = a / c, y = b / c;
-  const double x2 = x * x, y2 = y * y;
-  return 2.0 / (kPi * x * y) *
-         (std::log(std::sqrt((1 + x2) * (1 + y2) / (1 + x2 + y2))) +
-          x * std::sqrt(1 + y2) * std::atan(x / std::sqrt(1 + y2)) +
-          y * std::sqrt(1 + x2) * std::atan(y / std::sqrt(1 + x2)) - x * std::atan(x) -
-          y * std::atan(y));
-}
-
-// Howell C-14: from a w × l rectangle to an h × l rectangle sharing the edge
-// of length l at 90°.
-double PerpendicularRectanglesFormFactor(double w, double h, double l) {
-  const double H = h / l, W = w / l;
-  const double h2 = H * H, w2 = W * W, s = std::sqrt(h2 + w2);
-  const double a = (1 + w2) * (1 + h2) / (1 + w2 + h2);
-  const double b = std::pow(w2 * (1 + w2 + h2) / ((1 + w2) * (w2 + h2)), w2);
-  const double c = std::pow(h2 * (1 + h2 + w2) / ((1 + h2) * (h2 + w2)), h2);
-  return 1.0 / (kPi * W) *
-         (W * std::atan(1 / W) + H * std::atan(1 / H) - s * std::atan(1 / s) +
-          0.25 * std::log(a * b * c));
-}
 
 const SurfaceStatistics& Stats(const std::vector<SurfaceStatistics>& all, const std::string& name) {
   for (const SurfaceStatistics& s : all)

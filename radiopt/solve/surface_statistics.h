@@ -30,6 +30,14 @@ struct SurfaceStatistics {
 // One entry per scene surface, in scene order.
 std::vector<SurfaceStatistics> ComputeSurfaceStatistics(const RadiositySolution& solution);
 
+// The same from any solver's leaves: per leaf its scene surface, area and
+// photometric illuminance (lux) and radiosity (lm/m²).
+std::vector<SurfaceStatistics> SurfaceStatisticsFromLeaves(const Scene& scene,
+                                                           const std::vector<int>& leaf_surface,
+                                                           const Eigen::VectorXd& leaf_area_m2,
+                                                           const Eigen::VectorXd& illuminance_lux,
+                                                           const Eigen::VectorXd& radiosity_lm_per_m2);
+
 }  // namespace radiopt
 
 #endif  // RADIOPT_SOLVE_SURFACE_STATISTICS_H_
