@@ -2,7 +2,7 @@
 # radiopt set-up: installs the Debian packages the build needs (when missing),
 # configures and builds with Ninja, then runs what was asked for.
 #
-#   ./setup.sh run    set up, then optimise/solve the bundled default scene
+#   ./setup.sh run    set up, then optimise the lighting of the bundled default scene
 #   ./setup.sh test   set up, then run every test (unit, tool, install)
 #   ./setup.sh build  set up only
 #
@@ -60,8 +60,8 @@ case "$mode" in
   build) ;;
   run)
     "$build_dir/tools/radiopt_scene_info" --scene="$here/testdata/default/conference_room.gltf"
-    "$build_dir/tools/radiopt_solve" --scene="$here/testdata/default/conference_room.gltf" \
-      --out="$here/out/solve"
+    "$build_dir/tools/radiopt_optimize" --scene="$here/testdata/default/conference_room.gltf" \
+      --goals="$here/testdata/goals/default.json" --out="$here/out/optimize"
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"

@@ -68,6 +68,10 @@ DEFINE_double(reference_factor, 10.0,
 DEFINE_string(large_floors, "1x1:1,2x2:1,4x3:1,4x3:2",
               "Procedural floors of the large suite, each ROOMSXxROOMSZ:SUBDIVISION.");
 DEFINE_double(large_threshold, 1e-4, "BF threshold of the large suite; in (0, 1).");
+DEFINE_double(large_min_element_area, 1e-3,
+              "Smallest element area to split in the large suite, m^2; > 0.");
+DEFINE_double(large_light_threshold, 2e-5,
+              "Light-link oracle threshold of the large suite (fraction of emitted flux); in (0, 1).");
 DEFINE_int32(large_repeat, 1,
              "Solves per configuration of the large suite (each takes seconds to minutes); "
              "1..100.");
@@ -138,6 +142,12 @@ bool ValidateFlags(Config* config, std::string* error) {
   std::sort(config->thresholds.rbegin(), config->thresholds.rend());
   if (!(FLAGS_reference_factor > 1) || !std::isfinite(FLAGS_reference_factor))
     return fail("--reference_factor=" + std::to_string(FLAGS_reference_factor) + " must be > 1");
+  if (!(FLAGS_large_min_element_area > 0))
+    return fail("--large_min_element_area=" + std::to_string(FLAGS_large_min_element_area) +
+                " must be > 0");
+  if (!(FLAGS_large_light_threshold > 0 && FLAGS_large_light_threshold < 1))
+    return fail("--large_light_threshold=" + std::to_string(FLAGS_large_light_threshold) +
+                " must be in (0, 1)");
   if (!(FLAGS_large_threshold > 0 && FLAGS_large_threshold < 1))
     return fail("--large_threshold=" + std::to_string(FLAGS_large_threshold) +
                 " must be in (0, 1)");
@@ -886,6 +896,10 @@ int main(int argc, char** argv) {
     for (double threshold : s.thresholds) {
       radiopt::RadiosityOptions options = config.options;
       options.refinement.bf_threshold_relative = threshold;
+      if (s.suite == "large") {
+        options.refinement.min_element_area_m2 = FLAGS_large_min_element_area;
+        options.refinement.light_threshold_relative = FLAGS_large_light_threshold;
+      }
       const double load = LoadAverage1();
       const int repeat = s.suite == "large" ? FLAGS_large_repeat : FLAGS_repeat;
       const json result = RunInChild(s.scene, options, repeat, FLAGS_max_run_seconds);
@@ -960,6 +974,8 @@ int main(int argc, char** argv) {
         {"reference_factor", FLAGS_reference_factor},
         {"large_floors", FLAGS_large_floors},
         {"large_threshold", FLAGS_large_threshold},
+        {"large_min_element_area", FLAGS_large_min_element_area},
+        {"large_light_threshold", FLAGS_large_light_threshold},
         {"threads", FLAGS_threads},
         {"repeat", FLAGS_repeat},
         {"large_repeat", FLAGS_large_repeat}}},

@@ -336,9 +336,10 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     }, /*min_chunk=*/16);
     for (int rays : rays_cast) summary_.visibility_tests += rays;
     summary_.visibility_time_s += SecondsSince(vis_start);
-    // Fully occluded links stay: their unoccluded form factor still counts
-    // in the row sums that solve/ normalises against.
-    links_.insert(links_.end(), accepted.begin(), accepted.end());
+    // Fully occluded links carry nothing; solve/'s row normalisation sums
+    // over the same (visible) sources on both sides, so it needs them not.
+    for (const Link& link : accepted)
+      if (link.visibility > 0.0f) links_.push_back(link);
     pending = std::move(next);
   }
 }

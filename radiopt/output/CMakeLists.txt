@@ -1,1 +1,1 @@
-radiopt_add_stage(output DEPS radiopt_solve PRIVATE_DEPS nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
+radiopt_add_stage(output DEPS radiopt_solve PRIVATE_DEPS radiopt_perception nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::STB)

@@ -26,8 +26,6 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
     return links[a].receiver != links[b].receiver ? links[a].receiver < links[b].receiver
                                                   : links[a].source < links[b].source;
   });
-  // Every link stays in the table, fully occluded ones too: their
-  // unoccluded form factor counts in the row sums that normalisation uses.
   Eigen::VectorXd unoccluded_sum = Eigen::VectorXd::Zero(n);
   for (int k : order) {
     const Link& link = links[k];
@@ -48,9 +46,9 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
   if (!normalize_rows) return;
   // A leaf's own links were integrated at its own quadrature points; only
   // its ancestors' links were not. Re-integrating those at the leaf's points
-  // gives the leaf's exact unoccluded row sum U (the sources of a leaf's
-  // links and its ancestors' partition everything it faces), at a cost of
-  // one form factor per (leaf, ancestor link).
+  // gives the leaf's exact unoccluded row sum U over the same sources (the
+  // sources of a leaf's links and its ancestors' partition everything it
+  // sees), at a cost of one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum);
   ParallelFor(leaf_count(), threads_, [&](int begin, int end) {
     for (int k = begin; k < end; ++k) {

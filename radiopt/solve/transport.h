@@ -12,7 +12,8 @@
 // Row normalisation: with exact (contour-integral) point form factors, the
 // unoccluded view sum U_p of a leaf, integrated at the leaf's own quadrature
 // points over the sources of its own and its ancestors' links (which
-// partition everything it faces), is exact (1 in a closed enclosure). The
+// partition everything it sees, at least in part), is exact (1 in a closed,
+// unoccluded enclosure). The
 // hierarchy instead integrates ancestors' links over the ancestors'
 // quadrature points, so the leaf's row sum S_p differs from U_p by
 // quadrature error. Scaling the leaf's gathered irradiance by U_p / S_p
@@ -46,7 +47,7 @@ class TransportOperator {
   // Element index of leaf slot k, and the slot of element e (-1 if not a leaf).
   const std::vector<int>& leaves() const { return leaves_; }
   int leaf_slot(int element) const { return leaf_slot_[element]; }
-  // Element links (fully occluded ones included).
+  // Element links (fully occluded pairs have none).
   int64_t link_count() const { return static_cast<int64_t>(sources_.size()); }
   // Per-leaf factor U/S (all 1 without normalisation).
   const Eigen::VectorXd& normalization() const { return normalization_; }
