@@ -168,6 +168,14 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   ASSERT_TRUE(solution.contains("surfaces")) << Keys(solution);
   EXPECT_EQ(solution["surfaces"].size(), 21u);
 
+  // The before/after pictures and the baked mesh.
+  for (const char* png : {"/before.png", "/after.png", "/falsecolor_after.png"}) {
+    const std::string bytes = radiopt_testing::Slurp(out + png);
+    ASSERT_GT(bytes.size(), 8u) << png;
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+  }
+  EXPECT_EQ(radiopt_testing::Slurp(out + "/baked.glb").substr(0, 4), "glTF");
+
   // optimized.gltf: valid for radiopt_scene_info, and it carries the final
   // design.
   const std::string gltf = out + "/optimized.gltf";

@@ -62,6 +62,13 @@ TEST(SolveTool, WritesSolutionForTheDefaultSceneWithPoints) {
   const double emitted = j["totals"]["emitted_flux_lm"].get<double>();
   EXPECT_NEAR(emitted, 14400.0, 1e-3);
   EXPECT_NEAR(j["totals"]["absorbed_flux_lm"].get<double>(), emitted, 0.03 * emitted);
+  // The pictures: PNG signature and a glTF binary header.
+  for (const char* png : {"/render.png", "/falsecolor.png"}) {
+    const std::string bytes = radiopt_testing::Slurp(out + png);
+    ASSERT_GT(bytes.size(), 8u) << png;
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+  }
+  EXPECT_EQ(radiopt_testing::Slurp(out + "/baked.glb").substr(0, 4), "glTF");
   fs::remove_all(out);
 }
 

@@ -2,7 +2,8 @@
 // goals.json, finds the light outputs, reflectances, spot aims and beam
 // widths that best meet the goals (Ceres line-search BFGS on influence-factor
 // gradients), and writes DIR/report.json, DIR/solution.json (the final design
-// solved on a freshly refined hierarchy) and DIR/optimized.gltf.
+// solved on a freshly refined hierarchy), DIR/optimized.gltf and, unless
+// --noimages, DIR/before.png, after.png, falsecolor_after.png and baked.glb.
 //
 //   radiopt_optimize                      # default scene and goals
 //   radiopt_optimize --scene=room.glb --goals=goals.json --out=out/room
@@ -29,6 +30,7 @@
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/solution_json.h"
+#include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
@@ -40,6 +42,7 @@ DEFINE_double(bf_threshold, 1e-4, "BF refinement threshold (fraction of radiated
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(quiet, false, "No per-iteration progress lines.");
+DEFINE_bool(images, true, "Also write before.png, after.png, falsecolor_after.png and baked.glb.");
 
 namespace {
 
@@ -221,6 +224,15 @@ int main(int argc, char** argv) {
   if (written.ok())
     written = radiopt::WriteSolutionJson(FLAGS_out + "/solution.json", *final_solution, final_summary, {});
   if (written.ok()) written = radiopt::WriteOptimizedGltf(FLAGS_scene, optimized, FLAGS_out + "/optimized.gltf");
+  if (written.ok() && FLAGS_images) {
+    written = radiopt::WriteViewOutputs(problem.model->solution(), {FLAGS_out + "/before.png", "", ""},
+                                        radiopt::RasterOptions());
+    if (written.ok())
+      written = radiopt::WriteViewOutputs(
+          *final_solution,
+          {FLAGS_out + "/after.png", FLAGS_out + "/falsecolor_after.png", FLAGS_out + "/baked.glb"},
+          radiopt::RasterOptions());
+  }
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";
     return 1;

@@ -1,5 +1,6 @@
 // radiopt_solve: hierarchical radiosity for a glTF scene, with optional
-// calculation points. Writes DIR/solution.json (schema in the README).
+// calculation points. Writes DIR/solution.json (schema in the README) and,
+// unless --noimages, DIR/render.png, DIR/falsecolor.png and DIR/baked.glb.
 //
 //   radiopt_solve                       # the bundled default scene
 //   radiopt_solve --scene=room.glb --points=grid.json --out=out/room
@@ -17,6 +18,7 @@
 #include "radiopt/base/parallel.h"
 #include "radiopt/output/points_file.h"
 #include "radiopt/output/solution_json.h"
+#include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/radiosity.h"
@@ -35,6 +37,9 @@ DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linkin
 DEFINE_bool(normalize_rows, true, "Normalise each leaf's row sum to its exact unoccluded value.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
+DEFINE_bool(images, true, "Also write render.png, falsecolor.png and baked.glb.");
+DEFINE_int32(image_width, 640, "Image width in pixels; 16..8192.");
+DEFINE_int32(image_height, 480, "Image height in pixels; 16..8192.");
 
 namespace {
 
@@ -63,6 +68,10 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
                 " must be in 0..100");
   if (FLAGS_threads < 0 || FLAGS_threads > 1024)
     return fail("--threads=" + std::to_string(FLAGS_threads) + " must be in 0..1024");
+  if (FLAGS_image_width < 16 || FLAGS_image_width > 8192)
+    return fail("--image_width=" + std::to_string(FLAGS_image_width) + " must be in 16..8192");
+  if (FLAGS_image_height < 16 || FLAGS_image_height > 8192)
+    return fail("--image_height=" + std::to_string(FLAGS_image_height) + " must be in 16..8192");
   options->normalize_rows = FLAGS_normalize_rows;
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
@@ -129,6 +138,14 @@ int main(int argc, char** argv) {
   const std::string path = FLAGS_out + "/solution.json";
   radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
   if (written.ok()) written = radiopt::WriteSolutionJson(path, *solution, summary, illuminance);
+  if (written.ok() && FLAGS_images) {
+    radiopt::RasterOptions raster;
+    raster.width_px = FLAGS_image_width;
+    raster.height_px = FLAGS_image_height;
+    written = radiopt::WriteViewOutputs(
+        *solution, {FLAGS_out + "/render.png", FLAGS_out + "/falsecolor.png", FLAGS_out + "/baked.glb"},
+        raster);
+  }
   if (!written.ok()) {
     std::cerr << "radiopt_solve: " << written << "\n";
     return 1;
