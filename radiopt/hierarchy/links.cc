@@ -1,5 +1,7 @@
 #include "radiopt/hierarchy/links.h"
 
+#include "radiopt/base/timing.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,10 +13,6 @@
 namespace radiopt {
 
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 std::string FieldError(const char* field, double value, const char* rule) {
   std::ostringstream os;

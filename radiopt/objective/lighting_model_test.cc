@@ -3,30 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include "radiopt/objective/internal/test_room.h"
+
 #include <cmath>
 
 namespace radiopt {
 namespace {
 
-// A small closed room with an emissive panel, a coloured wall, a desk block
-// and a spot light: every variable kind has something to act on.
-Scene SmallRoom() {
-  SceneBuilder b;
-  const int wall = b.AddMaterial("wall", Rgb(0.6, 0.55, 0.5));
-  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
-  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
-  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
-  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
-  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
-  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
-  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
-  b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
-  return *std::move(b).Build();
-}
+Scene SmallRoom() { return testing_internal::SmallTestRoom(); }
 
 // Central differences of solves need solves far tighter than the step.
 std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "radiopt/objective/internal/test_room.h"
+
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -15,28 +17,8 @@
 namespace radiopt {
 namespace {
 
-// A closed 4 × 2.5 × 3 m room: floor, ceiling, four walls, a desk, an
-// emissive 0.6 m ceiling panel (300 cd/m²) and an 800 lm spot light.
 Scene SmallRoom(std::optional<double> spot_efficacy_lm_per_w = std::nullopt) {
-  SceneBuilder b;
-  const int wall = b.AddMaterial("wall", Rgb(0.6, 0.55, 0.5));
-  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
-  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
-  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
-  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
-  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
-  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
-  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
-  const int spot =
-      b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
-  b.scene().lights[spot].luminous_efficacy_lm_per_w = spot_efficacy_lm_per_w;
-  StatusOr<Scene> scene = std::move(b).Build();
-  EXPECT_TRUE(scene.ok()) << scene.status();
-  return *std::move(scene);
+  return testing_internal::SmallTestRoom(spot_efficacy_lm_per_w);
 }
 
 std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {

@@ -1,5 +1,7 @@
 #include "radiopt/solve/dense_reference.h"
 
+#include "radiopt/base/timing.h"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -14,10 +16,6 @@
 
 namespace radiopt {
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 std::string OptionError(const char* field, double value, const char* rule) {
   std::ostringstream os;

@@ -1,5 +1,7 @@
 #include "radiopt/solve/radiosity.h"
 
+#include "radiopt/base/timing.h"
+
 #include <Eigen/IterativeLinearSolvers>
 #include <chrono>
 #include <cmath>
@@ -87,10 +89,6 @@ struct generic_product_impl<radiopt::TransportSystem, Rhs, SparseShape, DenseSha
 namespace radiopt {
 
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 std::string OptionError(const char* field, double value, const char* rule) {
   std::ostringstream os;
