@@ -1,13 +1,12 @@
 #include "radiopt/hierarchy/links.h"
 
-#include "radiopt/base/timing.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 
 #include "radiopt/base/parallel.h"
+#include "radiopt/base/timing.h"
 #include "radiopt/hierarchy/form_factor.h"
 
 namespace radiopt {

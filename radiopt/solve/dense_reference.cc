@@ -1,7 +1,5 @@
 #include "radiopt/solve/dense_reference.h"
 
-#include "radiopt/base/timing.h"
-
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include "radiopt/base/parallel.h"
+#include "radiopt/base/timing.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/form_factor.h"
 

@@ -1,11 +1,11 @@
 #include "radiopt/solve/radiosity.h"
 
-#include "radiopt/base/timing.h"
-
 #include <Eigen/IterativeLinearSolvers>
 #include <chrono>
 #include <cmath>
 #include <sstream>
+
+#include "radiopt/base/timing.h"
 
 namespace radiopt {
 namespace {
