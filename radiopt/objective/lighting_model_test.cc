@@ -12,21 +12,8 @@ namespace {
 
 Scene SmallRoom() { return testing_internal::SmallTestRoom(); }
 
-// Central differences of solves need solves far tighter than the step.
 std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
-  RadiosityOptions options;
-  options.refinement.bf_threshold_relative = 1e-3;
-  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
-  EXPECT_TRUE(solution.ok()) << solution.status();
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
-  EXPECT_TRUE(space.ok()) << space.status();
-  LightingModelOptions model_options;
-  model_options.tolerance_relative = 1e-12;
-  model_options.influence_tolerance_relative = 1e-12;
-  StatusOr<std::unique_ptr<LightingModel>> model =
-      LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
-  EXPECT_TRUE(model.ok()) << model.status();
-  return std::move(model).value();
+  return testing_internal::MakeTightTestModel(scene, std::move(specs));
 }
 
 std::vector<VariableSpec> EveryKind(const Scene& scene) {

@@ -1,4 +1,5 @@
-// The small closed room the objective stage's tests share (test-only).
+// The small closed room and the model builder the objective stage's tests
+// share (test-only).
 //
 // 4 × 2.5 × 3 m: floor, ceiling, four walls (warm-tinted, so colour
 // channels differ), a desk, an emissive 0.6 m ceiling panel (300 cd/m²) and
@@ -7,8 +8,13 @@
 #ifndef RADIOPT_OBJECTIVE_INTERNAL_TEST_ROOM_H_
 #define RADIOPT_OBJECTIVE_INTERNAL_TEST_ROOM_H_
 
-#include <optional>
+#include <gtest/gtest.h>
 
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "radiopt/objective/lighting_model.h"
 #include "radiopt/scene/scene.h"
 
 namespace radiopt {
@@ -32,6 +38,25 @@ inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::n
       b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
   b.scene().lights[spot].luminous_efficacy_lm_per_w = spot_efficacy_lm_per_w;
   return *std::move(b).Build();
+}
+
+// A lighting model on a coarsely refined `scene` whose solves are far
+// tighter than any finite-difference step the tests take.
+inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
+                                                         std::vector<VariableSpec> specs) {
+  RadiosityOptions options;
+  options.refinement.bf_threshold_relative = 1e-3;
+  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
+  EXPECT_TRUE(solution.ok()) << solution.status();
+  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
+  EXPECT_TRUE(space.ok()) << space.status();
+  LightingModelOptions model_options;
+  model_options.tolerance_relative = 1e-12;
+  model_options.influence_tolerance_relative = 1e-12;
+  StatusOr<std::unique_ptr<LightingModel>> model =
+      LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return std::move(model).value();
 }
 
 }  // namespace testing_internal
