@@ -8,13 +8,17 @@
 // (Scene, SceneBuilder, glTF reader), hierarchy (element trees, form
 // factors, visibility, links), solve (hierarchical radiosity, calculation
 // points, surface statistics), perception (luminance -> brightness,
-// adaptation), output (points.json, solution.json).
+// adaptation), objective (design space, lighting model with influence
+// factors, objective terms), optimize (goals.json, design problem, Ceres
+// BFGS), output (points.json, solution.json, report.json, glTF write-back,
+// images, false colour, baked .glb, frames).
 #ifndef RADIOPT_RADIOPT_H_
 #define RADIOPT_RADIOPT_H_
 
 #include "radiopt/base/status.h"
 #include "radiopt/base/types.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/progress.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/hierarchy/element_tree.h"
@@ -28,7 +32,24 @@
 #include "radiopt/solve/surface_statistics.h"
 #include "radiopt/solve/transport.h"
 #include "radiopt/perception/brightness.h"
+#include "radiopt/objective/design_space.h"
+#include "radiopt/objective/gradient_check.h"
+#include "radiopt/objective/lighting_model.h"
+#include "radiopt/objective/objective_terms.h"
+#include "radiopt/objective/terms.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/output/baked_gltf.h"
+#include "radiopt/output/false_colour.h"
+#include "radiopt/output/frame_renderer.h"
+#include "radiopt/output/gltf_writer.h"
+#include "radiopt/output/image.h"
 #include "radiopt/output/points_file.h"
+#include "radiopt/output/rasterizer.h"
+#include "radiopt/output/report_json.h"
 #include "radiopt/output/solution_json.h"
+#include "radiopt/output/tone_map.h"
+#include "radiopt/output/view_outputs.h"
 
 #endif  // RADIOPT_RADIOPT_H_

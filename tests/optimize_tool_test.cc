@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <stb/stb_image.h>
+
 #include "radiopt/base/types.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/scene.h"
@@ -66,7 +68,8 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   const ToolRun run = RunTool(kTool, {"--goals=" + kGoals, "--max_iterations=5", "--out=" + out});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find(out + "/report.json"), std::string::npos) << run.out;
-  EXPECT_NE(run.err.find("iter "), std::string::npos) << "no progress lines:\n" << run.err;
+  EXPECT_NE(run.err.find("BFGS iteration 0/5  "), std::string::npos) << "no progress lines:\n" << run.err;
+  EXPECT_NE(run.err.find("influence factors "), std::string::npos) << "no set-up progress:\n" << run.err;
 
   // report.json: every key of the schema (radiopt/output/report_json.h).
   std::ifstream in(out + "/report.json");
@@ -202,6 +205,129 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   // Inputs are never modified.
   EXPECT_TRUE(Slurp(kScene) == scene_before) << kScene << " changed";
   EXPECT_TRUE(Slurp(kGoals) == goals_before) << kGoals << " changed";
+  fs::remove_all(out);
+}
+
+// A decoded PNG, RGB.
+struct Decoded {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;
+};
+Decoded DecodePng(const std::string& path) {
+  const std::string bytes = Slurp(path);
+  Decoded d;
+  int channels = 0;
+  unsigned char* pixels = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                static_cast<int>(bytes.size()), &d.width, &d.height,
+                                                &channels, 3);
+  if (pixels == nullptr) return Decoded();
+  d.rgb.assign(pixels, pixels + static_cast<size_t>(d.width) * d.height * 3);
+  stbi_image_free(pixels);
+  return d;
+}
+int MaxByteDifference(const Decoded& a, const Decoded& b) {
+  int worst = 0;
+  for (size_t i = 0; i < a.rgb.size() && i < b.rgb.size(); ++i)
+    worst = std::max(worst, std::abs(int(a.rgb[i]) - int(b.rgb[i])));
+  return worst;
+}
+
+// The small lamp box (no camera: the automatic one) with a free panel
+// emission and a free wall reflectance, so the lighting is not affine and
+// every iteration re-solves.
+const std::string kLampBox = kTestdata + "/analytic/lamp_box.gltf";
+const char kLampBoxGoals[] = R"({
+  "variables": [
+    {"surface": "Lamp", "emission": {"max": 100000}},
+    {"surface": "WallX0", "reflectance": {"min": 0.1, "max": 0.9}}
+  ],
+  "objective": {"energy": 1e-4},
+  "constraints": [{"surfaces": ["Floor"], "min": 50, "weight": 10}]
+})";
+
+TEST(OptimizeTool, FramesAreOnePngPerIterationStartingWithTheInitialDesign) {
+  const std::string out = TempDir("frames");
+  fs::create_directories(out);
+  const std::string goals = out + "/goals.json";
+  std::ofstream(goals) << kLampBoxGoals;
+  const std::string frames = out + "/frames";
+  constexpr int kIterations = 3;
+  const ToolRun run = RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
+                                      "--frames=" + frames, "--image_width=160",
+                                      "--image_height=120",
+                                      "--max_iterations=" + std::to_string(kIterations)});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream in(out + "/report.json");
+  const json report = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  ASSERT_TRUE(report.is_object()) << "no report.json";
+  const int iterations = report["iterations"].get<int>();
+  EXPECT_EQ(iterations, kIterations) << "the run stopped early (" << report["termination"]
+                                     << "): choose a problem that needs more iterations";
+
+  // Exactly frame_0000.png .. frame_<iterations>.png, nothing else (no
+  // temporary files left behind).
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(frames)) names.insert(entry.path().filename());
+  std::set<std::string> expected;
+  for (int i = 0; i <= iterations; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", i);
+    expected.insert(name);
+  }
+  EXPECT_EQ(names, expected) << "frames of a " << iterations << "-iteration run";
+  EXPECT_EQ(names.size(), static_cast<size_t>(kIterations + 1));
+
+  std::vector<Decoded> decoded;
+  for (const std::string& name : expected) {
+    decoded.push_back(DecodePng(frames + "/" + name));
+    EXPECT_EQ(decoded.back().width, 160) << name << " is not a 160 x 120 PNG";
+    EXPECT_EQ(decoded.back().height, 120) << name;
+  }
+  // Frame 0 and before.png both show the initial design from the same
+  // camera at the same size and display mapping.
+  const Decoded before = DecodePng(out + "/before.png");
+  ASSERT_EQ(before.width, 160) << "before.png";
+  ASSERT_FALSE(decoded.empty());
+  EXPECT_LE(MaxByteDifference(decoded.front(), before), 1) << "frame_0000.png vs before.png";
+  // The design changed, and the frames show it.
+  EXPECT_GT(MaxByteDifference(decoded.front(), decoded.back()), 0) << "first and last frame equal";
+  EXPECT_NE(run.err.find("wrote " + std::to_string(iterations + 1) + " frames"), std::string::npos)
+      << run.err;
+  fs::remove_all(out);
+}
+
+TEST(OptimizeTool, FrameWriteFailureStopsTheRunNamingTheFile) {
+  const std::string out = TempDir("frames_fail");
+  const std::string frames = out + "/frames";
+  fs::create_directories(frames + "/frame_0000.png");  // A folder where the frame goes.
+  const std::string goals = out + "/goals.json";
+  std::ofstream(goals) << kLampBoxGoals;
+  const ToolRun run = RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
+                                      "--frames=" + frames, "--max_iterations=3"});
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find(frames + "/frame_0000.png"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(frames + "/frame_0001.png")) << "the run went on";
+  EXPECT_FALSE(fs::exists(out + "/report.json")) << "a failed run wrote a report";
+
+  // A --frames path that cannot be a folder fails before any work.
+  std::ofstream(out + "/plain_file") << "x";
+  const ToolRun early = RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
+                                        "--frames=" + out + "/plain_file/frames"});
+  EXPECT_EQ(early.exit_code, 1) << early.err;
+  EXPECT_NE(early.err.find(out + "/plain_file"), std::string::npos) << early.err;
+  fs::remove_all(out);
+}
+
+TEST(OptimizeTool, QuietPrintsNoProgress) {
+  const std::string out = TempDir("quiet");
+  fs::create_directories(out);
+  const std::string goals = out + "/goals.json";
+  std::ofstream(goals) << kLampBoxGoals;
+  const ToolRun run = RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
+                                      "--max_iterations=2", "--quiet", "--noimages"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* phase : {"refinement", "influence factors", "BFGS iteration", "variables"})
+    EXPECT_EQ(run.err.find(phase), std::string::npos) << phase << " printed with --quiet:\n" << run.err;
   fs::remove_all(out);
 }
 

@@ -72,6 +72,30 @@ TEST(SolveTool, WritesSolutionForTheDefaultSceneWithPoints) {
   fs::remove_all(out);
 }
 
+// stderr is a file here, not a terminal: progress comes as plain lines (no
+// carriage returns or escape sequences), one phase after another, and
+// --quiet silences it while the summary line stays.
+TEST(SolveTool, ProgressIsPlainLinesInALogAndQuietSilencesIt) {
+  const std::string out = TempDir("progress");
+  const std::string scene = kTestdata + "/analytic/lamp_box.gltf";
+  const ToolRun run = RunTool(kTool, {"--scene=" + scene, "--out=" + out, "--noimages"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const size_t refinement = run.err.find("refinement 1/7  ");
+  const size_t solve_done = run.err.find("solve 1/1  ");
+  EXPECT_NE(refinement, std::string::npos) << run.err;
+  EXPECT_NE(solve_done, std::string::npos) << run.err;
+  EXPECT_LT(refinement, solve_done) << "phases out of order:\n" << run.err;
+  EXPECT_EQ(run.err.find('\r'), std::string::npos) << "carriage return in a log";
+  EXPECT_EQ(run.err.find('\x1b'), std::string::npos) << "escape sequence in a log";
+
+  const ToolRun quiet = RunTool(kTool, {"--scene=" + scene, "--out=" + out, "--noimages", "--quiet"});
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("refinement"), std::string::npos) << quiet.err;
+  EXPECT_EQ(quiet.err.find("solve "), std::string::npos) << quiet.err;
+  EXPECT_NE(quiet.err.find("converged"), std::string::npos) << "summary missing:\n" << quiet.err;
+  fs::remove_all(out);
+}
+
 TEST(SolveTool, BadFlagsExitTwoNamingTheFlag) {
   for (const std::string& flag :
        {std::string("--bf_threshold=0"), std::string("--bf_threshold=2"),

@@ -1,23 +1,51 @@
-// radiopt_bench: the scene-level benchmark harness of the radiosity engine.
-// For each scene of the chosen suites and each BF refinement threshold it
-// runs SolveRadiosity, records time per phase, hierarchy size, peak memory
-// and the error against a reference, and writes OUT/bench.json,
-// OUT/bench.csv (one row per run) and, when gnuplot is installed,
-// OUT/<scene>.png (error against total time, log-log). See bench/README.md.
+// radiopt_bench: the scene-level benchmark harness.
 //
-//   radiopt_bench                                   # all suites
+// Accuracy suites (analytic, default, splash2, large): for each scene and
+// each setting of a sweep it runs SolveRadiosity and records time per
+// phase, hierarchy size, peak memory and the error against a reference.
+// Four settings are swept, one at a time with the others at their defaults:
+//   bf_threshold        RefinementOptions::bf_threshold_relative
+//   min_element_area    RefinementOptions::min_element_area_m2
+//   visibility_samples  RefinementOptions::visibility.samples
+//   solver_tolerance    RadiosityOptions::tolerance_relative
+// (the large suite sweeps only its one BF threshold).
+//
+// Optimiser suites:
+//   optimizer  for each goals file (testdata/goals/NAME.json) on the default
+//              scene: BuildDesignProblem + Optimize, with the objective, each
+//              term and the worst goal violation per iteration, set-up and
+//              optimisation time, solve counters, and whether issue 4's
+//              targets hold (mixed >= 8 variables < 10 s, emission-only < 1 s);
+//   gradient   the gradient of the default goals at the initial point and a
+//              second point for influence tolerances 1e-2 .. 1e-10, against
+//              the tightest tolerance (1e-12) and against central finite
+//              differences (objective/gradient_check.h), with the time of a
+//              gradient evaluation.
+//
+// Writes OUT/bench.json, OUT/bench.csv (one row per accuracy run) and, when
+// gnuplot is installed, PNGs: OUT/<scene>.png (error against total time over
+// the BF sweep), OUT/<scene>_settings.png (one panel per swept setting),
+// OUT/optimizer_objective_{time,iteration}.png with OUT/optimizer_<goals>.csv
+// (the curves), OUT/gradient_error.png with OUT/gradient.csv. See
+// bench/README.md.
+//
+//   radiopt_bench                                   # every suite
 //   radiopt_bench --suite=splash2 --repeat=1 --out=/tmp/bench
+//   radiopt_bench --suite=optimizer --out=bench/results/optimizer
 //
-// Each configuration runs in a forked child process, so its peak resident
-// memory (VmHWM, reset at the child's start) belongs to that run alone and
-// a crash or a timeout fails one row, not the harness.
+// Each configuration (and each optimisation, and the gradient study) runs
+// in a forked child process, so its peak resident memory (VmHWM, reset at
+// the child's start) belongs to that run alone and a crash or a timeout
+// fails one row, not the harness.
 //
 // References (the "error" column; every error is a relative L1 norm of
-// area-weighted means, Σ A |x − x_ref| / Σ A |x_ref|):
+// area-weighted means, Σ A |x − x_ref| / Σ A |x_ref|), named in each row:
 //   analytic  the closed forms in testdata/manifest.json "analytic" blocks;
 //   default, splash2
-//             "self-converged": radiopt's own answer at a threshold
-//             --reference_factor (10) times below the finest in the sweep;
+//             "self-converged": radiopt's own answer with the swept setting
+//             made finer than any in the sweep (BF threshold and element
+//             area / --reference_factor, --reference_visibility_samples,
+//             --reference_solver_tolerance), the other settings as the row;
 //             per-surface mean radiosity Y;
 //   splash2   also the peer's answer (SPLASH-2 radiosity, BF 1.5e-4) per
 //             polygon, RGB channels summed as in the peer README's error
@@ -25,7 +53,8 @@
 //   large     none (a finer reference would take longer than the run).
 //
 // Exit codes: 0 done (also when some runs failed: their rows say so);
-// 1 a scene or an output file could not be read or written; 2 bad flags.
+// 1 a scene, goals file or output file could not be read or written;
+// 2 bad flags.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <sys/resource.h>
@@ -52,19 +81,48 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+#include <ceres/first_order_function.h>
+
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/parallel.h"
+#include "radiopt/base/types.h"
+#include "radiopt/objective/gradient_check.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/procedural_scene.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
-DEFINE_string(suite, "analytic,default,splash2,large",
-              "Comma-separated suites: analytic, default, splash2, large.");
+DEFINE_string(suite, "analytic,default,splash2,large,optimizer,gradient",
+              "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient.");
 DEFINE_string(out, "bench/results", "Output folder (created if missing).");
 DEFINE_string(thresholds, "3e-3,1e-3,3e-4,1e-4,3e-5",
               "Comma-separated BF thresholds (fractions of the radiated flux), each in (0, 1).");
+DEFINE_string(sweeps, "bf_threshold,min_element_area,visibility_samples,solver_tolerance",
+              "Settings swept on the analytic, default and splash2 scenes (one at a time, the "
+              "others at their defaults): bf_threshold, min_element_area, visibility_samples, "
+              "solver_tolerance.");
+DEFINE_string(min_element_areas, "3e-2,1e-2,3e-3,1e-3,3e-4",
+              "Comma-separated RefinementOptions::min_element_area_m2 values of the "
+              "min_element_area sweep, m^2, each > 0.");
+DEFINE_string(visibility_samples, "1,4,16,36,64",
+              "Comma-separated ray samples per element link of the visibility_samples sweep, "
+              "each an integer in 1..4096.");
+DEFINE_string(solver_tolerances, "1e-2,1e-3,1e-4,1e-5,1e-7",
+              "Comma-separated RadiosityOptions::tolerance_relative values of the "
+              "solver_tolerance sweep, each in (0, 1).");
 DEFINE_double(reference_factor, 10.0,
-              "Self-converged references run at the finest threshold divided by this; > 1.");
+              "Self-converged references of the bf_threshold and min_element_area sweeps run at "
+              "the finest value divided by this; > 1.");
+DEFINE_int32(reference_visibility_samples, 256,
+             "Self-converged reference of the visibility_samples sweep; 1..65536 and more than "
+             "every value of --visibility_samples.");
+DEFINE_double(reference_solver_tolerance, 1e-12,
+              "Self-converged reference of the solver_tolerance sweep; in (0, 1) and below "
+              "every value of --solver_tolerances.");
 DEFINE_string(large_floors, "1x1:1,2x2:1,4x3:1,4x3:2",
               "Procedural floors of the large suite, each ROOMSXxROOMSZ:SUBDIVISION.");
 DEFINE_double(large_threshold, 1e-4, "BF threshold of the large suite; in (0, 1).");
@@ -84,6 +142,31 @@ DEFINE_string(peers_dir, RADIOPT_TESTDATA_DIR "/../../shared/peers",
               "Folder with splash2/room_reference_bf1.5e-4.json; missing files skip the "
               "peer comparison.");
 DEFINE_bool(plots, true, "Write a PNG per scene with gnuplot when it is installed.");
+DEFINE_string(optimizer_scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
+              "Scene of the optimizer and gradient suites.");
+DEFINE_string(optimizer_goals, "default,clear,private,emission_only",
+              "Comma-separated goals files of the optimizer suite: a name N means "
+              "TESTDATA/goals/N.json, anything with a '/' or ending in .json is a path.");
+DEFINE_int32(optimizer_max_iterations, -1,
+             "BFGS iterations of the optimizer suite; -1 = each goals file's "
+             "solver.max_iterations; -1..100000.");
+DEFINE_int32(optimizer_threads, 0,
+             "Worker threads of the optimizer and gradient suites; 0 = all hardware threads "
+             "(as radiopt_optimize); 0..1024.");
+DEFINE_int32(optimizer_repeat, 1,
+             "Runs per goals file (each from a fresh set-up); the fastest is reported; 1..20.");
+DEFINE_string(gradient_goals, "default", "Goals file of the gradient suite (name or path, as above).");
+DEFINE_string(gradient_tolerances, "1e-2,1e-3,1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10",
+              "Comma-separated LightingModelOptions::influence_tolerance_relative values of the "
+              "gradient suite, each in (0, 1).");
+DEFINE_double(gradient_reference_tolerance, 1e-12,
+              "The tightest influence tolerance, the gradient suite's reference; in (0, 1) and "
+              "below every value of --gradient_tolerances.");
+DEFINE_double(gradient_step, 1e-5,
+              "Relative step of the central finite differences (CheckGradient); in (0, 0.25].");
+DEFINE_int32(gradient_repeat, 3,
+             "Timed gradient evaluations per tolerance and point (the minimum is reported); "
+             "1..100.");
 
 namespace {
 
@@ -100,7 +183,50 @@ struct Config {
   };
   std::vector<Floor> floors;
   radiopt::RadiosityOptions options;
+  // Swept settings (kSweepParameters names), each with its values, coarsest
+  // first, and the value of its self-converged reference.
+  struct Sweep {
+    std::string parameter;
+    std::vector<double> values;
+    double reference_value;
+  };
+  std::vector<Sweep> sweeps;
+  std::vector<std::string> optimizer_goals;  // Paths.
+  std::string gradient_goals;                // Path.
+  std::vector<double> gradient_tolerances;   // Loosest first.
 };
+
+const char* const kSweepParameters[] = {"bf_threshold", "min_element_area", "visibility_samples",
+                                        "solver_tolerance"};
+
+// Writes one swept setting into `options`.
+void ApplySetting(const std::string& parameter, double value, radiopt::RadiosityOptions* options) {
+  if (parameter == "bf_threshold") {
+    options->refinement.bf_threshold_relative = value;
+  } else if (parameter == "min_element_area") {
+    options->refinement.min_element_area_m2 = value;
+  } else if (parameter == "visibility_samples") {
+    options->refinement.visibility.samples = static_cast<int>(value);
+  } else if (parameter == "solver_tolerance") {
+    options->tolerance_relative = value;
+  } else {
+    LOG(FATAL) << "unknown sweep parameter " << parameter;  // ValidateFlags admits only these.
+  }
+}
+
+// "bf 1e-04", "area 3e-03", "vis 16", "tol 1e-05": the setting column.
+std::string SettingLabel(const std::string& parameter, double value) {
+  char buffer[64];
+  if (parameter == "visibility_samples") {
+    std::snprintf(buffer, sizeof buffer, "vis %d", static_cast<int>(value));
+  } else {
+    const char* prefix = parameter == "bf_threshold"       ? "bf"
+                         : parameter == "min_element_area" ? "area"
+                                                           : "tol";
+    std::snprintf(buffer, sizeof buffer, "%s %.0e", prefix, value);
+  }
+  return buffer;
+}
 
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> parts;
@@ -119,17 +245,46 @@ bool ParseDouble(const std::string& s, double* value) {
   return errno == 0 && end != s.c_str() && *end == '\0' && std::isfinite(*value);
 }
 
+std::string Format(double value, int precision = 3) {
+  if (std::isnan(value)) return "-";
+  std::ostringstream out;
+  out << std::setprecision(precision) << value;
+  return out.str();
+}
+
+// Seconds with millisecond resolution, so columns line up.
+std::string Seconds(double value) {
+  if (std::isnan(value)) return "-";
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << value;
+  return out.str();
+}
+
+std::string Percent(double fraction) {
+  if (std::isnan(fraction)) return "-";
+  std::ostringstream out;
+  out << std::setprecision(3) << 100.0 * fraction << "%";
+  return out.str();
+}
+
+double Number(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>()
+                                               : std::numeric_limits<double>::quiet_NaN();
+}
+
 bool ValidateFlags(Config* config, std::string* error) {
   auto fail = [&](const std::string& message) {
     *error = message;
     return false;
   };
-  static const std::vector<std::string> kSuites = {"analytic", "default", "splash2", "large"};
+  static const std::vector<std::string> kSuites = {"analytic", "default",   "splash2",
+                                                   "large",    "optimizer", "gradient"};
   config->suites = Split(FLAGS_suite, ',');
   if (config->suites.empty()) return fail("--suite must list at least one suite");
   for (const std::string& s : config->suites) {
     if (std::find(kSuites.begin(), kSuites.end(), s) == kSuites.end())
-      return fail("--suite: unknown suite '" + s + "'; use analytic, default, splash2, large");
+      return fail("--suite: unknown suite '" + s +
+                  "'; use analytic, default, splash2, large, optimizer, gradient");
   }
   if (FLAGS_out.empty()) return fail("--out must name a folder");
   for (const std::string& t : Split(FLAGS_thresholds, ',')) {
@@ -175,6 +330,101 @@ bool ValidateFlags(Config* config, std::string* error) {
     return fail("--max_run_seconds=" + std::to_string(FLAGS_max_run_seconds) +
                 " must be in 1..86400");
   config->options.threads = FLAGS_threads;
+
+  // Number lists: every entry must parse and lie in its range.
+  auto parse_list = [&](const char* flag, const std::string& text, const char* rule,
+                        const std::function<bool(double)>& in_range,
+                        std::vector<double>* values) {
+    values->clear();
+    for (const std::string& item : Split(text, ',')) {
+      double value = 0.0;
+      if (!ParseDouble(item, &value) || !in_range(value)) {
+        *error = std::string("--") + flag + ": '" + item + "' must be " + rule;
+        return false;
+      }
+      values->push_back(value);
+    }
+    if (values->empty()) {
+      *error = std::string("--") + flag + " must list at least one value";
+      return false;
+    }
+    return true;
+  };
+  const auto is_integer = [](double v) { return v == std::floor(v); };
+  std::vector<double> areas, samples, tolerances;
+  if (!parse_list("min_element_areas", FLAGS_min_element_areas, "a number > 0",
+                  [](double v) { return v > 0; }, &areas) ||
+      !parse_list("visibility_samples", FLAGS_visibility_samples, "an integer in 1..4096",
+                  [&](double v) { return is_integer(v) && v >= 1 && v <= 4096; }, &samples) ||
+      !parse_list("solver_tolerances", FLAGS_solver_tolerances, "a number in (0, 1)",
+                  [](double v) { return v > 0 && v < 1; }, &tolerances) ||
+      !parse_list("gradient_tolerances", FLAGS_gradient_tolerances, "a number in (0, 1)",
+                  [](double v) { return v > 0 && v < 1; }, &config->gradient_tolerances)) {
+    return false;
+  }
+  // Coarsest first: larger areas and tolerances, fewer samples.
+  std::sort(areas.rbegin(), areas.rend());
+  std::sort(samples.begin(), samples.end());
+  std::sort(tolerances.rbegin(), tolerances.rend());
+  std::sort(config->gradient_tolerances.rbegin(), config->gradient_tolerances.rend());
+  if (FLAGS_reference_visibility_samples < 1 || FLAGS_reference_visibility_samples > 65536 ||
+      FLAGS_reference_visibility_samples <= samples.back())
+    return fail("--reference_visibility_samples=" +
+                std::to_string(FLAGS_reference_visibility_samples) +
+                " must be in 1..65536 and more than every --visibility_samples value");
+  if (!(FLAGS_reference_solver_tolerance > 0 && FLAGS_reference_solver_tolerance < 1) ||
+      !(FLAGS_reference_solver_tolerance < tolerances.back()))
+    return fail("--reference_solver_tolerance=" + Format(FLAGS_reference_solver_tolerance) +
+                " must be in (0, 1) and below every --solver_tolerances value");
+  if (!(FLAGS_gradient_reference_tolerance > 0 && FLAGS_gradient_reference_tolerance < 1) ||
+      !(FLAGS_gradient_reference_tolerance < config->gradient_tolerances.back()))
+    return fail("--gradient_reference_tolerance=" + Format(FLAGS_gradient_reference_tolerance) +
+                " must be in (0, 1) and below every --gradient_tolerances value");
+  if (!(FLAGS_gradient_step > 0 && FLAGS_gradient_step <= 0.25))
+    return fail("--gradient_step=" + Format(FLAGS_gradient_step) + " must be in (0, 0.25]");
+  if (FLAGS_gradient_repeat < 1 || FLAGS_gradient_repeat > 100)
+    return fail("--gradient_repeat=" + std::to_string(FLAGS_gradient_repeat) +
+                " must be in 1..100");
+  for (const std::string& p : Split(FLAGS_sweeps, ',')) {
+    if (std::find(std::begin(kSweepParameters), std::end(kSweepParameters), p) ==
+        std::end(kSweepParameters))
+      return fail("--sweeps: unknown setting '" + p +
+                  "'; use bf_threshold, min_element_area, visibility_samples, solver_tolerance");
+    if (p == "bf_threshold") {
+      config->sweeps.push_back(
+          {p, config->thresholds, config->thresholds.back() / FLAGS_reference_factor});
+    } else if (p == "min_element_area") {
+      config->sweeps.push_back({p, areas, areas.back() / FLAGS_reference_factor});
+    } else if (p == "visibility_samples") {
+      config->sweeps.push_back(
+          {p, samples, static_cast<double>(FLAGS_reference_visibility_samples)});
+    } else {
+      config->sweeps.push_back({p, tolerances, FLAGS_reference_solver_tolerance});
+    }
+  }
+  if (config->sweeps.empty()) return fail("--sweeps must list at least one setting");
+
+  if (FLAGS_optimizer_scene.empty()) return fail("--optimizer_scene must name a file");
+  auto goals_path = [](const std::string& name) {
+    const bool path = name.find('/') != std::string::npos ||
+                      (name.size() > 5 && name.compare(name.size() - 5, 5, ".json") == 0);
+    return path ? name : FLAGS_testdata_dir + "/goals/" + name + ".json";
+  };
+  for (const std::string& g : Split(FLAGS_optimizer_goals, ','))
+    config->optimizer_goals.push_back(goals_path(g));
+  if (config->optimizer_goals.empty())
+    return fail("--optimizer_goals must list at least one goals file");
+  if (FLAGS_gradient_goals.empty()) return fail("--gradient_goals must name a goals file");
+  config->gradient_goals = goals_path(FLAGS_gradient_goals);
+  if (FLAGS_optimizer_max_iterations < -1 || FLAGS_optimizer_max_iterations > 100000)
+    return fail("--optimizer_max_iterations=" + std::to_string(FLAGS_optimizer_max_iterations) +
+                " must be -1 or in 0..100000");
+  if (FLAGS_optimizer_threads < 0 || FLAGS_optimizer_threads > 1024)
+    return fail("--optimizer_threads=" + std::to_string(FLAGS_optimizer_threads) +
+                " must be in 0..1024");
+  if (FLAGS_optimizer_repeat < 1 || FLAGS_optimizer_repeat > 20)
+    return fail("--optimizer_repeat=" + std::to_string(FLAGS_optimizer_repeat) +
+                " must be in 1..20");
   return true;
 }
 
@@ -283,10 +533,9 @@ json SolveAndMeasure(const radiopt::Scene& scene, const radiopt::RadiosityOption
   return result;
 }
 
-// Runs SolveAndMeasure in a forked child and returns what it reported, with
+// Runs `work` in a forked child and returns the JSON object it made, with
 // "peak_rss_mib" added; {"ok": false, "message": ...} when the child failed.
-json RunInChild(const radiopt::Scene& scene, const radiopt::RadiosityOptions& options, int repeat,
-                int max_seconds) {
+json RunInChild(const std::function<json()>& work, int max_seconds) {
   std::cout.flush();
   std::cerr.flush();
   int fds[2];
@@ -310,7 +559,7 @@ json RunInChild(const radiopt::Scene& scene, const radiopt::RadiosityOptions& op
       reset = clear.good();
     }
     const double baseline_mib = ProcStatusMiB("VmRSS");
-    json result = SolveAndMeasure(scene, options, repeat);
+    json result = work();
     result["peak_rss_mib"] = ProcStatusMiB("VmHWM");
     result["baseline_rss_mib"] = baseline_mib;
     result["peak_rss_is_per_run"] = reset;
@@ -383,10 +632,11 @@ double SurfaceValue(const json& run, const std::string& name, const char* key) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-// Self-converged: per-surface mean radiosity Y, area-weighted.
-Reference SelfReference(const json& reference_run, double threshold) {
+// Self-converged: per-surface mean radiosity Y, area-weighted. `setting`
+// names the reference's finer setting, e.g. "BF 1e-05".
+Reference SelfReference(const json& reference_run, const std::string& setting) {
   std::ostringstream kind;
-  kind << "self-converged (radiosity Y per surface, BF " << threshold << ")";
+  kind << "self-converged (radiosity Y per surface, " << setting << ")";
   std::map<std::string, double> ref;
   for (const json& s : reference_run["surfaces"]) ref[s["name"]] = s["radiosity_y"].get<double>();
   return {
@@ -629,37 +879,15 @@ radiopt::Status LoadScenes(const Config& config, std::vector<BenchScene>* scenes
   return radiopt::OkStatus();
 }
 
-std::string Format(double value, int precision = 3) {
-  if (std::isnan(value)) return "-";
-  std::ostringstream out;
-  out << std::setprecision(precision) << value;
-  return out.str();
-}
-
-// Seconds with millisecond resolution, so columns line up.
-std::string Seconds(double value) {
-  if (std::isnan(value)) return "-";
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(3) << value;
-  return out.str();
-}
-
-std::string Percent(double fraction) {
-  if (std::isnan(fraction)) return "-";
-  std::ostringstream out;
-  out << std::setprecision(3) << 100.0 * fraction << "%";
-  return out.str();
-}
-
-double Number(const json& j, const char* key) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>()
-                                               : std::numeric_limits<double>::quiet_NaN();
-}
-
 const char* kCsvColumns[] = {"suite",
                              "scene",
                              "role",
+                             "sweep",
+                             "sweep_value",
                              "bf_threshold",
+                             "min_element_area_m2",
+                             "visibility_samples",
+                             "solver_tolerance",
                              "threads",
                              "repeat",
                              "ok",
@@ -764,7 +992,7 @@ void Plot(const std::string& out, const std::string& scene, const std::vector<js
 }
 
 void PrintHeader() {
-  std::cout << std::left << std::setw(22) << "scene" << std::right << std::setw(8) << "BF"
+  std::cout << std::left << std::setw(22) << "scene" << std::right << std::setw(11) << "setting"
             << std::setw(9) << "leaves" << std::setw(10) << "links" << std::setw(8) << "L/leaf"
             << std::setw(7) << "sweeps" << std::setw(8) << "setup" << std::setw(8) << "lights"
             << std::setw(8) << "refine" << std::setw(8) << "solve" << std::setw(9) << "total"
@@ -776,7 +1004,8 @@ void PrintHeader() {
 void PrintRow(const json& r) {
   const std::string marker = r.value("role", std::string()) == "reference" ? " (ref)" : "";
   std::cout << std::left << std::setw(22) << r["scene"].get<std::string>() + marker << std::right
-            << std::setw(8) << Format(r["bf_threshold"].get<double>(), 2);
+            << std::setw(11)
+            << SettingLabel(r["sweep"].get<std::string>(), r["sweep_value"].get<double>());
   if (!r["ok"].get<bool>()) {
     std::cout << "  FAILED: " << r.value("message", std::string()) << "\n";
     return;
@@ -792,13 +1021,20 @@ void PrintRow(const json& r) {
             << std::setw(9) << Percent(Number(r, "peer_error_rgb")) << "\n";
 }
 
-// Fills the bookkeeping columns of a child's result.
-json MakeRow(const BenchScene& s, double threshold, const json& result, double load) {
+// Fills the bookkeeping columns of a child's result: which setting was
+// swept to which value, and all four settings of the run.
+json MakeRow(const BenchScene& s, const std::string& parameter, double value,
+             const radiopt::RadiosityOptions& options, const json& result, double load) {
   json row = result;
   row.erase("surfaces");
   row["suite"] = s.suite;
   row["scene"] = s.name;
-  row["bf_threshold"] = threshold;
+  row["sweep"] = parameter;
+  row["sweep_value"] = value;
+  row["bf_threshold"] = options.refinement.bf_threshold_relative;
+  row["min_element_area_m2"] = options.refinement.min_element_area_m2;
+  row["visibility_samples"] = options.refinement.visibility.samples;
+  row["solver_tolerance"] = options.tolerance_relative;
   row["threads"] = FLAGS_threads;
   row["repeat"] = FLAGS_repeat;
   row["triangles"] = s.scene.TriangleCount();
@@ -809,13 +1045,632 @@ json MakeRow(const BenchScene& s, double threshold, const json& result, double l
   return row;
 }
 
+// Writes OUT/<scene>_<setting>.dat per swept setting and OUT/<scene>_settings.gp,
+// a multiplot with one panel per setting (error against total time, log-log,
+// points labelled with the setting's value), and runs gnuplot on it.
+void PlotSettings(const std::string& out, const std::string& scene,
+                  const std::map<std::string, std::vector<json>>& rows_by_sweep,
+                  bool have_gnuplot) {
+  std::vector<std::string> panels;
+  for (const char* parameter : kSweepParameters) {
+    const auto it = rows_by_sweep.find(parameter);
+    if (it == rows_by_sweep.end()) continue;
+    std::ostringstream data;
+    for (const json& r : it->second) {
+      const double t = Number(r, "total_s"), e = Number(r, "error");
+      if (!std::isfinite(t) || !std::isfinite(e)) continue;
+      // Log axes: an exact 0 (e.g. a tolerance that changes nothing) sits
+      // on the floor of the plot.
+      data << t << " " << std::max(e, 1e-12) << " " << r["sweep_value"].get<double>() << "\n";
+    }
+    if (data.str().empty()) continue;
+    const std::string dat = out + "/" + scene + "_" + parameter + ".dat";
+    if (!radiopt::WriteFileAtomically(dat, data.str()).ok()) {
+      std::cerr << "radiopt_bench: could not write " << dat << "\n";
+      return;
+    }
+    panels.push_back(parameter);
+  }
+  if (panels.empty()) return;
+  const std::string reference =
+      rows_by_sweep.begin()->second.empty()
+          ? std::string()
+          : rows_by_sweep.begin()->second.front().value("error_reference", std::string());
+  const bool analytic = reference.rfind("analytic", 0) == 0;
+  std::ostringstream script;
+  const int rows = (static_cast<int>(panels.size()) + 1) / 2;
+  script << "set terminal png size 1000," << 380 * rows << " noenhanced\n"
+         << "set output '" << out << "/" << scene << "_settings.png'\n"
+         << "set multiplot layout " << rows << "," << std::min<size_t>(2, panels.size())
+         << " title 'radiopt_bench: " << scene << ", error against "
+         << (analytic ? "the closed form" : "the swept setting made finer (self-converged)")
+         << "'\n"
+         << "set logscale xy\nset grid\nunset key\n"
+         << "set xlabel 'total time (s), " << FLAGS_threads << " thread(s)'\n"
+         << "set ylabel 'relative L1 error'\n";
+  for (const std::string& p : panels) {
+    const std::string dat = out + "/" + scene + "_" + p + ".dat";
+    script << "set title '" << p << "'\n"
+           << "plot '" << dat << "' using 1:2 with linespoints pt 7, '' using 1:2:(sprintf('%g', "
+           << "$3)) with labels offset 1,1\n";
+  }
+  script << "unset multiplot\n";
+  const std::string gp = out + "/" + scene + "_settings.gp";
+  if (!radiopt::WriteFileAtomically(gp, script.str()).ok()) {
+    std::cerr << "radiopt_bench: could not write " << gp << "\n";
+    return;
+  }
+  if (!have_gnuplot) return;
+  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
+  if (std::system(command.c_str()) != 0)
+    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+}
+
+// ---------------------------------------------------------------------------
+// The optimizer suite.
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+json CountersJson(const radiopt::LightingCounters& c) {
+  return {{"evaluations", c.evaluations},
+          {"cost_only_evaluations", c.cost_only_evaluations},
+          {"radiosity_solves", c.radiosity_solves},
+          {"influence_solves", c.influence_solves},
+          {"setup_radiosity_solves", c.setup_radiosity_solves},
+          {"setup_influence_solves", c.setup_influence_solves}};
+}
+
+int OptimizerThreads() {
+  return FLAGS_optimizer_threads == 0 ? radiopt::HardwareThreads() : FLAGS_optimizer_threads;
+}
+
+// One set-up and optimisation of `goals` on `scene`, in the child. Times:
+// setup_s = BuildDesignProblem (initial radiosity solve, light samples,
+// influence vectors at x0); optimizer_s = Optimize's wall time less the
+// time this harness spends in its iteration callback (the worst-violation
+// evaluation), so it is what radiopt_optimize's optimisation phase costs.
+json OptimizeOnce(const radiopt::Scene& scene, const radiopt::Goals& goals) {
+  json result;
+  radiopt::DesignProblemOptions options;
+  options.radiosity.threads = OptimizerThreads();
+  const auto setup_start = std::chrono::steady_clock::now();
+  radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> built =
+      radiopt::BuildDesignProblem(scene, goals, options);
+  const double setup_s = SecondsSince(setup_start);
+  if (!built.ok()) return {{"ok", false}, {"message", built.status().message()}};
+  radiopt::DesignProblem& problem = **built;
+  const radiopt::DesignSpace& space = problem.model->space();
+  const radiopt::LightingCounters setup_counters = problem.model->counters();
+  const Eigen::VectorXd x0 = space.InitialPoint();
+
+  radiopt::OptimizerOptions optimizer = goals.optimizer;
+  if (FLAGS_optimizer_max_iterations >= 0) optimizer.max_iterations = FLAGS_optimizer_max_iterations;
+  json curve = json::array();
+  double callback_s = 0.0;
+  int64_t callback_evaluations = 0;
+  optimizer.callback = [&](const radiopt::IterationReport& it) {
+    const auto callback_start = std::chrono::steady_clock::now();
+    const int64_t before = problem.model->counters().evaluations;
+    const double worst = problem.WorstViolation(it.x);
+    json terms = json::object();
+    for (size_t t = 0; t < it.term_names.size() && t < it.term_values.size(); ++t)
+      terms[it.term_names[t]] = it.term_values[t];
+    // it.time_s (Ceres' cumulative time) includes the earlier callbacks.
+    curve.push_back({{"iteration", it.iteration},
+                     {"time_s", it.time_s - callback_s},
+                     {"objective", it.objective},
+                     {"terms", terms},
+                     {"worst_violation", worst},
+                     {"gradient_max_norm", it.gradient_max_norm},
+                     {"step_norm", it.step_norm},
+                     {"evaluations", before - setup_counters.evaluations - callback_evaluations}});
+    callback_evaluations += problem.model->counters().evaluations - before;
+    callback_s += SecondsSince(callback_start);
+    return true;
+  };
+  radiopt::OptimizerSummary summary;
+  const auto optimize_start = std::chrono::steady_clock::now();
+  radiopt::StatusOr<Eigen::VectorXd> best =
+      radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+  const double optimize_wall_s = SecondsSince(optimize_start);
+  if (!best.ok()) return {{"ok", false}, {"message", best.status().message()}};
+  const radiopt::LightingCounters counters = problem.model->counters();
+
+  json kinds = json::object();
+  for (const radiopt::VariableSpec& v : space.variables()) {
+    const std::string kind = radiopt::ToString(v.kind);
+    kinds[kind] = kinds.value(kind, 0) + 1;
+  }
+  // The design goals before and after (cost-only evaluations after every
+  // counter above was read).
+  json constraints = json::array();
+  {
+    radiopt::StatusOr<radiopt::TermInput> initial = problem.InputAt(x0.data());
+    std::vector<double> initial_achieved;
+    for (const auto& c : problem.constraints)
+      initial_achieved.push_back(initial.ok() ? c->Achieved(*initial) : std::nan(""));
+    radiopt::StatusOr<radiopt::TermInput> final_input = problem.InputAt(best->data());
+    for (size_t c = 0; c < problem.constraints.size(); ++c) {
+      constraints.push_back(
+          {{"label", problem.goals.constraints[c].label},
+           {"initial", initial_achieved[c]},
+           {"achieved", final_input.ok() ? problem.constraints[c]->Achieved(*final_input)
+                                         : std::nan("")},
+           {"violation", final_input.ok() ? problem.constraints[c]->Violation(*final_input)
+                                          : std::nan("")}});
+    }
+  }
+  const double final_violation = problem.WorstViolation(best->data());
+
+  const double optimizer_s = optimize_wall_s - callback_s;
+  const int iterations = std::max(summary.iterations, 0);
+  result["ok"] = true;
+  result["variables"] = space.variables().size();
+  result["design_entries"] = space.size();
+  result["variable_kinds"] = kinds;
+  result["linear"] = space.IsLinear();
+  result["leaves"] = problem.model->leaf_count();
+  result["links"] = problem.initial_solve.links;
+  result["threads"] = options.radiosity.threads;
+  result["max_iterations"] = optimizer.max_iterations;
+  result["setup_s"] = setup_s;
+  result["setup_radiosity_s"] = problem.initial_solve.total_time_s;
+  result["setup_model_s"] = setup_s - problem.initial_solve.total_time_s;
+  result["optimizer_s"] = optimizer_s;
+  result["optimizer_ceres_s"] = summary.time_s - callback_s;
+  result["callback_s"] = callback_s;
+  result["total_s"] = setup_s + optimizer_s;
+  result["iterations"] = summary.iterations;
+  result["time_per_iteration_s"] = optimizer_s / std::max(1, iterations);
+  result["outcome"] = radiopt::ToString(summary.outcome);
+  result["termination"] = summary.termination;
+  result["converged"] = summary.outcome == radiopt::OptimizerOutcome::kConverged;
+  result["initial_objective"] = summary.initial_objective;
+  result["final_objective"] = summary.final_objective;
+  result["final_worst_violation"] = final_violation;
+  result["constraints"] = constraints;
+  result["cost_evaluations"] = summary.cost_evaluations;
+  result["gradient_evaluations"] = summary.gradient_evaluations;
+  // Counters of the optimisation phase alone: the model's totals less the
+  // set-up's and less the harness's own worst-violation evaluations.
+  radiopt::LightingCounters phase = counters;
+  phase.evaluations -= setup_counters.evaluations + callback_evaluations;
+  result["model_counters_total"] = CountersJson(counters);
+  result["model_evaluations_optimizer"] = phase.evaluations;
+  result["harness_evaluations"] = callback_evaluations;
+  result["radiosity_solves_optimizer"] = counters.radiosity_solves - counters.setup_radiosity_solves;
+  result["influence_solves_optimizer"] = counters.influence_solves - counters.setup_influence_solves;
+  result["curve"] = curve;
+  return result;
+}
+
+// issue 4's targets for one run: which applies, and whether it holds for
+// the optimisation phase alone and with set-up included. "Converges" means
+// Ceres reported convergence; a run stopped by max_iterations does not count.
+json TargetFor(const json& run) {
+  json target;
+  const bool linear = run["linear"].get<bool>();
+  const int variables = run["variables"].get<int>();
+  double limit_s = 0.0;
+  if (linear) {
+    target["name"] = "emission-only converges in < 1 s";
+    limit_s = 1.0;
+  } else if (variables >= 8) {
+    target["name"] = "mixed, >= 8 variables, converges in < 10 s";
+    limit_s = 10.0;
+  } else {
+    target["name"] = "none (mixed with fewer than 8 variables)";
+    return target;
+  }
+  const bool converged = run["converged"].get<bool>();
+  const double optimizer_s = run["optimizer_s"].get<double>();
+  const double total_s = run["total_s"].get<double>();
+  target["limit_s"] = limit_s;
+  target["converged"] = converged;
+  target["optimizer_s"] = optimizer_s;
+  target["setup_plus_optimizer_s"] = total_s;
+  target["holds_optimizer_phase"] = converged && optimizer_s < limit_s;
+  target["holds_including_setup"] = converged && total_s < limit_s;
+  return target;
+}
+
+// OUT/optimizer_<goals>.csv: the curve, one row per iteration, one column per term.
+radiopt::Status WriteCurveCsv(const std::string& path, const json& run) {
+  std::vector<std::string> term_names;
+  for (const json& point : run["curve"])
+    for (auto it = point["terms"].begin(); it != point["terms"].end(); ++it)
+      if (std::find(term_names.begin(), term_names.end(), it.key()) == term_names.end())
+        term_names.push_back(it.key());
+  std::ostringstream csv;
+  csv << "iteration,time_s,objective,worst_violation,gradient_max_norm,step_norm,evaluations";
+  for (const std::string& t : term_names) csv << ",term_" << t;
+  csv << "\n" << std::setprecision(10);
+  for (const json& point : run["curve"]) {
+    csv << point["iteration"].get<int>() << "," << point["time_s"].get<double>() << ","
+        << point["objective"].get<double>() << "," << point["worst_violation"].get<double>()
+        << "," << point["gradient_max_norm"].get<double>() << ","
+        << point["step_norm"].get<double>() << "," << point["evaluations"].get<int64_t>();
+    for (const std::string& t : term_names)
+      csv << "," << (point["terms"].contains(t) ? Format(point["terms"][t].get<double>(), 10) : "");
+    csv << "\n";
+  }
+  return radiopt::WriteFileAtomically(path, csv.str());
+}
+
+// Objective against time and against iteration, log y. Objectives may be
+// negative (impressions), so each run plots its relative gap
+// (f_k − f_final) / (f_0 − f_final), 1 at the start; the final point (gap 0)
+// is left off.
+void PlotOptimizer(const std::string& out, const json& runs, bool have_gnuplot) {
+  std::vector<std::pair<std::string, std::string>> series;  // name, .dat
+  for (const json& run : runs) {
+    if (!run.value("ok", false) || run["curve"].empty()) continue;
+    const json& curve = run["curve"];
+    const double f0 = curve.front()["objective"].get<double>();
+    const double f_final = curve.back()["objective"].get<double>();
+    if (!(f0 > f_final)) continue;
+    std::ostringstream data;
+    for (const json& point : curve) {
+      const double gap = (point["objective"].get<double>() - f_final) / (f0 - f_final);
+      if (gap > 0)
+        data << point["iteration"].get<int>() << " " << point["time_s"].get<double>() << " "
+             << gap << "\n";
+    }
+    const std::string name = run["goals"].get<std::string>();
+    const std::string dat = out + "/optimizer_" + name + ".dat";
+    if (!radiopt::WriteFileAtomically(dat, data.str()).ok()) {
+      std::cerr << "radiopt_bench: could not write " << dat << "\n";
+      return;
+    }
+    series.push_back({name, dat});
+  }
+  if (series.empty()) return;
+  for (const char* axis : {"time", "iteration"}) {
+    const bool time = std::string(axis) == "time";
+    std::ostringstream script;
+    script << "set terminal png size 800,600 noenhanced\n"
+           << "set output '" << out << "/optimizer_objective_" << axis << ".png'\n"
+           << "set logscale " << (time ? "xy" : "y") << "\nset format y '%g'\n"
+           << "set grid\nset key " << (time ? "bottom left" : "top right") << "\n"
+           << "set title 'radiopt_bench optimizer: default scene, " << OptimizerThreads()
+           << " thread(s)'\n"
+           << "set xlabel '" << (time ? "optimiser time (s, set-up excluded, log)" : "BFGS iteration")
+           << "'\n"
+           << "set ylabel '(f - f_final) / (f_0 - f_final)'\n"
+           << "plot ";
+    for (size_t i = 0; i < series.size(); ++i) {
+      script << (i ? ", " : "") << "'" << series[i].second << "' using " << (time ? 2 : 1)
+             << ":3 with linespoints pt 7 ps 0.5 title '" << series[i].first << "'";
+    }
+    script << "\n";
+    const std::string gp = out + "/optimizer_objective_" + axis + ".gp";
+    if (!radiopt::WriteFileAtomically(gp, script.str()).ok()) {
+      std::cerr << "radiopt_bench: could not write " << gp << "\n";
+      return;
+    }
+    if (!have_gnuplot) continue;
+    const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
+    if (std::system(command.c_str()) != 0)
+      std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+  }
+}
+
+std::string GoalsName(const std::string& path) { return Stem(path); }
+
+// ---------------------------------------------------------------------------
+// The gradient suite.
+
+// The gradient of `f` at x with the spot-direction blocks projected onto
+// their tangent planes (a radial component does nothing on the sphere).
+bool TangentGradient(const ceres::FirstOrderFunction& f, const radiopt::DesignSpace& space,
+                     const Eigen::VectorXd& x, Eigen::VectorXd* gradient) {
+  double cost = 0.0;
+  gradient->resize(space.size());
+  if (!f.Evaluate(x.data(), &cost, gradient->data())) return false;
+  for (size_t v = 0; v < space.variables().size(); ++v) {
+    if (space.variables()[v].kind != radiopt::VariableKind::kDirection) continue;
+    const int o = space.offset(static_cast<int>(v));
+    const Eigen::Vector3d d = x.segment<3>(o).normalized();
+    gradient->segment<3>(o) -= d * d.dot(gradient->segment<3>(o));
+  }
+  return true;
+}
+
+// Max over entries of |g − r| / max(|g|, |r|, 1e-4 G), G = max |r|: the
+// measure CheckGradient uses, so both columns of the table compare alike.
+double MaxRelativeError(const Eigen::VectorXd& g, const Eigen::VectorXd& r) {
+  const double floor = 1e-4 * r.cwiseAbs().maxCoeff();
+  double worst = 0.0;
+  for (int j = 0; j < g.size(); ++j) {
+    const double scale = std::max({std::abs(g[j]), std::abs(r[j]), floor});
+    if (scale > 0) worst = std::max(worst, std::abs(g[j] - r[j]) / scale);
+  }
+  return worst;
+}
+
+// The objective of a tight model for costs, and a fixed gradient at one
+// point: lets CheckGradient compare any gradient with the finite differences
+// of one well-converged function. Costs are cached by x, so the differences
+// are computed once per point however many gradients are checked.
+class InjectedGradient : public ceres::FirstOrderFunction {
+ public:
+  InjectedGradient(const ceres::FirstOrderFunction* cost_function,
+                   std::map<std::vector<double>, double>* cache)
+      : cost_function_(cost_function), cache_(cache) {}
+  void Set(const Eigen::VectorXd& x, const Eigen::VectorXd& gradient) {
+    x_.assign(x.data(), x.data() + x.size());
+    gradient_ = gradient;
+  }
+  bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
+    std::vector<double> key(parameters, parameters + NumParameters());
+    if (gradient) {
+      if (key != x_) return false;  // CheckGradient asks for one only at its base point.
+      std::copy(gradient_.data(), gradient_.data() + gradient_.size(), gradient);
+    }
+    const auto it = cache_->find(key);
+    if (it != cache_->end()) {
+      *cost = it->second;
+      return true;
+    }
+    if (!cost_function_->Evaluate(parameters, cost, nullptr)) return false;
+    (*cache_)[key] = *cost;
+    return true;
+  }
+  int NumParameters() const override { return cost_function_->NumParameters(); }
+
+ private:
+  const ceres::FirstOrderFunction* cost_function_;
+  std::map<std::vector<double>, double>* cache_;
+  std::vector<double> x_;
+  Eigen::VectorXd gradient_;
+};
+
+// The second point of the study: a dimmed design, so that a lower-bound
+// goal that holds at x0 (the default goals' desk >= 150 lx holds with
+// 340 lx) is violated and its penalty's gradient reads the influence
+// vectors: emissions and fluxes at 30 % of x0's, reflectances and
+// exponents halfway from x0 to the middle of their range, every spot
+// direction turned 10 degrees (about the axis least aligned with it).
+// Deterministic, feasible, and away from the bounds.
+const char kSecondPointDescription[] =
+    "x1 (emission and flux at 30 % of x0, reflectance and exponent halfway to mid-range, "
+    "spots turned 10 deg)";
+Eigen::VectorXd SecondPoint(const radiopt::DesignSpace& space, const Eigen::VectorXd& x0) {
+  Eigen::VectorXd x1 = x0;
+  for (size_t v = 0; v < space.variables().size(); ++v) {
+    const int o = space.offset(static_cast<int>(v));
+    const radiopt::VariableKind kind = space.variables()[v].kind;
+    if (kind == radiopt::VariableKind::kEmission || kind == radiopt::VariableKind::kFlux) {
+      x1[o] = 0.3 * x0[o];
+      continue;
+    }
+    if (kind != radiopt::VariableKind::kDirection) {
+      x1[o] = 0.5 * x0[o] + 0.25;
+      continue;
+    }
+    const Eigen::Vector3d d = x0.segment<3>(o).normalized();
+    Eigen::Index axis = 0;
+    d.cwiseAbs().minCoeff(&axis);
+    const Eigen::Vector3d a = Eigen::Vector3d::Unit(axis);
+    const Eigen::Vector3d t = (a - d * d.dot(a)).normalized();
+    const double angle = 10.0 * radiopt::kPi / 180.0;
+    x1.segment<3>(o) = d * std::cos(angle) + t * std::sin(angle);
+  }
+  space.Project(x1.data());
+  return x1;
+}
+
+// The study, in the child. For each influence tolerance (and the
+// reference) a fresh problem is built (its set-up computes the influence
+// vectors at x0 from zero); then, `--gradient_repeat` times, a cost-only and
+// a gradient evaluation at x1 and at x0, each gradient warm-started from
+// the other point's vectors as in an optimisation. Errors come from the
+// first pass; times are the minimum over passes. The finite differences use
+// a separate model whose radiosity and influence solves run at the
+// reference tolerance (CheckGradient needs solve residuals far below
+// step², see gradient_check.h).
+json GradientStudy(const radiopt::Scene& scene, const radiopt::Goals& goals,
+                   const std::vector<double>& tolerances) {
+  const int threads = OptimizerThreads();
+  std::vector<double> all = tolerances;
+  all.push_back(FLAGS_gradient_reference_tolerance);
+  struct Sample {
+    double tolerance;
+    double setup_s;
+    Eigen::VectorXd gradient[2];
+    double gradient_s[2], cost_only_s[2];
+    int64_t influence_solves[2];
+  };
+  std::vector<Sample> samples;
+  Eigen::VectorXd points[2];
+  for (double tolerance : all) {
+    radiopt::DesignProblemOptions options;
+    options.radiosity.threads = threads;
+    options.model.influence_tolerance_relative = tolerance;
+    const auto setup_start = std::chrono::steady_clock::now();
+    radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> built =
+        radiopt::BuildDesignProblem(scene, goals, options);
+    if (!built.ok()) {
+      return {{"ok", false},
+              {"message", "influence tolerance " + Format(tolerance) + ": " +
+                              built.status().message()}};
+    }
+    radiopt::DesignProblem& problem = **built;
+    const radiopt::DesignSpace& space = problem.model->space();
+    Sample sample{tolerance, SecondsSince(setup_start), {}, {}, {}, {}};
+    points[0] = space.InitialPoint();
+    points[1] = SecondPoint(space, points[0]);
+    for (int p = 0; p < 2; ++p) {
+      sample.gradient_s[p] = sample.cost_only_s[p] = std::numeric_limits<double>::infinity();
+    }
+    for (int pass = 0; pass < FLAGS_gradient_repeat; ++pass) {
+      for (int p : {1, 0}) {
+        double cost = 0.0;
+        auto t0 = std::chrono::steady_clock::now();
+        if (!problem.objective->Evaluate(points[p].data(), &cost, nullptr))
+          return {{"ok", false}, {"message", "cost evaluation failed at x" + std::to_string(p)}};
+        sample.cost_only_s[p] = std::min(sample.cost_only_s[p], SecondsSince(t0));
+        const int64_t before = problem.model->counters().influence_solves;
+        Eigen::VectorXd gradient;
+        t0 = std::chrono::steady_clock::now();
+        if (!TangentGradient(*problem.objective, space, points[p], &gradient))
+          return {{"ok", false},
+                  {"message", "gradient evaluation failed at x" + std::to_string(p)}};
+        sample.gradient_s[p] = std::min(sample.gradient_s[p], SecondsSince(t0));
+        if (pass == 0) {
+          sample.gradient[p] = gradient;
+          sample.influence_solves[p] = problem.model->counters().influence_solves - before;
+        }
+      }
+    }
+    samples.push_back(std::move(sample));
+  }
+
+  // Finite differences: one tight problem, costs cached per point.
+  radiopt::DesignProblemOptions tight_options;
+  tight_options.radiosity.threads = threads;
+  tight_options.model.tolerance_relative = FLAGS_gradient_reference_tolerance;
+  tight_options.model.influence_tolerance_relative = FLAGS_gradient_reference_tolerance;
+  radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> tight =
+      radiopt::BuildDesignProblem(scene, goals, tight_options);
+  if (!tight.ok()) return {{"ok", false}, {"message", "tight model: " + tight.status().message()}};
+  const radiopt::DesignSpace& space = (*tight)->model->space();
+
+  json rows = json::array();
+  json point_info = json::array();
+  for (int p = 0; p < 2; ++p) {
+    std::map<std::vector<double>, double> cache;
+    InjectedGradient injected((*tight)->objective.get(), &cache);
+    const Eigen::VectorXd& reference = samples.back().gradient[p];
+    const auto fd_start = std::chrono::steady_clock::now();
+    // The tight model's own gradient first: the floor of the comparison.
+    Eigen::VectorXd tight_gradient;
+    if (!TangentGradient(*(*tight)->objective, space, points[p], &tight_gradient))
+      return {{"ok", false}, {"message", "tight gradient failed at x" + std::to_string(p)}};
+    injected.Set(points[p], tight_gradient);
+    const radiopt::GradientCheckResult tight_check =
+        radiopt::CheckGradient(injected, points[p].data(), space, FLAGS_gradient_step);
+    const double fd_s = SecondsSince(fd_start);
+    if (!tight_check.evaluated)
+      return {{"ok", false}, {"message", "finite differences at x" + std::to_string(p) + ": " +
+                                             tight_check.error}};
+    point_info.push_back(
+        {{"point", p == 0 ? "x0 (initial design)" : kSecondPointDescription},
+         {"worst_violation", (*tight)->WorstViolation(points[p].data())},
+         {"x", std::vector<double>(points[p].data(), points[p].data() + points[p].size())},
+         {"finite_difference_evaluations", cache.size()},
+         {"finite_difference_s", fd_s},
+         {"tight_model_vs_fd", tight_check.max_relative_error},
+         {"tight_model_vs_fd_worst_entry",
+          tight_check.worst_entry >= 0 ? tight_check.entries[tight_check.worst_entry].description
+                                       : ""},
+         {"gradient_max_abs", reference.cwiseAbs().maxCoeff()}});
+    for (const Sample& sample : samples) {
+      injected.Set(points[p], sample.gradient[p]);
+      const radiopt::GradientCheckResult check =
+          radiopt::CheckGradient(injected, points[p].data(), space, FLAGS_gradient_step);
+      const Eigen::VectorXd& g = sample.gradient[p];
+      rows.push_back(
+          {{"point", p == 0 ? "x0" : "x1"},
+           {"influence_tolerance", sample.tolerance},
+           {"role", &sample == &samples.back() ? "reference" : "sweep"},
+           {"max_relative_error_vs_tightest", MaxRelativeError(g, reference)},
+           {"norm_relative_error_vs_tightest", (g - reference).norm() / reference.norm()},
+           {"max_relative_error_vs_fd", check.evaluated ? json(check.max_relative_error) : json()},
+           {"worst_entry_vs_fd", check.evaluated && check.worst_entry >= 0
+                                     ? check.entries[check.worst_entry].description
+                                     : ""},
+           {"gradient_s", sample.gradient_s[p]},
+           {"cost_only_s", sample.cost_only_s[p]},
+           {"influence_s", sample.gradient_s[p] - sample.cost_only_s[p]},
+           {"influence_solves", sample.influence_solves[p]},
+           {"setup_s", sample.setup_s},
+           {"gradient", std::vector<double>(g.data(), g.data() + g.size())}});
+    }
+  }
+  return {{"ok", true},
+          {"design_entries", space.size()},
+          {"variables", space.variables().size()},
+          {"threads", threads},
+          {"reference_tolerance", FLAGS_gradient_reference_tolerance},
+          {"finite_difference_step", FLAGS_gradient_step},
+          {"points", point_info},
+          {"rows", rows}};
+}
+
+// OUT/gradient.csv and OUT/gradient_error.png (error against gradient
+// evaluation time, log-log, labelled with the tolerance).
+void WriteGradientOutputs(const std::string& out, const json& study, bool have_gnuplot,
+                          radiopt::Status* status) {
+  std::ostringstream csv;
+  const char* columns[] = {"point",
+                           "influence_tolerance",
+                           "role",
+                           "max_relative_error_vs_tightest",
+                           "norm_relative_error_vs_tightest",
+                           "max_relative_error_vs_fd",
+                           "worst_entry_vs_fd",
+                           "gradient_s",
+                           "cost_only_s",
+                           "influence_s",
+                           "influence_solves",
+                           "setup_s"};
+  for (size_t c = 0; c < std::size(columns); ++c) csv << (c ? "," : "") << columns[c];
+  csv << "\n";
+  std::ostringstream data[2];
+  for (const json& r : study["rows"]) {
+    for (size_t c = 0; c < std::size(columns); ++c)
+      csv << (c ? "," : "") << CsvCell(r, columns[c]);
+    csv << "\n";
+    const int p = r["point"] == "x0" ? 0 : 1;
+    const double vs_fd = Number(r, "max_relative_error_vs_fd");
+    // Log axes: an exact agreement (the reference itself, or a gradient
+    // that reads no influence vector) is left off.
+    const double vs_tightest = r["max_relative_error_vs_tightest"].get<double>();
+    data[p] << r["gradient_s"].get<double>() << " "
+            << (vs_tightest > 0 ? Format(vs_tightest, 6) : "NaN") << " "
+            << (std::isfinite(vs_fd) ? Format(std::max(vs_fd, 1e-16), 6) : "NaN") << " "
+            << r["influence_tolerance"].get<double>() << "\n";
+  }
+  *status = radiopt::WriteFileAtomically(out + "/gradient.csv", csv.str());
+  if (!status->ok()) return;
+  const std::string dat[2] = {out + "/gradient_x0.dat", out + "/gradient_x1.dat"};
+  for (int p = 0; p < 2; ++p) {
+    *status = radiopt::WriteFileAtomically(dat[p], data[p].str());
+    if (!status->ok()) return;
+  }
+  std::ostringstream script;
+  script << "set terminal png size 800,600 noenhanced\n"
+         << "set output '" << out << "/gradient_error.png'\n"
+         << "set datafile missing 'NaN'\nset logscale xy\nset format y '%g'\nset grid\n"
+         << "set key top right\n"
+         << "set title 'radiopt_bench gradient: default goals, labels = influence tolerance'\n"
+         << "set xlabel 'time of one gradient evaluation (s, warm-started)'\n"
+         << "set ylabel 'max relative error of the gradient'\n"
+         << "plot '" << dat[0] << "' using 1:2 with linespoints pt 7 title 'x0 vs tol "
+         << Format(FLAGS_gradient_reference_tolerance) << "', "
+         << "'" << dat[1] << "' using 1:2 with linespoints pt 7 title 'x1 vs tol "
+         << Format(FLAGS_gradient_reference_tolerance) << "', "
+         << "'" << dat[1] << "' using 1:3:(sprintf('%g', $4)) with labels offset 0,1 notitle, "
+         << "'" << dat[0] << "' using 1:3 with linespoints pt 5 title 'x0 vs central differences', "
+         << "'" << dat[1] << "' using 1:3 with linespoints pt 5 title 'x1 vs central differences'\n";
+  const std::string gp = out + "/gradient_error.gp";
+  *status = radiopt::WriteFileAtomically(gp, script.str());
+  if (!status->ok() || !have_gnuplot) return;
+  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
+  if (std::system(command.c_str()) != 0)
+    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage(
-      "radiopt_bench [--suite=analytic,default,splash2,large] [--out=DIR] "
-      "[--thresholds=3e-3,1e-3,...] [--threads=N] [--repeat=3]");
+      "radiopt_bench [--suite=analytic,default,splash2,large,optimizer,gradient] [--out=DIR] "
+      "[--sweeps=bf_threshold,...] [--thresholds=3e-3,1e-3,...] [--threads=N] [--repeat=3]");
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_bench: unexpected argument '" << argv[1]
@@ -835,6 +1690,38 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_bench: " << loaded << "\n";
     return 1;
   }
+  // The optimiser suites' scene and goals, read here so that a bad file
+  // stops the harness (exit 1) before anything runs.
+  const bool want_optimizer = std::find(config.suites.begin(), config.suites.end(),
+                                        "optimizer") != config.suites.end();
+  const bool want_gradient = std::find(config.suites.begin(), config.suites.end(), "gradient") !=
+                             config.suites.end();
+  std::optional<radiopt::Scene> optimizer_scene;
+  std::vector<std::pair<std::string, radiopt::Goals>> optimizer_goals;
+  std::optional<radiopt::Goals> gradient_goals;
+  if (want_optimizer || want_gradient) {
+    radiopt::StatusOr<radiopt::Scene> scene = radiopt::ReadGltfScene(FLAGS_optimizer_scene);
+    if (!scene.ok()) {
+      std::cerr << "radiopt_bench: --optimizer_scene: " << scene.status() << "\n";
+      return 1;
+    }
+    optimizer_scene = std::move(scene).value();
+    std::vector<std::string> paths;
+    if (want_optimizer) paths = config.optimizer_goals;
+    if (want_gradient) paths.push_back(config.gradient_goals);
+    for (size_t i = 0; i < paths.size(); ++i) {
+      radiopt::StatusOr<radiopt::Goals> goals = radiopt::ReadGoalsFile(paths[i], *optimizer_scene);
+      if (!goals.ok()) {
+        std::cerr << "radiopt_bench: " << goals.status().message() << "\n";
+        return 1;
+      }
+      if (want_gradient && i + 1 == paths.size()) {
+        gradient_goals = std::move(goals).value();
+      } else {
+        optimizer_goals.push_back({paths[i], std::move(goals).value()});
+      }
+    }
+  }
   std::optional<PeerReference> peer;
   std::string peer_message;
   if (std::any_of(scenes.begin(), scenes.end(), [](const BenchScene& s) { return s.peer; })) {
@@ -853,99 +1740,142 @@ int main(int argc, char** argv) {
   json scene_summaries = json::array();
   const double start_load = LoadAverage1();
   const auto start = std::chrono::steady_clock::now();
-  std::cout << "threads " << FLAGS_threads << ", repeat " << FLAGS_repeat << ", load "
-            << Format(start_load, 2) << " on " << sysconf(_SC_NPROCESSORS_ONLN) << " cores\n";
-  PrintHeader();
+  std::cout << "load " << Format(start_load, 2) << " on " << sysconf(_SC_NPROCESSORS_ONLN)
+            << " cores";
+  if (!scenes.empty()) std::cout << "; accuracy suites: threads " << FLAGS_threads << ", repeat "
+                                 << FLAGS_repeat;
+  std::cout << "\n";
+  if (!scenes.empty()) PrintHeader();
   for (const BenchScene& s : scenes) {
     json summary = {{"suite", s.suite},
                     {"scene", s.name},
                     {"source", s.source},
                     {"surfaces", s.scene.surfaces.size()},
                     {"triangles", s.scene.TriangleCount()},
-                    {"lights", s.scene.lights.size()}};
-    std::optional<Reference> reference = s.analytic;
-    json reference_result;
-    if (s.self_reference) {
-      const double threshold = s.thresholds.back() / FLAGS_reference_factor;
-      radiopt::RadiosityOptions options = config.options;
-      options.refinement.bf_threshold_relative = threshold;
-      const double load = LoadAverage1();
-      reference_result = RunInChild(s.scene, options, /*repeat=*/1, FLAGS_max_run_seconds);
-      json row = MakeRow(s, threshold, reference_result, load);
-      row["role"] = "reference";
-      row["repeat"] = 1;
-      if (reference_result["ok"].get<bool>()) {
-        reference = SelfReference(reference_result, threshold);
-        summary["reference_surfaces"] = reference_result["surfaces"];
-        if (peer && s.peer) {
-          row["peer_error_rgb"] = PeerError(*peer, reference_result, 3);
-          row["peer_error_y"] = PeerError(*peer, reference_result, 4);
-          summary["converged_vs_peer_rgb"] = row["peer_error_rgb"];
-          summary["converged_vs_peer_y"] = row["peer_error_y"];
-          json channels = json::array();
-          for (int c = 0; c < 3; ++c) channels.push_back(PeerError(*peer, reference_result, c));
-          summary["converged_vs_peer_per_channel"] = channels;
+                    {"lights", s.scene.lights.size()},
+                    {"error_reference", "none"},
+                    {"time_to_1pct_s", nullptr},
+                    {"threshold_to_1pct", nullptr}};
+    radiopt::RadiosityOptions base = config.options;
+    std::vector<Config::Sweep> sweeps = config.sweeps;
+    if (s.suite == "large") {
+      // One BF threshold with the large suite's own settings, no reference.
+      base.refinement.min_element_area_m2 = FLAGS_large_min_element_area;
+      base.refinement.light_threshold_relative = FLAGS_large_light_threshold;
+      sweeps = {{"bf_threshold", s.thresholds, 0.0}};
+    }
+    const int repeat = s.suite == "large" ? FLAGS_large_repeat : FLAGS_repeat;
+    json sweep_summaries = json::array();
+    std::map<std::string, std::vector<json>> rows_by_sweep;
+    for (const Config::Sweep& sweep : sweeps) {
+      const bool bf = sweep.parameter == "bf_threshold";
+      json sweep_summary = {{"parameter", sweep.parameter}, {"values", sweep.values}};
+      std::optional<Reference> reference = s.analytic;
+      if (s.self_reference) {
+        // The swept setting made finer than any in the sweep, the others as
+        // the rows, so each sweep's error is that setting's alone.
+        radiopt::RadiosityOptions options = base;
+        ApplySetting(sweep.parameter, sweep.reference_value, &options);
+        const double load = LoadAverage1();
+        const json reference_result = RunInChild(
+            [&] { return SolveAndMeasure(s.scene, options, 1); }, FLAGS_max_run_seconds);
+        json row = MakeRow(s, sweep.parameter, sweep.reference_value, options, reference_result,
+                           load);
+        row["role"] = "reference";
+        row["repeat"] = 1;
+        if (reference_result["ok"].get<bool>()) {
+          reference = SelfReference(reference_result,
+                                    SettingLabel(sweep.parameter, sweep.reference_value) +
+                                        ", other settings as the row");
+          if (peer && s.peer) {
+            row["peer_error_rgb"] = PeerError(*peer, reference_result, 3);
+            row["peer_error_y"] = PeerError(*peer, reference_result, 4);
+          }
+          if (bf) {
+            summary["reference_surfaces"] = reference_result["surfaces"];
+            if (peer && s.peer) {
+              summary["converged_vs_peer_rgb"] = row["peer_error_rgb"];
+              summary["converged_vs_peer_y"] = row["peer_error_y"];
+              json channels = json::array();
+              for (int c = 0; c < 3; ++c)
+                channels.push_back(PeerError(*peer, reference_result, c));
+              summary["converged_vs_peer_per_channel"] = channels;
+            }
+          }
+        }
+        sweep_summary["reference_run"] = row;
+        if (bf) summary["reference_run"] = row;
+        runs.push_back(row);
+        PrintRow(row);
+      }
+      sweep_summary["error_reference"] = reference ? reference->kind : "none";
+      if (bf) summary["error_reference"] = sweep_summary["error_reference"];
+      std::vector<json> rows;
+      for (double value : sweep.values) {
+        radiopt::RadiosityOptions options = base;
+        ApplySetting(sweep.parameter, value, &options);
+        const double load = LoadAverage1();
+        const json result = RunInChild(
+            [&] { return SolveAndMeasure(s.scene, options, repeat); }, FLAGS_max_run_seconds);
+        json row = MakeRow(s, sweep.parameter, value, options, result, load);
+        row["repeat"] = repeat;
+        row["role"] = "sweep";
+        if (result["ok"].get<bool>()) {
+          if (reference) {
+            row["error"] = reference->error(result);
+            row["error_reference"] = reference->kind;
+          }
+          if (peer && s.peer) {
+            row["peer_error_rgb"] = PeerError(*peer, result, 3);
+            row["peer_error_y"] = PeerError(*peer, result, 4);
+          }
+        }
+        PrintRow(row);
+        rows.push_back(row);
+        runs.push_back(row);
+      }
+      // Time to 1 %: the fastest run of the sweep within 1 % of the reference.
+      double best_time = std::numeric_limits<double>::quiet_NaN(), best_value = best_time;
+      for (const json& r : rows) {
+        const double e = Number(r, "error"), t = Number(r, "total_s");
+        if (e <= 0.01 && !(t >= best_time)) {
+          best_time = t;
+          best_value = r["sweep_value"].get<double>();
         }
       }
-      summary["reference_run"] = row;
-      runs.push_back(row);
-      PrintRow(row);
-    }
-    summary["error_reference"] = reference ? reference->kind : "none";
-    std::vector<json> rows;
-    for (double threshold : s.thresholds) {
-      radiopt::RadiosityOptions options = config.options;
-      options.refinement.bf_threshold_relative = threshold;
-      if (s.suite == "large") {
-        options.refinement.min_element_area_m2 = FLAGS_large_min_element_area;
-        options.refinement.light_threshold_relative = FLAGS_large_light_threshold;
-      }
-      const double load = LoadAverage1();
-      const int repeat = s.suite == "large" ? FLAGS_large_repeat : FLAGS_repeat;
-      const json result = RunInChild(s.scene, options, repeat, FLAGS_max_run_seconds);
-      json row = MakeRow(s, threshold, result, load);
-      row["repeat"] = repeat;
-      row["role"] = "sweep";
-      if (result["ok"].get<bool>()) {
+      sweep_summary["time_to_1pct_s"] = std::isnan(best_time) ? json(nullptr) : json(best_time);
+      sweep_summary["value_to_1pct"] = std::isnan(best_value) ? json(nullptr) : json(best_value);
+      if (bf) {
+        summary["time_to_1pct_s"] = sweep_summary["time_to_1pct_s"];
+        summary["threshold_to_1pct"] = sweep_summary["value_to_1pct"];
         if (reference) {
-          row["error"] = reference->error(result);
-          row["error_reference"] = reference->kind;
-        }
-        if (peer && s.peer) {
-          row["peer_error_rgb"] = PeerError(*peer, result, 3);
-          row["peer_error_y"] = PeerError(*peer, result, 4);
+          Plot(FLAGS_out, s.name, rows, peer && s.peer ? &peer->table : nullptr, have_gnuplot);
         }
       }
-      PrintRow(row);
-      rows.push_back(row);
-      runs.push_back(row);
+      sweep_summaries.push_back(sweep_summary);
+      if (reference) rows_by_sweep[sweep.parameter] = rows;
     }
-    // Time to 1 %: the fastest run of the sweep within 1 % of the reference.
-    double best_time = std::numeric_limits<double>::quiet_NaN(), best_threshold = best_time;
-    for (const json& r : rows) {
-      const double e = Number(r, "error"), t = Number(r, "total_s");
-      if (e <= 0.01 && !(t >= best_time)) {
-        best_time = t;
-        best_threshold = r["bf_threshold"].get<double>();
-      }
-    }
-    summary["time_to_1pct_s"] = std::isnan(best_time) ? json(nullptr) : json(best_time);
-    summary["threshold_to_1pct"] =
-        std::isnan(best_threshold) ? json(nullptr) : json(best_threshold);
+    summary["sweeps"] = sweep_summaries;
     scene_summaries.push_back(summary);
-    if (reference) {
-      Plot(FLAGS_out, s.name, rows, peer && s.peer ? &peer->table : nullptr, have_gnuplot);
-    }
+    if (s.suite != "large" && !rows_by_sweep.empty())
+      PlotSettings(FLAGS_out, s.name, rows_by_sweep, have_gnuplot);
   }
 
-  std::cout << "\nscene                   reference / time to within 1 %\n";
+  if (!scene_summaries.empty())
+    std::cout << "\nscene                   fastest run within 1 % of its reference, per sweep\n";
   for (const json& s : scene_summaries) {
     std::cout << std::left << std::setw(24) << s["scene"].get<std::string>() << std::right;
-    if (s["time_to_1pct_s"].is_null()) {
-      std::cout << (s["error_reference"] == "none" ? "no reference" : "no run within 1 %");
-    } else {
-      std::cout << Format(s["time_to_1pct_s"].get<double>()) << " s at BF "
-                << Format(s["threshold_to_1pct"].get<double>(), 2);
+    bool first = true;
+    for (const json& w : s["sweeps"]) {
+      std::cout << (first ? "" : "; ") << w["parameter"].get<std::string>() << ": ";
+      first = false;
+      if (w["time_to_1pct_s"].is_null()) {
+        std::cout << (w["error_reference"] == "none" ? "no reference" : "none within 1 %");
+      } else {
+        std::cout << Format(w["time_to_1pct_s"].get<double>()) << " s at "
+                  << SettingLabel(w["parameter"].get<std::string>(),
+                                  w["value_to_1pct"].get<double>());
+      }
     }
     if (s.contains("converged_vs_peer_rgb")) {
       std::cout << "; converged answer vs SPLASH-2 reference: "
@@ -964,6 +1894,108 @@ int main(int argc, char** argv) {
     std::cout << "\n";
   }
 
+  // The optimizer suite: one child per goals file.
+  json optimizer_runs = json::array();
+  if (want_optimizer) {
+    std::cout << "\noptimizer suite: " << FLAGS_optimizer_scene << ", " << OptimizerThreads()
+              << " thread(s)\n"
+              << std::left << std::setw(16) << "goals" << std::right << std::setw(5) << "vars"
+              << std::setw(8) << "entries" << std::setw(7) << "iters" << std::setw(9) << "setup"
+              << std::setw(9) << "optim" << std::setw(9) << "per it" << std::setw(7) << "evals"
+              << std::setw(7) << "B solv" << std::setw(8) << "infl" << std::setw(13)
+              << "objective" << std::setw(10) << "violation" << "  outcome / target\n";
+  }
+  for (const auto& [path, goals] : optimizer_goals) {
+    const double load = LoadAverage1();
+    json best;
+    for (int r = 0; r < FLAGS_optimizer_repeat; ++r) {
+      json run = RunInChild([&, &goals = goals] { return OptimizeOnce(*optimizer_scene, goals); },
+                            FLAGS_max_run_seconds);
+      if (best.is_null() || !run["ok"].get<bool>() ||
+          (best["ok"].get<bool>() && run["total_s"].get<double>() < best["total_s"].get<double>()))
+        best = run;
+      if (!run["ok"].get<bool>()) break;
+    }
+    best["goals"] = GoalsName(path);
+    best["goals_file"] = path;
+    best["load_1min"] = load;
+    best["repeat"] = FLAGS_optimizer_repeat;
+    if (!best["ok"].get<bool>()) {
+      std::cout << std::left << std::setw(16) << GoalsName(path)
+                << "FAILED: " << best.value("message", std::string()) << "\n";
+      optimizer_runs.push_back(best);
+      continue;
+    }
+    best["target"] = TargetFor(best);
+    const json& t = best["target"];
+    std::string verdict = t["name"].get<std::string>();
+    if (t.contains("limit_s")) {
+      verdict += std::string(": ") +
+                 (t["holds_optimizer_phase"].get<bool>() ? "holds" : "FAILS") +
+                 " (optimiser), " + (t["holds_including_setup"].get<bool>() ? "holds" : "FAILS") +
+                 " (with set-up)";
+    }
+    std::cout << std::left << std::setw(16) << GoalsName(path) << std::right << std::setw(5)
+              << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()
+              << std::setw(7) << best["iterations"].get<int>() << std::setw(9)
+              << Seconds(best["setup_s"].get<double>()) << std::setw(9)
+              << Seconds(best["optimizer_s"].get<double>()) << std::setw(9)
+              << Seconds(best["time_per_iteration_s"].get<double>()) << std::setw(7)
+              << best["model_evaluations_optimizer"].get<int64_t>() << std::setw(7)
+              << best["radiosity_solves_optimizer"].get<int64_t>() << std::setw(8)
+              << best["influence_solves_optimizer"].get<int64_t>() << std::setw(13)
+              << Format(best["final_objective"].get<double>(), 6) << std::setw(10)
+              << Format(best["final_worst_violation"].get<double>(), 2) << "  "
+              << best["outcome"].get<std::string>() << "; " << verdict << "\n";
+    const radiopt::Status csv_written =
+        WriteCurveCsv(FLAGS_out + "/optimizer_" + GoalsName(path) + ".csv", best);
+    if (!csv_written.ok()) {
+      std::cerr << "radiopt_bench: " << csv_written << "\n";
+      return 1;
+    }
+    optimizer_runs.push_back(best);
+  }
+  if (want_optimizer) PlotOptimizer(FLAGS_out, optimizer_runs, have_gnuplot);
+
+  // The gradient suite: one child for the whole study.
+  json gradient_study;
+  if (want_gradient) {
+    std::cout << "\ngradient suite: " << config.gradient_goals << " on "
+              << FLAGS_optimizer_scene << ", " << OptimizerThreads() << " thread(s)\n";
+    gradient_study = RunInChild(
+        [&] { return GradientStudy(*optimizer_scene, *gradient_goals, config.gradient_tolerances); },
+        FLAGS_max_run_seconds);
+    gradient_study["goals_file"] = config.gradient_goals;
+    if (!gradient_study["ok"].get<bool>()) {
+      std::cout << "FAILED: " << gradient_study.value("message", std::string()) << "\n";
+    } else {
+      std::cout << "point  influence tol  vs tightest   vs central FD   gradient s  cost-only s"
+                << "  influence solves\n";
+      for (const json& r : gradient_study["rows"]) {
+        std::cout << std::left << std::setw(7) << r["point"].get<std::string>() << std::right
+                  << std::setw(13) << Format(r["influence_tolerance"].get<double>(), 2)
+                  << std::setw(13) << Format(r["max_relative_error_vs_tightest"].get<double>(), 3)
+                  << std::setw(16) << Format(Number(r, "max_relative_error_vs_fd"), 3)
+                  << std::setw(13) << Seconds(r["gradient_s"].get<double>()) << std::setw(13)
+                  << Seconds(r["cost_only_s"].get<double>()) << std::setw(18)
+                  << r["influence_solves"].get<int64_t>() << "\n";
+      }
+      for (const json& p : gradient_study["points"]) {
+        std::cout << p["point"].get<std::string>() << ": tight model vs central differences "
+                  << Format(p["tight_model_vs_fd"].get<double>(), 3) << " (worst: "
+                  << p["tight_model_vs_fd_worst_entry"].get<std::string>() << "), "
+                  << p["finite_difference_evaluations"].get<int64_t>() << " evaluations in "
+                  << Seconds(p["finite_difference_s"].get<double>()) << " s\n";
+      }
+      radiopt::Status written;
+      WriteGradientOutputs(FLAGS_out, gradient_study, have_gnuplot, &written);
+      if (!written.ok()) {
+        std::cerr << "radiopt_bench: " << written << "\n";
+        return 1;
+      }
+    }
+  }
+
   const double elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   json doc = {
@@ -978,7 +2010,23 @@ int main(int argc, char** argv) {
         {"large_light_threshold", FLAGS_large_light_threshold},
         {"threads", FLAGS_threads},
         {"repeat", FLAGS_repeat},
-        {"large_repeat", FLAGS_large_repeat}}},
+        {"large_repeat", FLAGS_large_repeat},
+        {"sweeps", FLAGS_sweeps},
+        {"min_element_areas", FLAGS_min_element_areas},
+        {"visibility_samples", FLAGS_visibility_samples},
+        {"solver_tolerances", FLAGS_solver_tolerances},
+        {"reference_visibility_samples", FLAGS_reference_visibility_samples},
+        {"reference_solver_tolerance", FLAGS_reference_solver_tolerance},
+        {"optimizer_scene", FLAGS_optimizer_scene},
+        {"optimizer_goals", FLAGS_optimizer_goals},
+        {"optimizer_max_iterations", FLAGS_optimizer_max_iterations},
+        {"optimizer_threads", OptimizerThreads()},
+        {"optimizer_repeat", FLAGS_optimizer_repeat},
+        {"gradient_goals", FLAGS_gradient_goals},
+        {"gradient_tolerances", config.gradient_tolerances},
+        {"gradient_reference_tolerance", FLAGS_gradient_reference_tolerance},
+        {"gradient_step", FLAGS_gradient_step},
+        {"gradient_repeat", FLAGS_gradient_repeat}}},
       {"machine",
        {{"cores_online", sysconf(_SC_NPROCESSORS_ONLN)},
         {"load_1min_start", start_load},
@@ -988,6 +2036,21 @@ int main(int argc, char** argv) {
        "relative L1 of area-weighted means: sum_s A_s |x_s - x_ref,s| / sum_s A_s |x_ref,s|"},
       {"scenes", scene_summaries},
       {"runs", runs}};
+  if (want_optimizer) {
+    doc["optimizer"] = {
+        {"definitions",
+         {{"setup_s", "BuildDesignProblem: initial radiosity solve (setup_radiosity_s) + light "
+                      "samples and influence vectors at x0 (setup_model_s)"},
+          {"optimizer_s", "Optimize wall time less the harness's iteration callback "
+                          "(callback_s, the worst-violation evaluation); set-up excluded"},
+          {"total_s", "setup_s + optimizer_s"},
+          {"curve.time_s", "Ceres' cumulative time at the iteration less earlier callbacks"},
+          {"target", "issue 4: converged (Ceres) and the time below the limit, judged on "
+                     "optimizer_s (holds_optimizer_phase) and on total_s "
+                     "(holds_including_setup)"}}},
+        {"runs", optimizer_runs}};
+  }
+  if (want_gradient) doc["gradient"] = gradient_study;
   if (peer) {
     doc["peer"] = {{"reference", peer->source}, {"readme_table", peer->table}};
   } else if (!peer_message.empty()) {
@@ -1003,12 +2066,13 @@ int main(int argc, char** argv) {
   }
   radiopt::Status written =
       radiopt::WriteFileAtomically(FLAGS_out + "/bench.json", doc.dump(1) + "\n");
-  if (written.ok()) written = radiopt::WriteFileAtomically(FLAGS_out + "/bench.csv", csv.str());
+  if (written.ok() && !runs.empty())
+    written = radiopt::WriteFileAtomically(FLAGS_out + "/bench.csv", csv.str());
   if (!written.ok()) {
     std::cerr << "radiopt_bench: " << written << "\n";
     return 1;
   }
-  std::cout << "wrote " << FLAGS_out << "/bench.json and bench.csv (" << Format(elapsed_s)
-            << " s)\n";
+  std::cout << "wrote " << FLAGS_out << "/bench.json" << (runs.empty() ? "" : " and bench.csv")
+            << " (" << Format(elapsed_s) << " s)\n";
   return 0;
 }

@@ -3,13 +3,20 @@
 // widths that best meet the goals (Ceres line-search BFGS on influence-factor
 // gradients), and writes DIR/report.json, DIR/solution.json (the final design
 // solved on a freshly refined hierarchy), DIR/optimized.gltf and, unless
-// --noimages, DIR/before.png, after.png, falsecolor_after.png and baked.glb.
+// --noimages, DIR/before.png, after.png, falsecolor_after.png and baked.glb;
+// with --frames=FRAMES, FRAMES/frame_0000.png, frame_0001.png, ... one render
+// per BFGS iteration (0 = the initial design), for watching the run or
+// making a video.
 //
 //   radiopt_optimize                      # default scene and goals
 //   radiopt_optimize --scene=room.glb --goals=goals.json --out=out/room
+//   radiopt_optimize --frames=out/frames && \
+//     ffmpeg -framerate 10 -i out/frames/frame_%04d.png -pix_fmt yuv420p run.mp4
 //
-// Progress goes to stderr, one line per BFGS iteration. Ctrl-C stops at the
-// end of the current iteration and writes the best design so far.
+// Progress (refinement, shadow rays, influence factors, BFGS iterations)
+// goes to stderr: one line rewritten in place on a terminal, plain lines
+// otherwise (base/progress.h); --quiet silences it. Ctrl-C stops at the end
+// of the current iteration and writes the best design so far.
 // Exit codes: 0 done (also when a goal stays unmet: the report says which);
 // 1 bad scene/goals or a failed write; 2 bad flags.
 #include <gflags/gflags.h>
@@ -20,13 +27,17 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/parallel.h"
+#include "radiopt/base/progress.h"
+#include "radiopt/base/timing.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
+#include "radiopt/output/frame_renderer.h"
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/solution_json.h"
@@ -41,8 +52,13 @@ DEFINE_int32(max_iterations, -1, "BFGS iterations; -1 = goals.json's solver.max_
 DEFINE_double(bf_threshold, 1e-4, "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
-DEFINE_bool(quiet, false, "No per-iteration progress lines.");
+DEFINE_bool(quiet, false, "No progress output (refinement, influence factors, iterations).");
 DEFINE_bool(images, true, "Also write before.png, after.png, falsecolor_after.png and baked.glb.");
+DEFINE_int32(image_width, 640, "Image width in pixels (pictures and frames); 16..8192.");
+DEFINE_int32(image_height, 480, "Image height in pixels (pictures and frames); 16..8192.");
+DEFINE_string(frames, "",
+              "Folder for one render per BFGS iteration, frame_0000.png (the initial design), "
+              "frame_0001.png, ...; empty = none.");
 
 namespace {
 
@@ -71,7 +87,8 @@ std::string TargetName(const radiopt::Scene& scene, const radiopt::VariableSpec&
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
-  gflags::SetUsageMessage("radiopt_optimize --scene=FILE --goals=FILE [--out=DIR] [--max_iterations=N]");
+  gflags::SetUsageMessage(
+      "radiopt_optimize --scene=FILE --goals=FILE [--out=DIR] [--max_iterations=N] [--frames=DIR]");
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_optimize: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
@@ -97,6 +114,21 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: --threads=" << FLAGS_threads << " must be in 0..1024\n";
     return 2;
   }
+  if (FLAGS_image_width < 16 || FLAGS_image_width > 8192) {
+    std::cerr << "radiopt_optimize: --image_width=" << FLAGS_image_width << " must be in 16..8192\n";
+    return 2;
+  }
+  if (FLAGS_image_height < 16 || FLAGS_image_height > 8192) {
+    std::cerr << "radiopt_optimize: --image_height=" << FLAGS_image_height << " must be in 16..8192\n";
+    return 2;
+  }
+  radiopt::RasterOptions raster;
+  raster.width_px = FLAGS_image_width;
+  raster.height_px = FLAGS_image_height;
+  radiopt::ProgressPrinter::Options print_options;
+  print_options.terminal = radiopt::ProgressPrinter::StderrIsTerminal();
+  print_options.quiet = FLAGS_quiet;
+  radiopt::ProgressPrinter printer(stderr, print_options);
   const auto start = std::chrono::steady_clock::now();
 
   radiopt::StatusOr<radiopt::Scene> scene = radiopt::ReadGltfScene(FLAGS_scene);
@@ -116,8 +148,11 @@ int main(int argc, char** argv) {
   options.radiosity.threads = FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
   options.radiosity.refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options.radiosity.refinement.min_element_area_m2 = FLAGS_min_element_area;
+  options.radiosity.progress = printer.Callback();
+  options.model.progress = printer.Callback();
   radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> built =
       radiopt::BuildDesignProblem(*scene, *goals, options);
+  printer.Finish();
   if (!built.ok()) {
     std::cerr << FLAGS_goals << ": " << built.status() << "\n";
     return 1;
@@ -133,40 +168,101 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
     return 1;
   }
-  const std::vector<double> initial_terms = problem.objective->last_values();
   std::vector<double> initial_achieved;
   {
     radiopt::StatusOr<radiopt::TermInput> input = problem.InputAt(x0.data());
     for (const auto& c : problem.constraints) initial_achieved.push_back(input.ok() ? c->Achieved(*input) : 0.0);
   }
-  if (!FLAGS_quiet) {
-    std::fprintf(stderr, "%zu variables (%d design entries), %zu terms, %d leaves, %lld links\n",
-                 space.variables().size(), space.size(), problem.objective->terms().size(),
-                 problem.model->leaf_count(), static_cast<long long>(problem.initial_solve.links));
+  {
+    char line[256];
+    std::snprintf(line, sizeof line, "%zu variables (%d design entries), %zu terms, %d leaves, %lld links",
+                  space.variables().size(), space.size(), problem.objective->terms().size(),
+                  problem.model->leaf_count(), static_cast<long long>(problem.initial_solve.links));
+    printer.Message(line);
   }
+
+  // Frames: the view's geometry is rasterised once here; each iteration
+  // only re-shades it with the lighting model's per-channel radiosity at
+  // the accepted design (memoised: no extra solve).
+  std::unique_ptr<radiopt::FrameRenderer> frames;
+  if (!FLAGS_frames.empty()) {
+    radiopt::Status made = radiopt::MakeDirectories(FLAGS_frames);
+    if (!made.ok()) {
+      std::cerr << "radiopt_optimize: --frames: " << made << "\n";
+      return 1;
+    }
+    radiopt::StatusOr<radiopt::FrameRenderer> renderer = radiopt::FrameRenderer::Create(
+        problem.model->solution(), radiopt::ViewCamera(*scene), raster, radiopt::ToneMapOptions());
+    if (!renderer.ok()) {
+      std::cerr << "radiopt_optimize: --frames: " << renderer.status() << "\n";
+      return 1;
+    }
+    frames = std::make_unique<radiopt::FrameRenderer>(std::move(renderer).value());
+  }
+  int frames_written = 0, last_frame = -1;
+  double frame_time_s = 0.0;
+  radiopt::Status frame_error;
 
   optimizer.cancel = &g_cancel;
   optimizer.callback = [&](const radiopt::IterationReport& it) {
+    if (frames && it.iteration > last_frame) {
+      const auto frame_start = std::chrono::steady_clock::now();
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%04d.png", it.iteration);
+      const std::string path = FLAGS_frames + name;
+      radiopt::StatusOr<const radiopt::LightingState*> state =
+          problem.model->Evaluate(it.x, /*with_gradient=*/false);
+      frame_error = state.ok() ? frames->WritePng((*state)->radiosity_rgb_lm_per_m2, path)
+                               : radiopt::Status(state.status().code(),
+                                                 path + ": " + state.status().message());
+      if (!frame_error.ok()) return false;  // Stops the run; reported below.
+      last_frame = it.iteration;
+      ++frames_written;
+      frame_time_s += radiopt::SecondsSince(frame_start);
+    }
     if (FLAGS_quiet) return true;
-    std::string terms;
+    char head[64];
+    std::snprintf(head, sizeof head, "objective %.6g", it.objective);
+    std::string detail = head;
     for (size_t t = 0; t < it.term_names.size(); ++t) {
       char buf[128];
       std::snprintf(buf, sizeof buf, "  %s=%.5g", it.term_names[t].c_str(), it.term_values[t]);
-      terms += buf;
+      detail += buf;
     }
-    std::fprintf(stderr, "iter %3d  objective %.6g%s  worst_violation %.3g  %.2f s\n", it.iteration,
-                 it.objective, terms.c_str(), problem.WorstViolation(it.x), it.time_s);
+    char tail[96];
+    std::snprintf(tail, sizeof tail, "  worst_violation %.3g  %.2f s", problem.WorstViolation(it.x),
+                  it.time_s);
+    detail += tail;
+    printer.Update({"BFGS iteration", it.iteration, optimizer.max_iterations, detail, false});
     return true;
   };
   std::signal(SIGINT, HandleInterrupt);
   radiopt::OptimizerSummary summary;
   radiopt::StatusOr<Eigen::VectorXd> best = radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
   std::signal(SIGINT, SIG_DFL);
+  printer.Finish();
+  if (!frame_error.ok()) {
+    std::cerr << "radiopt_optimize: --frames: " << frame_error << "\n";
+    return 1;
+  }
+  if (frames_written > 0) {
+    char line[160];
+    std::snprintf(line, sizeof line, "wrote %d frames to %s, %.1f ms per frame", frames_written,
+                  FLAGS_frames.c_str(), 1e3 * frame_time_s / frames_written);
+    printer.Message(line);
+  }
   if (!best.ok()) {
     std::cerr << "radiopt_optimize: " << best.status() << "\n";
     return 1;
   }
   const Eigen::VectorXd& x = *best;
+  // Optimize leaves the barrier at its last stage's weight: both ends of the
+  // report are evaluated with it, so that they compare what was minimised.
+  if (!problem.objective->Evaluate(x0.data(), &initial_objective, nullptr)) {
+    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
+    return 1;
+  }
+  const std::vector<double> initial_terms = problem.objective->last_values();
   double final_objective = 0.0;
   if (!problem.objective->Evaluate(x.data(), &final_objective, nullptr)) {
     std::cerr << "radiopt_optimize: the objective cannot be evaluated at the final design\n";
@@ -214,6 +310,7 @@ int main(int argc, char** argv) {
   radiopt::RadiositySummary final_summary;
   radiopt::StatusOr<radiopt::RadiositySolution> final_solution =
       radiopt::SolveRadiosity(optimized, options.radiosity, &final_summary);
+  printer.Finish();
   if (!final_solution.ok()) {
     std::cerr << "radiopt_optimize: final solve: " << final_solution.status() << "\n";
     return 1;
@@ -226,12 +323,12 @@ int main(int argc, char** argv) {
   if (written.ok()) written = radiopt::WriteOptimizedGltf(FLAGS_scene, optimized, FLAGS_out + "/optimized.gltf");
   if (written.ok() && FLAGS_images) {
     written = radiopt::WriteViewOutputs(problem.model->solution(), {FLAGS_out + "/before.png", "", ""},
-                                        radiopt::RasterOptions());
+                                        raster);
     if (written.ok())
       written = radiopt::WriteViewOutputs(
           *final_solution,
           {FLAGS_out + "/after.png", FLAGS_out + "/falsecolor_after.png", FLAGS_out + "/baked.glb"},
-          radiopt::RasterOptions());
+          raster);
   }
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";

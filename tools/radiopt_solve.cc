@@ -5,6 +5,9 @@
 //   radiopt_solve                       # the bundled default scene
 //   radiopt_solve --scene=room.glb --points=grid.json --out=out/room
 //
+// Progress of the refinement passes and the final solve goes to stderr: one
+// line rewritten in place on a terminal, plain lines otherwise
+// (base/progress.h); --quiet silences it.
 // Exit codes: 0 solved (also when the solver did not reach its tolerance:
 // the summary says so); 1 the scene, points or output failed; 2 bad flags.
 #include <gflags/gflags.h>
@@ -16,6 +19,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/parallel.h"
+#include "radiopt/base/progress.h"
 #include "radiopt/output/points_file.h"
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
@@ -37,6 +41,7 @@ DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linkin
 DEFINE_bool(normalize_rows, true, "Normalise each leaf's row sum to its exact unoccluded value.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
+DEFINE_bool(quiet, false, "No progress output (refinement passes, final solve).");
 DEFINE_bool(images, true, "Also write render.png, falsecolor.png and baked.glb.");
 DEFINE_int32(image_width, 640, "Image width in pixels; 16..8192.");
 DEFINE_int32(image_height, 480, "Image height in pixels; 16..8192.");
@@ -115,9 +120,15 @@ int main(int argc, char** argv) {
     points = std::move(read).value();
   }
 
+  radiopt::ProgressPrinter::Options print_options;
+  print_options.terminal = radiopt::ProgressPrinter::StderrIsTerminal();
+  print_options.quiet = FLAGS_quiet;
+  radiopt::ProgressPrinter printer(stderr, print_options);
+  options.progress = printer.Callback();
   radiopt::RadiositySummary summary;
   radiopt::StatusOr<radiopt::RadiositySolution> solution =
       radiopt::SolveRadiosity(*scene, options, &summary);
+  printer.Finish();
   if (!solution.ok()) {
     std::cerr << FLAGS_scene << ": " << solution.status() << "\n";
     return 1;

@@ -61,9 +61,14 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
   for (size_t v = 0; v < variables.size(); ++v) {
     const VariableSpec& spec = variables[v];
     std::ostringstream where;
-    where << "variable " << v << " (" << ToString(spec.kind) << "): ";
     const bool surface_kind = IsSurfaceKind(spec.kind);
     const int limit = surface_kind ? surfaces : lights;
+    where << "variable " << v << " (" << ToString(spec.kind);
+    if (spec.target >= 0 && spec.target < limit) {
+      where << " of " << (surface_kind ? "surface '" + scene.surfaces[spec.target].name + "'"
+                                      : "light '" + scene.lights[spec.target].name + "'");
+    }
+    where << "): ";
     if (spec.target < 0 || spec.target >= limit) {
       errors.push_back(where.str() + "target " + std::to_string(spec.target) + " is not a " +
                        (surface_kind ? "surface" : "light") + " of the scene");

@@ -53,6 +53,9 @@ struct LightingModel::Impl {
   bool linear_ready = false;
   Eigen::VectorXd x0;
   LightingState at_x0;
+  // True while Create computes the first state: only then is progress
+  // reported (later evaluations are an optimiser's inner loop).
+  bool in_setup = false;
 };
 
 LightingModel::LightingModel(RadiositySolution solution, DesignSpace space,
@@ -150,12 +153,20 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(RadiositySolution
     }, /*min_chunk=*/32);
     for (const std::vector<LightSample>& samples : per_leaf)
       impl.light_samples[l].insert(impl.light_samples[l].end(), samples.begin(), samples.end());
+    if (options.progress)
+      options.progress({"shadow rays", static_cast<int>(l) + 1, static_cast<int>(scene.lights.size()),
+                        scene.lights[l].name + ": " + std::to_string(impl.light_samples[l].size()) +
+                            " unshadowed samples",
+                        l + 1 == scene.lights.size()});
   }
 
   impl.linear = m.space_.IsLinear();
   const Eigen::VectorXd x0 = m.space_.InitialPoint();
   const LightingCounters before = m.counters_;
-  RADIOPT_RETURN_IF_ERROR(m.Compute(x0.data(), /*with_gradient=*/true));
+  impl.in_setup = true;
+  const Status computed = m.Compute(x0.data(), /*with_gradient=*/true);
+  impl.in_setup = false;
+  RADIOPT_RETURN_IF_ERROR(computed);
   m.counters_.setup_radiosity_solves = m.counters_.radiosity_solves - before.radiosity_solves;
   m.counters_.setup_influence_solves = m.counters_.influence_solves - before.influence_solves;
   m.counters_.evaluations = 0;
@@ -185,6 +196,14 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
     state_.illuminance_lux = s0.illuminance_lux + s0.d_illuminance * dx;
     state_.d_radiosity = s0.d_radiosity;
     state_.d_illuminance = s0.d_illuminance;
+    // Per channel from the set-up's influence vectors, which Compute never
+    // overwrites once the model is affine.
+    state_.radiosity_rgb_lm_per_m2 = s0.radiosity_rgb_lm_per_m2;
+    for (int c = 0; c < impl_->channels; ++c)
+      if (impl_->previous_influence[c].cols() == dim)
+        state_.radiosity_rgb_lm_per_m2.col(c) += impl_->previous_influence[c] * dx;
+    for (int c = impl_->channels; c < 3; ++c)
+      state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);
     state_.has_gradient = true;
   } else {
     state_valid_ = false;
@@ -270,6 +289,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   state_.has_gradient = false;
   radiosity_y.setZero(n);
   illuminance_y.setZero(n);
+  state_.radiosity_rgb_lm_per_m2.setZero(n, 3);
   if (with_gradient) {
     d_radiosity_y.setZero(n, dim);
     d_illuminance_y.setZero(n, dim);
@@ -297,6 +317,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     ++counters_.radiosity_solves;
     if (!b.allFinite()) return InternalError("LightingModel: radiosity solve produced non-finite values");
     impl.previous_radiosity.col(c) = b;
+    state_.radiosity_rgb_lm_per_m2.col(c) = b;
     Eigen::VectorXd h;
     transport.Apply(b, &h);
     h += direct;
@@ -332,12 +353,18 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
                           options_.max_solver_iterations, &influence);
     counters_.influence_solves += dim;
     if (!influence.allFinite()) return InternalError("LightingModel: influence solve produced non-finite values");
+    if (impl.in_setup && options_.progress)
+      options_.progress({"influence factors", c + 1, channels,
+                         std::to_string(dim) + " right-hand sides, " + std::to_string(n) + " leaves",
+                         c + 1 == channels});
     Eigen::MatrixXd& d_h = impl.d_h;
     transport.ApplyMulti(influence, &d_h);
     d_h += d_direct;
     d_radiosity_y += y_weight * influence;
     d_illuminance_y += y_weight * d_h;
   }
+  for (int c = channels; c < 3; ++c)
+    state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);
   state_.has_gradient = with_gradient;
   return OkStatus();
 }

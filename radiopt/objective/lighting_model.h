@@ -37,6 +37,7 @@
 
 #include <Eigen/Core>
 
+#include "radiopt/base/progress.h"
 #include "radiopt/base/status.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/solve/radiosity.h"
@@ -47,6 +48,9 @@ struct LightingState {
   // Per leaf (TransportOperator slot order), photometric (Y).
   Eigen::VectorXd radiosity_lm_per_m2;
   Eigen::VectorXd illuminance_lux;
+  // Leaves × 3: radiosity per linear-RGB channel, lm/m² (a grey model's
+  // one channel copied to all three), for rendering the design at x.
+  Eigen::MatrixX3d radiosity_rgb_lm_per_m2;
   // Leaves × design entries: column j is ∂/∂x_j. Empty without a gradient.
   Eigen::MatrixXd d_radiosity;
   Eigen::MatrixXd d_illuminance;
@@ -64,6 +68,10 @@ struct LightingModelOptions {
   int threads = 1;
   // Quadrature points per leaf for direct light from point/spot lights.
   int light_quadrature_points = 7;
+  // Called by Create during set-up: phase "shadow rays" once per light,
+  // then "influence factors" once per colour channel solved (detail: the
+  // right-hand sides). Empty: no progress.
+  ProgressCallback progress;
 
   Status Validate() const;
 };

@@ -118,8 +118,8 @@ TEST(DesignSpace, RejectsImpossibleVariablesNamingThem) {
               {VariableKind::kEmission, 99, 0.0, 1.0}});
   ASSERT_FALSE(space.ok());
   const std::string& msg = space.status().message();
-  EXPECT_NE(msg.find("variable 0 (reflectance)"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("variable 1 (flux)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("variable 0 (reflectance of surface 'Floor')"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("variable 1 (flux of light 'Spot')"), std::string::npos) << msg;
   EXPECT_NE(msg.find("variable 2 (emission): target 99"), std::string::npos) << msg;
 }
 

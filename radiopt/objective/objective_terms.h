@@ -318,16 +318,20 @@ class ConstraintTerm : public ObjectiveTerm {
 
 // f = Σ_j [−log max(u_j, ε) − log max(1 − u_j, ε) − 2 log 2] over every
 // scalar design entry u_j (direction blocks excluded): 0 at u = ½, growing
-// without bound towards 0 and 1, and capped at −log ε − 2 log 2 ≈ 19.3
-// within ε of a bound (there its partial is 0). Evaluate returns false when
+// without bound towards 0 and 1, and capped at −log ε − 2 log 2 ≈ 229
+// within ε = 1e-100 of a bound (there its partial is 0), so that a design on
+// its bound can still be evaluated and reported. The cap must sit far below
+// any point the optimiser visits: a variable below it would feel no barrier
+// and sink further (with ε = 1e-9 one reached 1e-77). Evaluate returns false when
 // any u_j < 0 or > 1, so that Ceres shortens the step: no variable ever
 // leaves its bounds. Dimensionless; the caller sets its weight (goals
 // default 1e-4). ∂f/∂u_j = −1/u_j + 1/(1 − u_j).
 class BarrierTerm : public ObjectiveTerm {
  public:
-  explicit BarrierTerm(double epsilon = 1e-9) : epsilon_(epsilon) {}
+  explicit BarrierTerm(double epsilon = 1e-100) : epsilon_(epsilon) {}
   std::string name() const override { return "barrier"; }
   bool NeedsLighting() const override { return false; }
+  bool IsBoundBarrier() const override { return true; }
   bool Evaluate(const TermInput& input, double* value, TermGradient* gradient) const override;
 
  private:

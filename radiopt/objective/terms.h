@@ -51,6 +51,9 @@ class ObjectiveTerm {
   // when no evaluated term needs lighting, TermFunction/SumFunction do not
   // ask the model for a state at all (input.state is then empty).
   virtual bool NeedsLighting() const { return true; }
+  // True for the bound barrier, whose weight the optimiser lowers stage by
+  // stage (optimize/optimizer.h, barrier continuation).
+  virtual bool IsBoundBarrier() const { return false; }
 };
 
 // f(x) = weight × term(x) over the design vector, for Ceres.
@@ -79,6 +82,8 @@ class SumFunction : public ceres::FirstOrderFunction {
   int NumParameters() const override;
 
   const std::vector<WeightedTerm>& terms() const { return terms_; }
+  // Changes the weight of term t (> 0: a zero-weight term is never added).
+  void set_weight(size_t t, double weight) { terms_[t].weight = weight; }
   // Weighted value of each term at the last successful evaluation.
   const std::vector<double>& last_values() const { return last_values_; }
 

@@ -602,11 +602,11 @@ TEST(BarrierTerm, ZeroAtCentreFalseOutsideBounds) {
   EXPECT_NEAR(g.d_x[0], -4.0 + 1.0 / 0.75, 1e-12);
   EXPECT_NEAR(g.d_x[4], -1.0 / 0.9 + 10.0, 1e-12);
   EXPECT_EQ(g.d_x.segment<3>(1).norm(), 0.0);
-  // At a bound: finite (capped); beyond it: false.
+  // At a bound: finite (capped at -log 1e-100); beyond it: false.
   x[0] = 0.0;
   ASSERT_TRUE(barrier.Evaluate({*model, empty, x.data()}, &f, nullptr));
   EXPECT_TRUE(std::isfinite(f));
-  EXPECT_GT(f, 19.0);
+  EXPECT_GT(f, 229.0);
   x[0] = -1e-12;
   EXPECT_FALSE(barrier.Evaluate({*model, empty, x.data()}, &f, nullptr));
   x[0] = 0.5;

@@ -143,7 +143,10 @@ class GoalsParser {
     json root;
     try {
       root = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+      // Not only parse_error: a number too large for a double ("1e400") is
+      // an out_of_range, which escaped and terminated the tool (found by
+      // tests/fuzz/goals_fuzzer.cc).
       return InvalidArgumentError(context_ + ": invalid JSON (" + e.what() + ")");
     }
     if (!root.is_object())
@@ -628,8 +631,9 @@ class GoalsParser {
   void ParseSolver(const json& j) {
     if (!ExpectObject(j, "solver")) return;
     CheckKeys(j, "solver",
-              {"max_iterations", "max_time_s", "barrier_weight", "adaptation", "function_tolerance",
-               "gradient_tolerance", "parameter_tolerance"});
+              {"max_iterations", "max_time_s", "barrier_weight", "barrier_final_weight",
+               "barrier_reduction", "adaptation", "function_tolerance", "gradient_tolerance",
+               "parameter_tolerance"});
     OptimizerOptions& o = goals_.optimizer;
     if (j.contains("max_iterations")) {
       const json& v = j["max_iterations"];
@@ -662,6 +666,22 @@ class GoalsParser {
         Error("solver.barrier_weight", Num(*v) + " must be >= 0");
       } else if (v) {
         goals_.barrier_weight = *v;
+      }
+    }
+    if (j.contains("barrier_final_weight")) {
+      const std::optional<double> v = Number(j["barrier_final_weight"], "solver.barrier_final_weight");
+      if (v && *v < 0.0) {
+        Error("solver.barrier_final_weight", Num(*v) + " must be >= 0");
+      } else if (v) {
+        o.barrier_final_weight = *v;
+      }
+    }
+    if (j.contains("barrier_reduction")) {
+      const std::optional<double> v = Number(j["barrier_reduction"], "solver.barrier_reduction");
+      if (v && !(*v > 0.0 && *v < 1.0)) {
+        Error("solver.barrier_reduction", Num(*v) + " must be in (0, 1)");
+      } else if (v) {
+        o.barrier_reduction = *v;
       }
     }
     if (j.contains("adaptation")) {

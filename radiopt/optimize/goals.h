@@ -40,7 +40,8 @@
 //        "label": "desk"}                                      default generated
 //     ],
 //     "solver": {"max_iterations": 200, "max_time_s": 600, "barrier_weight": 1e-4,
-//                "adaptation": "fixed" | "varying", "function_tolerance": 1e-8,
+//                "barrier_final_weight": 1e-8, "barrier_reduction": 0.01,
+//                "adaptation": "fixed" | "varying", "function_tolerance": 1e-6,
 //                "gradient_tolerance": 1e-8, "parameter_tolerance": 1e-10}
 //   }
 //
@@ -83,7 +84,10 @@
 //
 // Solver. max_iterations (integer >= 0), max_time_s (> 0), the three Ceres
 // tolerances (> 0) as in OptimizerOptions (same defaults); barrier_weight
-// (>= 0, default 1e-4) weights the BarrierTerm; adaptation "fixed"
+// (>= 0, default 1e-4) weights the BarrierTerm in the first stage of the
+// barrier continuation, barrier_final_weight (>= 0, default 1e-8) in the
+// last, barrier_reduction (in (0, 1), default 0.01) is the factor between
+// stages (OptimizerOptions); adaptation "fixed"
 // (default) or "varying" selects whether brightness derivatives include the
 // chain rule through the adaptation level (BrightnessOptions).
 //

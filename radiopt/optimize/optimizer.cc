@@ -4,7 +4,9 @@
 #include <ceres/gradient_problem_solver.h>
 #include <ceres/manifold.h>
 #include <ceres/sphere_manifold.h>
+#include <glog/logging.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -14,8 +16,53 @@ namespace radiopt {
 
 namespace {
 
-// Scalars are Euclidean, each spot direction a unit sphere: a product
-// manifold composed at run time (Ceres' ProductManifold is compile-time).
+// A global chart t(u) of a scalar entry u ∈ (0, 1), logarithmic towards
+// both bounds and C¹ where the halves meet:
+//     t = ½ + ½ log(2u)            for u < ½   (mirrored for u > ½).
+// BFGS steps in t, so no point a line search tries can leave the bounds
+// (u = ½ exp(2t − 1) > 0), near a bound the log barrier is linear in t
+// (the barrier no longer makes the problem stiff there), and a variable
+// that has run to 1e-8 of its range is Δt ≈ 9 from the middle rather than
+// stuck. Because Plus goes through one global chart, Ceres' directional
+// derivative along a line (PlusJacobian at the trial point × direction) is
+// the exact derivative of the path it searches — a step-dependent clamp
+// breaks that and stalls the Wolfe search. The flip side: the chart is flat
+// near the bounds, where the strong Wolfe conditions hold trivially, so a
+// line search must not be allowed to jump there (see ScaledObjective and
+// the step expansion below). Measured on the default scene (energy goals):
+// a tail of 0.1 with identity in between took 47–56 iterations, this chart 29.
+constexpr double kChartTail = 0.5;
+// Where an entry that starts on (or within this of) a bound starts instead,
+// as a fraction of its range: an interior-point method starts inside, and in
+// the chart an entry very close to its bound would barely move at first.
+constexpr double kInteriorStart = 1e-2;
+
+double ChartFromUnit(double u) {
+  if (u < kChartTail) return kChartTail + kChartTail * std::log(u / kChartTail);
+  if (u > 1.0 - kChartTail) return 1.0 - kChartTail - kChartTail * std::log((1.0 - u) / kChartTail);
+  return u;
+}
+// Closest approach to a bound: 1 − u must stay representable (and > 0) for
+// the barrier and the chart's slope du/dt to stay non-zero.
+constexpr double kClosestToBound = 1e-12;
+double UnitFromChart(double t) {
+  static const double t_min = ChartFromUnit(kClosestToBound);
+  static const double t_max = ChartFromUnit(1.0 - kClosestToBound);
+  t = std::clamp(t, t_min, t_max);
+  if (t < kChartTail) return kChartTail * std::exp((t - kChartTail) / kChartTail);
+  if (t > 1.0 - kChartTail) return 1.0 - kChartTail * std::exp((1.0 - kChartTail - t) / kChartTail);
+  return t;
+}
+// du/dt at u.
+double UnitPerChart(double u) {
+  if (u < kChartTail) return u / kChartTail;
+  if (u > 1.0 - kChartTail) return (1.0 - u) / kChartTail;
+  return 1.0;
+}
+
+// Scalars step in the chart above, each spot direction lives on a unit
+// sphere: a product manifold composed at run time (Ceres' ProductManifold
+// is compile-time).
 class DesignManifold : public ceres::Manifold {
  public:
   explicit DesignManifold(const DesignSpace& space) {
@@ -37,7 +84,7 @@ class DesignManifold : public ceres::Manifold {
       if (b.sphere) {
         if (!sphere_.Plus(x + b.ambient, delta + b.tangent, x_plus_delta + b.ambient)) return false;
       } else {
-        x_plus_delta[b.ambient] = x[b.ambient] + delta[b.tangent];
+        x_plus_delta[b.ambient] = UnitFromChart(ChartFromUnit(x[b.ambient]) + delta[b.tangent]);
       }
     }
     return true;
@@ -52,7 +99,7 @@ class DesignManifold : public ceres::Manifold {
         for (int r = 0; r < 3; ++r)
           for (int c = 0; c < 2; ++c) jacobian[(b.ambient + r) * tangent_ + b.tangent + c] = block[r * 2 + c];
       } else {
-        jacobian[b.ambient * tangent_ + b.tangent] = 1.0;
+        jacobian[b.ambient * tangent_ + b.tangent] = UnitPerChart(x[b.ambient]);
       }
     }
     return true;
@@ -62,7 +109,7 @@ class DesignManifold : public ceres::Manifold {
       if (b.sphere) {
         if (!sphere_.Minus(y + b.ambient, x + b.ambient, y_minus_x + b.tangent)) return false;
       } else {
-        y_minus_x[b.tangent] = y[b.ambient] - x[b.ambient];
+        y_minus_x[b.tangent] = ChartFromUnit(y[b.ambient]) - ChartFromUnit(x[b.ambient]);
       }
     }
     return true;
@@ -76,7 +123,7 @@ class DesignManifold : public ceres::Manifold {
         for (int r = 0; r < 2; ++r)
           for (int c = 0; c < 3; ++c) jacobian[(b.tangent + r) * ambient_ + b.ambient + c] = block[r * 3 + c];
       } else {
-        jacobian[b.tangent * ambient_ + b.ambient] = 1.0;
+        jacobian[b.tangent * ambient_ + b.ambient] = 1.0 / UnitPerChart(x[b.ambient]);
       }
     }
     return true;
@@ -93,31 +140,59 @@ class DesignManifold : public ceres::Manifold {
 };
 
 // Ceres owns the function it is given; the caller owns the SumFunction.
-class Borrowed : public ceres::FirstOrderFunction {
+// The cost is scaled per stage (set_scale) so that the stage's first,
+// steepest-descent step — Ceres takes a unit step along −gradient in
+// tangent coordinates — moves no entry by more than about 1 in the chart:
+// with a penalty weight of 100 the unscaled step was 16 and ran a variable
+// into its bound, where the chart is flat and the strong Wolfe conditions
+// hold trivially. The relative tolerances are unaffected and the gradient
+// tolerance is scaled with it (with a penalty weight of 1e8 an unscaled
+// tolerance stopped BFGS as soon as the penalty's gradient had vanished).
+class ScaledObjective : public ceres::FirstOrderFunction {
  public:
-  explicit Borrowed(SumFunction* f) : f_(f) {}
+  explicit ScaledObjective(SumFunction* f) : f_(f) {}
   bool Evaluate(const double* x, double* cost, double* gradient) const override {
-    return f_->Evaluate(x, cost, gradient);
+    if (!f_->Evaluate(x, cost, gradient)) return false;
+    *cost *= scale_;
+    if (gradient != nullptr) {
+      for (int j = 0; j < f_->NumParameters(); ++j) gradient[j] *= scale_;
+    }
+    return true;
   }
   int NumParameters() const override { return f_->NumParameters(); }
+  void set_scale(double scale) { scale_ = scale; }
+  double scale() const { return scale_; }
 
  private:
   SumFunction* f_;
+  double scale_ = 1.0;
 };
 
-class ProgressCallback : public ceres::IterationCallback {
+class StageCallback : public ceres::IterationCallback {
  public:
-  ProgressCallback(SumFunction* objective, const double* x, const OptimizerOptions& options,
+  StageCallback(SumFunction* objective, const double* x, const OptimizerOptions& options,
                    bool* cancelled)
       : objective_(objective), x_(x), options_(options), cancelled_(cancelled) {}
 
+  // Where the stage about to run sits in the whole solve.
+  void BeginStage(int stage, int first_iteration, double time_offset_s, double barrier_weight) {
+    stage_ = stage;
+    first_iteration_ = first_iteration;
+    time_offset_s_ = time_offset_s;
+    barrier_weight_ = barrier_weight;
+  }
+
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    // A later stage's iteration 0 is the previous stage's last point.
+    if (stage_ > 0 && summary.iteration == 0) return ceres::SOLVER_CONTINUE;
     IterationReport report;
-    report.iteration = summary.iteration;
+    report.iteration = first_iteration_ + summary.iteration;
+    report.stage = stage_;
+    report.barrier_weight = barrier_weight_;
     report.objective = summary.cost;
     report.gradient_max_norm = summary.gradient_max_norm;
     report.step_norm = summary.step_norm;
-    report.time_s = summary.cumulative_time_in_seconds;
+    report.time_s = time_offset_s_ + summary.cumulative_time_in_seconds;
     report.x = x_;
     // Re-evaluate at the accepted point so the term values belong to it (the
     // lighting state is memoised, so this costs no solve).
@@ -143,7 +218,59 @@ class ProgressCallback : public ceres::IterationCallback {
   const double* x_;
   const OptimizerOptions& options_;
   bool* cancelled_;
+  int stage_ = 0;
+  int first_iteration_ = 0;
+  double time_offset_s_ = 0.0;
+  double barrier_weight_ = 0.0;
 };
+
+// Moves x along the central path when the barrier weight drops from w_old
+// to w_new. An entry held off its bound by the barrier (objective gradient
+// g pushing into the bound, barrier balancing it: w/u ≈ g) sits at
+// u ≈ w/g, so its new place is u·w_new/w_old; left where it was, the first
+// steepest-descent step of the next stage would cross the bound at every
+// step length the line search tries. Entries the barrier does not hold stay.
+void FollowCentralPath(SumFunction* objective, const DesignSpace& space, double w_old,
+                       double w_new, double* x) {
+  std::vector<double> gradient(space.size(), 0.0);
+  double cost = 0.0;
+  if (!objective->Evaluate(x, &cost, gradient.data())) return;
+  const double ratio = w_new / w_old;
+  for (int j = 0; j < space.size(); ++j) {
+    if (space.variables()[space.variable_of_entry(j)].kind == VariableKind::kDirection) continue;
+    const double u = x[j];
+    // The objective's own gradient: the total minus the barrier's.
+    const double g = gradient[j] - w_old * (-1.0 / u + 1.0 / (1.0 - u));
+    if (g > 0.0 && w_old / u >= 0.5 * g && u < 0.5) {
+      x[j] = u * ratio;
+    } else if (g < 0.0 && w_old / (1.0 - u) >= -0.5 * g && u > 0.5) {
+      x[j] = 1.0 - (1.0 - u) * ratio;
+    }
+  }
+}
+
+// max_j |∂f/∂x_j| at x (1 if that is 0 or cannot be evaluated). The chart
+// has du/dt <= 1, so a unit step along −gradient/this in tangent
+// coordinates moves no entry by more than 1 in the chart.
+double AmbientGradientMaxNorm(SumFunction* objective, const double* x) {
+  std::vector<double> gradient(objective->NumParameters(), 0.0);
+  double cost = 0.0;
+  if (!objective->Evaluate(x, &cost, gradient.data())) return 1.0;
+  double norm = 0.0;
+  for (double g : gradient) norm = std::max(norm, std::abs(g));
+  return norm > 0.0 && std::isfinite(norm) ? norm : 1.0;
+}
+
+// The barrier weights of the stages (see optimizer.h); {w} when there is
+// nothing to continue, {} without a barrier.
+std::vector<double> BarrierSchedule(double initial_weight, const OptimizerOptions& options) {
+  std::vector<double> weights = {initial_weight};
+  // The relative slack keeps rounding (1e-4 · 0.1⁴ > 1e-8) from adding a stage.
+  while (weights.back() > options.barrier_final_weight * (1.0 + 1e-9)) {
+    weights.push_back(std::max(weights.back() * options.barrier_reduction, options.barrier_final_weight));
+  }
+  return weights;
+}
 
 }  // namespace
 
@@ -152,6 +279,12 @@ Status OptimizerOptions::Validate() const {
   if (!(max_time_s > 0.0)) return InvalidArgumentError("OptimizerOptions.max_time_s must be > 0");
   if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
     return InvalidArgumentError("OptimizerOptions tolerances must be >= 0");
+  if (!(barrier_final_weight >= 0.0))
+    return InvalidArgumentError("OptimizerOptions.barrier_final_weight must be >= 0");
+  if (!(barrier_reduction > 0.0 && barrier_reduction < 1.0))
+    return InvalidArgumentError("OptimizerOptions.barrier_reduction must be in (0, 1)");
+  if (!(stage_function_tolerance > 0.0))
+    return InvalidArgumentError("OptimizerOptions.stage_function_tolerance must be > 0");
   return OkStatus();
 }
 
@@ -177,6 +310,7 @@ std::string OptimizerSummary::FullReport() const {
   os << "outcome               " << ToString(outcome) << "\n"
      << "termination           " << termination << "\n"
      << "iterations            " << iterations << "\n"
+     << "barrier stages        " << stages << " (final weight " << final_barrier_weight << ")\n"
      << "initial objective     " << initial_objective << "\n"
      << "final objective       " << final_objective << "\n"
      << "cost evaluations      " << cost_evaluations << "\n"
@@ -196,37 +330,93 @@ StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& sp
   s = OptimizerSummary();
   Eigen::VectorXd x = x0;
   space.Project(x.data());
+  // An interior-point method starts strictly inside, and in the chart an
+  // entry exactly on a bound could never move.
+  for (int j = 0; j < space.size(); ++j) {
+    if (space.variables()[space.variable_of_entry(j)].kind != VariableKind::kDirection)
+      x[j] = std::clamp(x[j], kInteriorStart, 1.0 - kInteriorStart);
+  }
+  const Eigen::VectorXd x0_interior = x;
   double initial = 0.0;
   if (!objective->Evaluate(x.data(), &initial, nullptr))
     return InvalidArgumentError("Optimize: the objective cannot be evaluated at the initial design");
-  s.initial_objective = initial;
 
-  ceres::GradientProblem problem(new Borrowed(objective), new DesignManifold(space));
-  ceres::GradientProblemSolver::Options ceres_options;
-  ceres_options.line_search_direction_type = ceres::BFGS;
-  ceres_options.max_num_iterations = options.max_iterations;
-  ceres_options.max_solver_time_in_seconds = options.max_time_s;
-  ceres_options.function_tolerance = options.function_tolerance;
-  ceres_options.gradient_tolerance = options.gradient_tolerance;
-  ceres_options.parameter_tolerance = options.parameter_tolerance;
-  ceres_options.update_state_every_iteration = true;
-  ceres_options.logging_type = ceres::SILENT;
+  // Barrier continuation: the stages' weights, and the barrier's index.
+  int barrier = -1;
+  for (size_t t = 0; t < objective->terms().size(); ++t) {
+    if (objective->terms()[t].term->IsBoundBarrier()) barrier = static_cast<int>(t);
+  }
+  const std::vector<double> schedule =
+      barrier >= 0 ? BarrierSchedule(objective->terms()[barrier].weight, options) : std::vector<double>{0.0};
+
+  auto* scaled = new ScaledObjective(objective);  // Owned by `problem`.
+  ceres::GradientProblem problem(scaled, new DesignManifold(space));
   bool cancelled = false;
-  ProgressCallback callback(objective, x.data(), options, &cancelled);
-  ceres_options.callbacks.push_back(&callback);
-
+  StageCallback callback(objective, x.data(), options, &cancelled);
+  int iterations = 0;
+  double time_s = 0.0;
+  s.cost_evaluations = 0;
+  s.gradient_evaluations = 0;
+  s.stages = 0;
   ceres::GradientProblemSolver::Summary ceres_summary;
-  ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
-  space.Project(x.data());
+  for (size_t stage = 0; stage < schedule.size(); ++stage) {
+    const bool last = stage + 1 == schedule.size();
+    if (barrier >= 0 && stage > 0)
+      FollowCentralPath(objective, space, schedule[stage - 1], schedule[stage], x.data());
+    if (barrier >= 0) objective->set_weight(barrier, schedule[stage]);
+    const double scale = 1.0 / AmbientGradientMaxNorm(objective, x.data());
+    scaled->set_scale(scale);
+    ceres::GradientProblemSolver::Options ceres_options;
+    ceres_options.line_search_direction_type = ceres::BFGS;
+    ceres_options.max_num_iterations = options.max_iterations - iterations;
+    ceres_options.max_solver_time_in_seconds = std::max(options.max_time_s - time_s, 1e-3);
+    ceres_options.function_tolerance = last ? options.function_tolerance : options.stage_function_tolerance;
+    // Absolute in the caller's units, whatever the stage's scale.
+    ceres_options.gradient_tolerance = options.gradient_tolerance * scale;
+    ceres_options.parameter_tolerance = options.parameter_tolerance;
+    ceres_options.update_state_every_iteration = true;
+    // A Wolfe zoom that has not succeeded in 6 trials rarely does in 20 (on
+    // the default scene: 99 instead of 152 evaluations, same answer); Ceres
+    // then goes on from the best point the search found.
+    ceres_options.max_num_line_search_step_size_iterations = 6;
+    // At most doubling the step while bracketing keeps a search from leaping
+    // into the chart's flat tails (10, Ceres' default, stalled the energy/goal
+    // trade-off test at the bound and took 50 iterations on the default scene).
+    ceres_options.max_line_search_step_expansion = 2.0;
+    // GLOG_v=3 shows Ceres' own per-iteration and line-search log.
+    ceres_options.logging_type = VLOG_IS_ON(3) ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+    ceres_options.callbacks.push_back(&callback);
+    callback.BeginStage(static_cast<int>(stage), iterations, time_s, barrier >= 0 ? schedule[stage] : 0.0);
+
+    ceres_summary = ceres::GradientProblemSolver::Summary();
+    ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
+    space.Project(x.data());
+    iterations += std::max(static_cast<int>(ceres_summary.iterations.size()) - 1, 0);
+    time_s += ceres_summary.total_time_in_seconds;
+    s.cost_evaluations += ceres_summary.num_cost_evaluations;
+    s.gradient_evaluations += ceres_summary.num_gradient_evaluations;
+    s.stages = static_cast<int>(stage) + 1;
+    s.final_barrier_weight = barrier >= 0 ? schedule[stage] : 0.0;
+    VLOG(1) << "barrier stage " << stage << " weight " << schedule[stage] << ": "
+            << ceres_summary.iterations.size() - 1 << " iterations, cost " << ceres_summary.initial_cost
+            << " -> " << ceres_summary.final_cost << ", " << ceres_summary.total_time_in_seconds
+            << " s: " << ceres_summary.message;
+    // A stage that fails (a line search without a valid step) leaves x where
+    // it was; the next, weaker barrier often moves on from there.
+    if (cancelled || iterations >= options.max_iterations || time_s >= options.max_time_s) break;
+  }
+  // Both ends with the weights of the last stage: what was minimised.
   double final_value = 0.0;
+  if (!objective->Evaluate(x0_interior.data(), &initial, nullptr))
+    return InternalError("Optimize: the objective cannot be evaluated at the initial design");
   if (!objective->Evaluate(x.data(), &final_value, nullptr))
     return InternalError("Optimize: the objective cannot be evaluated at the final design");
+  s.initial_objective = initial;
   s.final_objective = final_value;
-  s.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  s.iterations = iterations;
   s.termination = ceres_summary.message;
-  s.cost_evaluations = ceres_summary.num_cost_evaluations;
-  s.gradient_evaluations = ceres_summary.num_gradient_evaluations;
-  s.time_s = ceres_summary.total_time_in_seconds;
+  if (s.stages > 1) s.termination += " (barrier stage " + std::to_string(s.stages) + ")";
+  s.time_s = time_s;
   if (cancelled) {
     s.outcome = OptimizerOutcome::kCancelled;
   } else if (ceres_summary.termination_type == ceres::CONVERGENCE) {

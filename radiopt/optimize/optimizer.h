@@ -1,12 +1,28 @@
 // Minimising the design objective with Ceres' line-search BFGS (optimize/).
 //
 // The design vector (objective/design_space.h) lives on a product manifold:
-// Euclidean for the scaled scalars, the unit sphere for each spot direction
-// (ceres::SphereManifold<3> per direction, composed at run time for any
+// each scaled scalar u ∈ [0, 1] steps in a chart that is logarithmic towards
+// both bounds (so no trial point leaves them), each spot direction on the
+// unit sphere (ceres::SphereManifold<3>, composed at run time for any
 // number of lights). ceres::GradientProblemSolver with
-// line_search_direction_type = BFGS minimises SumFunction; a point outside
-// the bounds makes the function return false, so Ceres shortens the step and
-// no variable ever leaves its bounds.
+// line_search_direction_type = BFGS minimises SumFunction, scaled per stage
+// so that its first steepest-descent step is O(1).
+//
+// Barrier continuation (an interior-point method): a log barrier of fixed
+// weight w biases the answer — a variable whose optimum is on a bound stops
+// at u ≈ w/|∂f/∂u| from it and the barrier pulls interior ones towards the
+// middle — while a small w from the start leaves the far-from-optimal
+// first steps with an ill-scaled barrier. So when the
+// objective has a bound barrier (ObjectiveTerm::IsBoundBarrier) of weight
+// w_0 > barrier_final_weight, BFGS runs in stages with weights
+//     w_k = max(w_0 · barrier_reduction^k, barrier_final_weight),
+// each started from the previous stage's answer, with the entries the
+// barrier holds off a bound moved along the central path (u ≈ w/g, so
+// u ← u · w_k/w_(k−1)). The
+// stages before the last stop at stage_function_tolerance; the last at the
+// caller's tolerances. On return the barrier term keeps the last stage's
+// weight, so that evaluating the objective afterwards gives what was
+// minimised.
 //
 //   OptimizerOptions options;
 //   OptimizerSummary summary;
@@ -31,7 +47,9 @@ namespace radiopt {
 
 // What the iteration callback sees after each BFGS iteration.
 struct IterationReport {
-  int iteration = 0;
+  int iteration = 0;  // Counted across barrier stages.
+  int stage = 0;      // Barrier stage, from 0.
+  double barrier_weight = 0.0;  // Of this stage (0 without a barrier).
   double objective = 0.0;
   std::vector<std::string> term_names;
   std::vector<double> term_values;  // Weighted.
@@ -42,12 +60,21 @@ struct IterationReport {
 };
 
 struct OptimizerOptions {
-  // BFGS iterations, >= 0.
+  // BFGS iterations over all stages, >= 0.
   int max_iterations = 200;
-  // Wall-clock limit, > 0.
+  // Wall-clock limit over all stages, > 0.
   double max_time_s = 600.0;
+  // Barrier continuation (see above): the last stage's barrier weight,
+  // >= 0, and the factor between stages, in (0, 1).
+  double barrier_final_weight = 1e-8;
+  double barrier_reduction = 0.01;
+  // Relative cost change that ends a stage before the last, > 0: the
+  // central path need not be followed closely.
+  double stage_function_tolerance = 1e-3;
   // Ceres' convergence tolerances (see ceres::GradientProblemSolver::Options).
-  double function_tolerance = 1e-8;
+  // 1e-6: on the default scene 1e-8 takes 70 % more iterations for 0.2 %
+  // less energy, chasing variables that barely change the lighting.
+  double function_tolerance = 1e-6;
   double gradient_tolerance = 1e-8;
   double parameter_tolerance = 1e-10;
   // Called after every iteration; returning false stops the solve (the
@@ -66,7 +93,9 @@ const char* ToString(OptimizerOutcome outcome);
 struct OptimizerSummary {
   OptimizerOutcome outcome = OptimizerOutcome::kFailed;
   std::string termination;  // Ceres' message.
-  int iterations = -1;
+  int iterations = -1;   // Over all stages.
+  int stages = -1;       // BFGS runs (1 without barrier continuation).
+  double final_barrier_weight = 0.0;
   double initial_objective = -1.0;
   double final_objective = -1.0;
   int cost_evaluations = -1;
@@ -77,7 +106,9 @@ struct OptimizerSummary {
 };
 
 // Minimises `objective` from x0 (size space.size()); returns the best
-// design vector, projected onto the bounds.
+// design vector, projected onto the bounds. initial_objective and
+// final_objective are both evaluated with the last stage's barrier weight.
+// Scalar entries start at least 1 % of their range inside their bounds.
 StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& space,
                                    const Eigen::VectorXd& x0, const OptimizerOptions& options,
                                    OptimizerSummary* summary);

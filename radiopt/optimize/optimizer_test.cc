@@ -4,6 +4,7 @@
 #include "radiopt/optimize/optimizer.h"
 
 #include "radiopt/hierarchy/analytic_form_factors.h"
+#include "radiopt/optimize/internal/unit_interval_search.h"
 
 #include <gtest/gtest.h>
 
@@ -225,41 +226,6 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
             << " vs " << target << " lm/m2, " << summary.BriefReport() << "\n";
 }
 
-// Minimises a 1-D function on [0, 1] by a dense scan and golden-section
-// refinement of the best bracket.
-double MinimiseOnUnitInterval(const std::function<double(double)>& f) {
-  const int n = 200;
-  int best = 0;
-  double best_value = f(0.0);
-  for (int i = 1; i <= n; ++i) {
-    const double v = f(static_cast<double>(i) / n);
-    if (v < best_value) {
-      best_value = v;
-      best = i;
-    }
-  }
-  double lo = std::max(0, best - 1) / static_cast<double>(n);
-  double hi = std::min(n, best + 1) / static_cast<double>(n);
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double a = hi - g * (hi - lo), c = lo + g * (hi - lo);
-  double fa = f(a), fc = f(c);
-  while (hi - lo > 1e-10) {
-    if (fa < fc) {
-      hi = c;
-      c = a;
-      fc = fa;
-      a = hi - g * (hi - lo);
-      fa = f(a);
-    } else {
-      lo = a;
-      a = c;
-      fa = fc;
-      c = lo + g * (hi - lo);
-      fc = f(c);
-    }
-  }
-  return 0.5 * (lo + hi);
-}
 
 // 4. Energy against a desk minimum: f(Φ) = w Φ + W ((H_min − H(Φ))/H_min)²
 // + barrier is 1-D; the optimiser must find the minimum a scan finds.
@@ -306,14 +272,14 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
   const double flux = model->space().Physical(x->data(), 0);
 
   int failed = 0;
-  const double u_best = MinimiseOnUnitInterval([&](double u) {
+  const double u_best = testing_internal::MinimiseOnUnitInterval([&](double u) {
     double cost = 0.0;
     if (!objective.Evaluate(&u, &cost, nullptr)) {
       ++failed;
       return std::numeric_limits<double>::infinity();
     }
     return cost;
-  });
+  }, /*samples=*/200, /*tolerance=*/1e-10);
   EXPECT_EQ(failed, 0) << "the objective failed at points inside the bounds";
   Eigen::VectorXd x_best(1);
   x_best[0] = u_best;

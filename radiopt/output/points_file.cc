@@ -61,11 +61,14 @@ StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
       ok = false;
     }
     Vec3 normal;
-    if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) || !(normal.norm() > 0.0)) {
+    // stableNorm: norm() overflows for components above ~1e154, and the
+    // normal then came out as zero (found by tests/fuzz/points_fuzzer.cc).
+    if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) ||
+        !(normal.stableNorm() > 0.0)) {
       errors.push_back(where + ": 'normal' must be an array of 3 finite numbers, not all zero");
       ok = false;
     } else {
-      point.normal = normal.normalized();
+      point.normal = normal.stableNormalized();
     }
     if (ok) points.push_back(point);
   }

@@ -1,6 +1,7 @@
 #include "radiopt/output/rasterizer.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -119,24 +120,23 @@ Eigen::MatrixX3d LeafLuminanceCdPerM2(const RadiositySolution& solution) {
   return solution.leaf_radiosity() / kPi;
 }
 
-std::vector<std::array<Eigen::Array3d, 3>> SmoothLeafCornerValues(
-    const RadiositySolution& solution, const Eigen::MatrixX3d& leaf_values) {
+LeafCornerSmoother::LeafCornerSmoother(const RadiositySolution& solution) {
   const ElementForest& forest = solution.forest();
   const std::vector<int>& leaves = solution.transport().leaves();
-  std::unordered_map<VertexKey, Accumulator, VertexKeyHash> vertices;
-  vertices.reserve(leaves.size() * 2);
+  std::unordered_map<VertexKey, int, VertexKeyHash> vertex_id;
+  vertex_id.reserve(leaves.size() * 2);
+  corner_vertex_.resize(leaves.size());
+  leaf_area_m2_.resize(leaves.size());
   for (size_t s = 0; s < leaves.size(); ++s) {
     const Element& e = forest[leaves[s]];
-    const Eigen::Array3d v = leaf_values.row(s).transpose().array();
+    leaf_area_m2_[s] = e.area_m2;
     for (int k = 0; k < 3; ++k) {
-      Accumulator& acc = vertices[KeyOf(e, e.triangle.vertex(k))];
-      acc.weighted_sum += e.area_m2 * v;
-      acc.area_m2 += e.area_m2;
+      const auto inserted = vertex_id.emplace(KeyOf(e, e.triangle.vertex(k)),
+                                              static_cast<int>(vertex_id.size()));
+      corner_vertex_[s][k] = inserted.first->second;
     }
   }
-  std::unordered_map<VertexKey, Eigen::Array3d, VertexKeyHash> value;
-  value.reserve(vertices.size());
-  for (const auto& [key, acc] : vertices) value.emplace(key, acc.value());
+  vertex_count_ = static_cast<int>(vertex_id.size());
 
   // T-junctions: a corner of leaf i inside an edge of neighbour j.
   struct Constraint {
@@ -163,24 +163,56 @@ std::vector<std::array<Eigen::Array3d, 3>> SmoothLeafCornerValues(
     }
   }
   // Longest edges first: their end points are final before the shorter
-  // edges that hang off them read them.
+  // edges that hang off them read them. A vertex snaps once, to the first
+  // (longest) edge it lies on.
   std::stable_sort(constraints.begin(), constraints.end(),
                    [](const Constraint& x, const Constraint& y) {
                      return x.edge_length_m > y.edge_length_m;
                    });
-  std::unordered_map<VertexKey, bool, VertexKeyHash> snapped;
+  std::vector<bool> snapped(vertex_count_, false);
   for (const Constraint& c : constraints) {
-    if (snapped[c.vertex]) continue;
-    auto ia = value.find(c.a), ib = value.find(c.b), iv = value.find(c.vertex);
-    if (ia == value.end() || ib == value.end() || iv == value.end()) continue;
-    iv->second = (1.0 - c.t) * ia->second + c.t * ib->second;
-    snapped[c.vertex] = true;
+    auto ia = vertex_id.find(c.a), ib = vertex_id.find(c.b), iv = vertex_id.find(c.vertex);
+    if (ia == vertex_id.end() || ib == vertex_id.end() || iv == vertex_id.end()) continue;
+    if (snapped[iv->second]) continue;
+    snaps_.push_back({iv->second, ia->second, ib->second, c.t});
+    snapped[iv->second] = true;
   }
+}
 
-  std::vector<std::array<Eigen::Array3d, 3>> corners(leaves.size());
-  for (size_t s = 0; s < leaves.size(); ++s) {
-    const Element& e = forest[leaves[s]];
-    for (int k = 0; k < 3; ++k) corners[s][k] = value.at(KeyOf(e, e.triangle.vertex(k)));
+LeafCornerValues LeafCornerSmoother::Apply(const Eigen::MatrixX3d& leaf_values) const {
+  // A programmer error (the smoother belongs to another solution).
+  assert(static_cast<size_t>(leaf_values.rows()) == corner_vertex_.size());
+  std::vector<Eigen::Array3d> weighted_sum(vertex_count_, Eigen::Array3d::Zero());
+  std::vector<double> area_m2(vertex_count_, 0.0);
+  for (size_t s = 0; s < corner_vertex_.size(); ++s) {
+    const Eigen::Array3d v = leaf_values.row(s).transpose().array();
+    for (int k = 0; k < 3; ++k) {
+      const int id = corner_vertex_[s][k];
+      weighted_sum[id] += leaf_area_m2_[s] * v;
+      area_m2[id] += leaf_area_m2_[s];
+    }
+  }
+  std::vector<Eigen::Array3d> value(vertex_count_);
+  for (int id = 0; id < vertex_count_; ++id)
+    value[id] = area_m2[id] > 0.0 ? Eigen::Array3d(weighted_sum[id] / area_m2[id]) : weighted_sum[id];
+  for (const Snap& snap : snaps_)
+    value[snap.vertex] = (1.0 - snap.t) * value[snap.a] + snap.t * value[snap.b];
+  LeafCornerValues corners(corner_vertex_.size());
+  for (size_t s = 0; s < corner_vertex_.size(); ++s)
+    for (int k = 0; k < 3; ++k) corners[s][k] = value[corner_vertex_[s][k]];
+  return corners;
+}
+
+LeafCornerValues SmoothLeafCornerValues(const RadiositySolution& solution,
+                                        const Eigen::MatrixX3d& leaf_values) {
+  return LeafCornerSmoother(solution).Apply(leaf_values);
+}
+
+LeafCornerValues FlatLeafCornerValues(const Eigen::MatrixX3d& leaf_values) {
+  LeafCornerValues corners(leaf_values.rows());
+  for (Eigen::Index s = 0; s < leaf_values.rows(); ++s) {
+    const Eigen::Array3d v = leaf_values.row(s).transpose().array();
+    corners[s] = {v, v, v};
   }
   return corners;
 }
@@ -189,10 +221,25 @@ StatusOr<RasterImage> RasterizeLeaves(const RadiositySolution& solution,
                                       const Eigen::MatrixX3d& leaf_values, const Camera& camera,
                                       const RasterOptions& options) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
-  const std::vector<int>& leaves = solution.transport().leaves();
-  if (leaf_values.rows() != static_cast<Eigen::Index>(leaves.size()))
+  const size_t leaf_count = solution.transport().leaves().size();
+  if (leaf_values.rows() != static_cast<Eigen::Index>(leaf_count))
     return InvalidArgumentError("RasterizeLeaves: " + std::to_string(leaf_values.rows()) +
-                                " leaf values for " + std::to_string(leaves.size()) + " leaves");
+                                " leaf values for " + std::to_string(leaf_count) + " leaves");
+  return RasterizeCornerValues(solution,
+                               options.smooth_shading ? SmoothLeafCornerValues(solution, leaf_values)
+                                                      : FlatLeafCornerValues(leaf_values),
+                               camera, options);
+}
+
+StatusOr<RasterImage> RasterizeCornerValues(const RadiositySolution& solution,
+                                            const LeafCornerValues& corners, const Camera& camera,
+                                            const RasterOptions& options) {
+  RADIOPT_RETURN_IF_ERROR(options.Validate());
+  const std::vector<int>& leaves = solution.transport().leaves();
+  if (corners.size() != leaves.size())
+    return InvalidArgumentError("RasterizeCornerValues: " + std::to_string(corners.size()) +
+                                " leaf corner triples for " + std::to_string(leaves.size()) +
+                                " leaves");
   const std::string cam = "RasterizeLeaves: camera '" + camera.name + "'";
   if (!camera.position_m.allFinite() || !camera.forward.allFinite() || !camera.up.allFinite() ||
       std::abs(camera.forward.norm() - 1.0) > 1e-3 || std::abs(camera.up.norm() - 1.0) > 1e-3 ||
@@ -220,9 +267,6 @@ StatusOr<RasterImage> RasterizeLeaves(const RadiositySolution& solution,
   image.depth_m.assign(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
   std::vector<double> inv_z_buffer(static_cast<size_t>(w) * h, 0.0);
 
-  std::vector<std::array<Eigen::Array3d, 3>> corners;
-  if (options.smooth_shading) corners = SmoothLeafCornerValues(solution, leaf_values);
-
   const ElementForest& forest = solution.forest();
   std::vector<ClipVertex> polygon, clipped;
   for (size_t slot = 0; slot < leaves.size(); ++slot) {
@@ -233,10 +277,7 @@ StatusOr<RasterImage> RasterizeLeaves(const RadiositySolution& solution,
     polygon.clear();
     for (int k = 0; k < 3; ++k) {
       const Vec3 d = tri.vertex(k) - eye;
-      polygon.push_back({Vec3(d.dot(right), d.dot(up), d.dot(forward)),
-                         options.smooth_shading
-                             ? corners[slot][k]
-                             : Eigen::Array3d(leaf_values.row(slot).transpose().array())});
+      polygon.push_back({Vec3(d.dot(right), d.dot(up), d.dot(forward)), corners[slot][k]});
     }
     // Sutherland-Hodgman against z >= near.
     clipped.clear();

@@ -93,12 +93,42 @@ Camera AutomaticCamera(const Scene& scene);
 // leaf_radiosity() (Lambertian surfaces). Rows are leaf slots.
 Eigen::MatrixX3d LeafLuminanceCdPerM2(const RadiositySolution& solution);
 
-// Values at the three corners (triangle.p0, p1, p2) of every leaf slot,
-// continuous across shared vertices and T-junctions as described above.
-// `leaf_values` has one row per leaf slot. The baked glTF uses the same
-// values, so the render and the .glb agree.
-std::vector<std::array<Eigen::Array3d, 3>> SmoothLeafCornerValues(
-    const RadiositySolution& solution, const Eigen::MatrixX3d& leaf_values);
+// Per leaf slot, a value at each of its three corners (triangle.p0, p1, p2).
+using LeafCornerValues = std::vector<std::array<Eigen::Array3d, 3>>;
+
+// The smoothing above as a linear map from per-leaf values to corner
+// values, with the geometric work (matching vertices, finding T-junctions)
+// done once in the constructor, so that many value sets on one hierarchy
+// (the frames of an optimisation run) cost one pass over the leaves each.
+// Apply gives bit-for-bit what SmoothLeafCornerValues gives. Holds no
+// reference to the solution; immutable after construction.
+class LeafCornerSmoother {
+ public:
+  explicit LeafCornerSmoother(const RadiositySolution& solution);
+  // `leaf_values` must have one row per leaf slot of the solution the
+  // smoother was built for (asserted).
+  LeafCornerValues Apply(const Eigen::MatrixX3d& leaf_values) const;
+  int leaf_count() const { return static_cast<int>(corner_vertex_.size()); }
+
+ private:
+  struct Snap {
+    int vertex, a, b;
+    double t;  // value[vertex] = (1 - t) value[a] + t value[b].
+  };
+  int vertex_count_ = 0;
+  std::vector<std::array<int, 3>> corner_vertex_;  // Per leaf slot.
+  std::vector<double> leaf_area_m2_;
+  std::vector<Snap> snaps_;  // In application order (longest edge first).
+};
+
+// Values at the three corners of every leaf slot, continuous across shared
+// vertices and T-junctions as described above. `leaf_values` has one row
+// per leaf slot. The baked glTF uses the same values, so the render and the
+// .glb agree.
+LeafCornerValues SmoothLeafCornerValues(const RadiositySolution& solution,
+                                        const Eigen::MatrixX3d& leaf_values);
+// Each leaf's own value at all three corners (flat shading).
+LeafCornerValues FlatLeafCornerValues(const Eigen::MatrixX3d& leaf_values);
 
 // Renders `leaf_values` (one row per leaf slot of solution.transport()) as
 // seen from `camera`. Errors (InvalidArgument): bad options, a camera frame
@@ -107,6 +137,16 @@ std::vector<std::array<Eigen::Array3d, 3>> SmoothLeafCornerValues(
 StatusOr<RasterImage> RasterizeLeaves(const RadiositySolution& solution,
                                       const Eigen::MatrixX3d& leaf_values, const Camera& camera,
                                       const RasterOptions& options);
+
+// The same with the corner values given (options.smooth_shading is then
+// not consulted): what RasterizeLeaves does after choosing its corners.
+// Values are interpolated linearly over each leaf in 3-D (perspective-
+// correct in the image), so an image of a linear combination of corner sets
+// is that combination of their images — render_frames.h relies on it.
+// Errors as RasterizeLeaves.
+StatusOr<RasterImage> RasterizeCornerValues(const RadiositySolution& solution,
+                                            const LeafCornerValues& corners, const Camera& camera,
+                                            const RasterOptions& options);
 
 }  // namespace radiopt
 

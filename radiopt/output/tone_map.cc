@@ -52,15 +52,41 @@ uint8_t SrgbByte(double linear) {
   return static_cast<uint8_t>(std::lround(255.0 * SrgbEncode(linear)));
 }
 
+SrgbByteTable::SrgbByteTable() {
+  for (int k = 1; k <= 255; ++k) {
+    // Invariant: SrgbByte(lo) < k <= SrgbByte(hi); SrgbByte is monotone.
+    double lo = 0.0, hi = 1.0;
+    while (true) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid <= lo || mid >= hi) break;  // Adjacent doubles.
+      (SrgbByte(mid) >= k ? hi : lo) = mid;
+    }
+    step_[k - 1] = hi;
+  }
+}
+
+uint8_t SrgbByteTable::operator()(double linear) const {
+  if (std::isnan(linear)) return 0;  // As SrgbEncode.
+  return static_cast<uint8_t>(std::upper_bound(step_.begin(), step_.end(), linear) - step_.begin());
+}
+
 StatusOr<ToneMapper> ToneMapper::ForSolution(const RadiositySolution& solution,
                                              const ToneMapOptions& options) {
   const std::vector<int>& leaves = solution.transport().leaves();
-  Eigen::VectorXd radiosity(leaves.size()), area(leaves.size());
-  for (size_t s = 0; s < leaves.size(); ++s) {
-    radiosity[s] = Luminance(solution.leaf_radiosity().row(s).transpose().array());
-    area[s] = solution.forest()[leaves[s]].area_m2;
-  }
-  StatusOr<AdaptationState> adaptation = ComputeAdaptation(radiosity, area);
+  Eigen::VectorXd area(leaves.size());
+  for (size_t s = 0; s < leaves.size(); ++s) area[s] = solution.forest()[leaves[s]].area_m2;
+  return ForLeafRadiosity(solution.leaf_radiosity(), area, options);
+}
+
+StatusOr<ToneMapper> ToneMapper::ForLeafRadiosity(const Eigen::MatrixX3d& leaf_radiosity_lm_per_m2,
+                                                  const Eigen::VectorXd& leaf_area_m2,
+                                                  const ToneMapOptions& options) {
+  if (leaf_radiosity_lm_per_m2.rows() != leaf_area_m2.size())
+    return InvalidArgumentError("ToneMapper: " + std::to_string(leaf_radiosity_lm_per_m2.rows()) +
+                                " leaf radiosities for " + std::to_string(leaf_area_m2.size()) +
+                                " leaf areas");
+  const Eigen::VectorXd radiosity = leaf_radiosity_lm_per_m2 * LuminanceWeights().matrix();
+  StatusOr<AdaptationState> adaptation = ComputeAdaptation(radiosity, leaf_area_m2);
   if (!adaptation.ok())
     return Status(adaptation.status().code(),
                   "ToneMapper: world adaptation: " + adaptation.status().message());

@@ -321,6 +321,21 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   refiner.LinkElements(std::vector<double>(estimate.data(), estimate.data() + estimate.size()));
   double refine_time = SecondsSince(refine_start);
   double solve_time = 0.0;
+  // Counts come from the link table and the forest as they stand; the
+  // leaves of a pass are only known once its operator is built.
+  auto report = [&](int step, int64_t refined, bool done) {
+    if (!options.progress) return;
+    ProgressUpdate update;
+    update.phase = "refinement";
+    update.step = step;
+    update.steps = 1 + options.max_refinement_passes;
+    update.detail = std::to_string(solution.forest_->size()) + " elements, " +
+                    std::to_string(refiner.links().size()) + " links";
+    if (step > 1) update.detail += ", " + std::to_string(refined) + " refined";
+    update.done = done;
+    options.progress(update);
+  };
+  report(1, 0, options.max_refinement_passes == 0);
 
   // Intermediate solves only steer the oracle: a loose tolerance serves.
   RadiosityOptions pass_options = options;
@@ -338,6 +353,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
     const Eigen::VectorXd b = solution.ElementRadiosityY();
     const int64_t refined = refiner.LinkElements(std::vector<double>(b.data(), b.data() + b.size()));
     refine_time += SecondsSince(refine_start);
+    report(pass + 2, refined, refined == 0 || pass + 1 == options.max_refinement_passes);
     if (refined == 0) break;
   }
 
@@ -348,8 +364,19 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
       options.threads);
   refine_time += SecondsSince(final_start);
   auto solve_start = std::chrono::steady_clock::now();
+  if (options.progress)
+    options.progress({"solve", 0, 1,
+                      std::to_string(solution.transport_->leaf_count()) + " leaves, " +
+                          std::to_string(solution.channels_) + " channel(s)",
+                      false});
   RADIOPT_RETURN_IF_ERROR(solution.SolveChannels(options, &s));
   solve_time += SecondsSince(solve_start);
+  if (options.progress) {
+    std::ostringstream detail;
+    detail << solution.transport_->leaf_count() << " leaves, residual " << s.relative_residual
+           << ", " << SecondsSince(solve_start) << " s";
+    options.progress({"solve", 1, 1, detail.str(), true});
+  }
 
   const RefinementSummary& r = refiner.summary();
   s.refinement_passes = r.passes;

@@ -34,6 +34,7 @@
 
 #include <Eigen/Core>
 
+#include "radiopt/base/progress.h"
 #include "radiopt/base/status.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/links.h"
@@ -57,6 +58,11 @@ struct RadiosityOptions {
   // Worker threads for refinement and gathering, >= 1 (results do not
   // depend on it).
   int threads = 1;
+  // Called by SolveRadiosity after the first linking and each refinement
+  // pass (phase "refinement", steps = 1 + max_refinement_passes, an upper
+  // bound; detail: leaves, links, links refined) and around the final solve
+  // (phase "solve"), on the calling thread. Empty: no progress.
+  ProgressCallback progress;
 
   // InvalidArgument naming the field, its value and the rule.
   Status Validate() const;

@@ -1,0 +1,17 @@
+set terminal png size 1000,760 noenhanced
+set output 'bench/results/conference_room_settings.png'
+set multiplot layout 2,2 title 'radiopt_bench: conference_room, error against the swept setting made finer (self-converged)'
+set logscale xy
+set grid
+unset key
+set xlabel 'total time (s), 1 thread(s)'
+set ylabel 'relative L1 error'
+set title 'bf_threshold'
+plot 'bench/results/conference_room_bf_threshold.dat' using 1:2 with linespoints pt 7, '' using 1:2:(sprintf('%g', $3)) with labels offset 1,1
+set title 'min_element_area'
+plot 'bench/results/conference_room_min_element_area.dat' using 1:2 with linespoints pt 7, '' using 1:2:(sprintf('%g', $3)) with labels offset 1,1
+set title 'visibility_samples'
+plot 'bench/results/conference_room_visibility_samples.dat' using 1:2 with linespoints pt 7, '' using 1:2:(sprintf('%g', $3)) with labels offset 1,1
+set title 'solver_tolerance'
+plot 'bench/results/conference_room_solver_tolerance.dat' using 1:2 with linespoints pt 7, '' using 1:2:(sprintf('%g', $3)) with labels offset 1,1
+unset multiplot
