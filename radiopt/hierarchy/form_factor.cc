@@ -344,6 +344,15 @@ double PointToPolygonFormFactor(const Vec3& x, const Vec3& n, const Vec3* vertic
   return PointToConvexPolygon<0, false>(x, n, vertices, count, normal);
 }
 
+double TriangleSolidAngle(const Vec3& p, const Triangle& t) {
+  const Vec3 a = t.vertex(0) - p, b = t.vertex(1) - p, c = t.vertex(2) - p;
+  const double la = a.norm(), lb = b.norm(), lc = c.norm();
+  const double numerator = std::abs(a.dot(b.cross(c)));
+  const double denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+  // atan2 keeps the branch right when the denominator is negative (Ω > π).
+  return 2.0 * std::atan2(numerator, denominator);
+}
+
 double PointToTriangleFormFactor(const Vec3& x, const Vec3& n, const Triangle& source) {
   return PointToTriangle(x, n, source, SafeUnitNormal(source));
 }

@@ -97,6 +97,15 @@ double TriangleToTriangleFormFactor(const Triangle& receiver, const Vec3& receiv
                                     const Triangle& source, const Vec3& source_unit_normal,
                                     int quadrature_points);
 
+// Solid angle (sr, in [0, 2π)) that the triangle subtends at the point p
+// (Van Oosterom & Strackee 1983): with a, b, c the vectors from p to the
+// vertices,
+//     tan(Ω/2) = |a·(b×c)| / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|).
+// A point light of intensity I sends exactly I·Ω lumens onto the triangle
+// (unoccluded), which is what makes the direct light of a closed room add
+// up to the light's flux. 0 for p in the triangle's plane.
+double TriangleSolidAngle(const Vec3& p, const Triangle& t);
+
 // True when some part of `source` lies in front of `receiver`'s plane and
 // some part of `receiver` in front of `source`'s plane: the cheap test that
 // lets refinement skip pairs with F = 0 exactly (e.g. coplanar elements).

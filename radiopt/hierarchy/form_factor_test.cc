@@ -151,6 +151,41 @@ TEST(TriangleQuadrature, OtherCountsRoundUpToTheNextRule) {
 // ---------------------------------------------------------------------------
 // Point to polygon.
 
+TEST(TriangleSolidAngle, OctantTriangleIsAnEighthOfTheSphere) {
+  const Triangle t{Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  EXPECT_NEAR(TriangleSolidAngle(Vec3::Zero(), t), 4.0 * kPi / 8.0, 1e-14);
+  // Orientation does not matter; a point in the triangle's plane sees none.
+  const Triangle flipped{Vec3(1, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0)};
+  EXPECT_NEAR(TriangleSolidAngle(Vec3::Zero(), flipped), kPi / 2.0, 1e-14);
+  EXPECT_NEAR(TriangleSolidAngle(Vec3(5, 3, 0), Triangle{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}), 0.0,
+              1e-15);
+}
+
+// The 12 triangles of a closed box subtend the whole sphere from any point
+// inside — including points close to a face, where one face takes almost 2π.
+TEST(TriangleSolidAngle, ClosedBoxSumsToFourPiFromAnyInsidePoint) {
+  const Vec3 lo(0, 0, 0), hi(2, 1, 3);
+  std::vector<Triangle> faces;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (double side : {lo[axis], hi[axis]}) {
+      Vec3 c[4];
+      for (int k = 0; k < 4; ++k) {
+        c[k][axis] = side;
+        c[k][u] = (k == 1 || k == 2) ? hi[u] : lo[u];
+        c[k][v] = (k >= 2) ? hi[v] : lo[v];
+      }
+      faces.push_back({c[0], c[1], c[2]});
+      faces.push_back({c[0], c[2], c[3]});
+    }
+  }
+  for (const Vec3& p : {Vec3(1, 0.5, 1.5), Vec3(0.1, 0.9, 2.5), Vec3(1.999, 0.001, 0.002)}) {
+    double total = 0.0;
+    for (const Triangle& t : faces) total += TriangleSolidAngle(p, t);
+    EXPECT_NEAR(total, 4.0 * kPi, 1e-12) << "from (" << p.transpose() << ")";
+  }
+}
+
 TEST(PointToPolygonFormFactor, CentreBelowSquareMatchesHowellB3) {
   for (double side : {0.5, 1.0, 3.0}) {
     for (double height : {0.1, 1.0, 4.0}) {

@@ -157,6 +157,14 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
             value += rule[q].weight * unshadowed[q];
           }
         }
+        // An isotropic light sends exactly I·Ω lumens onto the element; the
+        // quadrature only estimates the visible fraction. So a closed room
+        // receives exactly the light's flux, whatever the element sizes
+        // (with the quadrature alone a 2 m box lost 1–3 % of a point light).
+        const double solid_angle = TriangleSolidAngle(light.position_m, e.triangle);
+        if (light.type == LightType::kPoint && unshadowed_value > 0.0) {
+          value = (value / unshadowed_value) * (light.IntensityCd(1.0) / flux) * solid_angle / e.area_m2;
+        }
         eval[k].illuminance_lux_per_lm = value;
         if (e.area_m2 <= options_.min_light_element_area_m2) continue;
         // How much the received flux could be wrong if this element stays
@@ -183,6 +191,14 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
             light.IntensityCd(-light.direction.dot(dc) / rc) / flux * cos_rc / (rc * rc);
         variation_lm = std::max(variation_lm,
                                 std::abs(centroid_value - unshadowed_value) * e.area_m2 * flux);
+        // A spot's quadrature against the exact solid angle at the
+        // centroid's intensity: catches the 1/r² and cos falloff the rule
+        // misses on large, near elements.
+        if (light.type == LightType::kSpot) {
+          const double centroid_intensity = light.IntensityCd(-light.direction.dot(dc) / rc);
+          variation_lm = std::max(variation_lm, std::abs(unshadowed_value * e.area_m2 * flux -
+                                                         centroid_intensity * solid_angle));
+        }
         if (visible > 0 && blocked > 0)
           variation_lm = std::max(variation_lm, unshadowed_value * e.area_m2 * flux);
         eval[k].split = variation_lm > light_threshold_lm;

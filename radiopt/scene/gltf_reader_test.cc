@@ -461,7 +461,7 @@ class TinyGltf {
       buffer["uri"] = name + ".bin";
       WriteBytes(dir + "/" + name + ".bin", bin_);
     }
-    doc["buffers"] = {buffer};
+    doc["buffers"] = json::array({buffer});
     const std::string path = dir + "/" + name;
     const bool glb = name.size() > 4 && name.substr(name.size() - 4) == ".glb";
     if (!glb) {
