@@ -13,6 +13,26 @@ endif()
 option(RADIOPT_BUILD_TESTS "Build the unit and tool tests" ON)
 option(RADIOPT_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(RADIOPT_BUILD_TOOLS "Build the command-line tools" ON)
+option(RADIOPT_SANITIZE "Instrument everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RADIOPT_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; implies RADIOPT_SANITIZE)" OFF)
+
+# Sanitizers apply to every target, so the libraries, tools and tests all
+# carry the checks (README "Hardening"). UB stops the program instead of
+# printing and going on, so a test that triggers it fails. Optimisation and
+# debug-info level come from the build type (setup.sh uses -O1 with line
+# tables only: the lightest settings that still give usable stack traces).
+if(RADIOPT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "radiopt: RADIOPT_FUZZ needs clang (libFuzzer), not "
+      "${CMAKE_CXX_COMPILER_ID}; configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(RADIOPT_SANITIZE ON)
+endif()
+if(RADIOPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 
@@ -64,6 +84,9 @@ if(RADIOPT_BUILD_TOOLS)
 endif()
 if(RADIOPT_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(RADIOPT_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation as a CMake package: find_package(radiopt) + radiopt::radiopt.

@@ -3,10 +3,16 @@
 # configures and builds with Ninja, then runs what was asked for.
 #
 #   ./setup.sh run    set up, then optimise the lighting of the bundled default scene
-#   ./setup.sh test   set up, then run every test (unit, tool, install)
+#   ./setup.sh test   set up, then run every test (unit, tool, install), then
+#                     the hardening phase (README "Hardening"): the whole test
+#                     suite again built with clang + ASan/UBSan in
+#                     build/sanitize, and each fuzz target for a bounded time
 #   ./setup.sh build  set up only
 #
-# Environment: RADIOPT_BUILD_DIR (default build/release), RADIOPT_JOBS.
+# Environment: RADIOPT_BUILD_DIR (default build/release), RADIOPT_JOBS,
+# RADIOPT_SANITIZE_DIR (default build/sanitize), RADIOPT_FUZZ_SECONDS (per
+# fuzz target, default 60; 0 replays the corpus only), RADIOPT_HARDENING=0
+# (test mode without the hardening phase, for quick local runs only).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -23,6 +29,15 @@ packages=(
   libtinygltf-dev libembree-dev libstb-dev nlohmann-json3-dev
   gnuplot-nox
 )
+# Only the test mode's hardening phase needs these: clang with its sanitizer
+# and libFuzzer runtimes, and llvm-symbolizer for readable stack traces.
+hardening_packages=(clang libclang-rt-14-dev llvm-14)
+hardening="${RADIOPT_HARDENING:-1}"
+sanitize_dir="${RADIOPT_SANITIZE_DIR:-$here/build/sanitize}"
+fuzz_seconds="${RADIOPT_FUZZ_SECONDS:-60}"
+if [ "$mode" = test ] && [ "$hardening" != 0 ]; then
+  packages+=("${hardening_packages[@]}")
+fi
 
 install_missing_packages() {
   local missing=()
@@ -53,6 +68,73 @@ configure_and_build() {
   cmake --build "$dir" -j "$jobs"
 }
 
+# The sanitizer tree: ASan + UBSan on every library, tool and test (no
+# benchmarks), -O1 with line tables only (the cheapest build that still gives
+# file:line stack traces; assertions stay on), clang so that the libFuzzer
+# targets build in the same tree from the same objects.
+configure_and_build_sanitized() {
+  if [ ! -f "$sanitize_dir/build.ninja" ]; then
+    cmake -S "$here" -B "$sanitize_dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+      -DRADIOPT_BUILD_BENCHMARKS=OFF -DRADIOPT_FUZZ=ON >/dev/null
+  fi
+  cmake --build "$sanitize_dir" -j "$jobs"
+}
+
+# Runs each fuzz target for $fuzz_seconds over the committed seeds and
+# regressions (read-only) plus a scratch corpus in the build tree. A crash
+# fails the test command; its input stays in $sanitize_dir/fuzz-artifacts/.
+run_fuzzers() {
+  local pids=() readers=(gltf goals points) failed=0
+  for r in "${readers[@]}"; do
+    local scratch="$sanitize_dir/fuzz-corpus/$r" artifacts="$sanitize_dir/fuzz-artifacts/$r"
+    mkdir -p "$scratch" "$artifacts"
+    local dict="$here/testdata/fuzz/json.dict"
+    [ "$r" = gltf ] && dict="$here/testdata/fuzz/gltf.dict"
+    local dirs=("$scratch" "$here/testdata/fuzz/$r")
+    [ -d "$here/testdata/fuzz/regressions/$r" ] && dirs+=("$here/testdata/fuzz/regressions/$r")
+    "$sanitize_dir/tests/fuzz/fuzz_$r" -max_total_time="$fuzz_seconds" -timeout=25 \
+      -dict="$dict" -artifact_prefix="$artifacts/" -print_final_stats=1 "${dirs[@]}" \
+      >"$sanitize_dir/fuzz-$r.log" 2>&1 &
+    pids+=($!)
+  done
+  # All three at once: on two cores that is ~$fuzz_seconds of wall time.
+  for i in "${!readers[@]}"; do
+    local r="${readers[$i]}"
+    if wait "${pids[$i]}"; then
+      echo "fuzz_$r: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' \
+        "$sanitize_dir/fuzz-$r.log" | grep -o '[0-9]*$') runs in ${fuzz_seconds} s, no crash"
+    else
+      failed=1
+      tail -n 40 "$sanitize_dir/fuzz-$r.log" >&2
+      echo "fuzz_$r: FAILED; the input is kept in $sanitize_dir/fuzz-artifacts/$r/ (log:" \
+        "$sanitize_dir/fuzz-$r.log); add it to testdata/fuzz/regressions/$r/ once fixed" >&2
+    fi
+  done
+  return $failed
+}
+
+run_hardening() {
+  # LeakSanitizer on; the first error aborts (so ctest and the fuzzers see a
+  # crash, not a message in a passing log).
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+  local t0=$SECONDS
+  configure_and_build_sanitized
+  local t1=$SECONDS
+  # Every stage's test binary, the tool tests (on the sanitized tools) and a
+  # replay of the fuzz corpus (label "fuzz"), nothing filtered out.
+  ctest --test-dir "$sanitize_dir" --output-on-failure -j "$jobs"
+  local t2=$SECONDS
+  if [ "$fuzz_seconds" != 0 ]; then
+    run_fuzzers
+  fi
+  local t3=$SECONDS
+  echo "hardening: sanitizer build $((t1 - t0)) s, sanitizer tests $((t2 - t1)) s," \
+    "fuzzing $((t3 - t2)) s"
+}
+
 install_missing_packages
 configure_and_build "$build_dir"
 
@@ -74,6 +156,9 @@ case "$mode" in
     cmake --build "$prefix/consumer" >/dev/null
     "$prefix/consumer/radiopt_consumer" "$here/testdata/analytic/parallel_squares.gltf"
     echo "install test: 1 passed, 0 failed"
+    if [ "$hardening" != 0 ]; then
+      run_hardening
+    fi
     ;;
   *)
     echo "usage: ./setup.sh run|test|build" >&2

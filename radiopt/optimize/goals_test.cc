@@ -156,7 +156,7 @@ TEST(Goals, ImpressionFilesCarryOverridesClassesAndRanges) {
 
   StatusOr<Goals> priv = ReadGoalsFile(kGoalsDir + "/private.json", scene);
   ASSERT_TRUE(priv.ok()) << priv.status();
-  EXPECT_EQ(priv->ObjectiveWeight("private"), 1.0);
+  EXPECT_EQ(priv->ObjectiveWeight("private"), 0.01);
   const ImpressionOverride& o = priv->impressions.at("private");
   EXPECT_FALSE(o.brightness.has_value());
   EXPECT_FALSE(o.non_uniform.has_value());
@@ -166,7 +166,8 @@ TEST(Goals, ImpressionFilesCarryOverridesClassesAndRanges) {
   ASSERT_EQ(priv->constraints.size(), 1u);
   EXPECT_EQ(*priv->constraints[0].spec.min, 100.0);
   EXPECT_EQ(*priv->constraints[0].spec.max, 400.0);
-  EXPECT_EQ(priv->constraints[0].spec.penalty, PenaltyKind::kQuartic);
+  EXPECT_EQ(priv->constraints[0].spec.penalty, PenaltyKind::kQuadratic);
+  EXPECT_EQ(priv->constraints[0].spec.weight, 100.0);
   EXPECT_EQ(priv->constraints[0].label, "DeskTop illuminance mean in [100, 400]");
   EXPECT_TRUE(priv->adaptation_varies);
   EXPECT_GE(priv->variables.size(), 8u);
