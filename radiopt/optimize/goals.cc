@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -26,6 +27,28 @@ std::string Num(double v) {
   os.precision(10);
   os << v;
   return os.str();
+}
+
+// Control characters of user text (keys, names) as escapes, so that a key
+// like "e\nergy" cannot split an error into lines that do not name the file
+// (found by tests/fuzz/goals_fuzzer.cc).
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (const char ch : text) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
 }
 
 std::string Key(const std::string& path, const std::string& key) {
@@ -188,7 +211,7 @@ class GoalsParser {
 
  private:
   void Error(const std::string& path, const std::string& what) {
-    errors_.push_back(context_ + ": " + path + ": " + what);
+    errors_.push_back(context_ + ": " + Printable(path) + ": " + Printable(what));
   }
 
   // Reports every key of `object` not in `known`; true if there was none.

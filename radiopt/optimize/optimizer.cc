@@ -7,7 +7,6 @@
 #include <glog/logging.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -29,22 +28,26 @@ namespace {
 // breaks that and stalls the Wolfe search. The flip side: the chart is flat
 // near the bounds, where the strong Wolfe conditions hold trivially, so a
 // line search must not be allowed to jump there (see ScaledObjective and
-// the step expansion below). Measured on the default scene (energy goals):
-// a tail of 0.1 with identity in between took 47–56 iterations, this chart 29.
+// the step expansion below). The tail scale ½ (logarithmic everywhere) was
+// chosen by measurement on the default scene's energy goals: a tail of 0.1
+// with the identity in between ran variables into the flat tails in one
+// step at large penalty weights (stability_test.cc).
 constexpr double kChartTail = 0.5;
 // Where an entry that starts on (or within this of) a bound starts instead,
 // as a fraction of its range: an interior-point method starts inside, and in
 // the chart an entry very close to its bound would barely move at first.
 constexpr double kInteriorStart = 1e-2;
 
+// Closest approach to a bound: 1 − u must stay representable (and > 0) for
+// the barrier and the chart's slope du/dt to stay non-zero.
+constexpr double kClosestToBound = 1e-12;
+
 double ChartFromUnit(double u) {
+  u = std::clamp(u, kClosestToBound, 1.0 - kClosestToBound);
   if (u < kChartTail) return kChartTail + kChartTail * std::log(u / kChartTail);
   if (u > 1.0 - kChartTail) return 1.0 - kChartTail - kChartTail * std::log((1.0 - u) / kChartTail);
   return u;
 }
-// Closest approach to a bound: 1 − u must stay representable (and > 0) for
-// the barrier and the chart's slope du/dt to stay non-zero.
-constexpr double kClosestToBound = 1e-12;
 double UnitFromChart(double t) {
   static const double t_min = ChartFromUnit(kClosestToBound);
   static const double t_max = ChartFromUnit(1.0 - kClosestToBound);
@@ -55,6 +58,7 @@ double UnitFromChart(double t) {
 }
 // du/dt at u.
 double UnitPerChart(double u) {
+  u = std::clamp(u, kClosestToBound, 1.0 - kClosestToBound);
   if (u < kChartTail) return u / kChartTail;
   if (u > 1.0 - kChartTail) return (1.0 - u) / kChartTail;
   return 1.0;
@@ -161,7 +165,6 @@ class ScaledObjective : public ceres::FirstOrderFunction {
   }
   int NumParameters() const override { return f_->NumParameters(); }
   void set_scale(double scale) { scale_ = scale; }
-  double scale() const { return scale_; }
 
  private:
   SumFunction* f_;
@@ -171,7 +174,7 @@ class ScaledObjective : public ceres::FirstOrderFunction {
 class StageCallback : public ceres::IterationCallback {
  public:
   StageCallback(SumFunction* objective, const double* x, const OptimizerOptions& options,
-                   bool* cancelled)
+                bool* cancelled)
       : objective_(objective), x_(x), options_(options), cancelled_(cancelled) {}
 
   // Where the stage about to run sits in the whole solve.
@@ -185,19 +188,36 @@ class StageCallback : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     // A later stage's iteration 0 is the previous stage's last point.
     if (stage_ > 0 && summary.iteration == 0) return ceres::SOLVER_CONTINUE;
+    const bool go_on = Report(first_iteration_ + summary.iteration, summary.gradient_max_norm,
+                              summary.step_norm, time_offset_s_ + summary.cumulative_time_in_seconds);
+    return go_on ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+
+  // Ceres does not call back for the iteration that meets a tolerance; the
+  // caller reports it here (a no-op when it was reported).
+  void ReportStageEnd(int iteration, double time_s) {
+    if (iteration > last_reported_) Report(iteration, 0.0, 0.0, time_s);
+  }
+
+ private:
+  // Builds the report at x_ (the accepted point) and asks the caller's
+  // callback whether to go on; false also marks the run cancelled.
+  bool Report(int iteration, double gradient_max_norm, double step_norm, double time_s) {
+    last_reported_ = iteration;
     IterationReport report;
-    report.iteration = first_iteration_ + summary.iteration;
+    report.iteration = iteration;
     report.stage = stage_;
     report.barrier_weight = barrier_weight_;
-    report.objective = summary.cost;
-    report.gradient_max_norm = summary.gradient_max_norm;
-    report.step_norm = summary.step_norm;
-    report.time_s = time_offset_s_ + summary.cumulative_time_in_seconds;
+    report.gradient_max_norm = gradient_max_norm;
+    report.step_norm = step_norm;
+    report.time_s = time_s;
     report.x = x_;
-    // Re-evaluate at the accepted point so the term values belong to it (the
-    // lighting state is memoised, so this costs no solve).
+    // Evaluated here, in the caller's units (Ceres sees a scaled cost), so
+    // the term values belong to this point; the lighting state is memoised,
+    // so this costs no solve.
     double cost = 0.0;
     if (objective_->Evaluate(x_, &cost, nullptr)) {
+      report.objective = cost;
       for (size_t t = 0; t < objective_->terms().size(); ++t) {
         report.term_names.push_back(objective_->terms()[t].term->name());
         report.term_values.push_back(objective_->last_values()[t]);
@@ -206,11 +226,8 @@ class StageCallback : public ceres::IterationCallback {
     bool go_on = true;
     if (options_.callback) go_on = options_.callback(report);
     if (options_.cancel && options_.cancel->load()) go_on = false;
-    if (!go_on) {
-      *cancelled_ = true;
-      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-    }
-    return ceres::SOLVER_CONTINUE;
+    if (!go_on) *cancelled_ = true;
+    return go_on;
   }
 
  private:
@@ -220,6 +237,7 @@ class StageCallback : public ceres::IterationCallback {
   bool* cancelled_;
   int stage_ = 0;
   int first_iteration_ = 0;
+  int last_reported_ = -1;
   double time_offset_s_ = 0.0;
   double barrier_weight_ = 0.0;
 };
@@ -227,9 +245,10 @@ class StageCallback : public ceres::IterationCallback {
 // Moves x along the central path when the barrier weight drops from w_old
 // to w_new. An entry held off its bound by the barrier (objective gradient
 // g pushing into the bound, barrier balancing it: w/u ≈ g) sits at
-// u ≈ w/g, so its new place is u·w_new/w_old; left where it was, the first
-// steepest-descent step of the next stage would cross the bound at every
-// step length the line search tries. Entries the barrier does not hold stay.
+// u ≈ w/g, so its new place is u·w_new/w_old; left where it was, it is far
+// from the new stage's central path and that stage's first steepest-descent
+// steps (BFGS restarts with each stage) are spent walking it there. Entries
+// the barrier does not hold stay where they are.
 void FollowCentralPath(SumFunction* objective, const DesignSpace& space, double w_old,
                        double w_new, double* x) {
   std::vector<double> gradient(space.size(), 0.0);
@@ -261,13 +280,16 @@ double AmbientGradientMaxNorm(SumFunction* objective, const double* x) {
   return norm > 0.0 && std::isfinite(norm) ? norm : 1.0;
 }
 
-// The barrier weights of the stages (see optimizer.h); {w} when there is
-// nothing to continue, {} without a barrier.
+// The barrier weights of the stages (see optimizer.h): {w} when w is
+// already at or below the final weight.
 std::vector<double> BarrierSchedule(double initial_weight, const OptimizerOptions& options) {
   std::vector<double> weights = {initial_weight};
-  // The relative slack keeps rounding (1e-4 · 0.1⁴ > 1e-8) from adding a stage.
+  // The relative slack keeps rounding (1e-4 · 0.1⁴ > 1e-8) from adding a
+  // stage or missing the final weight.
   while (weights.back() > options.barrier_final_weight * (1.0 + 1e-9)) {
-    weights.push_back(std::max(weights.back() * options.barrier_reduction, options.barrier_final_weight));
+    const double next = weights.back() * options.barrier_reduction;
+    weights.push_back(next > options.barrier_final_weight * (1.0 + 1e-9) ? next
+                                                                          : options.barrier_final_weight);
   }
   return weights;
 }
@@ -396,6 +418,7 @@ StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& sp
     s.cost_evaluations += ceres_summary.num_cost_evaluations;
     s.gradient_evaluations += ceres_summary.num_gradient_evaluations;
     s.stages = static_cast<int>(stage) + 1;
+    if (!cancelled) callback.ReportStageEnd(iterations, time_s);
     s.final_barrier_weight = barrier >= 0 ? schedule[stage] : 0.0;
     VLOG(1) << "barrier stage " << stage << " weight " << schedule[stage] << ": "
             << ceres_summary.iterations.size() - 1 << " iterations, cost " << ceres_summary.initial_cost

@@ -351,6 +351,56 @@ TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
             << summary.BriefReport() << "\n";
 }
 
+// 5b. Barrier continuation: the weight falls 1e-4 → 1e-6 → 1e-8 stage by
+// stage, iterations are counted across stages, and each weaker barrier lets
+// outputs pushed onto their bounds (by energy alone) sit closer to them —
+// on the central path u ≈ w/(∂f/∂u), a hundred times closer per stage.
+TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model =
+      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0}});
+  ASSERT_NE(model, nullptr);
+  const DesignSpace& space = model->space();
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+  std::vector<int> stages, iterations;
+  std::vector<double> weights;
+  Eigen::VectorXd end_of_first_stage;
+  OptimizerOptions options;
+  options.callback = [&](const IterationReport& it) {
+    stages.push_back(it.stage);
+    iterations.push_back(it.iteration);
+    weights.push_back(it.barrier_weight);
+    if (it.stage == 0) end_of_first_stage = Eigen::Map<const Eigen::VectorXd>(it.x, space.size());
+    return true;
+  };
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(&objective, space, space.InitialPoint(), options, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.stages, 3) << summary.FullReport();
+  EXPECT_EQ(summary.final_barrier_weight, 1e-8);
+  EXPECT_EQ(objective.terms()[1].weight, 1e-8) << "the barrier keeps the last stage's weight";
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.back(), 2);
+  for (size_t k = 1; k < stages.size(); ++k) {
+    EXPECT_GE(stages[k], stages[k - 1]);
+    EXPECT_EQ(iterations[k], iterations[k - 1] + 1) << "iterations count across stages, at " << k << " (stage " << stages[k] << ")";
+    EXPECT_LE(weights[k], weights[k - 1]);
+  }
+  EXPECT_EQ(weights.front(), 1e-4);
+  EXPECT_EQ(weights.back(), 1e-8);
+  ASSERT_EQ(end_of_first_stage.size(), space.size());
+  for (int j = 0; j < space.size(); ++j) {
+    EXPECT_GT((*x)[j], 0.0);
+    EXPECT_LT((*x)[j], 0.1 * end_of_first_stage[j])
+        << space.Describe(space.variable_of_entry(j)) << ": " << end_of_first_stage[j] << " after stage 0, "
+        << (*x)[j] << " at the end\n" << summary.FullReport();
+  }
+  std::cout << "[ numbers  ] after stage 0: " << end_of_first_stage.transpose() << "; final: " << x->transpose()
+            << "; " << summary.BriefReport() << "\n";
+}
+
 // 6. Emissions and fluxes only: the lighting is affine in x, so after
 // set-up no radiosity or influence solve runs, however many iterations.
 TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
