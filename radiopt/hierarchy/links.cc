@@ -158,9 +158,9 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
           }
         }
         // An isotropic light sends exactly I·Ω lumens onto the element; the
-        // quadrature only estimates the visible fraction. So a closed room
-        // receives exactly the light's flux, whatever the element sizes
-        // (with the quadrature alone a 2 m box lost 1–3 % of a point light).
+        // quadrature only estimates the visible fraction. So the direct light
+        // of a closed room adds up to the light's flux exactly, whatever the
+        // element sizes, instead of to the quadrature's estimate of it.
         const double solid_angle = TriangleSolidAngle(light.position_m, e.triangle);
         if (light.type == LightType::kPoint && unshadowed_value > 0.0) {
           value = (value / unshadowed_value) * (light.IntensityCd(1.0) / flux) * solid_angle / e.area_m2;

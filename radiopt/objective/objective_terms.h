@@ -323,9 +323,10 @@ class ConstraintTerm : public ObjectiveTerm {
 // its bound can still be evaluated and reported. The cap must sit far below
 // any point the optimiser visits: a variable below it would feel no barrier
 // and sink further (with ε = 1e-9 one reached 1e-77). Evaluate returns false when
-// any u_j < 0 or > 1, so that Ceres shortens the step: no variable ever
-// leaves its bounds. Dimensionless; the caller sets its weight (goals
-// default 1e-4). ∂f/∂u_j = −1/u_j + 1/(1 − u_j).
+// any u_j < 0 or > 1 (the optimiser's chart never proposes such a point; the
+// check guards every other caller). Dimensionless; the caller sets its
+// weight, which the optimiser lowers stage by stage (goals: 1e-4 → 1e-8).
+// ∂f/∂u_j = −1/u_j + 1/(1 − u_j).
 class BarrierTerm : public ObjectiveTerm {
  public:
   explicit BarrierTerm(double epsilon = 1e-100) : epsilon_(epsilon) {}
