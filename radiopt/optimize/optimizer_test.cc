@@ -4,6 +4,7 @@
 #include "radiopt/optimize/optimizer.h"
 
 #include "radiopt/hierarchy/analytic_form_factors.h"
+#include "radiopt/optimize/internal/test_model.h"
 #include "radiopt/optimize/internal/unit_interval_search.h"
 
 #include <gtest/gtest.h>
@@ -31,27 +32,8 @@ namespace {
 
 // Coarse refinement: these tests check the optimiser, not the solver, and
 // must run in seconds on a loaded machine.
-RadiosityOptions CoarseOptions() {
-  RadiosityOptions options;
-  options.refinement.bf_threshold_relative = 1e-3;
-  options.refinement.min_element_area_m2 = 1e-2;
-  return options;
-}
-
-std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs,
-                                         const RadiosityOptions& radiosity = CoarseOptions()) {
-  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, radiosity, nullptr);
-  EXPECT_TRUE(solution.ok()) << solution.status();
-  if (!solution.ok()) return nullptr;
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
-  EXPECT_TRUE(space.ok()) << space.status();
-  if (!space.ok()) return nullptr;
-  StatusOr<std::unique_ptr<LightingModel>> model = LightingModel::Create(
-      std::move(solution).value(), std::move(space).value(), LightingModelOptions());
-  EXPECT_TRUE(model.ok()) << model.status();
-  if (!model.ok()) return nullptr;
-  return std::move(model).value();
-}
+using testing_internal::CoarseRadiosityOptions;
+using testing_internal::MakeCoarseTestModel;
 
 std::shared_ptr<ConstraintTerm> MakeConstraint(const Scene& scene, ConstraintSpec spec) {
   StatusOr<std::shared_ptr<ConstraintTerm>> term = ConstraintTerm::Create(scene, std::move(spec));
@@ -107,7 +89,7 @@ TEST(Optimizer, EmitterExitanceForATargetIlluminanceMatchesHowell) {
   const double expected_exitance = target_lux / form_factor;
 
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Emitter"), 0.0, 1000.0}});
+      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Emitter"), 0.0, 1000.0}});
   ASSERT_NE(model, nullptr);
   ConstraintSpec spec;
   spec.surfaces = {scene.FindSurface("Receiver")};
@@ -155,7 +137,7 @@ TEST(Optimizer, SpotAimedAtAnOffAxisTargetPointsAtIt) {
   const Scene& scene = *built;
 
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kDirection, scene.FindLight("Spot")}});
+      MakeCoarseTestModel(scene, {{VariableKind::kDirection, scene.FindLight("Spot")}});
   ASSERT_NE(model, nullptr);
   // Aimed at it, the target gets I0 cos θ_r / r² ≈ 3342 × 0.80 / 14 ≈ 190
   // lx: a minimum of 1000 lx is never met, so its penalty keeps pulling
@@ -189,7 +171,7 @@ TEST(Optimizer, SpotAimedAtAnOffAxisTargetPointsAtIt) {
 TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
   const double known_reflectance = 0.5;
   const Scene reference = SmallRoom(known_reflectance);
-  StatusOr<RadiositySolution> solved = SolveRadiosity(reference, CoarseOptions(), nullptr);
+  StatusOr<RadiositySolution> solved = SolveRadiosity(reference, CoarseRadiosityOptions(), nullptr);
   ASSERT_TRUE(solved.ok()) << solved.status();
   const double target = ComputeSurfaceStatistics(*solved)[reference.FindSurface("WallX0")]
                             .mean_radiosity_lm_per_m2;
@@ -198,7 +180,7 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
   const Scene scene = SmallRoom(0.2);
   const int wall = scene.FindSurface("WallX0");
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kReflectance, wall, 0.05, 0.95}});
+      MakeCoarseTestModel(scene, {{VariableKind::kReflectance, wall, 0.05, 0.95}});
   ASSERT_NE(model, nullptr);
   ConstraintSpec spec;
   spec.surfaces = {wall};
@@ -234,7 +216,7 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
   const int lamp = scene.FindLight("Lamp");
   const double upper_lm = 5000.0;
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, lamp, 0.0, upper_lm}});
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, lamp, 0.0, upper_lm}});
   ASSERT_NE(model, nullptr);
   const int desk = scene.FindSurface("Desk");
   // Desk illuminance per lumen of the lamp (the panel adds a constant).
@@ -303,7 +285,7 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
 TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
   const Scene scene = SmallRoom(0.6);
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
                         {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
                         {VariableKind::kFlux, scene.FindLight("Spot"), 100.0, 2000.0}});
   ASSERT_NE(model, nullptr);
@@ -358,7 +340,7 @@ TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
 TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
   const Scene scene = SmallRoom(0.6);
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
                         {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0}});
   ASSERT_NE(model, nullptr);
   const DesignSpace& space = model->space();
@@ -407,7 +389,7 @@ TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
   const Scene scene = SmallRoom(0.6);
   auto run = [&](std::vector<VariableSpec> specs, int max_iterations, LightingCounters* counters,
                  OptimizerSummary* summary) {
-    std::unique_ptr<LightingModel> model = MakeModel(scene, std::move(specs));
+    std::unique_ptr<LightingModel> model = MakeCoarseTestModel(scene, std::move(specs));
     ASSERT_NE(model, nullptr);
     ConstraintSpec spec;
     spec.surfaces = {scene.FindSurface("Desk")};
@@ -460,7 +442,7 @@ TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
 TEST(Optimizer, CancelStopsAtTheNextIterationWithAFeasibleDesign) {
   const Scene scene = SmallRoom(0.6);
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
                         {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
                         {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   ASSERT_NE(model, nullptr);

@@ -18,11 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "radiopt/base/internal/test_numbers.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
 #include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/internal/test_model.h"
 #include "radiopt/optimize/internal/unit_interval_search.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/perception/brightness.h"
@@ -35,29 +37,8 @@ namespace {
 // its normalised violation is at most 1 %.
 constexpr double kSatisfiedViolation = 0.01;
 
-class Numbers {
- public:
-  explicit Numbers(std::string label) : label_(std::move(label)) {}
-  ~Numbers() { std::cout << "[ numbers  ] " << label_ << ":" << line_.str() << "\n"; }
-  void Add(const std::string& key, double value) {
-    std::ostringstream v;
-    v.precision(6);
-    v << value;
-    ::testing::Test::RecordProperty(key, v.str());
-    line_ << " " << key << "=" << v.str();
-  }
-
- private:
-  std::string label_;
-  std::ostringstream line_;
-};
-
-RadiosityOptions CoarseOptions() {
-  RadiosityOptions options;
-  options.refinement.bf_threshold_relative = 1e-3;
-  options.refinement.min_element_area_m2 = 1e-2;
-  return options;
-}
+using testing_internal::MakeCoarseTestModel;
+using testing_internal::Numbers;
 
 // A closed 4 × 2.5 × 3 m room with a desk, an emissive ceiling panel, a
 // point lamp and a spot, with the given outputs.
@@ -82,19 +63,6 @@ Scene Room(double panel_luminance_cd_per_m2, double lamp_lm, double spot_lm) {
   return *std::move(scene);
 }
 
-std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
-  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, CoarseOptions(), nullptr);
-  EXPECT_TRUE(solution.ok()) << solution.status();
-  if (!solution.ok()) return nullptr;
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
-  EXPECT_TRUE(space.ok()) << space.status();
-  if (!space.ok()) return nullptr;
-  StatusOr<std::unique_ptr<LightingModel>> model = LightingModel::Create(
-      std::move(solution).value(), std::move(space).value(), LightingModelOptions());
-  EXPECT_TRUE(model.ok()) << model.status();
-  if (!model.ok()) return nullptr;
-  return std::move(model).value();
-}
 
 std::shared_ptr<ConstraintTerm> DeskGoal(const Scene& scene, std::optional<double> min_lux,
                                          std::optional<double> max_lux, double weight = 1.0) {
@@ -178,7 +146,7 @@ OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space
 TEST(StabilityConflict, ContradictoryGoalsGiveTheCompromiseAndReportBothUnmet) {
   const Scene scene = Room(0.0, 1000.0, 0.0);  // The lamp alone lights the desk.
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 20000.0}});
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 20000.0}});
   ASSERT_NE(model, nullptr);
   std::shared_ptr<ConstraintTerm> at_least = DeskGoal(scene, 500.0, std::nullopt);
   std::shared_ptr<ConstraintTerm> at_most = DeskGoal(scene, std::nullopt, 200.0);
@@ -219,7 +187,7 @@ TEST(StabilityConflict, ContradictoryGoalsGiveTheCompromiseAndReportBothUnmet) {
 TEST(StabilityConflict, GoalOutOfReachStopsAtTheBoundAndIsReportedUnmet) {
   const Scene scene = Room(0.0, 100.0, 0.0);
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 500.0}});
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 500.0}});
   ASSERT_NE(model, nullptr);
   std::shared_ptr<ConstraintTerm> goal = DeskGoal(scene, 500.0, std::nullopt);
   ASSERT_NE(goal, nullptr);
@@ -257,7 +225,7 @@ TEST(StabilityWeights, FromOneMillionthToOneMillionTheSolutionMovesMonotonically
   const Scene scene = Room(300.0, 1000.0, 800.0);
   const double upper_lm = 5000.0, energy_weight = 1e-4;
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, upper_lm}});
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, upper_lm}});
   ASSERT_NE(model, nullptr);
   std::shared_ptr<ConstraintTerm> probe = DeskGoal(scene, 1.0, std::nullopt);
   const Affine desk = DeskResponse(model.get(), *probe);
@@ -314,7 +282,7 @@ TEST(StabilityWeights, OneHundredMillionStaysFiniteInsideTheBoundsAndMeetsTheGoa
   const Scene scene = Room(300.0, 1000.0, 800.0);
   const double upper_lm = 5000.0, energy_weight = 1e-4, weight = 1e8;
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, upper_lm}});
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, upper_lm}});
   ASSERT_NE(model, nullptr);
   std::shared_ptr<ConstraintTerm> probe = DeskGoal(scene, 1.0, std::nullopt);
   const Affine desk = DeskResponse(model.get(), *probe);
@@ -353,7 +321,7 @@ TEST(StabilityStart, VariableStartingOnItsBoundLeavesItOrStaysAsTheGoalsSay) {
   const Scene scene = Room(300.0, 1000.0, 800.0);
   for (bool pull_up : {true, false}) {
     std::unique_ptr<LightingModel> model =
-        MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 1000.0, 5000.0}});
+        MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 1000.0, 5000.0}});
     ASSERT_NE(model, nullptr);
     // DesignSpace may nudge an initial value off its bound; start exactly on it.
     const Eigen::VectorXd on_bound = Eigen::VectorXd::Zero(1);
@@ -391,7 +359,7 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
       {VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
       {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
       {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}};
-  std::unique_ptr<LightingModel> model = MakeModel(scene, specs);
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(scene, specs);
   ASSERT_NE(model, nullptr);
   // The scene's values are all 0; DesignSpace may nudge them inside the
   // bounds, so the black start is given explicitly.

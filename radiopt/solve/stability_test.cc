@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "radiopt/base/internal/test_numbers.h"
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/calculation_points.h"
@@ -28,24 +29,7 @@
 namespace radiopt {
 namespace {
 
-// Collects "key value" pairs, records each as a test property and prints
-// them on one line when it goes out of scope.
-class Numbers {
- public:
-  explicit Numbers(std::string label) : label_(std::move(label)) {}
-  ~Numbers() { std::cout << "[ numbers  ] " << label_ << ":" << line_.str() << "\n"; }
-  void Add(const std::string& key, double value) {
-    std::ostringstream v;
-    v.precision(6);
-    v << value;
-    ::testing::Test::RecordProperty(key, v.str());
-    line_ << " " << key << "=" << v.str();
-  }
-
- private:
-  std::string label_;
-  std::ostringstream line_;
-};
+using testing_internal::Numbers;
 
 // What RefinementOptions (links.h) documents for its default
 // bf_threshold_relative of 1e-4: surface means within about 2 % of a dense
