@@ -11,7 +11,9 @@
 #
 # Environment: RADIOPT_BUILD_DIR (default build/release), RADIOPT_JOBS,
 # RADIOPT_SANITIZE_DIR (default build/sanitize), RADIOPT_FUZZ_SECONDS (per
-# fuzz target, default 60; 0 replays the corpus only), RADIOPT_HARDENING=0
+# fuzz target, default 60; 0 replays the corpus only), RADIOPT_FUZZ_SEED
+# (libFuzzer's -seed, default 1 so that a run repeats exactly what an
+# earlier run on the same commit did; 0 = a random seed), RADIOPT_HARDENING=0
 # (test mode without the hardening phase, for quick local runs only).
 set -euo pipefail
 
@@ -35,6 +37,7 @@ hardening_packages=(clang libclang-rt-14-dev llvm-14)
 hardening="${RADIOPT_HARDENING:-1}"
 sanitize_dir="${RADIOPT_SANITIZE_DIR:-$here/build/sanitize}"
 fuzz_seconds="${RADIOPT_FUZZ_SECONDS:-60}"
+fuzz_seed="${RADIOPT_FUZZ_SEED:-1}"
 if [ "$mode" = test ] && [ "$hardening" != 0 ]; then
   packages+=("${hardening_packages[@]}")
 fi
@@ -84,6 +87,9 @@ configure_and_build_sanitized() {
 # Runs each fuzz target for $fuzz_seconds over the committed seeds and
 # regressions (read-only) plus a scratch corpus in the build tree. A crash
 # fails the test command; its input stays in $sanitize_dir/fuzz-artifacts/.
+# The fixed seed makes the test command's fuzzing a repeatable check (the
+# same inputs in the same order on every machine, as far as time allows);
+# exploring is a longer run with RADIOPT_FUZZ_SEED=0 (README "Hardening").
 run_fuzzers() {
   local pids=() readers=(gltf goals points) failed=0
   for r in "${readers[@]}"; do
@@ -93,7 +99,7 @@ run_fuzzers() {
     [ "$r" = gltf ] && dict="$here/testdata/fuzz/gltf.dict"
     local dirs=("$scratch" "$here/testdata/fuzz/$r")
     [ -d "$here/testdata/fuzz/regressions/$r" ] && dirs+=("$here/testdata/fuzz/regressions/$r")
-    "$sanitize_dir/tests/fuzz/fuzz_$r" -max_total_time="$fuzz_seconds" -timeout=25 \
+    "$sanitize_dir/tests/fuzz/fuzz_$r" -max_total_time="$fuzz_seconds" -seed="$fuzz_seed" -timeout=25 \
       -dict="$dict" -artifact_prefix="$artifacts/" -print_final_stats=1 "${dirs[@]}" \
       >"$sanitize_dir/fuzz-$r.log" 2>&1 &
     pids+=($!)

@@ -39,6 +39,8 @@ DEFINE_int32(quadrature_points, 3, "Receiver quadrature points per form factor; 
 DEFINE_double(tolerance, 1e-7, "Relative residual of the linear solve; in (0, 1).");
 DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linking; 0..100.");
 DEFINE_bool(normalize_rows, true, "Normalise each leaf's row sum to its exact unoccluded value.");
+DEFINE_bool(balance_columns, true,
+            "Balance the transport's columns to its rows (energy conservation).");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
 DEFINE_bool(quiet, false, "No progress output (refinement passes, final solve).");
@@ -78,6 +80,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
   if (FLAGS_image_height < 16 || FLAGS_image_height > 8192)
     return fail("--image_height=" + std::to_string(FLAGS_image_height) + " must be in 16..8192");
   options->normalize_rows = FLAGS_normalize_rows;
+  options->balance_columns = FLAGS_balance_columns;
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
   options->refinement.visibility.samples = FLAGS_visibility_samples;

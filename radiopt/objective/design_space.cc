@@ -5,6 +5,8 @@
 #include <set>
 #include <sstream>
 
+#include "radiopt/base/error_list.h"
+
 namespace radiopt {
 
 namespace {
@@ -49,7 +51,7 @@ bool ParseVariableKind(const std::string& text, VariableKind* kind) {
 StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<VariableSpec> variables) {
   DesignSpace space;
   space.scene_ = scene;
-  std::vector<std::string> errors;
+  ErrorList errors("");
   std::set<std::pair<int, int>> seen;
   const int surfaces = static_cast<int>(scene.surfaces.size());
   const int lights = static_cast<int>(scene.lights.size());
@@ -68,46 +70,42 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
       where << " of " << (surface_kind ? "surface '" + scene.surfaces[spec.target].name + "'"
                                       : "light '" + scene.lights[spec.target].name + "'");
     }
-    where << "): ";
+    where << ")";
     if (spec.target < 0 || spec.target >= limit) {
-      errors.push_back(where.str() + "target " + std::to_string(spec.target) + " is not a " +
+      errors.Add(where.str(), "target " + std::to_string(spec.target) + " is not a " +
                        (surface_kind ? "surface" : "light") + " of the scene");
       continue;
     }
     if (!seen.insert({static_cast<int>(spec.kind), spec.target}).second) {
-      errors.push_back(where.str() + "the same parameter is freed twice");
+      errors.Add(where.str(), "the same parameter is freed twice");
       continue;
     }
     if ((spec.kind == VariableKind::kDirection || spec.kind == VariableKind::kExponent) &&
         scene.lights[spec.target].type != LightType::kSpot) {
-      errors.push_back(where.str() + "light '" + scene.lights[spec.target].name +
+      errors.Add(where.str(), "light '" + scene.lights[spec.target].name +
                        "' is not a spot light");
       continue;
     }
     if (spec.kind == VariableKind::kDirection) continue;
     if (!std::isfinite(spec.lower) || !std::isfinite(spec.upper) || !(spec.lower < spec.upper)) {
-      errors.push_back(where.str() + "bounds [" + std::to_string(spec.lower) + ", " +
+      errors.Add(where.str(), "bounds [" + std::to_string(spec.lower) + ", " +
                        std::to_string(spec.upper) + "] need lower < upper, both finite");
       continue;
     }
     if (spec.lower < 0.0) {
-      errors.push_back(where.str() + "lower bound " + std::to_string(spec.lower) + " must be >= 0");
+      errors.Add(where.str(), "lower bound " + std::to_string(spec.lower) + " must be >= 0");
       continue;
     }
     if (spec.kind == VariableKind::kReflectance) {
       const double peak = space.reflectance_chroma_[spec.target].maxCoeff();
       if (!(spec.lower > 0.0) || !(spec.upper < 1.0) || spec.upper * peak > 1.0) {
-        errors.push_back(where.str() + "reflectance bounds must lie within (0, 1) and keep every "
+        errors.Add(where.str(), "reflectance bounds must lie within (0, 1) and keep every "
                          "channel <= 1 (upper <= " + std::to_string(1.0 / peak) + " here)");
         continue;
       }
     }
   }
-  if (!errors.empty()) {
-    std::string message;
-    for (size_t i = 0; i < errors.size(); ++i) message += (i ? "\n" : "") + errors[i];
-    return InvalidArgumentError(message);
-  }
+  if (!errors.empty()) return errors.ToStatus();
   space.variables_ = std::move(variables);
   std::vector<double> initial;
   for (size_t v = 0; v < space.variables_.size(); ++v) {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <utility>
 
+#include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
 
 namespace radiopt {
@@ -27,28 +28,6 @@ std::string Num(double v) {
   os.precision(10);
   os << v;
   return os.str();
-}
-
-// Control characters of user text (keys, names) as escapes, so that a key
-// like "e\nergy" cannot split an error into lines that do not name the file
-// (found by tests/fuzz/goals_fuzzer.cc).
-std::string Printable(const std::string& text) {
-  std::string out;
-  for (const char ch : text) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out;
 }
 
 std::string Key(const std::string& path, const std::string& key) {
@@ -157,7 +136,7 @@ const std::pair<const char*, PenaltyKind> kPenalties[] = {{"quadratic", PenaltyK
 class GoalsParser {
  public:
   GoalsParser(std::string context, const Scene& scene)
-      : context_(std::move(context)), scene_(scene) {
+      : context_(std::move(context)), scene_(scene), errors_(context_) {
     for (const Surface& s : scene.surfaces) surface_names_.push_back(s.name);
     for (const Light& l : scene.lights) light_names_.push_back(l.name);
   }
@@ -170,11 +149,13 @@ class GoalsParser {
       // Not only parse_error: a number too large for a double ("1e400") is
       // an out_of_range, which escaped and terminated the tool (found by
       // tests/fuzz/goals_fuzzer.cc).
-      return InvalidArgumentError(context_ + ": invalid JSON (" + e.what() + ")");
+      errors_.AddFileLevel(std::string("invalid JSON (") + e.what() + ")");
+      return errors_.ToStatus();
     }
-    if (!root.is_object())
-      return InvalidArgumentError(context_ + ": the top level must be a JSON object (got " +
-                                  Describe(root) + ")");
+    if (!root.is_object()) {
+      errors_.AddFileLevel("the top level must be a JSON object (got " + Describe(root) + ")");
+      return errors_.ToStatus();
+    }
     CheckKeys(root, "",
               {"description", "variables", "objective", "impressions", "classes", "constraints",
                "solver"});
@@ -197,21 +178,18 @@ class GoalsParser {
       bool any = !goals_.constraints.empty();
       for (const auto& [term, weight] : goals_.objective_weights) any |= weight != 0.0;
       if (!any)
-        errors_.push_back(context_ +
-                          ": nothing to minimise: every objective weight is 0 and there are no "
-                          "constraints");
+        errors_.AddFileLevel(
+            "nothing to minimise: every objective weight is 0 and there are no constraints");
     }
-    if (!errors_.empty()) {
-      std::string message;
-      for (size_t i = 0; i < errors_.size(); ++i) message += (i ? "\n" : "") + errors_[i];
-      return InvalidArgumentError(message);
-    }
+    if (!errors_.empty()) return errors_.ToStatus();
     return std::move(goals_);
   }
 
  private:
   void Error(const std::string& path, const std::string& what) {
-    errors_.push_back(context_ + ": " + Printable(path) + ": " + Printable(what));
+    // Keys are user text: a key like "e\nergy" must not split the message
+    // into lines that do not name the file (found by the goals fuzzer).
+    errors_.Add(path, what);
   }
 
   // Reports every key of `object` not in `known`; true if there was none.
@@ -718,7 +696,7 @@ class GoalsParser {
   std::string context_;
   const Scene& scene_;
   std::vector<std::string> surface_names_, light_names_;
-  std::vector<std::string> errors_;
+  ErrorList errors_;
   std::vector<std::string> variable_paths_;  // Parallel to goals_.variables.
   Goals goals_;
 };

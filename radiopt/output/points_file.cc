@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
 
 namespace radiopt {
@@ -24,40 +25,43 @@ bool ReadVec3(const json& j, Vec3* out) {
 
 StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
                                                     const std::string& context) {
+  ErrorList errors(context);
   json root = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (root.is_discarded()) return InvalidArgumentError(context + ": not valid JSON");
-  if (!root.is_object()) return InvalidArgumentError(context + ": top level must be an object");
-  for (auto it = root.begin(); it != root.end(); ++it)
+  if (root.is_discarded()) errors.AddFileLevel("not valid JSON");
+  if (!root.is_discarded() && !root.is_object()) errors.AddFileLevel("top level must be an object");
+  if (!errors.empty()) return errors.ToStatus();
+  for (auto it = root.begin(); it != root.end(); ++it) {
     if (it.key() != "points")
-      return InvalidArgumentError(context + ": unknown key '" + it.key() + "' (expected 'points')");
+      errors.AddFileLevel("unknown key '" + it.key() + "' (expected 'points')");
+  }
   if (!root.contains("points") || !root["points"].is_array())
-    return InvalidArgumentError(context + ": 'points' must be an array");
+    errors.AddFileLevel("'points' must be an array");
+  if (!errors.empty()) return errors.ToStatus();
   std::vector<CalculationPoint> points;
-  std::vector<std::string> errors;
   const json& list = root["points"];
   for (size_t i = 0; i < list.size(); ++i) {
-    const std::string where = context + ": points[" + std::to_string(i) + "]";
+    const std::string where = "points[" + std::to_string(i) + "]";
     const json& p = list[i];
     if (!p.is_object()) {
-      errors.push_back(where + ": must be an object");
+      errors.Add(where, "must be an object");
       continue;
     }
     CalculationPoint point;
     bool ok = true;
     for (auto it = p.begin(); it != p.end(); ++it) {
       if (it.key() != "name" && it.key() != "position" && it.key() != "normal") {
-        errors.push_back(where + ": unknown key '" + it.key() + "'");
+        errors.Add(where, "unknown key '" + it.key() + "'");
         ok = false;
       }
     }
     if (!p.contains("name") || !p["name"].is_string() || p["name"].get<std::string>().empty()) {
-      errors.push_back(where + ": 'name' must be a non-empty string");
+      errors.Add(where, "'name' must be a non-empty string");
       ok = false;
     } else {
       point.name = p["name"].get<std::string>();
     }
     if (!p.contains("position") || !ReadVec3(p["position"], &point.position_m)) {
-      errors.push_back(where + ": 'position' must be an array of 3 finite numbers (metres)");
+      errors.Add(where, "'position' must be an array of 3 finite numbers (metres)");
       ok = false;
     }
     Vec3 normal;
@@ -65,18 +69,14 @@ StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
     // normal then came out as zero (found by tests/fuzz/points_fuzzer.cc).
     if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) ||
         !(normal.stableNorm() > 0.0)) {
-      errors.push_back(where + ": 'normal' must be an array of 3 finite numbers, not all zero");
+      errors.Add(where, "'normal' must be an array of 3 finite numbers, not all zero");
       ok = false;
     } else {
       point.normal = normal.stableNormalized();
     }
     if (ok) points.push_back(point);
   }
-  if (!errors.empty()) {
-    std::string message;
-    for (size_t i = 0; i < errors.size(); ++i) message += (i ? "\n" : "") + errors[i];
-    return InvalidArgumentError(message);
-  }
+  if (!errors.empty()) return errors.ToStatus();
   return points;
 }
 

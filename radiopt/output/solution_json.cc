@@ -48,6 +48,7 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
                     {"outcome", ToString(summary.outcome)},
                     {"relative_residual", summary.relative_residual},
                     {"rows_normalized", summary.rows_normalized},
+                    {"columns_balanced", summary.columns_balanced},
                     {"time_s",
                      {{"setup", summary.setup_time_s},
                       {"lights", summary.light_time_s},

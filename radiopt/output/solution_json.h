@@ -8,7 +8,7 @@
 //    "totals":   {"emitted_flux_lm", "absorbed_flux_lm", "elements", "leaves",
 //                 "links", "light_links", "sweeps", "solver_iterations",
 //                 "refinement_passes", "channels", "outcome",
-//                 "relative_residual", "rows_normalized",
+//                 "relative_residual", "rows_normalized", "columns_balanced",
 //                 "time_s": {"setup", "lights", "refine", "solve", "total"}}}
 // Photometric values are Y of linear RGB.
 #ifndef RADIOPT_OUTPUT_SOLUTION_JSON_H_

@@ -18,6 +18,8 @@
 #include <utility>
 #include <vector>
 
+#include "radiopt/base/error_list.h"
+
 namespace radiopt {
 namespace {
 
@@ -48,36 +50,17 @@ std::string Label(const char* kind, size_t index, const std::string& name) {
   return s;
 }
 
-// Every problem found in one file; the reader fails once with all of them.
-class Problems {
+// Every problem found in one file; the reader fails once with all of them,
+// NotFound when an external buffer file is missing.
+class Problems : public ErrorList {
  public:
-  explicit Problems(std::string path) : path_(std::move(path)) {}
-  void Add(const std::string& where, const std::string& what) {
-    lines_.push_back(path_ + ": " + where + ": " + what);
-  }
-  void AddFileLevel(const std::string& what) { lines_.push_back(path_ + ": " + what); }
+  using ErrorList::ErrorList;
   void MarkNotFound() { not_found_ = true; }
-  bool empty() const { return lines_.empty(); }
-
-  // Appends the lines of an error from ValidateScene, which already carry the
-  // path prefix.
-  void Merge(const Status& status) {
-    if (status.ok()) return;
-    std::istringstream in(status.message());
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) lines_.push_back(line);
-  }
-
   Status ToStatus() const {
-    if (lines_.empty()) return OkStatus();
-    std::string message;
-    for (size_t i = 0; i < lines_.size(); ++i) message += (i ? "\n" : "") + lines_[i];
-    return not_found_ ? NotFoundError(message) : InvalidArgumentError(message);
+    return ErrorList::ToStatus(not_found_ ? StatusCode::kNotFound : StatusCode::kInvalidArgument);
   }
 
  private:
-  std::string path_;
-  std::vector<std::string> lines_;
   bool not_found_ = false;
 };
 
@@ -1075,7 +1058,7 @@ StatusOr<Scene> ReadGltfScene(const std::string& path, const GltfReadOptions& op
   Scene scene = Reader(model, options, &problems).Read();
   // ValidateScene's checks (names unique, reflectance in [0, 1], finite
   // vertices, positive areas, ...) join the reader's own into one error.
-  problems.Merge(ValidateScene(scene, path));
+  problems.AddLinesOf(ValidateScene(scene, path));
   RADIOPT_RETURN_IF_ERROR(problems.ToStatus());
   return scene;
 }

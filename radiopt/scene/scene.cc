@@ -4,6 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "radiopt/base/error_list.h"
+
 namespace radiopt {
 
 double Surface::AreaM2() const {
@@ -87,25 +89,6 @@ std::string Describe(const std::string& source, const std::string& kind, size_t 
   os << kind << " " << index << " '" << name << "'";
   return os.str();
 }
-
-// Collects messages, each prefixed by the context; fails once at the end.
-class ErrorList {
- public:
-  explicit ErrorList(std::string context) : context_(std::move(context)) {}
-  void Add(const std::string& where, const std::string& what) {
-    errors_.push_back(context_ + ": " + where + ": " + what);
-  }
-  Status ToStatus() const {
-    if (errors_.empty()) return OkStatus();
-    std::string message;
-    for (size_t i = 0; i < errors_.size(); ++i) message += (i ? "\n" : "") + errors_[i];
-    return InvalidArgumentError(message);
-  }
-
- private:
-  std::string context_;
-  std::vector<std::string> errors_;
-};
 
 constexpr double kMinTriangleAreaM2 = 1e-12;
 constexpr double kUnitTolerance = 1e-6;

@@ -137,6 +137,8 @@ std::string RadiositySummary::FullReport() const {
      << "sweeps              " << sweeps << "\n"
      << "relative residual   " << relative_residual << "\n"
      << "rows normalized     " << (rows_normalized ? "yes" : "no") << "\n"
+     << "columns balanced    " << (columns_balanced ? "yes" : "no") << " (" << balance_iterations
+     << " iterations, error " << balance_error << ")\n"
      << "setup time s        " << setup_time_s << "\n"
      << "light time s        " << light_time_s << "\n"
      << "refine time s       " << refine_time_s << "\n"
@@ -361,7 +363,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   auto final_start = std::chrono::steady_clock::now();
   solution.transport_ = std::make_shared<TransportOperator>(
       *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,
-      options.threads);
+      options.threads, options.balance_columns);
   refine_time += SecondsSince(final_start);
   auto solve_start = std::chrono::steady_clock::now();
   if (options.progress)
@@ -386,6 +388,9 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   s.light_links = static_cast<int64_t>(solution.light_links_.size());
   s.visibility_tests = r.visibility_tests;
   s.rows_normalized = normalize;
+  s.columns_balanced = solution.transport_->balanced();
+  s.balance_iterations = solution.transport_->balance_iterations();
+  s.balance_error = solution.transport_->balance_error();
   s.light_time_s = r.light_time_s;
   s.refine_time_s = refine_time;
   s.solve_time_s = solve_time;

@@ -55,6 +55,11 @@ struct RadiosityOptions {
   // Scale each leaf's gathered light to its exact unoccluded row sum
   // (TransportOperator); keeps highly reflective rooms accurate.
   bool normalize_rows = true;
+  // Then scale rows and sources so that every leaf also sends exactly what
+  // it sees (TransportOperator, "Column balancing"): energy is conserved to
+  // the linear solve's tolerance whatever the refinement, where visibility
+  // is reciprocal (summary.columns_balanced says whether it was applied).
+  bool balance_columns = true;
   // Worker threads for refinement and gathering, >= 1 (results do not
   // depend on it).
   int threads = 1;
@@ -84,6 +89,9 @@ struct RadiositySummary {
   int sweeps = 0;                // Transport applications, all channels, all passes.
   double relative_residual = -1.0;  // Final solve, worst channel.
   bool rows_normalized = false;
+  bool columns_balanced = false;    // Asked for and converged (TransportOperator).
+  int balance_iterations = 0;       // Sinkhorn iterations of the final operator.
+  double balance_error = 0.0;       // Worst relative column-sum error they reached.
   double setup_time_s = -1.0;       // Ray-caster build.
   double light_time_s = -1.0;       // Light links.
   double refine_time_s = -1.0;      // Element links (form factors + visibility).

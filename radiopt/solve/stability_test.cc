@@ -23,6 +23,7 @@
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
@@ -93,20 +94,6 @@ std::vector<Triangle> GridQuad(const Vec3& o, const Vec3& u, const Vec3& v, int 
 
 // The six inward faces of the box [0, size] as parallelograms (origin, u, v
 // with u × v pointing into the box).
-struct Face {
-  std::string name;
-  Vec3 o, u, v;
-};
-std::vector<Face> InwardBoxFaces(const Vec3& size) {
-  const double x = size.x(), y = size.y(), z = size.z();
-  return {{"Floor", Vec3(0, 0, 0), Vec3(0, 0, z), Vec3(x, 0, 0)},
-          {"Ceiling", Vec3(0, y, 0), Vec3(x, 0, 0), Vec3(0, 0, z)},
-          {"WallX0", Vec3(0, 0, 0), Vec3(0, y, 0), Vec3(0, 0, z)},
-          {"WallX1", Vec3(x, 0, 0), Vec3(0, 0, z), Vec3(0, y, 0)},
-          {"WallZ0", Vec3(0, 0, 0), Vec3(x, 0, 0), Vec3(0, y, 0)},
-          {"WallZ1", Vec3(0, 0, z), Vec3(0, y, 0), Vec3(x, 0, 0)}};
-}
-
 // Σ A (1 − ρ) H over the named surfaces' leaves (all when `names` is
 // empty), from the per-surface statistics: flux absorbed, lm.
 double AbsorbedBy(const RadiositySolution& solution, const std::vector<std::string>& skip) {
@@ -132,7 +119,7 @@ TEST(StabilityFurnace, LongCorridorAtReflectance0999ReachesEOverOneMinusRhoPerLe
   const double rho = 0.999, exitance = 1.0, expected = exitance / (1.0 - rho);
   SceneBuilder b;
   const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(exitance / kPi));
-  for (const Face& f : InwardBoxFaces(Vec3(6.0, 1.0, 0.5))) b.AddSurface(f.name, m, GridQuad(f.o, f.u, f.v, 4));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(6.0, 1.0, 0.5))) b.AddSurface(f.name, m, GridQuad(f.o, f.u, f.v, 4));
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   RadiosityOptions options;
@@ -165,15 +152,15 @@ TEST_P(StabilityLitBox, AbsorbedEqualsEmitted) {
   SceneBuilder b;
   const int wall = b.AddMaterial("wall", Rgb::Constant(rho));
   double flux_lm = 0.0;
-  std::vector<Face> faces = InwardBoxFaces(Vec3(2, 2, 2));
+  std::vector<BoxFace> faces = InwardBoxFaces(Vec3(2, 2, 2));
   if (point_light) {
-    for (const Face& f : faces) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+    for (const BoxFace& f : faces) b.AddQuad(f.name, wall, f.o, f.u, f.v);
     flux_lm = 1000.0;
     b.AddPointLight("Bulb", Vec3(0.7, 1.3, 1.1), flux_lm);
   } else {
     const double exitance = 4000.0;  // lm/m² on 0.25 m²: 1000 lm.
     const int lamp = b.AddMaterial("lamp", Rgb::Constant(rho), Rgb::Constant(exitance / kPi));
-    for (const Face& f : faces)
+    for (const BoxFace& f : faces)
       if (f.name != "Ceiling") b.AddQuad(f.name, wall, f.o, f.u, f.v);
     b.AddQuad("Lamp", lamp, Vec3(0.5, 2, 0.5), Vec3(0.5, 0, 0), Vec3(0, 0, 0.5));
     std::vector<Triangle> ceiling;
@@ -196,12 +183,13 @@ TEST_P(StabilityLitBox, AbsorbedEqualsEmitted) {
   RadiosityOptions options;
   options.tolerance_relative = 1e-10;
   // At ρ = 0.999 the answer is the transport's Perron mode, which weights
-  // the direct light by the operator's left eigenvector: the per-leaf rows
-  // are exact (the furnace tests) but the area-weighted columns are not, and
-  // the bright, finely refined region near the source carries their error
-  // into the absorbed flux. At the default threshold (1e-4) that is 2.9 %
-  // (point light) and 1.5 % (tile) short; 1e-5 brings it within the 2 %.
-  options.refinement.bf_threshold_relative = 1e-5;
+  // the direct light by the operator's left eigenvector: rows exact (the
+  // furnace tests) are not enough, the area-weighted columns must be exact
+  // too, or the bright, finely refined region near the source carries their
+  // error into the absorbed flux (2.9 % short for the point light, 1.5 %
+  // for the tile at the default threshold before columns were balanced).
+  // Balanced (the default), the default threshold conserves energy to the
+  // linear solve's tolerance times 1 / (1 − ρ).
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution = SolveRadiosity(*scene, options, &summary);
   ASSERT_TRUE(solution.ok()) << solution.status();
@@ -219,12 +207,12 @@ TEST_P(StabilityLitBox, AbsorbedEqualsEmitted) {
   numbers.Add("emitted_lm", flux_lm);
   numbers.Add("absorbed_rel_err", RelativeError(absorbed, flux_lm));
   numbers.Add("sweeps", summary.sweeps);
-  // The default refinement (bf_threshold_relative 1e-4) is documented to
-  // resolve rooms to about 2 % (links.h); a transport that loses a fraction
-  // ε of the radiated flux per bounce would show here as ε ρ/(1 − ρ) ≈ 1000 ε.
-  EXPECT_NEAR(absorbed, flux_lm, kDefaultAccuracy * flux_lm) << summary.FullReport();
-  EXPECT_NEAR(incident, flux_lm / (1 - rho), kDefaultAccuracy * flux_lm / (1 - rho))
-      << summary.FullReport();
+  numbers.Add("balance_iterations", summary.balance_iterations);
+  // A transport that loses a fraction ε of the radiated flux per bounce
+  // would show here as ε ρ/(1 − ρ) ≈ 1000 ε.
+  EXPECT_TRUE(summary.columns_balanced) << summary.FullReport();
+  EXPECT_NEAR(absorbed, flux_lm, 1e-6 * flux_lm) << summary.FullReport();
+  EXPECT_NEAR(incident, flux_lm / (1 - rho), 1e-6 * flux_lm / (1 - rho)) << summary.FullReport();
 }
 
 INSTANTIATE_TEST_SUITE_P(Sources, StabilityLitBox, ::testing::Values(true, false),
@@ -239,7 +227,7 @@ TEST(StabilityBlackRoom, EverythingIsFiniteAndZero) {
   SceneBuilder b;
   const int wall = b.AddMaterial("wall", Rgb(0.6, 0.55, 0.5));
   const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Zero());
-  for (const Face& f : InwardBoxFaces(Vec3(4, 2.5, 3))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+  for (const BoxFace& f : InwardBoxFaces(Vec3(4, 2.5, 3))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
   b.AddQuad("Desk", wall, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
   b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
   b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), 0.0);
@@ -526,7 +514,7 @@ Scene RoomWith(const std::function<void(SceneBuilder&, int wall, int black)>& ex
   SceneBuilder b;
   const int wall = b.AddMaterial("wall", Rgb::Constant(0.5));
   const int black = b.AddMaterial("black", Rgb::Zero());
-  for (const Face& f : InwardBoxFaces(Vec3(2, 2, 2))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+  for (const BoxFace& f : InwardBoxFaces(Vec3(2, 2, 2))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
   b.AddPointLight("Bulb", Vec3(0.9, 1.7, 1.2), 1000.0);
   extras(b, wall, black);
   StatusOr<Scene> scene = std::move(b).Build();
@@ -773,7 +761,7 @@ TEST_P(StabilitySliver, SliverMeshedFurnaceReachesEOverOneMinusRho) {
   const double aspect = GetParam(), rho = 0.9, expected = 1.0 / (1.0 - rho);
   SceneBuilder b;
   const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(1.0 / kPi));
-  for (const Face& f : InwardBoxFaces(Vec3(1, 1, 1))) b.AddSurface(f.name, m, SliverQuad(f.o, f.u, f.v, aspect));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(1, 1, 1))) b.AddSurface(f.name, m, SliverQuad(f.o, f.u, f.v, aspect));
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   RadiosityOptions options;

@@ -9,7 +9,8 @@
 namespace radiopt {
 
 TransportOperator::TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
-                                     bool normalize_rows, int quadrature_points, int threads)
+                                     bool normalize_rows, int quadrature_points, int threads,
+                                     bool balance_columns)
     : forest_(forest), threads_(std::max(1, threads)) {
   const int n = forest.size();
   leaf_slot_.assign(n, -1);
@@ -43,7 +44,14 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
   for (size_t r = 0; r < receivers_.size(); ++r) row_of_element_[receivers_[r]] = static_cast<int>(r);
 
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
-  if (!normalize_rows) return;
+  source_scale_ = Eigen::VectorXd::Ones(leaf_count());
+  if (normalize_rows) NormalizeRows(unoccluded_sum, quadrature_points);
+  if (balance_columns) BalanceColumns();
+}
+
+void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
+                                      int quadrature_points) {
+  const ElementForest& forest = forest_;
   // A leaf's own links were integrated at its own quadrature points; only
   // its ancestors' links were not. Re-integrating those at the leaf's points
   // gives the leaf's exact unoccluded row sum U over the same sources (the
@@ -67,6 +75,125 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
       if (s > 0.0 && exact > 0.0) normalization_[k] = exact / s;
     }
   }, /*min_chunk=*/16);
+}
+
+void TransportOperator::BalanceColumns() {
+  // Sinkhorn–Knopp on the area-weighted leaf matrix M = diag(A) K: alternate
+  // the source factors s (columns to A ⊙ R) and the row factors d (rows to
+  // R), until the columns are within kTolerance with the rows exact. The
+  // targets are consistent (both total Σ A R), and the link network's
+  // reciprocal pattern (l sees m where m sees l) lets the iteration
+  // converge; a leaf that sees nothing (R = 0) or is seen by nothing keeps
+  // its factors. The factors correct quadrature errors of a few per cent, so
+  // they are held within [1/kMaxFactor, kMaxFactor] of their start: where
+  // the pattern is not reciprocal (a 1 mm² patch that sees a 100 m floor
+  // whose own links never reach it) balancing would drive them to 0 or ∞.
+  // If the columns do not come within kAccept, the visibility estimates are
+  // not reciprocal (V_lm ≠ V_ml between differently refined links, as in a
+  // furnished room), the row sums are no target for the columns, and the
+  // operator stays row-normalised only (balanced() is false).
+  // Converging runs take 10–20 iterations on the analytic boxes; one still
+  // 1 % off after kStallIteration will not converge, and is cut short so a
+  // large scene does not pay kMaxIterations sweeps for nothing.
+  constexpr double kTolerance = 1e-10;
+  constexpr double kAccept = 1e-6;
+  constexpr int kMaxIterations = 100;
+  constexpr int kStallIteration = 30;
+  constexpr double kStallError = 1e-2;
+  constexpr double kMaxFactor = 2.0;
+  const int n = leaf_count();
+  Eigen::VectorXd area(n);
+  for (int k = 0; k < n; ++k) area[k] = forest_[leaves_[k]].area_m2;
+  const Eigen::VectorXd target =
+      ApplyUnscaled(Eigen::VectorXd::Ones(n)).cwiseProduct(normalization_);
+  const Eigen::VectorXd row_start = normalization_;
+  auto clamped = [&](double factor, double start) {
+    return std::clamp(factor, start / kMaxFactor, start * kMaxFactor);
+  };
+  balance_error_ = 0.0;
+  for (balance_iterations_ = 0;; ++balance_iterations_) {
+    const Eigen::VectorXd columns =
+        ApplyUnscaledTranspose(normalization_.cwiseProduct(area)).cwiseQuotient(area);
+    balance_error_ = 0.0;
+    for (int m = 0; m < n; ++m) {
+      if (target[m] > 0.0 && columns[m] > 0.0)
+        balance_error_ =
+            std::max(balance_error_, std::abs(source_scale_[m] * columns[m] / target[m] - 1.0));
+    }
+    if (!(balance_error_ > kTolerance) || balance_iterations_ == kMaxIterations) break;
+    if (balance_iterations_ >= kStallIteration && balance_error_ > kStallError) break;
+    for (int m = 0; m < n; ++m)
+      if (target[m] > 0.0 && columns[m] > 0.0)
+        source_scale_[m] = clamped(target[m] / columns[m], 1.0);
+    const Eigen::VectorXd rows = ApplyUnscaled(source_scale_).cwiseProduct(normalization_);
+    for (int l = 0; l < n; ++l)
+      if (target[l] > 0.0 && rows[l] > 0.0)
+        normalization_[l] = clamped(normalization_[l] * target[l] / rows[l], row_start[l]);
+  }
+  balanced_ = balance_error_ <= kAccept;
+  if (!balanced_) {
+    normalization_ = row_start;
+    source_scale_.setOnes();
+  }
+}
+
+Eigen::VectorXd TransportOperator::ColumnSums() const {
+  const int n = leaf_count();
+  Eigen::VectorXd area(n);
+  for (int k = 0; k < n; ++k) area[k] = forest_[leaves_[k]].area_m2;
+  return ApplyUnscaledTranspose(normalization_.cwiseProduct(area))
+      .cwiseProduct(source_scale_)
+      .cwiseQuotient(area);
+}
+
+Eigen::VectorXd TransportOperator::ApplyUnscaled(const Eigen::VectorXd& leaf_radiosity) const {
+  const Eigen::VectorXd radiosity = PullToElements(leaf_radiosity);
+  Eigen::VectorXd gathered = Eigen::VectorXd::Zero(element_count());
+  const int rows = static_cast<int>(receivers_.size());
+  ParallelFor(rows, threads_, [&](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      double sum = 0.0;
+      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+        sum += coefficients_[k] * radiosity[sources_[k]];
+      gathered[receivers_[r]] = sum;
+    }
+  }, /*min_chunk=*/256);
+  return PushToLeaves(gathered);
+}
+
+Eigen::VectorXd TransportOperator::ApplyUnscaledTranspose(
+    const Eigen::VectorXd& leaf_weights) const {
+  const int n = element_count();
+  // Push^T: each element collects the weights of the leaves below it
+  // (children have larger indices than their parents).
+  Eigen::VectorXd collected(n);
+  for (int e = n - 1; e >= 0; --e) {
+    const Element& el = forest_[e];
+    if (el.is_leaf()) {
+      collected[e] = leaf_weights[leaf_slot_[e]];
+    } else {
+      const int c = el.first_child;
+      collected[e] = collected[c] + collected[c + 1] + collected[c + 2] + collected[c + 3];
+    }
+  }
+  // Gather^T: scatter along the links, receiver to source (serial: sources
+  // are shared between rows, and this runs only at set-up).
+  Eigen::VectorXd scattered = Eigen::VectorXd::Zero(n);
+  for (size_t r = 0; r < receivers_.size(); ++r) {
+    const double w = collected[receivers_[r]];
+    if (w == 0.0) continue;
+    for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+      scattered[sources_[k]] += coefficients_[k] * w;
+  }
+  // Pull^T: a parent's value reaches each child with the child's area
+  // fraction, a quarter.
+  for (int e = 0; e < n; ++e) {
+    const int parent = forest_[e].parent;
+    if (parent >= 0) scattered[e] += 0.25 * scattered[parent];
+  }
+  Eigen::VectorXd leaf_values(leaf_count());
+  for (int k = 0; k < leaf_count(); ++k) leaf_values[k] = scattered[leaves_[k]];
+  return leaf_values;
 }
 
 Eigen::VectorXd TransportOperator::PullToElements(const Eigen::VectorXd& leaf_values) const {
@@ -100,18 +227,8 @@ Eigen::VectorXd TransportOperator::PushToLeaves(const Eigen::VectorXd& element_v
 
 void TransportOperator::Apply(const Eigen::VectorXd& leaf_radiosity,
                               Eigen::VectorXd* leaf_irradiance) const {
-  const Eigen::VectorXd radiosity = PullToElements(leaf_radiosity);
-  Eigen::VectorXd gathered = Eigen::VectorXd::Zero(element_count());
-  const int rows = static_cast<int>(receivers_.size());
-  ParallelFor(rows, threads_, [&](int begin, int end) {
-    for (int r = begin; r < end; ++r) {
-      double sum = 0.0;
-      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
-        sum += coefficients_[k] * radiosity[sources_[k]];
-      gathered[receivers_[r]] = sum;
-    }
-  }, /*min_chunk=*/256);
-  *leaf_irradiance = PushToLeaves(gathered).cwiseProduct(normalization_);
+  *leaf_irradiance =
+      ApplyUnscaled(leaf_radiosity.cwiseProduct(source_scale_)).cwiseProduct(normalization_);
 }
 
 }  // namespace radiopt
@@ -137,7 +254,7 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
   for (int e = n - 1; e >= 0; --e) {
     const Element& el = forest_[e];
     if (el.is_leaf()) {
-      radiosity.row(e) = leaf_radiosity.row(leaf_slot_[e]);
+      radiosity.row(e) = leaf_radiosity.row(leaf_slot_[e]) * source_scale_[leaf_slot_[e]];
     } else {
       const int c = el.first_child;
       radiosity.row(e) =

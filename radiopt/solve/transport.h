@@ -20,6 +20,21 @@
 // removes it; that error would otherwise be multiplied by 1 / (1 - ρ) in a
 // highly reflective room. Cost: one form factor per (leaf, ancestor link).
 //
+// Column balancing: rows being right makes a uniformly lit room right, but
+// energy conservation needs the columns: the light a leaf m sends, Σ_l A_l
+// K_lm, must be A_m times what m sees (its row sum R_m, by reciprocity
+// A_l F_lm = A_m F_ml; 1 in a closed room). Point form factors integrated
+// at the receiver do not give that (a 1 % column error became −2.9 % of
+// the energy in a closed box at ρ = 0.999, and −7 % in a room lit by a
+// narrow beam onto a small spot). With `balance_columns`, Sinkhorn–Knopp
+// scaling finds leaf factors d (rows) and s (sources), K' = D_d K D_s, so
+// that K' has both the row sums R of the row-normalised operator and the
+// area-weighted column sums A ⊙ R: the distribution of light stays the
+// links', its total is exact. Cost: a few transport sweeps at set-up. It
+// needs reciprocal visibility; where the estimates are not (a furnished
+// room: the default scene's row sums range from 0.1 to 1.9), it does not
+// converge within bounded factors and the operator stays row-normalised.
+//
 // Thread safety: Apply is const and may run concurrently on distinct
 // outputs; it parallelises internally over `threads`.
 #ifndef RADIOPT_SOLVE_TRANSPORT_H_
@@ -38,9 +53,11 @@ class TransportOperator {
  public:
   // Builds the compressed link table. With `normalize_rows`, computes the
   // leaves' normalisation factors, integrating with `quadrature_points`
-  // (the rule the links were built with).
+  // (the rule the links were built with); with `balance_columns`, then
+  // balances the columns (above).
   TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
-                    bool normalize_rows, int quadrature_points, int threads);
+                    bool normalize_rows, int quadrature_points, int threads,
+                    bool balance_columns = false);
 
   int leaf_count() const { return static_cast<int>(leaves_.size()); }
   int element_count() const { return static_cast<int>(leaf_slot_.size()); }
@@ -49,8 +66,20 @@ class TransportOperator {
   int leaf_slot(int element) const { return leaf_slot_[element]; }
   // Element links (fully occluded pairs have none).
   int64_t link_count() const { return static_cast<int64_t>(sources_.size()); }
-  // Per-leaf factor U/S (all 1 without normalisation).
+  // Per-leaf row factor: U/S, times the balancing's d (all 1 without either).
   const Eigen::VectorXd& normalization() const { return normalization_; }
+  // Per-leaf source factor s of the column balancing (all 1 without it).
+  const Eigen::VectorXd& source_scale() const { return source_scale_; }
+  // Whether the columns were balanced (asked for, and converged; else the
+  // operator is the row-normalised one), the Sinkhorn iterations run and
+  // the worst relative column-sum error they reached (0 if not asked for).
+  bool balanced() const { return balanced_; }
+  int balance_iterations() const { return balance_iterations_; }
+  double balance_error() const { return balance_error_; }
+
+  // Area-weighted column sums of the operator, (K^T A)_m / A_m: the flux a
+  // leaf's unit radiosity sends to all leaves, per unit of its own area.
+  Eigen::VectorXd ColumnSums() const;
 
   // H = K B for one colour channel, both indexed by leaf slot.
   void Apply(const Eigen::VectorXd& leaf_radiosity, Eigen::VectorXd* leaf_irradiance) const;
@@ -65,6 +94,13 @@ class TransportOperator {
   Eigen::VectorXd PushToLeaves(const Eigen::VectorXd& element_values) const;
 
  private:
+  // K without the leaf factors: gather of Pull(B), pushed to the leaves.
+  Eigen::VectorXd ApplyUnscaled(const Eigen::VectorXd& leaf_radiosity) const;
+  // Its transpose: w (per leaf) -> K^T w (per leaf).
+  Eigen::VectorXd ApplyUnscaledTranspose(const Eigen::VectorXd& leaf_weights) const;
+  void NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points);
+  void BalanceColumns();
+
   const ElementForest& forest_;
   int threads_;
   std::vector<int> leaves_;
@@ -77,6 +113,10 @@ class TransportOperator {
   std::vector<double> coefficients_;  // F V.
   std::vector<int> row_of_element_;   // Row index of an element, or -1.
   Eigen::VectorXd normalization_;
+  Eigen::VectorXd source_scale_;
+  bool balanced_ = false;
+  int balance_iterations_ = 0;
+  double balance_error_ = 0.0;
 };
 
 }  // namespace radiopt
