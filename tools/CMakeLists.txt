@@ -8,6 +8,8 @@ foreach(src IN LISTS tool_sources)
   add_executable(tool_${tool} ${src})
   set_target_properties(tool_${tool} PROPERTIES OUTPUT_NAME ${tool})
   target_link_libraries(tool_${tool} PRIVATE radiopt::radiopt gflags glog::glog)
+  # For the tools' shared headers (tools/flag_syntax.h).
+  target_include_directories(tool_${tool} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(tool_${tool} PRIVATE
     RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
   install(TARGETS tool_${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -95,6 +95,7 @@
 #include "radiopt/scene/procedural_scene.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
+#include "tools/flag_syntax.h"
 
 DEFINE_string(suite, "analytic,default,splash2,large,optimizer,gradient",
               "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient.");
@@ -931,6 +932,13 @@ std::string CsvCell(const json& row, const std::string& key) {
   return v.dump();
 }
 
+// Runs gnuplot on the script `gp`; a failure is reported, not fatal.
+void RunGnuplot(const std::string& gp) {
+  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
+  if (std::system(command.c_str()) != 0)
+    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+}
+
 // Writes OUT/<scene>.dat and OUT/<scene>.gp and runs gnuplot on them; a
 // missing gnuplot is not an error. With `peer_table` (the SPLASH-2 README's
 // rows) the plot also shows radiopt against the peer's reference and the
@@ -986,9 +994,7 @@ void Plot(const std::string& out, const std::string& scene, const std::vector<js
     return;
   }
   if (!have_gnuplot) return;
-  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
-  if (std::system(command.c_str()) != 0)
-    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+  RunGnuplot(gp);
 }
 
 void PrintHeader() {
@@ -1101,9 +1107,7 @@ void PlotSettings(const std::string& out, const std::string& scene,
     return;
   }
   if (!have_gnuplot) return;
-  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
-  if (std::system(command.c_str()) != 0)
-    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+  RunGnuplot(gp);
 }
 
 // ---------------------------------------------------------------------------
@@ -1351,9 +1355,7 @@ void PlotOptimizer(const std::string& out, const json& runs, bool have_gnuplot) 
       return;
     }
     if (!have_gnuplot) continue;
-    const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
-    if (std::system(command.c_str()) != 0)
-      std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+    RunGnuplot(gp);
   }
 }
 
@@ -1659,9 +1661,7 @@ void WriteGradientOutputs(const std::string& out, const json& study, bool have_g
   const std::string gp = out + "/gradient_error.gp";
   *status = radiopt::WriteFileAtomically(gp, script.str());
   if (!status->ok() || !have_gnuplot) return;
-  const std::string command = "gnuplot '" + gp + "' 2>/dev/null";
-  if (std::system(command.c_str()) != 0)
-    std::cerr << "radiopt_bench: gnuplot failed on " << gp << "\n";
+  RunGnuplot(gp);
 }
 
 }  // namespace
@@ -1671,6 +1671,7 @@ int main(int argc, char** argv) {
   gflags::SetUsageMessage(
       "radiopt_bench [--suite=analytic,default,splash2,large,optimizer,gradient] [--out=DIR] "
       "[--sweeps=bf_threshold,...] [--thresholds=3e-3,1e-3,...] [--threads=N] [--repeat=3]");
+  if (!radiopt_tools::CheckFlagSyntax("radiopt_bench", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_bench: unexpected argument '" << argv[1]

@@ -43,6 +43,7 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "tools/flag_syntax.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage(
       "radiopt_optimize --scene=FILE --goals=FILE [--out=DIR] [--max_iterations=N] [--frames=DIR]");
+  if (!radiopt_tools::CheckFlagSyntax("radiopt_optimize", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_optimize: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";

@@ -17,6 +17,7 @@
 
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/scene.h"
+#include "tools/flag_syntax.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene to describe (.gltf or .glb).");
@@ -84,6 +85,7 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage("radiopt_scene_info --scene=FILE.gltf|.glb");
+  if (!radiopt_tools::CheckFlagSyntax("radiopt_scene_info", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_scene_info: unexpected argument '" << argv[1]

@@ -26,6 +26,7 @@
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/radiosity.h"
+#include "tools/flag_syntax.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
@@ -96,6 +97,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [accuracy flags]");
+  if (!radiopt_tools::CheckFlagSyntax("radiopt_solve", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
     std::cerr << "radiopt_solve: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
