@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "radiopt/objective/design_space.h"
+#include "radiopt/objective/internal/test_room.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
@@ -52,25 +53,11 @@ double AchievedAt(LightingModel* model, const ConstraintTerm& term, const Eigen:
 // A closed 4 × 2.5 × 3 m room: an emissive ceiling panel, a desk, a point
 // lamp and a spot. `wall_x0_reflectance` is WallX0's (grey) reflectance.
 Scene SmallRoom(double wall_x0_reflectance) {
-  SceneBuilder b;
-  const int wall = b.AddMaterial("wall", Rgb::Constant(0.6));
-  const int wall_x0 = b.AddMaterial("wall_x0", Rgb::Constant(wall_x0_reflectance));
-  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
-  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
-  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
-  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
-  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall_x0, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
-  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
-  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
-  b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), 1000.0);
-  b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
-  StatusOr<Scene> scene = std::move(b).Build();
-  EXPECT_TRUE(scene.ok()) << scene.status();
-  return *std::move(scene);
+  testing_internal::TestRoomOptions options;
+  options.wall_reflectance = Rgb::Constant(0.6);
+  options.wall_x0_reflectance = wall_x0_reflectance;
+  options.lamp_lm = 1000.0;
+  return testing_internal::TestRoom(options);
 }
 
 // 1. H_receiver = F E for a black pair of parallel unit squares 1 m apart,

@@ -20,6 +20,7 @@
 
 #include "radiopt/base/internal/test_numbers.h"
 #include "radiopt/objective/design_space.h"
+#include "radiopt/objective/internal/test_room.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
@@ -43,24 +44,12 @@ using testing_internal::Numbers;
 // A closed 4 × 2.5 × 3 m room with a desk, an emissive ceiling panel, a
 // point lamp and a spot, with the given outputs.
 Scene Room(double panel_luminance_cd_per_m2, double lamp_lm, double spot_lm) {
-  SceneBuilder b;
-  const int wall = b.AddMaterial("wall", Rgb::Constant(0.6));
-  const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
-  const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
-  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(panel_luminance_cd_per_m2));
-  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
-  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
-  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
-  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
-  b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), lamp_lm);
-  b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, spot_lm);
-  StatusOr<Scene> scene = std::move(b).Build();
-  EXPECT_TRUE(scene.ok()) << scene.status();
-  return *std::move(scene);
+  testing_internal::TestRoomOptions options;
+  options.wall_reflectance = Rgb::Constant(0.6);
+  options.panel_luminance_cd_per_m2 = panel_luminance_cd_per_m2;
+  options.lamp_lm = lamp_lm;
+  options.spot_lm = spot_lm;
+  return testing_internal::TestRoom(options);
 }
 
 

@@ -1,10 +1,10 @@
-// The small closed room and the model builder the objective stage's tests
-// share (test-only).
+// The small closed room and the model builder the objective and optimize
+// stages' tests share (test-only).
 //
-// 4 × 2.5 × 3 m: floor, ceiling, four walls (warm-tinted, so colour
-// channels differ), a desk, an emissive 0.6 m ceiling panel (300 cd/m²) and
-// an 800 lm spot light (n = 8): every kind of design variable has something
-// to act on.
+// 4 × 2.5 × 3 m: floor, ceiling, four walls (warm-tinted by default, so
+// colour channels differ), a desk, an emissive 0.6 m ceiling panel
+// (300 cd/m² by default), optionally a point lamp, and a spot light (n = 8,
+// 800 lm by default): every kind of design variable has something to act on.
 #ifndef RADIOPT_OBJECTIVE_INTERNAL_TEST_ROOM_H_
 #define RADIOPT_OBJECTIVE_INTERNAL_TEST_ROOM_H_
 
@@ -20,24 +20,48 @@
 namespace radiopt {
 namespace testing_internal {
 
-inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::nullopt) {
+struct TestRoomOptions {
+  Rgb wall_reflectance = Rgb(0.6, 0.55, 0.5);
+  // WallX0 gets a grey material of its own with this reflectance.
+  std::optional<double> wall_x0_reflectance;
+  double panel_luminance_cd_per_m2 = 300.0;
+  // A point lamp "Lamp" at (2, 2, 1.5) with this flux (before the spot).
+  std::optional<double> lamp_lm;
+  double spot_lm = 800.0;
+  std::optional<double> spot_efficacy_lm_per_w;
+};
+
+inline Scene TestRoom(const TestRoomOptions& o) {
   SceneBuilder b;
-  const int wall = b.AddMaterial("wall", Rgb(0.6, 0.55, 0.5));
+  const int wall = b.AddMaterial("wall", o.wall_reflectance);
+  const int wall_x0 = o.wall_x0_reflectance
+                          ? b.AddMaterial("wall_x0", Rgb::Constant(*o.wall_x0_reflectance))
+                          : wall;
   const int floor = b.AddMaterial("floor", Rgb::Constant(0.3));
   const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
-  const int panel = b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(300.0));
+  const int panel =
+      b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(o.panel_luminance_cd_per_m2));
   b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
   b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
+  b.AddQuad("WallX0", wall_x0, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
   b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
   b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
   b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
   b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
   b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
-  const int spot =
-      b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(), 8.0, 800.0);
-  b.scene().lights[spot].luminous_efficacy_lm_per_w = spot_efficacy_lm_per_w;
-  return *std::move(b).Build();
+  if (o.lamp_lm) b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), *o.lamp_lm);
+  const int spot = b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(),
+                                  8.0, o.spot_lm);
+  b.scene().lights[spot].luminous_efficacy_lm_per_w = o.spot_efficacy_lm_per_w;
+  StatusOr<Scene> scene = std::move(b).Build();
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  return *std::move(scene);
+}
+
+inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::nullopt) {
+  TestRoomOptions options;
+  options.spot_efficacy_lm_per_w = spot_efficacy_lm_per_w;
+  return TestRoom(options);
 }
 
 // A lighting model on a coarsely refined `scene` whose solves are far
