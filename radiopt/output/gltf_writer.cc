@@ -8,8 +8,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -18,6 +16,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/scene/internal/gltf_file_system.h"
 
 namespace radiopt {
 namespace {
@@ -34,27 +33,6 @@ std::string Label(const char* kind, size_t index, const std::string& name) {
 }
 
 // ------------------------------------------------------------- Loading.
-
-// The same file-system rules as the reader (gltf_reader.cc): no shell-style
-// expansion of URIs (tinygltf's default runs wordexp on them) and no writes.
-bool FileExists(const std::string& path, void*) {
-  std::error_code ec;
-  return std::filesystem::is_regular_file(path, ec);
-}
-std::string ExpandNothing(const std::string& path, void*) { return path; }
-bool ReadBytes(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (err) *err = "cannot open " + path;
-    return false;
-  }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return true;
-}
-bool WriteNothing(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-  if (err) *err = "radiopt never writes beside the input";
-  return false;
-}
 
 // Images are not decoded; their encoded bytes are kept so that the output
 // can embed them (the output must not depend on files beside the input).
@@ -86,7 +64,10 @@ Status LoadModel(const std::string& path, tinygltf::Model* model, ImageBytes* im
   RADIOPT_ASSIGN_OR_RETURN(const std::string bytes, ReadFileToString(path));
   const std::string base_dir = std::filesystem::path(path).parent_path().string();
   tinygltf::TinyGLTF loader;
-  loader.SetFsCallbacks({&FileExists, &ExpandNothing, &ReadBytes, &WriteNothing, nullptr});
+  // The reader's file-system rules: external files only from beside the
+  // glTF, no URI expansion, no writes.
+  GltfFileSystem file_system(base_dir);
+  loader.SetFsCallbacks(file_system.callbacks());
   loader.SetImageLoader(&KeepImageBytes, images);
   std::string err, warn;
   bool ok = false;

@@ -9,8 +9,6 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <optional>
@@ -19,6 +17,8 @@
 #include <vector>
 
 #include "radiopt/base/error_list.h"
+#include "radiopt/base/file_util.h"
+#include "radiopt/scene/internal/gltf_file_system.h"
 
 namespace radiopt {
 namespace {
@@ -65,40 +65,6 @@ class Problems : public ErrorList {
 };
 
 // ---------------------------------------------------------------- Loading.
-
-// tinygltf looks for external files beside the glTF *and* in the working
-// directory; radiopt looks only beside the glTF so that a scene means the same
-// thing wherever the tool runs.
-struct FsContext {
-  std::string base_dir;
-};
-
-bool FileExistsBesideGltf(const std::string& abs_filename, void* user_data) {
-  const auto* ctx = static_cast<const FsContext*>(user_data);
-  const std::string prefix = ctx->base_dir.empty() ? "" : ctx->base_dir + "/";
-  if (!prefix.empty() && abs_filename.compare(0, prefix.size(), prefix) != 0) return false;
-  std::error_code ec;
-  return std::filesystem::is_regular_file(abs_filename, ec);
-}
-
-// No shell-style expansion of URIs (tinygltf's default may expand `~`).
-std::string ExpandNothing(const std::string& path, void*) { return path; }
-
-bool ReadFileBytes(std::vector<unsigned char>* out, std::string* err, const std::string& path,
-                   void*) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (err) *err = "cannot open " + path;
-    return false;
-  }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return true;
-}
-
-bool WriteNothing(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-  if (err) *err = "radiopt never writes input files";
-  return false;
-}
 
 // Textures are ignored, so images are never decoded.
 bool SkipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int,
@@ -174,11 +140,10 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
     return false;
   }
 
-  FsContext fs_context;
-  fs_context.base_dir = std::filesystem::path(path).parent_path().string();
+  GltfFileSystem file_system(std::filesystem::path(path).parent_path().string());
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(
-      {&FileExistsBesideGltf, &ExpandNothing, &ReadFileBytes, &WriteNothing, &fs_context});
+      file_system.callbacks());
   loader.SetImageLoader(&SkipImage, nullptr);
 
   std::string err, warn;
@@ -186,10 +151,10 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
   try {
     const auto length = static_cast<unsigned int>(bytes.size());
     ok = binary ? loader.LoadBinaryFromMemory(model, &err, &warn, bytes.data(), length,
-                                              fs_context.base_dir)
+                                              file_system.base_dir())
                 : loader.LoadASCIIFromString(model, &err, &warn,
                                              reinterpret_cast<const char*>(bytes.data()), length,
-                                             fs_context.base_dir);
+                                             file_system.base_dir());
   } catch (const std::exception& e) {
     ok = false;
     err += e.what();
@@ -205,7 +170,7 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
       problems->MarkNotFound();
       problems->AddFileLevel("external buffer file '" + line.substr(kNotFound.size()) +
                              "' not found (looked in '" +
-                             (fs_context.base_dir.empty() ? "." : fs_context.base_dir) + "')");
+                             (file_system.base_dir().empty() ? "." : file_system.base_dir()) + "')");
     } else if (line.find("json.exception.parse_error") != std::string::npos) {
       problems->AddFileLevel("invalid JSON (" + line + ")");
     } else {
@@ -1047,10 +1012,9 @@ StatusOr<Scene> ReadGltfScene(const std::string& path, const GltfReadOptions& op
   if (!std::filesystem::exists(st)) return NotFoundError(path + ": file not found");
   if (!std::filesystem::is_regular_file(st))
     return InvalidArgumentError(path + ": not a regular file");
-  std::vector<unsigned char> bytes;
-  std::string read_error;
-  if (!ReadFileBytes(&bytes, &read_error, path, nullptr))
-    return NotFoundError(path + ": " + read_error);
+  StatusOr<std::string> text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  const std::vector<unsigned char> bytes(text->begin(), text->end());
 
   tinygltf::Model model;
   if (!LoadModel(path, bytes, &model, &problems)) return problems.ToStatus();
