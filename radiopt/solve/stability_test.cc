@@ -597,9 +597,9 @@ TEST_P(StabilityNearlyCoincident, GapsAreFiniteDarkAboveResolutionAndEnergyBalan
     b.AddQuad("Sheet", wall, Vec3(0.7, 0.7 + gap, 0.7), Vec3(0, 0, 0.6), Vec3(0.6, 0, 0));
   });
   RadiositySummary summary;
-  // Resolvable gaps at a finer threshold than the default, for the same
-  // reason as the lit box: at 1e-4 the 1e-5 m gap's room absorbs 975 lm of
-  // 1000 (at 1e-5: 991 lm).
+  // Resolvable gaps at a finer threshold than the default, for the energy
+  // balance: at 1e-4 the 1e-5 m gap's room absorbs 987 lm of 1000 (975 lm
+  // before column balancing; at 1e-5: 991 lm).
   RadiosityOptions options;
   if (resolvable) options.refinement.bf_threshold_relative = 1e-5;
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, &summary);
