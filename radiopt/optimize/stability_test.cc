@@ -85,43 +85,45 @@ Affine DeskResponse(LightingModel* model, const ConstraintTerm& probe) {
 }
 
 
-double ScanMinimum(SumFunction* objective, int* failed) {
-  return testing_internal::MinimiseOnUnitInterval([&](double u) {
+double ScanMinimum(SumFunction* objective) {
+  int failed = 0;
+  const double u = testing_internal::MinimiseOnUnitInterval([&](double u) {
     double cost = 0.0;
     if (!objective->Evaluate(&u, &cost, nullptr)) {
-      ++*failed;
+      ++failed;
       return std::numeric_limits<double>::infinity();
     }
     return cost;
   });
+  EXPECT_EQ(failed, 0) << "evaluations that failed during the scan";
+  return u;
 }
 
 // Optimises and checks, at every iteration, that the objective and every
-// term are finite and the design is inside its bounds.
+// term are finite and the design is inside its bounds (each breach is a
+// test failure), and that the optimiser did not fail.
 struct OptimizationRun {
   Eigen::VectorXd x;
   OptimizerSummary summary;
-  std::vector<std::string> problems;
 };
 OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space, const Eigen::VectorXd& x0) {
   OptimizationRun run;
   OptimizerOptions options;
   options.callback = [&](const IterationReport& it) {
     if (!std::isfinite(it.objective) || !std::isfinite(it.gradient_max_norm))
-      run.problems.push_back("iteration " + std::to_string(it.iteration) + ": objective " +
-                             std::to_string(it.objective) + ", gradient " +
-                             std::to_string(it.gradient_max_norm));
+      ADD_FAILURE() << "iteration " << it.iteration << ": objective " << it.objective
+                    << ", gradient " << it.gradient_max_norm;
     for (size_t t = 0; t < it.term_values.size(); ++t)
       if (!std::isfinite(it.term_values[t]))
-        run.problems.push_back("iteration " + std::to_string(it.iteration) + ": " +
-                               it.term_names[t] + " is " + std::to_string(it.term_values[t]));
-    if (!space.IsFeasible(it.x))
-      run.problems.push_back("iteration " + std::to_string(it.iteration) + ": outside the bounds");
+        ADD_FAILURE() << "iteration " << it.iteration << ": " << it.term_names[t] << " is "
+                      << it.term_values[t];
+    if (!space.IsFeasible(it.x)) ADD_FAILURE() << "iteration " << it.iteration << ": outside the bounds";
     return true;
   };
   StatusOr<Eigen::VectorXd> x = Optimize(objective, space, x0, options, &run.summary);
   EXPECT_TRUE(x.ok()) << x.status();
   if (x.ok()) run.x = *x;
+  EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
   return run;
 }
 
@@ -146,11 +148,7 @@ TEST(StabilityConflict, ContradictoryGoalsGiveTheCompromiseAndReportBothUnmet) {
   ASSERT_GT(desk.h0 + desk.k_per_u, h_star) << "the compromise must be reachable";
   SumFunction objective(model.get(), {{at_least, 1.0}, {at_most, 1.0}, {std::make_shared<BarrierTerm>(), 1e-6}});
   const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
-  for (const std::string& p : run.problems) ADD_FAILURE() << p;
-  EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
-  int failed = 0;
-  const double u_scan = ScanMinimum(&objective, &failed);
-  EXPECT_EQ(failed, 0);
+  const double u_scan = ScanMinimum(&objective);
   const TermInput input = InputAt(model.get(), run.x);
   const double achieved = at_least->Achieved(input);
   const double v_min = at_least->Violation(input), v_max = at_most->Violation(input);
@@ -184,11 +182,7 @@ TEST(StabilityConflict, GoalOutOfReachStopsAtTheBoundAndIsReportedUnmet) {
   ASSERT_LT(desk.h0 + desk.k_per_u, 500.0) << "the goal must be out of reach";
   SumFunction objective(model.get(), {{goal, 1.0}, {std::make_shared<BarrierTerm>(), 1e-4}});
   const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
-  for (const std::string& p : run.problems) ADD_FAILURE() << p;
-  EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
-  int failed = 0;
-  const double u_scan = ScanMinimum(&objective, &failed);
-  EXPECT_EQ(failed, 0);
+  const double u_scan = ScanMinimum(&objective);
   const TermInput input = InputAt(model.get(), run.x);
   const double violation = goal->Violation(input);
   const double best_possible = (500.0 - (desk.h0 + desk.k_per_u)) / 500.0;
@@ -222,21 +216,18 @@ TEST(StabilityWeights, FromOneMillionthToOneMillionTheSolutionMovesMonotonically
   double previous_lux = -1.0;
   // 1e8 has its own test below.
   for (double weight : {1e-6, 1e-4, 1e-2, 1.0, 1e2, 1e4, 1e6}) {
+    SCOPED_TRACE("weight " + std::to_string(weight));
     std::shared_ptr<ConstraintTerm> goal = DeskGoal(scene, goal_lux, std::nullopt, weight);
     ASSERT_NE(goal, nullptr);
     SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), energy_weight},
                                         {goal, 1.0},
                                         {std::make_shared<BarrierTerm>(), 1e-4}});
     const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
-    for (const std::string& p : run.problems) ADD_FAILURE() << "weight " << weight << ": " << p;
-    EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
     ASSERT_EQ(run.x.size(), 1);
     EXPECT_TRUE(run.x.allFinite() && run.x[0] >= 0.0 && run.x[0] <= 1.0) << run.x[0];
     double cost = 0.0;
     EXPECT_TRUE(objective.Evaluate(run.x.data(), &cost, nullptr) && std::isfinite(cost));
-    int failed = 0;
-    const double u_scan = ScanMinimum(&objective, &failed);
-    EXPECT_EQ(failed, 0);
+    const double u_scan = ScanMinimum(&objective);
     const double lux = goal->Achieved(InputAt(model.get(), run.x));
     // Shortfall the closed form predicts where the optimum is inside.
     const double s_closed = energy_weight * upper_lm * goal_lux / (2 * weight * desk.k_per_u);
@@ -282,15 +273,11 @@ TEST(StabilityWeights, OneHundredMillionStaysFiniteInsideTheBoundsAndMeetsTheGoa
                                       {goal, 1.0},
                                       {std::make_shared<BarrierTerm>(), 1e-4}});
   const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
-  for (const std::string& p : run.problems) ADD_FAILURE() << p;
-  EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
   ASSERT_EQ(run.x.size(), 1);
   EXPECT_TRUE(run.x.allFinite() && run.x[0] >= 0.0 && run.x[0] <= 1.0) << run.x[0];
   const double lux = goal->Achieved(InputAt(model.get(), run.x));
   EXPECT_GE(lux, goal_lux * (1.0 - 1e-6)) << "the goal must be met";
-  int failed = 0;
-  const double u_scan = ScanMinimum(&objective, &failed);
-  EXPECT_EQ(failed, 0);
+  const double u_scan = ScanMinimum(&objective);
   Numbers numbers("weight 1e8");
   numbers.Add("u", run.x[0]);
   numbers.Add("u_scan", u_scan);
@@ -322,11 +309,7 @@ TEST(StabilityStart, VariableStartingOnItsBoundLeavesItOrStaysAsTheGoalsSay) {
     if (pull_up) terms.push_back({DeskGoal(scene, goal_lux, std::nullopt, 10.0), 1.0});
     SumFunction objective(model.get(), terms);
     const OptimizationRun run = OptimizeChecked(&objective, model->space(), on_bound);
-    for (const std::string& p : run.problems) ADD_FAILURE() << p;
-    EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();
-    int failed = 0;
-    const double u_scan = ScanMinimum(&objective, &failed);
-    EXPECT_EQ(failed, 0);
+    const double u_scan = ScanMinimum(&objective);
     Numbers numbers(pull_up ? "start on bound, goal pulls" : "start on bound, energy pushes");
     numbers.Add("u", run.x[0]);
     numbers.Add("u_scan", u_scan);
@@ -411,8 +394,6 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
                                       {goal, 1.0},
                                       {std::make_shared<BarrierTerm>(), 1e-4}});
   const OptimizationRun from_zero = OptimizeChecked(&objective, model->space(), x0);
-  for (const std::string& p : from_zero.problems) ADD_FAILURE() << p;
-  EXPECT_NE(from_zero.summary.outcome, OptimizerOutcome::kFailed) << from_zero.summary.FullReport();
   const OptimizationRun from_middle =
       OptimizeChecked(&objective, model->space(), Eigen::VectorXd::Constant(x0.size(), 0.5));
   double cost_zero = 0.0, cost_middle = 0.0;

@@ -7,6 +7,7 @@
 
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
@@ -95,25 +96,7 @@ TEST(Radiosity, LampBoxConservesEnergy) {
   SceneBuilder b;
   const int wall = b.AddMaterial("wall", Rgb::Constant(rho));
   const int lamp = b.AddMaterial("lamp", Rgb::Constant(rho), Rgb::Constant(exitance / kPi));
-  b.AddQuad("Floor", wall, Vec3(0, 0, 0), Vec3(0, 0, 2), Vec3(2, 0, 0));
-  b.AddQuad("WallX0", wall, Vec3(0, 0, 0), Vec3(0, 2, 0), Vec3(0, 0, 2));
-  b.AddQuad("WallX1", wall, Vec3(2, 0, 0), Vec3(0, 0, 2), Vec3(0, 2, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0, 2, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 2), Vec3(0, 2, 0), Vec3(2, 0, 0));
-  // Ceiling: a lamp tile [0.5, 1] × [0.5, 1] and the rest around it.
-  b.AddQuad("Lamp", lamp, Vec3(0.5, 2, 0.5), Vec3(0.5, 0, 0), Vec3(0, 0, 0.5));
-  std::vector<Triangle> ceiling;
-  const double cuts[] = {0.0, 0.5, 1.0, 2.0};
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      if (i == 1 && k == 1) continue;
-      const Vec3 o(cuts[i], 2, cuts[k]);
-      const Vec3 u(cuts[i + 1] - cuts[i], 0, 0), v(0, 0, cuts[k + 1] - cuts[k]);
-      ceiling.push_back({o, o + u, o + u + v});
-      ceiling.push_back({o, o + u + v, o + v});
-    }
-  }
-  b.AddSurface("Ceiling", wall, ceiling);
+  AddLampBox(&b, wall, lamp);
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   const double flux = exitance * 0.25;

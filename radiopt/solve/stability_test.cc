@@ -152,29 +152,14 @@ TEST_P(StabilityLitBox, AbsorbedEqualsEmitted) {
   SceneBuilder b;
   const int wall = b.AddMaterial("wall", Rgb::Constant(rho));
   double flux_lm = 0.0;
-  std::vector<BoxFace> faces = InwardBoxFaces(Vec3(2, 2, 2));
   if (point_light) {
-    for (const BoxFace& f : faces) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+    for (const BoxFace& f : InwardBoxFaces(Vec3(2, 2, 2))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
     flux_lm = 1000.0;
     b.AddPointLight("Bulb", Vec3(0.7, 1.3, 1.1), flux_lm);
   } else {
     const double exitance = 4000.0;  // lm/m² on 0.25 m²: 1000 lm.
     const int lamp = b.AddMaterial("lamp", Rgb::Constant(rho), Rgb::Constant(exitance / kPi));
-    for (const BoxFace& f : faces)
-      if (f.name != "Ceiling") b.AddQuad(f.name, wall, f.o, f.u, f.v);
-    b.AddQuad("Lamp", lamp, Vec3(0.5, 2, 0.5), Vec3(0.5, 0, 0), Vec3(0, 0, 0.5));
-    std::vector<Triangle> ceiling;
-    const double cuts[] = {0.0, 0.5, 1.0, 2.0};
-    for (int i = 0; i < 3; ++i) {
-      for (int k = 0; k < 3; ++k) {
-        if (i == 1 && k == 1) continue;
-        const Vec3 o(cuts[i], 2, cuts[k]);
-        const Vec3 u(cuts[i + 1] - cuts[i], 0, 0), v(0, 0, cuts[k + 1] - cuts[k]);
-        ceiling.push_back({o, o + u, o + u + v});
-        ceiling.push_back({o, o + u + v, o + v});
-      }
-    }
-    b.AddSurface("Ceiling", wall, ceiling);
+    AddLampBox(&b, wall, lamp);
     flux_lm = exitance * 0.25;
   }
   StatusOr<Scene> scene = std::move(b).Build();
