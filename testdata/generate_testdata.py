@@ -9,7 +9,7 @@ Writes (relative to this file's folder):
                                                   SPLASH-2's room scenes
   manifest.json                                   what a reader must find
 
-Conventions (DESIGN.md, testdata/README.md): glTF 2.0, metres, +Y up; a mesh
+Conventions (docs/design.md, testdata/README.md): glTF 2.0, metres, +Y up; a mesh
 node is a surface group named by the node; baseColorFactor rgb = diffuse
 reflectance; emissiveFactor x KHR_materials_emissive_strength = luminance in
 cd/m2 (exitance E = pi x luminance); KHR_lights_punctual intensity = on-axis
@@ -34,7 +34,7 @@ import struct
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_PEERS_DIR = "/work/shared/peers"
+DEFAULT_PEERS_DIR = os.path.join(HERE, "peers")
 GENERATOR = "radiopt testdata/generate_testdata.py"
 
 # glTF enums.

@@ -11,3 +11,10 @@ if(tool_test_sources)
   add_dependencies(tools_test ${RADIOPT_TOOL_TARGETS})
   gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 60)
 endif()
+
+# House rules (layering, no references outside the repository), and proof
+# that the check reports each kind of violation it knows.
+add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_house_rules.sh
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME house_rules_reports_violations
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)

@@ -78,7 +78,8 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   ASSERT_FALSE(report.is_discarded()) << "report.json is not JSON";
   ExpectExactKeys(report,
                   {"variables", "objective", "constraints", "iterations", "termination", "time_s",
-                   "evaluations", "radiosity_solves", "influence_solves"},
+                   "evaluations", "radiosity_solves", "influence_solves",
+                   "unconverged_radiosity_solves", "unconverged_influence_solves"},
                   "report");
 
   // Variables: four panel emissions then three spot fluxes, in goals order.
@@ -157,6 +158,9 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   EXPECT_GT(report["evaluations"].get<int64_t>(), 0);
   ASSERT_TRUE(report["radiosity_solves"].is_number_integer());
   ASSERT_TRUE(report["influence_solves"].is_number_integer());
+  // At the default tolerances every solve of this run converges.
+  EXPECT_EQ(report["unconverged_radiosity_solves"], 0);
+  EXPECT_EQ(report["unconverged_influence_solves"], 0);
   EXPECT_GE(report["radiosity_solves"].get<int64_t>(), 1) << "the set-up solves B";
   // Emission-only: the influence vectors are solved once, one per design
   // entry (per channel at most), however many iterations ran.

@@ -14,7 +14,7 @@
 //   optimizer  for each goals file (testdata/goals/NAME.json) on the default
 //              scene: BuildDesignProblem + Optimize, with the objective, each
 //              term and the worst goal violation per iteration, set-up and
-//              optimisation time, solve counters, and whether issue 4's
+//              optimisation time, solve counters, and whether the speed
 //              targets hold (mixed >= 8 variables < 10 s, emission-only < 1 s);
 //   gradient   the gradient of the default goals at the initial point and a
 //              second point for influence tolerances 1e-2 .. 1e-10, against
@@ -96,6 +96,7 @@
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 #include "tools/flag_syntax.h"
+#include "tools/tool_help.h"
 
 DEFINE_string(suite, "analytic,default,splash2,large,optimizer,gradient",
               "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient.");
@@ -139,7 +140,7 @@ DEFINE_int32(repeat, 3, "Solves per configuration; the minimum time is reported;
 DEFINE_int32(max_run_seconds, 600,
              "A configuration (all its repeats) still running after this is killed; 1..86400.");
 DEFINE_string(testdata_dir, RADIOPT_TESTDATA_DIR, "radiopt's testdata folder.");
-DEFINE_string(peers_dir, RADIOPT_TESTDATA_DIR "/../../shared/peers",
+DEFINE_string(peers_dir, RADIOPT_TESTDATA_DIR "/peers",
               "Folder with splash2/room_reference_bf1.5e-4.json; missing files skip the "
               "peer comparison.");
 DEFINE_bool(plots, true, "Write a PNG per scene with gnuplot when it is installed.");
@@ -267,6 +268,9 @@ std::string Percent(double fraction) {
   out << std::setprecision(3) << 100.0 * fraction << "%";
   return out.str();
 }
+
+// A value that could not be computed is NaN in the results (null in JSON).
+double ValueOrNan(const radiopt::StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
 
 double Number(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>()
@@ -1157,7 +1161,7 @@ json OptimizeOnce(const radiopt::Scene& scene, const radiopt::Goals& goals) {
   optimizer.callback = [&](const radiopt::IterationReport& it) {
     const auto callback_start = std::chrono::steady_clock::now();
     const int64_t before = problem.model->counters().evaluations;
-    const double worst = problem.WorstViolation(it.x);
+    const double worst = ValueOrNan(problem.WorstViolation(it.x));
     json terms = json::object();
     for (size_t t = 0; t < it.term_names.size() && t < it.term_values.size(); ++t)
       terms[it.term_names[t]] = it.term_values[t];
@@ -1206,7 +1210,7 @@ json OptimizeOnce(const radiopt::Scene& scene, const radiopt::Goals& goals) {
                                           : std::nan("")}});
     }
   }
-  const double final_violation = problem.WorstViolation(best->data());
+  const double final_violation = ValueOrNan(problem.WorstViolation(best->data()));
 
   const double optimizer_s = optimize_wall_s - callback_s;
   const int iterations = std::max(summary.iterations, 0);
@@ -1250,7 +1254,7 @@ json OptimizeOnce(const radiopt::Scene& scene, const radiopt::Goals& goals) {
   return result;
 }
 
-// issue 4's targets for one run: which applies, and whether it holds for
+// The optimiser's speed targets for one run: which applies, and whether it holds for
 // the optimisation phase alone and with set-up included. "Converges" means
 // Ceres reported convergence; a run stopped by max_iterations does not count.
 json TargetFor(const json& run) {
@@ -1560,7 +1564,7 @@ json GradientStudy(const radiopt::Scene& scene, const radiopt::Goals& goals,
                                              tight_check.error}};
     point_info.push_back(
         {{"point", p == 0 ? "x0 (initial design)" : kSecondPointDescription},
-         {"worst_violation", (*tight)->WorstViolation(points[p].data())},
+         {"worst_violation", ValueOrNan((*tight)->WorstViolation(points[p].data()))},
          {"x", std::vector<double>(points[p].data(), points[p].data() + points[p].size())},
          {"finite_difference_evaluations", cache.size()},
          {"finite_difference_s", fd_s},
@@ -1666,11 +1670,37 @@ void WriteGradientOutputs(const std::string& out, const json& study, bool have_g
 
 }  // namespace
 
+// --help (tools/tool_help.h).
+const radiopt_tools::ToolHelp kHelp{
+    "radiopt_bench",
+    "the benchmark harness: error against time, sweeps, large scenes, optimiser and gradient "
+    "suites (bench/README.md).",
+    "radiopt_bench [--suite=analytic,default,splash2,large,optimizer,gradient] [--out=DIR] "
+    "[suite flags]",
+    {{"Suites and outputs", {"suite", "out", "plots", "testdata_dir", "peers_dir"}},
+     {"Accuracy suites",
+      {"thresholds", "sweeps", "min_element_areas", "visibility_samples", "solver_tolerances",
+       "reference_factor", "reference_visibility_samples", "reference_solver_tolerance", "repeat",
+       "max_run_seconds"}},
+     {"Large suite",
+      {"large_floors", "large_threshold", "large_min_element_area", "large_light_threshold",
+       "large_repeat"}},
+     {"Optimizer suite",
+      {"optimizer_scene", "optimizer_goals", "optimizer_max_iterations", "optimizer_threads",
+       "optimizer_repeat"}},
+     {"Gradient suite",
+      {"gradient_goals", "gradient_tolerances", "gradient_reference_tolerance", "gradient_step",
+       "gradient_repeat"}},
+     {"Machine", {"threads"}}},
+    {"radiopt_bench --suite=analytic,default,splash2 --out=bench/results",
+     "radiopt_bench --suite=optimizer --out=bench/results/optimizer"}};
+
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage(
       "radiopt_bench [--suite=analytic,default,splash2,large,optimizer,gradient] [--out=DIR] "
       "[--sweeps=bf_threshold,...] [--thresholds=3e-3,1e-3,...] [--threads=N] [--repeat=3]");
+  if (radiopt_tools::PrintHelpIfAsked(kHelp, __FILE__, argc, argv)) return 0;
   if (!radiopt_tools::CheckFlagSyntax("radiopt_bench", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
@@ -2046,7 +2076,7 @@ int main(int argc, char** argv) {
                           "(callback_s, the worst-violation evaluation); set-up excluded"},
           {"total_s", "setup_s + optimizer_s"},
           {"curve.time_s", "Ceres' cumulative time at the iteration less earlier callbacks"},
-          {"target", "issue 4: converged (Ceres) and the time below the limit, judged on "
+          {"target", "speed target: converged (Ceres) and the time below the limit, judged on "
                      "optimizer_s (holds_optimizer_phase) and on total_s "
                      "(holds_including_setup)"}}},
         {"runs", optimizer_runs}};

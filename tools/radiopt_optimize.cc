@@ -44,6 +44,7 @@
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "tools/flag_syntax.h"
+#include "tools/tool_help.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
@@ -86,10 +87,24 @@ std::string TargetName(const radiopt::Scene& scene, const radiopt::VariableSpec&
 
 }  // namespace
 
+// --help (tools/tool_help.h).
+const radiopt_tools::ToolHelp kHelp{
+    "radiopt_optimize",
+    "finds the light outputs, reflectances, aims and beams that best meet goals.json.",
+    "radiopt_optimize [--scene=FILE] [--goals=FILE] [--out=DIR] [--max_iterations=N] "
+    "[--frames=DIR]",
+    {{"Inputs", {"scene", "goals"}},
+     {"Optimiser and accuracy", {"max_iterations", "bf_threshold", "min_element_area"}},
+     {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
+     {"Machine", {"threads"}}},
+    {"radiopt_optimize --goals=testdata/goals/clear.json --out=out/clear",
+     "radiopt_optimize --scene=room.glb --goals=room_goals.json --frames=out/frames"}};
+
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage(
       "radiopt_optimize --scene=FILE --goals=FILE [--out=DIR] [--max_iterations=N] [--frames=DIR]");
+  if (radiopt_tools::PrintHelpIfAsked(kHelp, __FILE__, argc, argv)) return 0;
   if (!radiopt_tools::CheckFlagSyntax("radiopt_optimize", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
@@ -232,9 +247,17 @@ int main(int argc, char** argv) {
       detail += buf;
     }
     char tail[96];
-    std::snprintf(tail, sizeof tail, "  worst_violation %.3g  %.2f s", problem.WorstViolation(it.x),
-                  it.time_s);
+    const radiopt::StatusOr<double> worst = problem.WorstViolation(it.x);
+    if (worst.ok()) {
+      std::snprintf(tail, sizeof tail, "  worst_violation %.3g  %.2f s", *worst, it.time_s);
+    } else {
+      std::snprintf(tail, sizeof tail, "  worst_violation n/a (evaluation failed)  %.2f s", it.time_s);
+    }
     detail += tail;
+    const radiopt::LightingCounters& counters = problem.model->counters();
+    if (counters.unconverged_radiosity_solves + counters.unconverged_influence_solves > 0)
+      detail += "  unconverged solves " + std::to_string(counters.unconverged_radiosity_solves) + "+" +
+                std::to_string(counters.unconverged_influence_solves);
     printer.Update({"BFGS iteration", it.iteration, optimizer.max_iterations, detail, false});
     return true;
   };
@@ -306,6 +329,14 @@ int main(int argc, char** argv) {
   report.evaluations = problem.model->counters().evaluations;
   report.radiosity_solves = problem.model->counters().radiosity_solves;
   report.influence_solves = problem.model->counters().influence_solves;
+  report.unconverged_radiosity_solves = problem.model->counters().unconverged_radiosity_solves;
+  report.unconverged_influence_solves = problem.model->counters().unconverged_influence_solves;
+  if (report.unconverged_radiosity_solves + report.unconverged_influence_solves > 0)
+    std::cerr << "radiopt_optimize: warning: " << report.unconverged_radiosity_solves
+              << " radiosity and " << report.unconverged_influence_solves
+              << " influence solves stopped above their tolerance (max_solver_iterations); "
+                 "the optimiser's values and gradients are less accurate than asked for "
+                 "(report.json unconverged_*)\n";
 
   // The final design, solved on a hierarchy refined for it.
   const radiopt::Scene optimized = space.Apply(x.data());

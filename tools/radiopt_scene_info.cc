@@ -18,6 +18,7 @@
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/scene.h"
 #include "tools/flag_syntax.h"
+#include "tools/tool_help.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene to describe (.gltf or .glb).");
@@ -82,9 +83,18 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
 
 }  // namespace
 
+// --help (tools/tool_help.h).
+const radiopt_tools::ToolHelp kHelp{
+    "radiopt_scene_info",
+    "prints a glTF scene's surfaces, lights, cameras and totals as radiopt reads them.",
+    "radiopt_scene_info [--scene=FILE.gltf|.glb]",
+    {{"Input", {"scene"}}},
+    {"radiopt_scene_info --scene=testdata/default/conference_room.gltf"}};
+
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage("radiopt_scene_info --scene=FILE.gltf|.glb");
+  if (radiopt_tools::PrintHelpIfAsked(kHelp, __FILE__, argc, argv)) return 0;
   if (!radiopt_tools::CheckFlagSyntax("radiopt_scene_info", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {

@@ -27,6 +27,7 @@
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/radiosity.h"
 #include "tools/flag_syntax.h"
+#include "tools/tool_help.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
@@ -94,9 +95,23 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
 
 }  // namespace
 
+// --help (tools/tool_help.h).
+const radiopt_tools::ToolHelp kHelp{
+    "radiopt_solve",
+    "hierarchical radiosity for a glTF scene; writes solution.json and pictures.",
+    "radiopt_solve [--scene=FILE] [--out=DIR] [--points=FILE] [accuracy and output flags]",
+    {{"Inputs", {"scene", "points"}},
+     {"Accuracy",
+      {"bf_threshold", "min_element_area", "visibility_samples", "quadrature_points", "tolerance",
+       "max_refinement_passes", "normalize_rows", "balance_columns"}},
+     {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
+     {"Machine", {"threads"}}},
+    {"radiopt_solve --scene=room.glb --points=points.json --out=out/room"}};
+
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [accuracy flags]");
+  if (radiopt_tools::PrintHelpIfAsked(kHelp, __FILE__, argc, argv)) return 0;
   if (!radiopt_tools::CheckFlagSyntax("radiopt_solve", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {

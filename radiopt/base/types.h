@@ -2,7 +2,7 @@
 //
 // Colour is linear RGB; photometric quantities (lux, lumens, cd/m²) are the
 // luminance Y of a colour, Y = 0.2126 R + 0.7152 G + 0.0722 B (Rec. 709 /
-// sRGB primaries), as DESIGN.md fixes. Lengths are metres, +Y is up.
+// sRGB primaries), as docs/design.md fixes. Lengths are metres, +Y is up.
 #ifndef RADIOPT_BASE_TYPES_H_
 #define RADIOPT_BASE_TYPES_H_
 

@@ -1,7 +1,7 @@
 // The gradient checker on functions with known gradients, then every
 // objective term through full re-solves of a room in which every kind of
 // design variable is free (emission, reflectance, flux, direction,
-// exponent): DESIGN.md's "every objective term passes a numeric gradient
+// exponent): docs/design.md's "every objective term passes a numeric gradient
 // check".
 #include "radiopt/objective/gradient_check.h"
 

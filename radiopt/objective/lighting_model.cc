@@ -312,9 +312,10 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     const Eigen::VectorXd rhs = leaf_emission + leaf_rho.cwiseProduct(direct);
     Eigen::VectorXd b = impl.previous_radiosity.col(c);
     double residual = 0.0;
-    SolveTransportSystem(transport, leaf_rho, rhs, options_.tolerance_relative,
-                         options_.max_solver_iterations, &b, &residual);
+    (void)SolveTransportSystem(transport, leaf_rho, rhs, options_.tolerance_relative,
+                               options_.max_solver_iterations, &b, &residual);
     ++counters_.radiosity_solves;
+    if (!(residual <= options_.tolerance_relative)) ++counters_.unconverged_radiosity_solves;
     if (!b.allFinite()) return InternalError("LightingModel: radiosity solve produced non-finite values");
     impl.previous_radiosity.col(c) = b;
     state_.radiosity_rgb_lm_per_m2.col(c) = b;
@@ -349,9 +350,11 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     }
     shots += leaf_rho.asDiagonal() * d_direct;
     Eigen::MatrixXd& influence = impl.previous_influence[c];
-    SolveTransportSystems(transport, leaf_rho, shots, options_.influence_tolerance_relative,
-                          options_.max_solver_iterations, &influence);
+    const BlockSolveResult influence_result =
+        SolveTransportSystems(transport, leaf_rho, shots, options_.influence_tolerance_relative,
+                              options_.max_solver_iterations, &influence);
     counters_.influence_solves += dim;
+    if (!influence_result.converged) counters_.unconverged_influence_solves += dim;
     if (!influence.allFinite()) return InternalError("LightingModel: influence solve produced non-finite values");
     if (impl.in_setup && options_.progress)
       options_.progress({"influence factors", c + 1, channels,

@@ -84,6 +84,12 @@ struct LightingCounters {
   int64_t influence_solves = 0;        // Influence right-hand sides solved.
   int64_t setup_radiosity_solves = 0;  // During Create (also in the above).
   int64_t setup_influence_solves = 0;
+  // Solves that stopped at max_solver_iterations above their tolerance: the
+  // state is used (it is finite) but is less accurate than asked for. An
+  // influence block counts all its right-hand sides when its worst column
+  // missed the tolerance (the block solver reports the worst residual only).
+  int64_t unconverged_radiosity_solves = 0;
+  int64_t unconverged_influence_solves = 0;
 };
 
 class LightingModel {

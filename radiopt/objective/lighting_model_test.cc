@@ -94,6 +94,27 @@ TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
   EXPECT_LT((b_sum - b_solved).norm(), 1e-8 * b_solved.norm());
 }
 
+TEST(LightingModel, CountsSolvesThatStopAboveTheirTolerance) {
+  const Scene scene = SmallRoom();
+  // Converged solves are not counted...
+  std::unique_ptr<LightingModel> converged = MakeModel(scene, EveryKind(scene));
+  Eigen::VectorXd x = converged->space().InitialPoint();
+  x[0] = 0.4;
+  ASSERT_TRUE(converged->Evaluate(x.data(), true).ok());
+  EXPECT_EQ(converged->counters().unconverged_radiosity_solves, 0);
+  EXPECT_EQ(converged->counters().unconverged_influence_solves, 0);
+  // ... and one BiCGSTAB iteration cannot reach 1e-12 in a room with
+  // inter-reflection: every solve is counted, none is dropped.
+  std::unique_ptr<LightingModel> stopped =
+      testing_internal::MakeTightTestModel(scene, EveryKind(scene), /*max_solver_iterations=*/1);
+  ASSERT_TRUE(stopped->Evaluate(x.data(), true).ok());
+  const LightingCounters& c = stopped->counters();
+  EXPECT_EQ(c.unconverged_radiosity_solves, c.radiosity_solves);
+  EXPECT_EQ(c.unconverged_influence_solves, c.influence_solves);
+  EXPECT_GT(c.unconverged_radiosity_solves, 0);
+  EXPECT_GT(c.unconverged_influence_solves, 0);
+}
+
 TEST(LightingModel, CostOnlyEvaluationComputesNoInfluence) {
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));

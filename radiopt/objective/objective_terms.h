@@ -5,7 +5,7 @@
 // inside its bounds. Each is an ObjectiveTerm (terms.h); TermFunction and
 // SumFunction turn them into Ceres FirstOrderFunctions over the design
 // vector. Kawai, Painter & Cohen, "Radioptimization — Goal Based Rendering",
-// SIGGRAPH 1993, §4; formulas as restated in DESIGN.md "Objective library".
+// SIGGRAPH 1993, §4; formulas as restated in docs/design.md "Objective library".
 //
 // Notation (per leaf element i of the model's fixed hierarchy): A_i area
 // (m²), B_i photometric radiosity (lm/m²), H_i illuminance (lux), P_i

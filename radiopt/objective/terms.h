@@ -4,7 +4,7 @@
 // TermFunction turns it into a ceres::FirstOrderFunction over x by the chain
 // rule through the influence vectors:
 //   df/dx_j = Σ_i (∂f/∂B_i ∂B_i/∂x_j + ∂f/∂H_i ∂H_i/∂x_j) + ∂f/∂x_j.
-// The formulas are in DESIGN.md ("Objective library"); each class documents
+// The formulas are in docs/design.md ("Objective library"); each class documents
 // its own.
 //
 // Thread safety: terms are immutable; TermFunction/SumFunction share a

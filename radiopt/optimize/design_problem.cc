@@ -9,12 +9,11 @@ StatusOr<TermInput> DesignProblem::InputAt(const double* x) {
   return TermInput{*model, *state, x};
 }
 
-double DesignProblem::WorstViolation(const double* x) {
-  StatusOr<TermInput> input = InputAt(x);
-  if (!input.ok()) return 0.0;
+StatusOr<double> DesignProblem::WorstViolation(const double* x) {
+  RADIOPT_ASSIGN_OR_RETURN(const TermInput input, InputAt(x));
   double worst = 0.0;
   for (const std::shared_ptr<ConstraintTerm>& c : constraints)
-    worst = std::max(worst, c->Violation(*input));
+    worst = std::max(worst, c->Violation(input));
   return worst;
 }
 

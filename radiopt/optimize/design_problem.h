@@ -11,7 +11,7 @@
 //
 // Perceptual terms with "adaptation": "fixed" keep the eye adapted to the
 // initial design (value and gradient then agree exactly); "varying" lets the
-// adaptation follow the design (DESIGN.md, Perception).
+// adaptation follow the design (docs/design.md, Perception).
 //
 // Thread safety: a problem is used from one thread.
 #ifndef RADIOPT_OPTIMIZE_DESIGN_PROBLEM_H_
@@ -44,8 +44,9 @@ struct DesignProblem {
   std::vector<std::shared_ptr<ConstraintTerm>> constraints;
 
   // Worst normalised violation over the design goals at x (0 if all hold
-  // or there are none).
-  double WorstViolation(const double* x);
+  // or there are none); the evaluation's error if the lighting at x could
+  // not be computed (never 0, which would read as "all goals hold").
+  [[nodiscard]] StatusOr<double> WorstViolation(const double* x);
   // The term input at x (evaluating the lighting without gradient).
   StatusOr<TermInput> InputAt(const double* x);
 };

@@ -10,7 +10,7 @@
 // DesignSpace::Create, ConstraintTerm::Create and Optimize. The objective
 // minimised is
 //   f(x) = Σ_t W_t f_t(x) + Σ_g weight_g penalty_g(x) + barrier_weight f_barrier(x)
-// (formulas in DESIGN.md "Objective library" and objective_terms.h).
+// (formulas in docs/design.md "Objective library" and objective_terms.h).
 //
 // Schema (every key is optional unless marked REQUIRED; unknown keys are
 // errors):

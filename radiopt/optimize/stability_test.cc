@@ -1,4 +1,4 @@
-// The optimiser's stability suite (issue 6): conflicting goals, penalty
+// The optimiser's stability suite: conflicting goals, penalty
 // weights over fourteen decades, variables starting on a bound or at zero
 // (a black room), and infeasible bounds. Each test prints what it measured
 // on "[ numbers  ]" lines and records it as test properties; answers are
@@ -24,6 +24,7 @@
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
+#include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/internal/test_model.h"
 #include "radiopt/optimize/internal/unit_interval_search.h"
@@ -166,6 +167,23 @@ TEST(StabilityConflict, ContradictoryGoalsGiveTheCompromiseAndReportBothUnmet) {
   EXPECT_NEAR(v_max, (h_star - 200) / 200, 1e-3) << "violation of <= 200";
   EXPECT_GT(v_min, kSatisfiedViolation) << "report.json must say: not satisfied";
   EXPECT_GT(v_max, kSatisfiedViolation) << "report.json must say: not satisfied";
+}
+
+// An evaluation that fails is an error, not "all goals hold" (0).
+TEST(StabilityConflict, WorstViolationOfAFailedEvaluationIsAnError) {
+  const Scene scene = Room(0.0, 1000.0, 0.0);
+  DesignProblem problem;
+  problem.model =
+      MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 20000.0}});
+  ASSERT_NE(problem.model, nullptr);
+  problem.constraints = {DeskGoal(scene, 1e6, std::nullopt)};  // Out of reach: violated.
+  const Eigen::VectorXd x0 = problem.model->space().InitialPoint();
+  const StatusOr<double> at_x0 = problem.WorstViolation(x0.data());
+  ASSERT_TRUE(at_x0.ok()) << at_x0.status();
+  EXPECT_GT(*at_x0, 0.9);
+  const double not_a_design[] = {std::nan("")};
+  const StatusOr<double> failed = problem.WorstViolation(not_a_design);
+  EXPECT_FALSE(failed.ok()) << "a failed evaluation read as violation " << *failed;
 }
 
 // Desk >= 500 lx with the lamp bounded too low to reach it: the best

@@ -7,7 +7,7 @@
 // and gltf_light) into the model, and writes a self-contained copy. Everything
 // else in the file (geometry, cameras, other nodes, extras, names) is kept.
 // What is written, in the units and conventions of the glTF reader
-// (gltf_reader.h, DESIGN.md "Files"):
+// (gltf_reader.h, docs/design.md "Files"):
 //
 // * Reflectance: pbrMetallicRoughness.baseColorFactor rgb (alpha kept).
 // * Emission, luminance L in cd/m² (exitance E = π L):

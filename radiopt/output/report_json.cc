@@ -93,6 +93,8 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
   root["evaluations"] = report.evaluations;
   root["radiosity_solves"] = report.radiosity_solves;
   root["influence_solves"] = report.influence_solves;
+  root["unconverged_radiosity_solves"] = report.unconverged_radiosity_solves;
+  root["unconverged_influence_solves"] = report.unconverged_influence_solves;
 
   if (!problems.empty()) {
     std::string message;

@@ -15,7 +15,8 @@
 //                     "initial": 480, "achieved": 151.2, "satisfied": true}],
 //    "iterations": 37, "termination": "Function tolerance reached ...",
 //    "time_s": 12.5, "evaluations": 52, "radiosity_solves": 52,
-//    "influence_solves": 38}
+//    "influence_solves": 38, "unconverged_radiosity_solves": 0,
+//    "unconverged_influence_solves": 0}
 //
 // * variables: `kind` is emission (luminous exitance, lm/m²), reflectance
 //   (luminous, 1), flux (lm), direction (unit vector [x, y, z]) or exponent
@@ -86,6 +87,10 @@ struct OptimizationReport {
   int64_t evaluations = -1;
   int64_t radiosity_solves = -1;
   int64_t influence_solves = -1;
+  // Solves that stopped above their tolerance (LightingCounters); > 0 comes
+  // with a warning from the tool.
+  int64_t unconverged_radiosity_solves = -1;
+  int64_t unconverged_influence_solves = -1;
 };
 
 // The report as JSON text (2-space indented, keys in schema order).

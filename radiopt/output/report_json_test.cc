@@ -50,6 +50,8 @@ OptimizationReport SampleReport() {
   r.evaluations = 52;
   r.radiosity_solves = 51;
   r.influence_solves = 38;
+  r.unconverged_radiosity_solves = 2;
+  r.unconverged_influence_solves = 7;
   return r;
 }
 
@@ -65,7 +67,9 @@ TEST(ReportJson, RoundTripsEveryFieldThroughNlohmannJson) {
   for (auto it = ordered.begin(); it != ordered.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"variables", "objective", "constraints", "iterations",
                                             "termination", "time_s", "evaluations",
-                                            "radiosity_solves", "influence_solves"}));
+                                            "radiosity_solves", "influence_solves",
+                                            "unconverged_radiosity_solves",
+                                            "unconverged_influence_solves"}));
 
   ASSERT_EQ(j["variables"].size(), r.variables.size());
   for (size_t i = 0; i < r.variables.size(); ++i) {
@@ -107,6 +111,8 @@ TEST(ReportJson, RoundTripsEveryFieldThroughNlohmannJson) {
   EXPECT_EQ(j["evaluations"], 52);
   EXPECT_EQ(j["radiosity_solves"], 51);
   EXPECT_EQ(j["influence_solves"], 38);
+  EXPECT_EQ(j["unconverged_radiosity_solves"], 2);
+  EXPECT_EQ(j["unconverged_influence_solves"], 7);
 }
 
 TEST(ReportJson, WritesAtomicallyAndNonFiniteBecomesNull) {

@@ -7,7 +7,7 @@
 // Based Rendering", SIGGRAPH 1993, §4.1, apply it per element in object
 // space (view independent: every element adapts the eye in proportion to
 // its area). With B_i the photometric radiosity (Y) of element i in lm/m²
-// and A_i its area in m² (DESIGN.md "Perception"):
+// and A_i its area in m² (docs/design.md "Perception"):
 //
 //   L_i          = max(1e-4 B_i, L_min)                 [lamberts]
 //                  (L = B/π cd/m² for a diffuse element, 1 lambert = 1e4/π cd/m²)

@@ -1,7 +1,7 @@
 // glTF 2.0 reader: .gltf (embedded base64 or external buffers) or .glb ->
 // Scene. First step of the pipeline (glTF -> Scene -> hierarchy/ -> ...).
 //
-// What a file means to radiopt (DESIGN.md "Files"; metres, +Y up):
+// What a file means to radiopt (docs/design.md "Files"; metres, +Y up):
 //
 // * Traversal: the default scene (`scene`), else scenes[0], else every root
 //   node, depth first, composing node transforms (matrix or T·R·S) from the

@@ -3,7 +3,7 @@
 //
 // A Scene holds named surface groups made of flat triangles, their diffuse
 // materials (linear-RGB reflectance and emission), point and spot lights, and
-// cameras. Units (DESIGN.md): metres, +Y up; emission is stored as the
+// cameras. Units (docs/design.md): metres, +Y up; emission is stored as the
 // luminance of the surface in cd/m² (glTF emissiveFactor × emissiveStrength)
 // and its exitance is E = π × luminance in lm/m²; a light's output is its
 // photometric flux in lumens with a colour of unit luminance.

@@ -24,10 +24,11 @@ struct BlockSolveResult {
 
 // Solves (I - diag(rho) K) X = rhs column by column, starting from *x (same
 // size as rhs; a size mismatch resets it to zero).
-BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
-                                       const Eigen::VectorXd& rho, const Eigen::MatrixXd& rhs,
-                                       double tolerance_relative, int max_iterations,
-                                       Eigen::MatrixXd* x);
+[[nodiscard]] BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
+                                                     const Eigen::VectorXd& rho,
+                                                     const Eigen::MatrixXd& rhs,
+                                                     double tolerance_relative, int max_iterations,
+                                                     Eigen::MatrixXd* x);
 
 }  // namespace radiopt
 

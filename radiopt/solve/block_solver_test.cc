@@ -27,7 +27,10 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   for (int j = 0; j < 4; ++j) {
     Eigen::VectorXd single = Eigen::VectorXd::Zero(n);
     double residual = 0.0;
-    SolveTransportSystem(t, rho, rhs.col(j), 1e-12, 500, &single, &residual);
+    const int single_iterations =
+        SolveTransportSystem(t, rho, rhs.col(j), 1e-12, 500, &single, &residual);
+    EXPECT_LT(single_iterations, 500) << "column " << j;
+    EXPECT_LE(residual, 1e-12) << "column " << j;
     const double scale = std::max(single.norm(), 1e-300);
     EXPECT_LT((x.col(j) - single).norm() / (j == 2 ? 1.0 : scale), 1e-8) << "column " << j;
   }

@@ -167,8 +167,8 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
 // from `x` (its size must be the leaf count). Returns the iteration count
 // and writes the relative residual. Used by SolveRadiosity and by the
 // influence-factor shooting in objective/.
-int SolveTransportSystem(const TransportOperator& transport, const Eigen::VectorXd& rho,
-                         const Eigen::VectorXd& rhs, double tolerance_relative, int max_iterations,
+[[nodiscard]] int SolveTransportSystem(const TransportOperator& transport,
+                                       const Eigen::VectorXd& rho, const Eigen::VectorXd& rhs, double tolerance_relative, int max_iterations,
                          Eigen::VectorXd* x, double* relative_residual);
 
 }  // namespace radiopt

@@ -1,4 +1,4 @@
-// The engine's stability suite (issue 6): stiff and extreme scenes with a
+// The engine's stability suite: stiff and extreme scenes with a
 // closed-form answer. Each test prints the numbers it measured on one
 // "[ numbers  ]" line and records them as test properties (they go into
 // the gtest XML report), so the README table can be regenerated with

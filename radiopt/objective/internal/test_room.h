@@ -66,8 +66,11 @@ inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::n
 
 // A lighting model on a coarsely refined `scene` whose solves are far
 // tighter than any finite-difference step the tests take.
+// `max_solver_iterations` below the default makes solves stop early (for
+// the tests of the unconverged-solve counters).
 inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
-                                                         std::vector<VariableSpec> specs) {
+                                                         std::vector<VariableSpec> specs,
+                                                         int max_solver_iterations = 1000) {
   RadiosityOptions options;
   options.refinement.bf_threshold_relative = 1e-3;
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
@@ -77,6 +80,7 @@ inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
   LightingModelOptions model_options;
   model_options.tolerance_relative = 1e-12;
   model_options.influence_tolerance_relative = 1e-12;
+  model_options.max_solver_iterations = max_solver_iterations;
   StatusOr<std::unique_ptr<LightingModel>> model =
       LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
   EXPECT_TRUE(model.ok()) << model.status();

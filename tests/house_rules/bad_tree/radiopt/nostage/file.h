@@ -1,0 +1,1 @@
+// A folder that is not a pipeline stage.
