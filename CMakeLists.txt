@@ -63,6 +63,7 @@ include(cmake/RadioptStage.cmake)
 # Pipeline stages, in dependency order (a stage uses only base/ and the
 # stages listed before it).
 add_subdirectory(radiopt/base)
+add_subdirectory(radiopt/photometry)
 add_subdirectory(radiopt/scene)
 add_subdirectory(radiopt/hierarchy)
 add_subdirectory(radiopt/solve)

@@ -91,12 +91,13 @@ configure_and_build_sanitized() {
 # same inputs in the same order on every machine, as far as time allows);
 # exploring is a longer run with RADIOPT_FUZZ_SEED=0 (README "Hardening").
 run_fuzzers() {
-  local pids=() readers=(gltf goals points) failed=0
+  local pids=() readers=(gltf goals points photometry) failed=0
   for r in "${readers[@]}"; do
     local scratch="$sanitize_dir/fuzz-corpus/$r" artifacts="$sanitize_dir/fuzz-artifacts/$r"
     mkdir -p "$scratch" "$artifacts"
     local dict="$here/testdata/fuzz/json.dict"
     [ "$r" = gltf ] && dict="$here/testdata/fuzz/gltf.dict"
+    [ "$r" = photometry ] && dict="$here/testdata/fuzz/photometry.dict"
     local dirs=("$scratch" "$here/testdata/fuzz/$r")
     [ -d "$here/testdata/fuzz/regressions/$r" ] && dirs+=("$here/testdata/fuzz/regressions/$r")
     "$sanitize_dir/tests/fuzz/fuzz_$r" -max_total_time="$fuzz_seconds" -seed="$fuzz_seed" -timeout=25 \
@@ -104,7 +105,7 @@ run_fuzzers() {
       >"$sanitize_dir/fuzz-$r.log" 2>&1 &
     pids+=($!)
   done
-  # All three at once: on two cores that is ~$fuzz_seconds of wall time.
+  # All four at once: on two cores that is ~$fuzz_seconds of wall time.
   for i in "${!readers[@]}"; do
     local r="${readers[$i]}"
     if wait "${pids[$i]}"; then

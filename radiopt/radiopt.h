@@ -4,7 +4,8 @@
 //   find_package(radiopt REQUIRED)
 //   target_link_libraries(app PRIVATE radiopt::radiopt)
 //
-// Stages in pipeline order: base (Status, Eigen aliases, files), scene
+// Stages in pipeline order: base (Status, Eigen aliases, files), photometry
+// (IES LM-63 and EULUMDAT readers, intensity tables I(C, γ)), scene
 // (Scene, SceneBuilder, glTF reader), hierarchy (element trees, form
 // factors, visibility, links), solve (hierarchical radiosity, calculation
 // points, surface statistics), perception (luminance -> brightness,
@@ -19,6 +20,8 @@
 #include "radiopt/base/types.h"
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/progress.h"
+#include "radiopt/photometry/photometric_table.h"
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/hierarchy/element_tree.h"

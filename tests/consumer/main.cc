@@ -5,7 +5,8 @@
 // Builds a 2 m x 3 m floor with SceneBuilder and checks its area (6 m²) and
 // surface count against the closed form; then, if the installed radiopt has
 // the glTF reader, loads argv[1] and prints its surface count and total area
-// in m². Exits 0 when everything worked, 1 on any error (printed to stderr).
+// in m²; and parses a tiny IES table from text against its closed-form flux.
+// Exits 0 when everything worked, 1 on any error (printed to stderr).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -59,6 +60,27 @@ int CheckBuilderScene() {
   return 0;
 }
 
+// The photometry stage: a two-angle axial IES table (100 cd at the nadir,
+// 0 at 90 degrees) read from text; its flux has a closed form,
+// Φ = 2π · 100 · (1 − 2/π) lm for I linear in γ.
+int CheckPhotometry() {
+  const std::string ies =
+      "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 10\n0 90\n0\n100 0\n";
+  radiopt::StatusOr<radiopt::PhotometricTable> table = radiopt::ParseIes(ies, "consumer.ies");
+  if (!table.ok()) {
+    std::fprintf(stderr, "radiopt_consumer: %s\n", table.status().ToString().c_str());
+    return 1;
+  }
+  const double expected_lm = 2.0 * radiopt::kPi * 100.0 * (1.0 - 2.0 / radiopt::kPi);
+  if (std::abs(table->flux_lm - expected_lm) > 1e-9 * expected_lm) {
+    std::fprintf(stderr, "radiopt_consumer: IES table flux %.15g lm, expected %.15g lm\n",
+                 table->flux_lm, expected_lm);
+    return 1;
+  }
+  std::printf("photometry: %.6g lm\n", table->flux_lm);
+  return 0;
+}
+
 int LoadGltf(const std::string& path) {
 #if RADIOPT_CONSUMER_HAS_GLTF_READER
   radiopt::StatusOr<radiopt::Scene> scene = radiopt::ReadGltfScene(path);
@@ -82,6 +104,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (const int rc = CheckBuilderScene(); rc != 0) return rc;
+  if (const int rc = CheckPhotometry(); rc != 0) return rc;
   if (argc == 2) return LoadGltf(argv[1]);
   return 0;
 }

@@ -1,0 +1,1 @@
+radiopt_add_stage(photometry DEPS radiopt_base)
