@@ -333,7 +333,7 @@ TEST(PhotometricTable, DirectionsAndAngles) {
 struct BadCase {
   const char* file;
   StatusCode code;
-  const char* message;  // After "<path>: ".
+  const char* message;  // After "<path>: "; "{bad_dir}" stands for the folder of the bad files.
 };
 
 class BadFile : public ::testing::TestWithParam<BadCase> {};
@@ -344,7 +344,11 @@ TEST_P(BadFile, OneClearMessage) {
   StatusOr<PhotometricTable> table = ReadPhotometryFile(path);
   ASSERT_FALSE(table.ok()) << c.file << " was accepted";
   EXPECT_EQ(table.status().code(), c.code) << table.status();
-  EXPECT_EQ(table.status().message(), path + ": " + c.message);
+  std::string expected = c.message;
+  const std::string placeholder = "{bad_dir}";
+  if (const size_t at = expected.find(placeholder); at != std::string::npos)
+    expected.replace(at, placeholder.size(), kDir + "bad");
+  EXPECT_EQ(table.status().message(), path + ": " + expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -361,7 +365,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "not a number"},
         BadCase{"tilt_file_missing.ies", StatusCode::kNotFound,
                 "line 21: tilt file 'DLED6R8Y.TLT' cannot be read: "
-                "/work/wt_photometry/testdata/photometry/bad/DLED6R8Y.TLT: cannot open file (No "
+                "{bad_dir}/DLED6R8Y.TLT: cannot open file (No "
                 "such file or directory)"},
         BadCase{"negative_candela.ies", StatusCode::kInvalidArgument,
                 "line 27: the candela value at horizontal angle 0, vertical angle 2.5 is negative "
