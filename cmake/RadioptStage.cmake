@@ -43,8 +43,7 @@ function(radiopt_add_stage name)
     target_link_libraries(${name}_test PRIVATE ${target} ${ARG_TEST_DEPS}
       GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name}_test PRIVATE
-      RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata"
-      RADIOPT_PEERS_DIR="${PROJECT_SOURCE_DIR}/../shared/peers")
+      RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
   endif()
   if(RADIOPT_BUILD_BENCHMARKS)

@@ -8,7 +8,8 @@
 // (IES LM-63 and EULUMDAT readers, intensity tables I(C, γ)), scene
 // (Scene, SceneBuilder, glTF reader), hierarchy (element trees, form
 // factors, visibility, links), solve (hierarchical radiosity, calculation
-// points, surface statistics), perception (luminance -> brightness,
+// points, surface statistics), reference (an unbiased Monte Carlo light
+// tracer to check the engine against), perception (luminance -> brightness,
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
@@ -34,6 +35,8 @@
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 #include "radiopt/solve/transport.h"
+#include "radiopt/reference/light_tracer.h"
+#include "radiopt/reference/reference_json.h"
 #include "radiopt/perception/brightness.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/objective/gradient_check.h"

@@ -35,6 +35,9 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
        {"Suites and outputs:", "Accuracy suites:", "Large suite:", "Optimizer suite:",
         "Gradient suite:", "Machine:"},
        {"--suite (string, default", "--repeat (int32, default 3)"}},
+      {"radiopt_reference",
+       {"Inputs:", "Accuracy:", "Outputs:", "Machine:"},
+       {"--photons (int64, default 4000000)", "--compare (string, default \"\")"}},
   };
   for (const HelpCase& c : cases) {
     for (const std::string flag : {"--help", "-h", "--helpshort"}) {

@@ -49,9 +49,10 @@ while IFS= read -r file; do
 done < <(find radiopt -mindepth 2 -type f \( -name '*.h' -o -name '*.cc' \) | sort)
 
 # 2. References to what is not in the repository.
-checked=$(find radiopt tools tests bench testdata docs -type f \
+checked=$(find radiopt tools tests bench testdata docs cmake -type f \
             \( -name '*.h' -o -name '*.cc' -o -name '*.txt' -o -name '*.md' -o -name '*.py' \
-               -o -name '*.gp' -o -name '*.sh' -o -name '*.js' -o -name '*.json' \) \
+               -o -name '*.gp' -o -name '*.sh' -o -name '*.js' -o -name '*.json' \
+               -o -name '*.cmake' -o -name '*.in' \) \
             -not -path 'tests/house_rules/*' -not -path '*/node_modules/*' 2>/dev/null | sort)
 checked="$checked README.md setup.sh CMakeLists.txt"
 while IFS=: read -r file line _; do
