@@ -16,6 +16,10 @@ namespace {
 // far below any geometric feature (10 µm in a 10 m room).
 constexpr double kRelativeNormalOffset = 1e-6;
 
+// A sample end counts as behind the other end's plane only beyond this
+// share of the segment's length, so rounding never drops coplanar samples.
+constexpr double kCoplanarTolerance = 1e-9;
+
 uint64_t Mix64(uint64_t x) {
   // SplitMix64's finaliser: a bijection with full avalanche.
   x += 0x9e3779b97f4a7c15ull;
@@ -172,7 +176,17 @@ double VisibilityFraction(const RayCaster& caster, const Triangle& a_in, int id_
   const Vec3 n_b = b.Normal();
   thread_local std::vector<Segment> segments;
   segments.clear();
+  // A sample whose other end lies behind either end's plane would leave
+  // through the sheet it starts on: no light goes that way (a surface, one-
+  // or double-sided, is opaque), and the form factor counts none of it. Such
+  // samples are left out of the estimate, so V is the visible share of the
+  // samples that face each other (else a segment from the inside of a closed
+  // double-sided box to a wall below the box's floor would pass, and light
+  // would leak in). When no sample faces the other end, V = 0.
+  // (Within rounding of the plane counts as in front: coplanar elements.)
   auto add = [&](const Vec3& p, const Vec3& q) {
+    const double tolerance = kCoplanarTolerance * (q - p).norm();
+    if (n_a.dot(q - p) < -tolerance || n_b.dot(p - q) < -tolerance) return;
     const double offset_m = EndOffsetM(p, q);
     segments.push_back(Segment{OffsetTowards(p, n_a, q, offset_m),
                                OffsetTowards(q, n_b, p, offset_m), id_a, id_b});
@@ -193,6 +207,7 @@ double VisibilityFraction(const RayCaster& caster, const Triangle& a_in, int id_
           SquareToTriangle(b, CmjSample(k, samples, pattern_b)));
     }
   }
+  if (segments.empty()) return 0.0;
   return UnoccludedFraction(caster, segments);
 }
 

@@ -64,6 +64,17 @@ class RayCaster {
                         std::vector<bool>* occluded) const = 0;
   // Number of segment tests performed so far (a counter for reports).
   virtual int64_t segments_tested() const = 0;
+  // For each segment, writes to hit_triangle[k] the id of the nearest
+  // triangle other than the ignored ones that crosses the open segment (end
+  // points excluded as above), or -1 when none does. Returns false when the
+  // caster cannot find nearest hits (then the energy check that uses it is
+  // skipped); the default implementation does that.
+  virtual bool FirstHits(const std::vector<Segment>& segments,
+                         std::vector<int>* hit_triangle) const {
+    (void)segments;
+    hit_triangle->clear();
+    return false;
+  }
 };
 
 // Builds an Embree BVH over `triangles` (ids are their indices; coordinates
@@ -72,7 +83,15 @@ class RayCaster {
 // casts each call's segments as one ray stream. Returns Unavailable with
 // Embree's message when the device, scene or BVH cannot be created, or when
 // the Embree build lacks filter functions or culls back faces.
-StatusOr<std::unique_ptr<RayCaster>> MakeEmbreeRayCaster(const std::vector<Triangle>& triangles);
+//
+// `twins` (TwinTriangles(scene), or empty) names each triangle's other side
+// when surfaces are double-sided. Occluded() also blocks a segment whose end
+// lies where two surfaces touch face to face (a desk leg standing on the
+// floor: the floor beneath the leg and the leg's inside must not exchange
+// light), found once at build time; coplanar surfaces facing the same way
+// (a rug on the floor) and a triangle's own twin do not count as touching.
+StatusOr<std::unique_ptr<RayCaster>> MakeEmbreeRayCaster(const std::vector<Triangle>& triangles,
+                                                         const std::vector<int>& twins = {});
 
 // The scene's triangles flattened in Scene order: the ids RayCaster uses.
 std::vector<Triangle> FlattenTriangles(const Scene& scene);
@@ -87,8 +106,12 @@ struct VisibilityOptions {
 };
 
 // Fraction in [0, 1] of the sample segments between `a` (on input triangle
-// `id_a`) and `b` (on `id_b`) that are unoccluded: a multiple of
-// 1/max(1, options.samples). `a` and `b` are elements, i.e. the input
+// `id_a`) and `b` (on `id_b`) that are unoccluded, among the samples whose
+// ends lie in front of each other's plane (a segment to a point behind
+// either end would leave through the opaque sheet it starts on, which no
+// light does: counting it let light into closed double-sided boxes); 0 when
+// no sample does. A multiple of 1/max(1, options.samples) for pairs wholly
+// in front of each other. `a` and `b` are elements, i.e. the input
 // triangles themselves or sub-triangles of them. Each end point is moved off
 // its triangle's plane, toward the other end, by 1e-6 of the larger of the
 // segment's length and its largest coordinate (about 16 single-precision

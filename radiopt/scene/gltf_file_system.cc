@@ -8,10 +8,25 @@
 namespace radiopt {
 namespace {
 
+// True when `path` resolves (following `..` and symbolic links) to a file
+// inside the glTF's folder or below it: a URI like "../../etc/passwd" or
+// "/etc/passwd" must not read files elsewhere.
+bool InsideBaseDir(const std::string& path, const GltfFileSystem& fs) {
+  namespace stdfs = std::filesystem;
+  std::error_code ec;
+  const stdfs::path base = stdfs::weakly_canonical(fs.base_dir().empty() ? "." : fs.base_dir(), ec);
+  if (ec) return false;
+  const stdfs::path target = stdfs::weakly_canonical(path, ec);
+  if (ec) return false;
+  const stdfs::path relative = target.lexically_relative(base);
+  return !relative.empty() && *relative.begin() != ".." && relative.is_relative();
+}
+
 bool FileExistsBesideGltf(const std::string& abs_filename, void* user_data) {
   const auto* fs = static_cast<const GltfFileSystem*>(user_data);
   const std::string prefix = fs->base_dir().empty() ? "" : fs->base_dir() + "/";
   if (!prefix.empty() && abs_filename.compare(0, prefix.size(), prefix) != 0) return false;
+  if (!InsideBaseDir(abs_filename, *fs)) return false;
   std::error_code ec;
   return std::filesystem::is_regular_file(abs_filename, ec);
 }
@@ -19,7 +34,11 @@ bool FileExistsBesideGltf(const std::string& abs_filename, void* user_data) {
 std::string ExpandNothing(const std::string& path, void*) { return path; }
 
 bool ReadFileBytes(std::vector<unsigned char>* out, std::string* err, const std::string& path,
-                   void*) {
+                   void* user_data) {
+  if (!InsideBaseDir(path, *static_cast<const GltfFileSystem*>(user_data))) {
+    if (err) *err = "'" + path + "' is outside the glTF's folder; radiopt reads only files beside it";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (err) *err = "cannot open " + path;

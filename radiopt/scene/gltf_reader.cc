@@ -1,8 +1,12 @@
 #include "radiopt/scene/gltf_reader.h"
 
+#include <stb_image.h>
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +15,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -27,14 +32,38 @@ using Mat4 = Eigen::Matrix4d;
 
 constexpr char kExtLights[] = "KHR_lights_punctual";
 constexpr char kExtEmissiveStrength[] = "KHR_materials_emissive_strength";
+constexpr char kExtMeshQuantization[] = "KHR_mesh_quantization";
+constexpr char kExtGpuInstancing[] = "EXT_mesh_gpu_instancing";
+constexpr char kExtDraco[] = "KHR_draco_mesh_compression";
+constexpr char kExtMeshopt[] = "EXT_meshopt_compression";
+constexpr char kExtMeshoptKhr[] = "KHR_meshopt_compression";
 constexpr char kExtrasRadiopt[] = "radiopt";
 constexpr char kKeyExponent[] = "exponent";
 constexpr char kKeyEfficacy[] = "luminous_efficacy_lm_per_w";
 
 // Extensions a file may *require* that radiopt reads correctly (texture
-// transforms are harmless because textures are ignored).
+// transforms are harmless because a texture counts by its whole-image mean).
 const char* const kSupportedRequiredExtensions[] = {kExtLights, kExtEmissiveStrength,
-                                                    "KHR_texture_transform"};
+                                                    "KHR_texture_transform", kExtMeshQuantization,
+                                                    kExtGpuInstancing};
+// Extensions a file may *use* that radiopt reads or that cannot change its
+// answer (KHR_materials_* of specular shading only; texture transforms);
+// any other one gets one warning.
+const char* const kUnderstoodExtensions[] = {kExtLights,
+                                             kExtEmissiveStrength,
+                                             "KHR_texture_transform",
+                                             kExtMeshQuantization,
+                                             kExtGpuInstancing,
+                                             "KHR_materials_specular",
+                                             "KHR_materials_ior",
+                                             "KHR_materials_clearcoat",
+                                             "KHR_materials_sheen"};
+
+bool IsOneOf(const std::string& ext, const char* const* list, size_t n) {
+  for (size_t i = 0; i < n; ++i)
+    if (ext == list[i]) return true;
+  return false;
+}
 
 std::string Num(double v) {
   std::ostringstream os;
@@ -66,10 +95,46 @@ class Problems : public ErrorList {
 
 // ---------------------------------------------------------------- Loading.
 
-// Textures are ignored, so images are never decoded.
-bool SkipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-               const unsigned char*, int, void*) {
+// Decodes an image (PNG, JPEG, ... whatever stb_image reads) to 8-bit RGBA
+// for the texture means; an image that cannot be decoded fails the load
+// with a message naming it.
+bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*,
+                 int, int, const unsigned char* bytes, int size, void*) {
+  int width = 0, height = 0, channels = 0;
+  unsigned char* pixels = stbi_load_from_memory(bytes, size, &width, &height, &channels, 4);
+  if (pixels == nullptr) {
+    if (err != nullptr) {
+      *err += Label("image", static_cast<size_t>(image_index), image->name) +
+              ": cannot decode the texture (" + stbi_failure_reason() +
+              "); radiopt reads PNG and JPEG images\n";
+    }
+    return false;
+  }
+  image->width = width;
+  image->height = height;
+  image->component = 4;
+  image->bits = 8;
+  image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  image->image.assign(pixels, pixels + static_cast<size_t>(width) * height * 4);
+  stbi_image_free(pixels);
   return true;
+}
+
+// The sRGB transfer function's inverse (IEC 61966-2-1), for 8-bit values.
+double SrgbToLinear(unsigned char value) {
+  const double c = value / 255.0;
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// Mean linear RGB of every texel of a decoded image (alpha ignored).
+Rgb MeanLinearColour(const tinygltf::Image& image) {
+  double table[256];
+  for (int v = 0; v < 256; ++v) table[v] = SrgbToLinear(static_cast<unsigned char>(v));
+  Rgb sum = Rgb::Zero();
+  const size_t texels = static_cast<size_t>(image.width) * image.height;
+  for (size_t t = 0; t < texels; ++t)
+    for (int c = 0; c < 3; ++c) sum[c] += table[image.image[4 * t + c]];
+  return texels > 0 ? Rgb(sum / static_cast<double>(texels)) : Rgb(Rgb::Zero());
 }
 
 uint32_t ReadU32(const std::vector<unsigned char>& bytes, size_t offset) {
@@ -124,6 +189,43 @@ void CheckGlbContainer(const std::vector<unsigned char>& bytes, Problems* proble
   }
 }
 
+bool IsCompression(const std::string& ext) {
+  return ext == kExtDraco || ext == kExtMeshopt || ext == kExtMeshoptKhr;
+}
+
+std::string CompressionMessage(const std::string& ext) {
+  return "the file uses " + ext + " (" + (ext == kExtDraco ? "Draco" : "meshoptimizer") +
+         "-compressed meshes), which radiopt cannot decode: export it again without "
+         "compression (Blender: File > Export > glTF 2.0, Data > Compression off; "
+         "gltfpack: without -c/-cc; gltf-transform: `gltf-transform copy in.glb out.glb` writes "
+         "plain buffers)";
+}
+
+// Compression extensions named in extensionsUsed or extensionsRequired of
+// the JSON (a .gltf, or a .glb's first chunk), looked for before tinygltf,
+// which fails on compressed accessors with a message that says nothing
+// about compression.
+std::set<std::string> CompressionExtensions(const std::vector<unsigned char>& bytes, bool binary) {
+  std::set<std::string> found;
+  size_t begin = 0, length = bytes.size();
+  if (binary) {
+    if (bytes.size() < 20) return found;
+    begin = 20;
+    length = std::min<size_t>(ReadU32(bytes, 12), bytes.size() - 20);
+  }
+  const nlohmann::json doc = nlohmann::json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                   bytes.begin() + static_cast<std::ptrdiff_t>(begin + length),
+                                                   nullptr, /*allow_exceptions=*/false);
+  if (!doc.is_object()) return found;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    const auto it = doc.find(key);
+    if (it == doc.end() || !it->is_array()) continue;
+    for (const nlohmann::json& e : *it)
+      if (e.is_string() && IsCompression(e.get<std::string>())) found.insert(e.get<std::string>());
+  }
+  return found;
+}
+
 // Loads the model with tinygltf; false (with problems recorded) on failure.
 bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
                tinygltf::Model* model, Problems* problems) {
@@ -139,12 +241,15 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
     problems->AddFileLevel("the file is larger than 4 GiB");
     return false;
   }
+  const std::set<std::string> compression = CompressionExtensions(bytes, binary);
+  for (const std::string& ext : compression) problems->AddFileLevel(CompressionMessage(ext));
+  if (!compression.empty()) return false;
 
   GltfFileSystem file_system(std::filesystem::path(path).parent_path().string());
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(
       file_system.callbacks());
-  loader.SetImageLoader(&SkipImage, nullptr);
+  loader.SetImageLoader(&DecodeImage, nullptr);
 
   std::string err, warn;
   bool ok = false;
@@ -167,9 +272,18 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
     if (line.empty()) continue;
     const std::string kNotFound = "File not found : ";
     if (line.compare(0, kNotFound.size(), kNotFound) == 0) {
+      const std::string uri = line.substr(kNotFound.size());
+      const std::filesystem::path uri_path(uri);
+      bool escapes = uri_path.is_absolute();
+      for (const auto& part : uri_path) escapes |= part == "..";
+      if (escapes) {
+        problems->AddFileLevel("external buffer '" + uri +
+                               "' is outside the glTF's folder; radiopt reads external files "
+                               "only from beside the glTF or below it");
+        continue;
+      }
       problems->MarkNotFound();
-      problems->AddFileLevel("external buffer file '" + line.substr(kNotFound.size()) +
-                             "' not found (looked in '" +
+      problems->AddFileLevel("external buffer file '" + uri + "' not found (looked in '" +
                              (file_system.base_dir().empty() ? "." : file_system.base_dir()) + "')");
     } else if (line.find("json.exception.parse_error") != std::string::npos) {
       problems->AddFileLevel("invalid JSON (" + line + ")");
@@ -239,6 +353,7 @@ struct ElementView {
   size_t count = 0;
   size_t stride_bytes = 0;
   int component_type = 0;
+  bool normalized = false;
 };
 
 // Resolves accessor `index` (used as `role`, e.g. "POSITION") or records why
@@ -310,13 +425,46 @@ std::optional<ElementView> ResolveAccessor(const tinygltf::Model& model, int ind
   ev.count = a.count;
   ev.stride_bytes = stride;
   ev.component_type = a.componentType;
+  ev.normalized = a.normalized;
   return ev;
 }
 
+// Component k of element i as a number: floats as they are, integers
+// (KHR_mesh_quantization) as they are or, when normalized, mapped to [0, 1]
+// (unsigned) or [-1, 1] (signed) as glTF 2.0 §3.11 says.
+double ReadComponent(const ElementView& v, size_t i, int k) {
+  const unsigned char* p = v.data + i * v.stride_bytes;
+  switch (v.component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t x;
+      std::memcpy(&x, p + k, 1);
+      return v.normalized ? std::max(x / 127.0, -1.0) : x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+      uint8_t x;
+      std::memcpy(&x, p + k, 1);
+      return v.normalized ? x / 255.0 : x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t x;
+      std::memcpy(&x, p + 2 * k, 2);
+      return v.normalized ? std::max(x / 32767.0, -1.0) : x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t x;
+      std::memcpy(&x, p + 2 * k, 2);
+      return v.normalized ? x / 65535.0 : x;
+    }
+    default: {
+      float x;
+      std::memcpy(&x, p + 4 * k, 4);
+      return x;
+    }
+  }
+}
+
 Vec3 ReadFloat3(const ElementView& v, size_t i) {
-  float f[3];
-  std::memcpy(f, v.data + i * v.stride_bytes, sizeof f);
-  return Vec3(f[0], f[1], f[2]);
+  return Vec3(ReadComponent(v, i, 0), ReadComponent(v, i, 1), ReadComponent(v, i, 2));
 }
 
 uint32_t ReadIndex(const ElementView& v, size_t i) {
@@ -359,11 +507,15 @@ const char* ModeName(int mode) {
 
 // ---------------------------------------------------------------- Meshes.
 
-// A mesh read once in its own space, shared by every node that uses it.
-struct MeshGeometry {
-  bool ok = false;
+// A mesh read once in its own space, shared by every node that uses it: one
+// part per material, in the order the materials first appear.
+struct MeshPart {
   int gltf_material = -1;  // -1: the default material.
   std::vector<std::array<Vec3, 3>> triangles;
+};
+struct MeshGeometry {
+  bool ok = false;
+  std::vector<MeshPart> parts;
 };
 
 MeshGeometry ReadMesh(const tinygltf::Model& model, int mesh_index, Problems* problems) {
@@ -375,21 +527,14 @@ MeshGeometry ReadMesh(const tinygltf::Model& model, int mesh_index, Problems* pr
     return out;
   }
   bool ok = true;
-  // One material per surface: radiopt optimises a surface group's reflectance
-  // as one variable.
-  const int first_material = mesh.primitives[0].material;
-  for (size_t p = 1; p < mesh.primitives.size(); ++p) {
-    if (mesh.primitives[p].material != first_material) {
-      problems->Add(mesh_label,
-                    "primitives use different materials (primitive 0: material " +
-                        std::to_string(first_material) + ", primitive " + std::to_string(p) +
-                        ": material " + std::to_string(mesh.primitives[p].material) +
-                        "); a surface has one material: split the mesh into one node per "
-                        "material");
-      ok = false;
-      break;
-    }
-  }
+  // One surface per material: radiopt optimises a surface's reflectance as
+  // one variable.
+  auto part_for = [&out](int material) -> MeshPart& {
+    for (MeshPart& part : out.parts)
+      if (part.gltf_material == material) return part;
+    out.parts.push_back(MeshPart{material, {}});
+    return out.parts.back();
+  };
   for (size_t p = 0; p < mesh.primitives.size(); ++p) {
     const tinygltf::Primitive& prim = mesh.primitives[p];
     const std::string prim_label = mesh_label + " primitive " + std::to_string(p);
@@ -423,11 +568,22 @@ MeshGeometry ReadMesh(const tinygltf::Model& model, int mesh_index, Problems* pr
       continue;
     }
     const tinygltf::Accessor& pos_accessor = model.accessors[pos_it->second];
-    if (pos_accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
-        pos_accessor.type != TINYGLTF_TYPE_VEC3) {
+    const bool quantized = pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                           pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                           pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                           pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    const bool quantization_declared =
+        std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
+                  kExtMeshQuantization) != model.extensionsUsed.end();
+    if (pos_accessor.type != TINYGLTF_TYPE_VEC3 ||
+        !(pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+          (quantized && quantization_declared))) {
       problems->Add(Label("accessor", pos_it->second, pos_accessor.name) + " (POSITION of " +
                         prim_label + ")",
-                    "POSITION must be float VEC3 (componentType 5126, type VEC3)");
+                    std::string("POSITION must be float VEC3 (componentType 5126, type VEC3)") +
+                        (quantized && !quantization_declared
+                             ? "; integer positions need KHR_mesh_quantization in extensionsUsed"
+                             : ""));
       ok = false;
       continue;
     }
@@ -478,17 +634,17 @@ MeshGeometry ReadMesh(const tinygltf::Model& model, int mesh_index, Problems* pr
       ok = false;
       continue;
     }
+    MeshPart& part = part_for(prim.material < 0 ? -1 : prim.material);
     for (size_t t = 0; t < corner_count / 3; ++t) {
       std::array<Vec3, 3> tri;
       for (int k = 0; k < 3; ++k) {
         const size_t corner = 3 * t + k;
         tri[k] = ReadFloat3(*positions, prim.indices >= 0 ? indices[corner] : corner);
       }
-      out.triangles.push_back(tri);
+      part.triangles.push_back(tri);
     }
   }
   out.ok = ok;
-  out.gltf_material = first_material;
   return out;
 }
 
@@ -605,7 +761,8 @@ class Reader {
       : model_(model), options_(options), problems_(problems) {}
 
   Scene Read() {
-    CheckAsset();
+    // A compressed file's meshes cannot be read; one clear error is enough.
+    if (!CheckAsset()) return std::move(scene_);
     ReadMaterials();
     const std::vector<int> roots = RootNodes();
     CheckNodeGraph();
@@ -617,17 +774,32 @@ class Reader {
   }
 
  private:
-  void CheckAsset() {
+  // False when the meshes cannot be read at all (compression).
+  bool CheckAsset() {
     if (model_.asset.version.compare(0, 2, "2.") != 0)
       problems_->AddFileLevel("asset.version '" + model_.asset.version +
                               "' is not supported; only glTF 2.x");
+    std::set<std::string> compression;
+    for (const std::vector<std::string>* list : {&model_.extensionsRequired, &model_.extensionsUsed})
+      for (const std::string& ext : *list)
+        if (IsCompression(ext)) compression.insert(ext);
+    for (const std::string& ext : compression) problems_->AddFileLevel(CompressionMessage(ext));
     for (const std::string& ext : model_.extensionsRequired) {
-      bool supported = false;
-      for (const char* s : kSupportedRequiredExtensions) supported |= ext == s;
-      if (!supported)
+      if (compression.count(ext) > 0) continue;
+      if (!IsOneOf(ext, kSupportedRequiredExtensions, std::size(kSupportedRequiredExtensions)))
         problems_->AddFileLevel("the file requires extension " + ext +
-                                ", which radiopt does not support");
+                                ", which radiopt does not support (export without it)");
     }
+    for (const std::string& ext : model_.extensionsUsed) {
+      if (compression.count(ext) > 0 ||
+          std::find(model_.extensionsRequired.begin(), model_.extensionsRequired.end(), ext) !=
+              model_.extensionsRequired.end())
+        continue;
+      if (!IsOneOf(ext, kUnderstoodExtensions, std::size(kUnderstoodExtensions)))
+        scene_.warnings.push_back("optional extension " + ext +
+                                  " is not read by radiopt and is ignored");
+    }
+    return compression.empty();
   }
 
   void ReadMaterials() {
@@ -639,6 +811,10 @@ class Reader {
       m.gltf_material = static_cast<int>(i);
       const std::vector<double>& base = gm.pbrMetallicRoughness.baseColorFactor;
       if (base.size() >= 3) m.reflectance = Rgb(base[0], base[1], base[2]);
+      // Textures: factor × the texture's mean linear colour (gltf_reader.h).
+      if (const std::optional<Rgb> mean = TextureMean(gm.pbrMetallicRoughness.baseColorTexture.index,
+                                                      m.source + " baseColorTexture"))
+        m.reflectance = m.reflectance * *mean;
       double strength = 1.0;
       const auto ext = gm.extensions.find(kExtEmissiveStrength);
       if (ext != gm.extensions.end() && ext->second.IsObject() &&
@@ -658,6 +834,9 @@ class Reader {
       }
       const std::vector<double>& e = gm.emissiveFactor;
       if (e.size() == 3) m.emission_luminance_cd_per_m2 = Rgb(e[0], e[1], e[2]) * strength;
+      if (const std::optional<Rgb> mean =
+              TextureMean(gm.emissiveTexture.index, m.source + " emissiveTexture"))
+        m.emission_luminance_cd_per_m2 = m.emission_luminance_cd_per_m2 * *mean;
       if (options_.reject_textures &&
           (gm.pbrMetallicRoughness.baseColorTexture.index >= 0 ||
            gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0 ||
@@ -666,6 +845,39 @@ class Reader {
         problems_->Add(m.source, "has a texture, which radiopt ignores (reject_textures is set)");
       scene_.materials.push_back(std::move(m));
     }
+  }
+
+  // Mean linear colour of texture `index` (-1: none), or nothing with the
+  // problem recorded against `use` when it cannot be read.
+  std::optional<Rgb> TextureMean(int index, const std::string& use) {
+    if (index == -1) return std::nullopt;
+    if (index < 0 || index >= static_cast<int>(model_.textures.size())) {
+      problems_->Add(use, "texture " + std::to_string(index) + " does not exist (the file has " +
+                              std::to_string(model_.textures.size()) + " textures)");
+      return std::nullopt;
+    }
+    const tinygltf::Texture& texture = model_.textures[index];
+    const std::string texture_label = Label("texture", index, texture.name);
+    if (texture.source < 0 || texture.source >= static_cast<int>(model_.images.size())) {
+      problems_->Add(use + " (" + texture_label + ")",
+                     "needs an image in 'source' (a texture that only names an extension image, "
+                     "e.g. KHR_texture_basisu or EXT_texture_webp, cannot be read: export PNG or "
+                     "JPEG textures)");
+      return std::nullopt;
+    }
+    const tinygltf::Image& image = model_.images[texture.source];
+    const std::string image_label = Label("image", texture.source, image.name);
+    if (image.image.empty() || image.width <= 0 || image.height <= 0 || image.component != 4) {
+      problems_->Add(use + " (" + texture_label + ", " + image_label + ")",
+                     "the image could not be loaded" +
+                         (image.uri.empty() ? std::string() : " from '" + image.uri + "'") +
+                         " (a missing file beside the glTF, or not PNG/JPEG)");
+      return std::nullopt;
+    }
+    auto cached = texture_means_.find(texture.source);
+    if (cached == texture_means_.end())
+      cached = texture_means_.emplace(texture.source, MeanLinearColour(image)).first;
+    return cached->second;
   }
 
   int DefaultMaterial() {
@@ -831,6 +1043,36 @@ class Reader {
     if (node.camera != -1 && transform_ok) AddCamera(index, world);
   }
 
+  // The name a mesh node's surfaces start from: the node's name, else its
+  // mesh's, else "node N"; a name an earlier node already has gets
+  // " (node N)" appended. Both changes are listed in Scene::warnings.
+  std::string SurfaceBaseName(int node_index) {
+    const tinygltf::Node& node = model_.nodes[node_index];
+    const std::string node_label = NodeLabel(node_index);
+    std::string name = !node.name.empty() ? node.name : model_.meshes[node.mesh].name;
+    if (name.empty()) {
+      name = "node " + std::to_string(node_index);
+      scene_.warnings.push_back(node_label + ": the node and its mesh have no name; its surfaces are named '" + name + "'");
+    }
+    const auto [it, inserted] = base_names_.emplace(name, node_index);
+    if (!inserted) {
+      const std::string renamed = name + " (node " + std::to_string(node_index) + ")";
+      scene_.warnings.push_back(node_label + ": the name '" + name + "' is already used by " +
+                                NodeLabel(it->second) + "; its surfaces are named '" + renamed +
+                                "'");
+      name = renamed;
+    }
+    return name;
+  }
+
+  std::string MaterialName(int gltf_material) const {
+    if (gltf_material < 0) return kDefaultMaterialName;
+    const std::string& name = model_.materials[gltf_material].name;
+    return name.empty() ? "material " + std::to_string(gltf_material) : name;
+  }
+
+  // One surface per (node, material) pair, two when the material is
+  // double-sided (gltf_reader.h).
   void AddSurface(int node_index, const Mat4& world, bool transform_ok) {
     const tinygltf::Node& node = model_.nodes[node_index];
     const std::string node_label = NodeLabel(node_index);
@@ -841,34 +1083,158 @@ class Reader {
       return;
     }
     const tinygltf::Mesh& mesh = model_.meshes[node.mesh];
-    Surface s;
-    s.name = !node.name.empty() ? node.name : mesh.name;
-    s.source = node_label + " (" + Label("mesh", node.mesh, mesh.name) + ")";
-    s.gltf_node = node_index;
-    if (s.name.empty()) {
-      problems_->Add(s.source,
-                     "a mesh node needs a name (name the node or its mesh): it names "
-                     "the surface group");
-    }
+    const std::string source = node_label + " (" + Label("mesh", node.mesh, mesh.name) + ")";
+    const std::string base_name = SurfaceBaseName(node_index);
     if (!meshes_[node.mesh]) meshes_[node.mesh] = ReadMesh(model_, node.mesh, problems_);
     const MeshGeometry& geometry = *meshes_[node.mesh];
-    if (!geometry.ok || !transform_ok || s.name.empty()) return;
-    s.material = geometry.gltf_material >= 0 ? geometry.gltf_material : DefaultMaterial();
+    if (!geometry.ok || !transform_ok) return;
 
+    const std::optional<std::vector<Mat4>> instances = InstanceTransforms(node_index);
+    if (!instances) return;
+    for (size_t i = 0; i < instances->size(); ++i) {
+      const std::string name =
+          instances->size() == 1 && !node.extensions.count(kExtGpuInstancing)
+              ? base_name
+              : base_name + "[" + std::to_string(i) + "]";
+      const std::string instance_source =
+          node.extensions.count(kExtGpuInstancing) ? source + " instance " + std::to_string(i)
+                                                   : source;
+      AddMeshParts(geometry, node_index, world * (*instances)[i], name, instance_source);
+    }
+  }
+
+  // The per-instance transforms of EXT_mesh_gpu_instancing (TRANSLATION,
+  // ROTATION, SCALE, float accessors of one count), or {identity} for a node
+  // without the extension; nothing, with the problem recorded, when they
+  // cannot be read.
+  std::optional<std::vector<Mat4>> InstanceTransforms(int node_index) {
+    const tinygltf::Node& node = model_.nodes[node_index];
+    const auto ext = node.extensions.find(kExtGpuInstancing);
+    if (ext == node.extensions.end()) return std::vector<Mat4>{Mat4::Identity()};
+    const std::string where = NodeLabel(node_index) + " " + kExtGpuInstancing;
+    if (!ext->second.IsObject() || !ext->second.Has("attributes") ||
+        !ext->second.Get("attributes").IsObject()) {
+      problems_->Add(where, "needs an 'attributes' object");
+      return std::nullopt;
+    }
+    const tinygltf::Value& attributes = ext->second.Get("attributes");
+    struct Channel {
+      const char* name;
+      int type;
+      std::optional<ElementView> view;
+    };
+    Channel channels[] = {{"TRANSLATION", TINYGLTF_TYPE_VEC3, std::nullopt},
+                          {"ROTATION", TINYGLTF_TYPE_VEC4, std::nullopt},
+                          {"SCALE", TINYGLTF_TYPE_VEC3, std::nullopt}};
+    size_t count = 0;
+    bool ok = true;
+    for (Channel& c : channels) {
+      if (!attributes.Has(c.name)) continue;
+      const tinygltf::Value& a = attributes.Get(c.name);
+      if (!a.IsInt()) {
+        problems_->Add(where, std::string(c.name) + " must be an accessor index");
+        ok = false;
+        continue;
+      }
+      const int index = a.GetNumberAsInt();
+      c.view = ResolveAccessor(model_, index, where, c.name, problems_);
+      if (!c.view) {
+        ok = false;
+        continue;
+      }
+      const tinygltf::Accessor& acc = model_.accessors[index];
+      if (acc.type != c.type || acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        problems_->Add(where, std::string(c.name) + " must be a float " +
+                                  (c.type == TINYGLTF_TYPE_VEC3 ? "VEC3" : "VEC4") + " accessor");
+        c.view.reset();
+        ok = false;
+        continue;
+      }
+      if (count != 0 && c.view->count != count) {
+        problems_->Add(where, "TRANSLATION, ROTATION and SCALE must have the same count");
+        ok = false;
+      }
+      count = c.view->count;
+    }
+    if (!ok) return std::nullopt;
+    if (count == 0) {
+      problems_->Add(where, "has no TRANSLATION, ROTATION or SCALE attribute");
+      return std::nullopt;
+    }
+    std::vector<Mat4> out(count, Mat4::Identity());
+    for (size_t i = 0; i < count; ++i) {
+      Vec3 t = Vec3::Zero(), sc = Vec3::Ones();
+      Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+      if (channels[0].view) t = ReadFloat3(*channels[0].view, i);
+      if (channels[1].view) {
+        const ElementView& v = *channels[1].view;
+        q = Eigen::Quaterniond(ReadComponent(v, i, 3), ReadComponent(v, i, 0),
+                               ReadComponent(v, i, 1), ReadComponent(v, i, 2));
+        if (!(q.norm() > 1e-12) || !std::isfinite(q.norm())) {
+          problems_->Add(where, "instance " + std::to_string(i) + ": rotation is zero or not finite");
+          return std::nullopt;
+        }
+        q.normalize();
+      }
+      if (channels[2].view) sc = ReadFloat3(*channels[2].view, i);
+      out[i].block<3, 3>(0, 0) = q.toRotationMatrix() * sc.asDiagonal();
+      out[i].block<3, 1>(0, 3) = t;
+    }
+    return out;
+  }
+
+  void AddMeshParts(const MeshGeometry& geometry, int node_index, const Mat4& world,
+                    const std::string& base_name, const std::string& source) {
     const Mat3 linear = world.block<3, 3>(0, 0);
     const Vec3 offset = world.block<3, 1>(0, 3);
     // A mirroring transform turns counter-clockwise into clockwise; swapping
     // two corners keeps the front on the side the author modelled.
     const bool mirrored = linear.determinant() < 0.0;
-    s.triangles.reserve(geometry.triangles.size());
-    for (const auto& t : geometry.triangles) {
-      Triangle tri;
-      tri.p0 = linear * t[0] + offset;
-      tri.p1 = linear * t[mirrored ? 2 : 1] + offset;
-      tri.p2 = linear * t[mirrored ? 1 : 2] + offset;
-      s.triangles.push_back(tri);
+    for (const MeshPart& part : geometry.parts) {
+      Surface s;
+      s.name = geometry.parts.size() == 1 ? base_name
+                                          : base_name + "/" + MaterialName(part.gltf_material);
+      s.source = source;
+      if (geometry.parts.size() > 1) s.source += " material '" + MaterialName(part.gltf_material) + "'";
+      s.gltf_node = node_index;
+      s.material = part.gltf_material >= 0 ? part.gltf_material : DefaultMaterial();
+      s.triangles.reserve(part.triangles.size());
+      for (const auto& t : part.triangles) {
+        Triangle tri;
+        tri.p0 = linear * t[0] + offset;
+        tri.p1 = linear * t[mirrored ? 2 : 1] + offset;
+        tri.p2 = linear * t[mirrored ? 1 : 2] + offset;
+        s.triangles.push_back(tri);
+      }
+      // Huge scales overflow to infinite coordinates or areas, which would
+      // make every later number infinite or NaN.
+      // (NaN in the file itself is ValidateScene's to report.)
+      bool file_finite = true, world_finite = true;
+      for (const auto& t : part.triangles)
+        file_finite &= t[0].allFinite() && t[1].allFinite() && t[2].allFinite();
+      for (const Triangle& t : s.triangles)
+        world_finite &= std::isfinite(t.AreaM2()) && t.p0.allFinite() && t.p1.allFinite() &&
+                        t.p2.allFinite();
+      if (file_finite && !world_finite) {
+        problems_->Add(source, "the node's world transform makes its geometry non-finite (an "
+                               "infinite coordinate or area); check the scales of this node and "
+                               "its parents");
+        return;
+      }
+      const bool double_sided = part.gltf_material >= 0 && model_.materials[part.gltf_material].doubleSided;
+      scene_.surfaces.push_back(std::move(s));
+      if (double_sided) {
+        const int front = static_cast<int>(scene_.surfaces.size()) - 1;
+        Surface back = scene_.surfaces[front];
+        back.name += kBackSideSuffix;
+        back.source += " back side";
+        back.triangles = ReversedWinding(back.triangles);
+        back.back_side = true;
+        back.twin = front;
+        scene_.surfaces[front].twin = front + 1;
+        scene_.surfaces.push_back(std::move(back));
+      }
     }
-    scene_.surfaces.push_back(std::move(s));
   }
 
   void AddLight(int node_index, int light_index, const Mat4& world, const RadioptExtras& extras) {
@@ -1001,6 +1367,8 @@ class Reader {
   Scene scene_;
   int default_material_ = -1;
   std::vector<std::optional<MeshGeometry>> meshes_;
+  std::map<std::string, int> base_names_;  // Surface base name -> first node.
+  std::map<int, Rgb> texture_means_;       // By image index.
 };
 
 }  // namespace

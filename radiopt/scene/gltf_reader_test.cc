@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <stb_image.h>
 #include <set>
 #include <sstream>
 #include <string>
@@ -149,24 +150,10 @@ TEST(GltfBadCorpus, DirectionalLight) {
                  {"directional_light.gltf: node 1 'Sun' (light 0 'sun'): directional lights are "
                   "not supported yet (daylight is planned)"});
 }
-TEST(GltfBadCorpus, DuplicateSurfaceNames) {
-  ExpectRejected("duplicate_surface_names.gltf", kInvalid,
-                 {"duplicate_surface_names.gltf: node 1 'Floor' (mesh 0 'floor_mesh'): duplicate "
-                  "surface name 'Floor'"});
-}
 TEST(GltfBadCorpus, MissingMaterial) {
   ExpectRejected("missing_material.gltf", kInvalid,
                  {"missing_material.gltf: mesh 0 'floor_mesh' primitive 0: material 5 does not "
                   "exist"});
-}
-TEST(GltfBadCorpus, UnnamedMeshNode) {
-  ExpectRejected("unnamed_mesh_node.gltf", kInvalid,
-                 {"unnamed_mesh_node.gltf: node 0 (mesh 0): a mesh node needs a name"});
-}
-TEST(GltfBadCorpus, PrimitivesWithDifferentMaterials) {
-  ExpectRejected("mixed_materials.gltf", kInvalid,
-                 {"mixed_materials.gltf: mesh 0 'floor_mesh': primitives use different materials "
-                  "(primitive 0: material 0, primitive 1: material 1)"});
 }
 TEST(GltfBadCorpus, UnknownExtrasKey) {
   ExpectRejected("unknown_extras_key.gltf", kInvalid,
@@ -224,10 +211,7 @@ TEST(GltfBadCorpus, EveryFileHasATest) {
                                         "degenerate_triangles.gltf",
                                         "unknown_light_type.gltf",
                                         "directional_light.gltf",
-                                        "duplicate_surface_names.gltf",
                                         "missing_material.gltf",
-                                        "unnamed_mesh_node.gltf",
-                                        "mixed_materials.gltf",
                                         "unknown_extras_key.gltf",
                                         "extras_not_object.gltf",
                                         "negative_spot_exponent.gltf",
@@ -851,8 +835,13 @@ TEST(GltfReader, RejectTexturesOption) {
   doc["textures"] = {{{"source", 0}}};
   doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
   WriteBytes(path, doc.dump());
-  const StatusOr<Scene> ignored = ReadGltfScene(path);
-  EXPECT_TRUE(ignored.ok()) << "textures are ignored by default: " << ignored.status();
+  // By default the texture counts (its mean colour), so a missing image is
+  // an error naming it.
+  const StatusOr<Scene> missing = ReadGltfScene(path);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("image 0"), std::string::npos) << missing.status();
+  EXPECT_NE(missing.status().message().find("tiles_not_there.png"), std::string::npos)
+      << missing.status();
   GltfReadOptions options;
   options.reject_textures = true;
   const StatusOr<Scene> rejected = ReadGltfScene(path, options);
@@ -860,6 +849,139 @@ TEST(GltfReader, RejectTexturesOption) {
   EXPECT_NE(rejected.status().message().find("material 0 'Tiled': has a texture"),
             std::string::npos)
       << rejected.status();
+}
+
+// ------------------------------------------------- Exporters (issue 10).
+
+const std::string kExporters = kTestdata + "/exporters/";
+const std::string kBlender = kTestdata + "/blender/";
+
+std::vector<std::string> SurfaceNames(const Scene& scene) {
+  std::vector<std::string> names;
+  for (const Surface& s : scene.surfaces) names.push_back(s.name);
+  return names;
+}
+
+bool HasWarning(const Scene& scene, const std::string& part) {
+  for (const std::string& w : scene.warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+void ExpectRefused(const std::string& path, const std::vector<std::string>& parts) {
+  const StatusOr<Scene> scene = ReadGltfScene(path);
+  ASSERT_FALSE(scene.ok()) << path << " was accepted";
+  EXPECT_EQ(scene.status().message().rfind(path, 0), 0u) << scene.status();
+  for (const std::string& part : parts)
+    EXPECT_NE(scene.status().message().find(part), std::string::npos)
+        << "lacks \"" << part << "\": " << scene.status();
+}
+
+TEST(GltfExporters, DuplicateNodeNamesGetUniqueStableNames) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "duplicate_node_names.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(SurfaceNames(*scene), (std::vector<std::string>{"Floor", "Floor (node 1)"}));
+  EXPECT_TRUE(HasWarning(*scene, "node 1 'Floor': the name 'Floor' is already used by node 0"));
+}
+
+TEST(GltfExporters, NamelessNodeIsNamedByItsIndex) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "unnamed_mesh_node.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(SurfaceNames(*scene), (std::vector<std::string>{"node 0"}));
+  EXPECT_TRUE(HasWarning(*scene, "node 0: the node and its mesh have no name"));
+}
+
+TEST(GltfExporters, EachMaterialOfAMeshIsOneSurface) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "mixed_materials.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(SurfaceNames(*scene), (std::vector<std::string>{"Floor/Grey", "Floor/Red"}));
+  EXPECT_EQ(scene->materials[scene->surfaces[1].material].name, "Red");
+  EXPECT_NEAR(scene->surfaces[1].AreaM2(), 1.0, 1e-9);
+}
+
+TEST(GltfExporters, QuantizedPositions) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "quantized_positions.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  ASSERT_EQ(scene->surfaces.size(), 1u);
+  EXPECT_NEAR(scene->surfaces[0].AreaM2(), 1.0, 1e-6);
+  // Modelled facing -Y; the node's mirroring z scale keeps the front there.
+  EXPECT_LT(scene->surfaces[0].triangles[0].Normal().y(), -0.999);
+}
+
+TEST(GltfExporters, GpuInstancesBecomeSurfaces) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "gpu_instanced.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(SurfaceNames(*scene), (std::vector<std::string>{"Floor[0]", "Floor[1]", "Floor[2]"}));
+  EXPECT_NEAR(scene->surfaces[2].triangles[0].p0.x(), 4.0, 1e-9);
+  EXPECT_NEAR(scene->TotalAreaM2(), 3.0, 1e-9);
+}
+
+TEST(GltfExporters, OptionalExtensionWarnsRequiredOneIsRefused) {
+  const StatusOr<Scene> scene = ReadGltfScene(kExporters + "unknown_optional_extension.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(scene->warnings,
+            (std::vector<std::string>{"optional extension KHR_materials_transmission is not read "
+                                      "by radiopt and is ignored"}));
+  ExpectRefused(kExporters + "unknown_required_extension.gltf",
+                {"requires extension KHR_materials_transmission"});
+}
+
+TEST(GltfExporters, CompressedMeshesAreRefusedSayingHowToExport) {
+  ExpectRefused(kBlender + "draco_required.gltf",
+                {"KHR_draco_mesh_compression", "export it again without compression",
+                 "Compression off"});
+  ExpectRefused(kExporters + "meshopt_required.gltf",
+                {"EXT_meshopt_compression", "export it again without compression"});
+  // One message, not one per accessor.
+  const StatusOr<Scene> draco = ReadGltfScene(kBlender + "draco_required.gltf");
+  EXPECT_EQ(draco.status().message().find('\n'), std::string::npos) << draco.status();
+}
+
+TEST(GltfExporters, BuffersOutsideTheFolderAreNotRead) {
+  ExpectRefused(kExporters + "buffer_outside_folder.gltf",
+                {"'../../../../../../../../etc/passwd' is outside the glTF's folder"});
+  ExpectRefused(kExporters + "buffer_absolute_path.gltf",
+                {"'/etc/passwd' is outside the glTF's folder"});
+}
+
+TEST(GltfExporters, HugeScaleIsAnErrorNamingTheNode) {
+  ExpectRefused(kExporters + "huge_scale.gltf",
+                {"node 0 'Floor' (mesh 0 'floor_mesh'): the node's world transform makes its "
+                 "geometry non-finite"});
+}
+
+// The textured desk of the Blender office: reflectance = baseColorFactor
+// (absent: 1) x the mean linear colour of desk_wood.png, computed here
+// from the PNG itself.
+TEST(GltfExporters, TexturedDeskReflectanceIsTheTextureMean) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load((kBlender + "desk_wood.png").c_str(), &w, &h, &n, 3);
+  ASSERT_NE(px, nullptr) << stbi_failure_reason();
+  Rgb mean = Rgb::Zero();
+  for (int i = 0; i < w * h; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double v = px[3 * i + c] / 255.0;
+      mean[c] += v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+    }
+  }
+  stbi_image_free(px);
+  mean /= w * h;
+  const StatusOr<Scene> scene = ReadGltfScene(kBlender + "office.glb");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  const int desk = scene->FindSurface("Desk");
+  ASSERT_GE(desk, 0);
+  const Rgb rho = scene->materials[scene->surfaces[desk].material].reflectance;
+  EXPECT_LE((rho - mean).abs().maxCoeff(), 1e-12) << rho.transpose() << " vs " << mean.transpose();
+  // Two wood tones, not Blender's factor 1 nor grey.
+  EXPECT_GT(rho[0], rho[2] + 0.1);
+  EXPECT_LT(rho.maxCoeff(), 0.7);
+}
+
+TEST(GltfExporters, BlenderChairsShareOneMesh) {
+  const StatusOr<Scene> scene = ReadGltfScene(kBlender + "office_chairs.glb");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  for (const char* name : {"Chair", "Chair.001", "Chair.002", "Chair.003"})
+    EXPECT_GE(scene->FindSurface(name), 0) << name;
 }
 
 }  // namespace

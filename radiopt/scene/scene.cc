@@ -64,6 +64,28 @@ double Scene::EmittedFluxLm() const {
   return flux;
 }
 
+std::vector<Triangle> ReversedWinding(const std::vector<Triangle>& triangles) {
+  std::vector<Triangle> out;
+  out.reserve(triangles.size());
+  for (const Triangle& t : triangles) out.push_back(Triangle{t.p0, t.p2, t.p1});
+  return out;
+}
+
+std::vector<int> TwinTriangles(const Scene& scene) {
+  std::vector<int> first(scene.surfaces.size() + 1, 0);
+  for (size_t s = 0; s < scene.surfaces.size(); ++s)
+    first[s + 1] = first[s] + static_cast<int>(scene.surfaces[s].triangles.size());
+  std::vector<int> twin(static_cast<size_t>(first.back()), -1);
+  for (size_t s = 0; s < scene.surfaces.size(); ++s) {
+    const int t = scene.surfaces[s].twin;
+    if (t < 0 || t >= static_cast<int>(scene.surfaces.size())) continue;
+    const int n = static_cast<int>(scene.surfaces[s].triangles.size());
+    if (static_cast<int>(scene.surfaces[t].triangles.size()) != n) continue;
+    for (int k = 0; k < n; ++k) twin[first[s] + k] = first[t] + k;
+  }
+  return twin;
+}
+
 namespace {
 
 bool IsGrey(const Rgb& c) { return c[0] == c[1] && c[1] == c[2]; }
@@ -135,6 +157,30 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
       errors.Add(where, std::to_string(non_finite) + " triangle(s) have NaN or infinite vertices");
     if (degenerate > 0)
       errors.Add(where, std::to_string(degenerate) + " triangle(s) have zero area (< 1e-12 m2)");
+    if (s.twin != -1) {
+      const int n = static_cast<int>(scene.surfaces.size());
+      const Surface* t = s.twin >= 0 && s.twin < n ? &scene.surfaces[s.twin] : nullptr;
+      if (t == nullptr || s.twin == static_cast<int>(i) || t->twin != static_cast<int>(i) ||
+          t->back_side == s.back_side) {
+        errors.Add(where, "twin " + std::to_string(s.twin) +
+                              " is not the other side of this surface (twins name each other, "
+                              "one is the back side)");
+      } else if (t->triangles.size() != s.triangles.size()) {
+        errors.Add(where, "its twin has a different number of triangles");
+      } else {
+        for (size_t k = 0; k < s.triangles.size(); ++k) {
+          const Triangle& a = s.triangles[k];
+          const Triangle& b = t->triangles[k];
+          if (a.p0 != b.p0 || a.p1 != b.p2 || a.p2 != b.p1) {
+            errors.Add(where, "triangle " + std::to_string(k) +
+                                  " is not its twin's triangle reversed (p0, p2, p1)");
+            break;
+          }
+        }
+      }
+    } else if (s.back_side) {
+      errors.Add(where, "a back side needs a twin");
+    }
   }
   std::set<std::string> light_names;
   for (size_t i = 0; i < scene.lights.size(); ++i) {
@@ -190,6 +236,17 @@ int SceneBuilder::AddSurface(const std::string& name, int material,
   s.triangles = std::move(triangles);
   scene_.surfaces.push_back(std::move(s));
   return static_cast<int>(scene_.surfaces.size()) - 1;
+}
+
+int SceneBuilder::AddDoubleSidedSurface(const std::string& name, int material,
+                                        std::vector<Triangle> triangles) {
+  std::vector<Triangle> back = ReversedWinding(triangles);
+  const int front = AddSurface(name, material, std::move(triangles));
+  const int back_index = AddSurface(name + kBackSideSuffix, material, std::move(back));
+  scene_.surfaces[front].twin = back_index;
+  scene_.surfaces[back_index].twin = front;
+  scene_.surfaces[back_index].back_side = true;
+  return front;
 }
 
 int SceneBuilder::AddQuad(const std::string& name, int material, const Vec3& origin,

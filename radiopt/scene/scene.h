@@ -35,7 +35,8 @@
 namespace radiopt {
 
 // A flat triangle. Its front side is the one from which p0, p1, p2 run
-// counter-clockwise (glTF's convention); surfaces are one-sided.
+// counter-clockwise (glTF's convention); a Surface is one-sided (see Surface
+// for double-sided ones).
 struct Triangle {
   Vec3 p0 = Vec3::Zero(), p1 = Vec3::Zero(), p2 = Vec3::Zero();
 
@@ -64,13 +65,28 @@ struct Material {
   bool IsEmitter() const { return (emission_luminance_cd_per_m2 > 0.0).any(); }
 };
 
-// A named group of triangles sharing one material: one glTF mesh node.
+// Suffix of the name of a double-sided surface's back side: "Wall (back)".
+inline constexpr char kBackSideSuffix[] = " (back)";
+
+// A named group of one-sided triangles sharing one material: one (glTF mesh
+// node, material) pair.
+//
+// A double-sided surface (glTF material doubleSided) is two Surfaces: the
+// front, triangles as in the file, and its back, named name + " (back)", with
+// the same triangles in reversed winding. Each is lit, reflects and emits on
+// its own side and has its own radiosity; `twin` links them. Visibility
+// treats the pair as one opaque sheet (hierarchy/visibility.h).
 struct Surface {
   std::string name;
   int material = -1;  // Index into Scene::materials.
   std::vector<Triangle> triangles;
   std::string source;  // "node 4 'Desk' (mesh 2 'desk_mesh')".
   int gltf_node = -1;  // glTF node index, -1 if not from a file.
+  // The other side of a double-sided surface (index into Scene::surfaces),
+  // -1 for a one-sided surface.
+  int twin = -1;
+  // True for the back side of a double-sided surface (the reversed copy).
+  bool back_side = false;
 
   double AreaM2() const;
 };
@@ -119,6 +135,9 @@ struct Scene {
   std::vector<Surface> surfaces;
   std::vector<Light> lights;
   std::vector<Camera> cameras;
+  // What a reader changed or ignored, one line each, for tools to print
+  // (renamed nodes, ignored optional extensions, ...). Never errors.
+  std::vector<std::string> warnings;
 
   // Index of the surface / light with that name, or -1.
   int FindSurface(const std::string& name) const;
@@ -133,12 +152,21 @@ struct Scene {
 // needs one colour channel only.
 bool IsGreyScene(const Scene& scene);
 
+// The same triangles seen from the other side (p1 and p2 swapped).
+std::vector<Triangle> ReversedWinding(const std::vector<Triangle>& triangles);
+
+// Index of the input triangle (FlattenTriangles order: surfaces in Scene
+// order, their triangles in order) on the other side of each input triangle,
+// -1 for triangles of one-sided surfaces.
+std::vector<int> TwinTriangles(const Scene& scene);
+
 // Checks everything the later stages rely on and returns one
 // InvalidArgument error that lists every problem (each naming the entity's
 // source), or OK: names non-empty and unique per kind, materials in range,
 // reflectance in [0, 1], emission >= 0, finite vertices, triangles of
 // positive area (> 1e-12 m²), unit spot directions, exponent >= 0, flux >= 0,
-// cameras with a valid frame. `context` (usually the file name) prefixes
+// cameras with a valid frame, twins that name each other and hold the same
+// triangles reversed (one front, one back). `context` (usually the file name) prefixes
 // every message.
 Status ValidateScene(const Scene& scene, const std::string& context);
 
@@ -150,6 +178,10 @@ class SceneBuilder {
                   const Rgb& emission_luminance_cd_per_m2 = Rgb::Zero());
   // Returns the new surface's index.
   int AddSurface(const std::string& name, int material, std::vector<Triangle> triangles);
+  // A double-sided surface: `name` with the triangles as given and
+  // name + kBackSideSuffix reversed, twinned. Returns the front's index (the
+  // back follows it).
+  int AddDoubleSidedSurface(const std::string& name, int material, std::vector<Triangle> triangles);
   // A parallelogram origin, origin+u, origin+u+v, origin+v as two triangles;
   // its front faces along u × v.
   int AddQuad(const std::string& name, int material, const Vec3& origin, const Vec3& u,

@@ -290,7 +290,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
 
   auto setup_start = std::chrono::steady_clock::now();
   RADIOPT_ASSIGN_OR_RETURN(std::unique_ptr<RayCaster> caster,
-                           MakeEmbreeRayCaster(FlattenTriangles(scene)));
+                           MakeEmbreeRayCaster(FlattenTriangles(scene), TwinTriangles(scene)));
   solution.caster_ = std::move(caster);
   solution.forest_ = std::make_shared<ElementForest>(scene);
   s.setup_time_s = SecondsSince(setup_start);

@@ -204,32 +204,10 @@ def make_files():
         "supported yet (daylight is planned)")
 
     g = base_scene()
-    g["nodes"].append({"name": "Floor", "mesh": 0, "translation": [0.0, 1.0, 0.0]})
-    g["scenes"][0]["nodes"].append(1)
-    add("duplicate_surface_names.gltf", g, "INVALID_ARGUMENT",
-        "duplicate_surface_names.gltf: node 1 'Floor' (mesh 0 'floor_mesh'): duplicate surface "
-        "name 'Floor'")
-
-    g = base_scene()
     g["meshes"][0]["primitives"][0]["material"] = 5
     add("missing_material.gltf", g, "INVALID_ARGUMENT",
         "missing_material.gltf: mesh 0 'floor_mesh' primitive 0: material 5 does not exist "
         "(the file has 1 materials)")
-
-    g = base_scene()
-    del g["nodes"][0]["name"]
-    del g["meshes"][0]["name"]
-    add("unnamed_mesh_node.gltf", g, "INVALID_ARGUMENT",
-        "unnamed_mesh_node.gltf: node 0 (mesh 0): a mesh node needs a name")
-
-    g = base_scene()
-    g["materials"].append({"name": "Red", "pbrMetallicRoughness": {
-        "baseColorFactor": [0.6, 0.1, 0.1, 1.0]}})
-    second = dict(g["meshes"][0]["primitives"][0], material=1)
-    g["meshes"][0]["primitives"].append(second)
-    add("mixed_materials.gltf", g, "INVALID_ARGUMENT",
-        "mixed_materials.gltf: mesh 0 'floor_mesh': primitives use different materials "
-        "(primitive 0: material 0, primitive 1: material 1)")
 
     add("unknown_extras_key.gltf",
         with_light(base_scene(), SPOT, node_extras={"radiopt": {"exponnet": 10}}),
@@ -285,6 +263,9 @@ def make_files():
         "position_not_float.gltf: accessor 0 'floor_positions' (POSITION of mesh 0 'floor_mesh' "
         "primitive 0): POSITION must be float VEC3")
 
+    # Duplicate and missing node names and meshes with several materials
+    # were errors here; they are accepted now (issue 10) and live in
+    # testdata/exporters/ (make_exporter_files.py).
     return files
 
 
