@@ -851,7 +851,7 @@ TEST(GltfReader, RejectTexturesOption) {
       << rejected.status();
 }
 
-// ------------------------------------------------- Exporters (issue 10).
+// ------------------------------------------------- Exporters: what real exporters write.
 
 const std::string kExporters = kTestdata + "/exporters/";
 const std::string kBlender = kTestdata + "/blender/";

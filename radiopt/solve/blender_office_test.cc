@@ -1,4 +1,4 @@
-// Scenes as Blender 3.4's own glTF exporter writes them (issue 10):
+// Scenes as Blender 3.4's own glTF exporter writes them:
 // testdata/blender/ (regenerate with the commands in make_office.py).
 //  * office.glb: one-object room (three material slots, normals outwards,
 //    doubleSided), textured double-sided desk on legs, emissive panels, a

@@ -1,4 +1,4 @@
-// Double-sided surfaces (issue 10): a Surface and its reversed twin must act
+// Double-sided surfaces: a Surface and its reversed twin must act
 // as one opaque sheet that is lit, reflects and emits on both sides.
 #include <gtest/gtest.h>
 

@@ -264,7 +264,7 @@ def make_files():
         "primitive 0): POSITION must be float VEC3")
 
     # Duplicate and missing node names and meshes with several materials
-    # were errors here; they are accepted now (issue 10) and live in
+    # were errors here; they are accepted now and live in
     # testdata/exporters/ (make_exporter_files.py).
     return files
 
