@@ -1,1 +1,1 @@
-radiopt_add_stage(solve DEPS radiopt_hierarchy)
+radiopt_add_stage(solve DEPS radiopt_hierarchy PRIVATE_DEPS nlohmann_json::nlohmann_json)

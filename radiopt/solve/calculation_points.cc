@@ -20,9 +20,10 @@ Status CalculationPointOptions::Validate() const {
   return OkStatus();
 }
 
-StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
-    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
-    const CalculationPointOptions& options) {
+namespace {
+
+Status ValidatePoints(const std::vector<CalculationPoint>& points,
+                      const CalculationPointOptions& options) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
   for (size_t i = 0; i < points.size(); ++i) {
     const CalculationPoint& p = points[i];
@@ -34,19 +35,58 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
       return InvalidArgumentError(os.str());
     }
   }
-  const Scene& scene = solution.scene();
-  const ElementForest& forest = solution.forest();
-  const RayCaster& caster = solution.ray_caster();
-  const TransportOperator& transport = solution.transport();
-  // RGB radiosity on every tree node (area-weighted means of the leaves).
-  Eigen::MatrixX3d element_radiosity(forest.size(), 3);
-  for (int c = 0; c < 3; ++c)
-    element_radiosity.col(c) = transport.PullToElements(solution.leaf_radiosity().col(c));
-  const double total_area = scene.TotalAreaM2();
-  const double threshold_lux =
-      options.threshold_relative * std::max(scene.EmittedFluxLm(), 1e-12) / std::max(total_area, 1e-12);
+  return OkStatus();
+}
+
+// What the walk over the element trees needs, shared by the points.
+struct IndirectWalk {
+  const ElementForest& forest;
+  const RayCaster& caster;
+  Eigen::MatrixX3d element_radiosity;  // RGB on every node (means of its leaves).
+  double threshold_lux = 0.0;
   VisibilityOptions visibility;
-  visibility.samples = options.visibility_samples;
+
+  IndirectWalk(const RadiositySolution& solution, const CalculationPointOptions& options)
+      : forest(solution.forest()), caster(solution.ray_caster()) {
+    const Scene& scene = solution.scene();
+    element_radiosity.resize(forest.size(), 3);
+    for (int c = 0; c < 3; ++c)
+      element_radiosity.col(c) = solution.transport().PullToElements(solution.leaf_radiosity().col(c));
+    threshold_lux = options.threshold_relative * std::max(scene.EmittedFluxLm(), 1e-12) /
+                    std::max(scene.TotalAreaM2(), 1e-12);
+    visibility.samples = options.visibility_samples;
+  }
+
+  // Calls take(e, F V) for every element whose light point p takes whole:
+  // an element is opened while F B_e exceeds the threshold.
+  template <typename Take>
+  void Walk(const CalculationPoint& p, const Vec3& x, std::vector<int>* stack, Take take) const {
+    stack->clear();
+    for (int r = 0; r < forest.root_count(); ++r) stack->push_back(r);
+    while (!stack->empty()) {
+      const int e = stack->back();
+      stack->pop_back();
+      const Element& el = forest[e];
+      const double ff = PointToTriangleFormFactor(p.position_m, p.normal, el.triangle);
+      if (!(ff > 0.0)) continue;
+      if (!el.is_leaf() && ff * Luminance(element_radiosity.row(e).transpose().array()) > threshold_lux) {
+        for (int c = 0; c < 4; ++c) stack->push_back(el.first_child + c);
+        continue;
+      }
+      take(e, ff * PointVisibilityFraction(caster, x, el.triangle, el.input_triangle, visibility));
+    }
+  }
+};
+
+}  // namespace
+
+StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
+    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
+    const CalculationPointOptions& options) {
+  RADIOPT_RETURN_IF_ERROR(ValidatePoints(points, options));
+  const Scene& scene = solution.scene();
+  const RayCaster& caster = solution.ray_caster();
+  const IndirectWalk walk(solution, options);
 
   std::vector<PointIlluminance> results(points.size());
   ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
@@ -73,25 +113,49 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
         caster.Occluded(segments, &occluded);
         if (!occluded[0]) out.direct_lux += lux * light.color;
       }
-      stack.clear();
-      for (int r = 0; r < forest.root_count(); ++r) stack.push_back(r);
-      while (!stack.empty()) {
-        const int e = stack.back();
-        stack.pop_back();
-        const Element& el = forest[e];
-        const double ff = PointToTriangleFormFactor(p.position_m, p.normal, el.triangle);
-        if (!(ff > 0.0)) continue;
-        const Rgb b = element_radiosity.row(e).transpose().array();
-        if (!el.is_leaf() && ff * Luminance(b) > threshold_lux) {
-          for (int c = 0; c < 4; ++c) stack.push_back(el.first_child + c);
-          continue;
-        }
-        const double v = PointVisibilityFraction(caster, x, el.triangle, el.input_triangle, visibility);
-        out.indirect_lux += ff * v * b;
-      }
+      walk.Walk(p, x, &stack, [&](int e, double weight) {
+        out.indirect_lux += weight * walk.element_radiosity.row(e).transpose().array();
+      });
     }
   }, /*min_chunk=*/1);
   return results;
+}
+
+StatusOr<Eigen::SparseMatrix<double, Eigen::RowMajor>> ComputePointIndirectMap(
+    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
+    const CalculationPointOptions& options) {
+  RADIOPT_RETURN_IF_ERROR(ValidatePoints(points, options));
+  const IndirectWalk walk(solution, options);
+  const ElementForest& forest = solution.forest();
+  const TransportOperator& transport = solution.transport();
+  std::vector<std::vector<Eigen::Triplet<double>>> rows(points.size());
+  ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
+    std::vector<int> stack, below;
+    for (int i = begin; i < end; ++i) {
+      const CalculationPoint& p = points[i];
+      walk.Walk(p, p.position_m + options.surface_offset_m * p.normal, &stack,
+                [&](int e, double weight) {
+                  below.assign(1, e);
+                  while (!below.empty()) {
+                    const int k = below.back();
+                    below.pop_back();
+                    const Element& el = forest[k];
+                    if (!el.is_leaf()) {
+                      for (int c = 0; c < 4; ++c) below.push_back(el.first_child + c);
+                      continue;
+                    }
+                    rows[i].emplace_back(i, transport.leaf_slot(k),
+                                         weight * el.area_m2 / forest[e].area_m2);
+                  }
+                });
+    }
+  }, /*min_chunk=*/1);
+  std::vector<Eigen::Triplet<double>> all;
+  for (const auto& row : rows) all.insert(all.end(), row.begin(), row.end());
+  Eigen::SparseMatrix<double, Eigen::RowMajor> map(static_cast<Eigen::Index>(points.size()),
+                                                    transport.leaf_count());
+  map.setFromTriplets(all.begin(), all.end());
+  return map;
 }
 
 }  // namespace radiopt

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/SparseCore>
+
 #include "radiopt/base/status.h"
 #include "radiopt/solve/radiosity.h"
 
@@ -50,6 +52,17 @@ struct PointIlluminance {
 // InvalidArgument for a non-unit or non-finite normal or position (naming the
 // point) or bad options.
 StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
+    const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
+    const CalculationPointOptions& options);
+
+// The indirect part of every point as a fixed linear map of the leaf
+// radiosities: indirect_Y = M B_Y, M points × leaves (TransportOperator slot
+// order). Elements are opened exactly as ComputePointIlluminance opens them
+// at `solution`'s radiosity; an element taken whole passes its F V to its
+// leaves in proportion to their area (its radiosity is their area-weighted
+// mean). objective/ uses M to follow the points as the design changes.
+// Errors as ComputePointIlluminance.
+StatusOr<Eigen::SparseMatrix<double, Eigen::RowMajor>> ComputePointIndirectMap(
     const RadiositySolution& solution, const std::vector<CalculationPoint>& points,
     const CalculationPointOptions& options);
 
