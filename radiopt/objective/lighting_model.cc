@@ -6,6 +6,7 @@
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/block_solver.h"
+#include "radiopt/solve/calculation_points.h"
 
 namespace radiopt {
 
@@ -17,6 +18,41 @@ struct LightSample {
   int leaf;
   double geometry;
   Vec3 direction;
+};
+
+// A light's illuminance per lumen on `receivers` receivers (leaves or
+// calculation points) from its unshadowed samples at axis V = axis ×
+// axis_length and exponent n, and when asked its derivatives by V and n.
+struct LightPattern {
+  Eigen::VectorXd pattern, d_exponent;
+  Eigen::MatrixXd d_direction;
+
+  void Compute(const Light& light, const std::vector<LightSample>& samples, int receivers,
+               const Vec3& axis, double axis_length, double exponent, bool want_direction,
+               bool want_exponent) {
+    pattern = Eigen::VectorXd::Zero(receivers);
+    if (want_direction) d_direction = Eigen::MatrixXd::Zero(receivers, 3);
+    if (want_exponent) d_exponent = Eigen::VectorXd::Zero(receivers);
+    for (const LightSample& sample : samples) {
+      if (light.type == LightType::kPoint) {
+        pattern[sample.leaf] += sample.geometry / (4.0 * kPi);
+        continue;
+      }
+      const double c = axis.dot(sample.direction);
+      if (!(c > 0.0)) continue;
+      const double c_n = std::pow(c, exponent);
+      pattern[sample.leaf] += sample.geometry * (exponent + 1.0) / (2.0 * kPi) * c_n;
+      if (want_exponent)
+        d_exponent[sample.leaf] +=
+            sample.geometry / (2.0 * kPi) * c_n * (1.0 + (exponent + 1.0) * std::log(c));
+      if (want_direction && exponent > 0.0) {
+        // ∂c/∂V for c = V·d/|V|: tangent to the sphere.
+        const Vec3 dc = (sample.direction - c * axis) / axis_length;
+        const double df_dc = (exponent + 1.0) / (2.0 * kPi) * exponent * std::pow(c, exponent - 1.0);
+        d_direction.row(sample.leaf) += sample.geometry * df_dc * dc.transpose();
+      }
+    }
+  }
 };
 
 }  // namespace
@@ -41,6 +77,11 @@ struct LightingModel::Impl {
   std::vector<int> surface_emission_entry, surface_reflectance_entry;
   std::vector<int> light_flux_entry, light_direction_entry, light_exponent_entry;
   std::vector<std::vector<LightSample>> light_samples;
+  // Receivers: unshadowed samples per light (`leaf` indexes the receiver)
+  // and the indirect map of solve/calculation_points.h.
+  std::vector<std::vector<LightSample>> receiver_samples;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> receiver_indirect;
+  Eigen::MatrixXd d_receiver_direct;
   std::vector<std::vector<int>> surface_leaves;
   // Warm starts: previous radiosity (leaves × channels) and influence
   // vectors (one leaves × entries block per channel).
@@ -65,9 +106,9 @@ LightingModel::LightingModel(RadiositySolution solution, DesignSpace space,
 
 LightingModel::~LightingModel() = default;
 
-StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(RadiositySolution solution,
-                                                               DesignSpace space,
-                                                               const LightingModelOptions& options) {
+StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
+    RadiositySolution solution, DesignSpace space, const LightingModelOptions& options,
+    const std::vector<CalculationPoint>& receivers) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
   if (space.scene().surfaces.size() != solution.scene().surfaces.size() ||
       space.scene().lights.size() != solution.scene().lights.size())
@@ -160,6 +201,34 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(RadiositySolution
                         l + 1 == scene.lights.size()});
   }
 
+  if (!receivers.empty()) {
+    // The same points, offsets and rays as ComputePointIlluminance.
+    CalculationPointOptions point_options;
+    point_options.threads = options.threads;
+    RADIOPT_ASSIGN_OR_RETURN(impl.receiver_indirect,
+                             ComputePointIndirectMap(m.solution_, receivers, point_options));
+    m.receiver_count_ = static_cast<int>(receivers.size());
+    impl.receiver_samples.resize(scene.lights.size());
+    std::vector<Segment> segment(1);
+    std::vector<bool> occluded;
+    for (size_t l = 0; l < scene.lights.size(); ++l) {
+      const Vec3 light_position = scene.lights[l].position_m;
+      for (size_t i = 0; i < receivers.size(); ++i) {
+        const CalculationPoint& p = receivers[i];
+        const Vec3 d = p.position_m - light_position;
+        const double r2 = d.squaredNorm();
+        const double r = std::sqrt(r2);
+        const double cos_receiver = -p.normal.dot(d) / r;
+        if (!(cos_receiver > 0.0)) continue;
+        segment[0] = Segment{p.position_m + point_options.surface_offset_m * p.normal,
+                             light_position, -1, -1};
+        caster.Occluded(segment, &occluded);
+        if (!occluded[0])
+          impl.receiver_samples[l].push_back({static_cast<int>(i), cos_receiver / r2, d / r});
+      }
+    }
+  }
+
   impl.linear = m.space_.IsLinear();
   const Eigen::VectorXd x0 = m.space_.InitialPoint();
   const LightingCounters before = m.counters_;
@@ -196,6 +265,8 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
     state_.illuminance_lux = s0.illuminance_lux + s0.d_illuminance * dx;
     state_.d_radiosity = s0.d_radiosity;
     state_.d_illuminance = s0.d_illuminance;
+    state_.receiver_illuminance_lux = s0.receiver_illuminance_lux + s0.d_receiver_illuminance * dx;
+    state_.d_receiver_illuminance = s0.d_receiver_illuminance;
     // Per channel from the set-up's influence vectors, which Compute never
     // overwrites once the model is affine.
     state_.radiosity_rgb_lm_per_m2 = s0.radiosity_rgb_lm_per_m2;
@@ -238,8 +309,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   // Lights at x: per-lumen illuminance patterns and their derivatives.
   const size_t lights = scene.lights.size();
   std::vector<double> flux(lights);
-  std::vector<Eigen::VectorXd> pattern(lights), d_pattern_exponent(lights);
-  std::vector<Eigen::MatrixXd> d_pattern_direction(lights);
+  const int receivers = receiver_count_;
+  std::vector<LightPattern> at_leaves(lights), at_receivers(receivers > 0 ? lights : 0);
   for (size_t l = 0; l < lights; ++l) {
     const Light& light = scene.lights[l];
     flux[l] = light.flux_lm;
@@ -258,29 +329,26 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     }
     const bool want_direction = with_gradient && dir_entry >= 0;
     const bool want_exponent = with_gradient && impl.light_exponent_entry[l] >= 0;
-    pattern[l] = Eigen::VectorXd::Zero(n);
-    if (want_direction) d_pattern_direction[l] = Eigen::MatrixXd::Zero(n, 3);
-    if (want_exponent) d_pattern_exponent[l] = Eigen::VectorXd::Zero(n);
-    for (const LightSample& sample : impl.light_samples[l]) {
-      if (light.type == LightType::kPoint) {
-        pattern[l][sample.leaf] += sample.geometry / (4.0 * kPi);
-        continue;
-      }
-      const double c = axis.dot(sample.direction);
-      if (!(c > 0.0)) continue;
-      const double c_n = std::pow(c, exponent);
-      pattern[l][sample.leaf] += sample.geometry * (exponent + 1.0) / (2.0 * kPi) * c_n;
-      if (want_exponent)
-        d_pattern_exponent[l][sample.leaf] +=
-            sample.geometry / (2.0 * kPi) * c_n * (1.0 + (exponent + 1.0) * std::log(c));
-      if (want_direction && exponent > 0.0) {
-        // ∂c/∂V for c = V·d/|V|: tangent to the sphere.
-        const Vec3 dc = (sample.direction - c * axis) / axis_length;
-        const double df_dc = (exponent + 1.0) / (2.0 * kPi) * exponent * std::pow(c, exponent - 1.0);
-        d_pattern_direction[l].row(sample.leaf) += sample.geometry * df_dc * dc.transpose();
-      }
-    }
+    at_leaves[l].Compute(light, impl.light_samples[l], n, axis, axis_length, exponent,
+                         want_direction, want_exponent);
+    if (receivers > 0)
+      at_receivers[l].Compute(light, impl.receiver_samples[l], receivers, axis, axis_length,
+                              exponent, want_direction, want_exponent);
   }
+  // ∂(direct illuminance)/∂x of channel c, one column per design entry.
+  auto direct_derivative = [&](const std::vector<LightPattern>& patterns, int c,
+                               Eigen::MatrixXd* d_direct) {
+    for (size_t l = 0; l < lights; ++l) {
+      const double colour = scene.lights[l].color[c];
+      if (const int f = impl.light_flux_entry[l]; f >= 0)
+        d_direct->col(f) = colour * space_.entry_scale(f) * patterns[l].pattern;
+      if (const int d = impl.light_direction_entry[l]; d >= 0)
+        d_direct->middleCols(d, 3) = colour * flux[l] * patterns[l].d_direction;
+      if (const int x_entry = impl.light_exponent_entry[l]; x_entry >= 0)
+        d_direct->col(x_entry) =
+            colour * flux[l] * space_.entry_scale(x_entry) * patterns[l].d_exponent;
+    }
+  };
 
   Eigen::VectorXd& radiosity_y = state_.radiosity_lm_per_m2;
   Eigen::VectorXd& illuminance_y = state_.illuminance_lux;
@@ -290,12 +358,15 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   radiosity_y.setZero(n);
   illuminance_y.setZero(n);
   state_.radiosity_rgb_lm_per_m2.setZero(n, 3);
+  state_.receiver_illuminance_lux.setZero(receivers);
   if (with_gradient) {
     d_radiosity_y.setZero(n, dim);
     d_illuminance_y.setZero(n, dim);
+    state_.d_receiver_illuminance.setZero(receivers, dim);
   } else {
     d_radiosity_y.resize(0, 0);
     d_illuminance_y.resize(0, 0);
+    state_.d_receiver_illuminance.resize(0, 0);
   }
   if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixXd::Zero(n, 3);
   impl.previous_influence.resize(3);
@@ -308,7 +379,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       leaf_rho[k] = rho[leaf_surface_[k]][c];
       leaf_emission[k] = exitance[leaf_surface_[k]][c];
     }
-    for (size_t l = 0; l < lights; ++l) direct += flux[l] * scene.lights[l].color[c] * pattern[l];
+    for (size_t l = 0; l < lights; ++l)
+      direct += flux[l] * scene.lights[l].color[c] * at_leaves[l].pattern;
     const Eigen::VectorXd rhs = leaf_emission + leaf_rho.cwiseProduct(direct);
     Eigen::VectorXd b = impl.previous_radiosity.col(c);
     double residual = 0.0;
@@ -323,6 +395,12 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     h += direct;
     radiosity_y += y_weight * b;
     illuminance_y += y_weight * h;
+    if (receivers > 0) {
+      Eigen::VectorXd e = impl.receiver_indirect * b;
+      for (size_t l = 0; l < lights; ++l)
+        e += flux[l] * scene.lights[l].color[c] * at_receivers[l].pattern;
+      state_.receiver_illuminance_lux += y_weight * e;
+    }
     if (!with_gradient || dim == 0) continue;
 
     // Delta shots, one column per design entry.
@@ -338,15 +416,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
         if (r >= 0) shots(k, r) = space_.ReflectanceChroma(s)[c] * h[k] * space_.entry_scale(r);
       }
     }
-    for (size_t l = 0; l < lights; ++l) {
-      const double colour = scene.lights[l].color[c];
-      if (const int f = impl.light_flux_entry[l]; f >= 0)
-        d_direct.col(f) = colour * space_.entry_scale(f) * pattern[l];
-      if (const int d = impl.light_direction_entry[l]; d >= 0)
-        d_direct.middleCols(d, 3) = colour * flux[l] * d_pattern_direction[l];
-      if (const int x_entry = impl.light_exponent_entry[l]; x_entry >= 0)
-        d_direct.col(x_entry) = colour * flux[l] * space_.entry_scale(x_entry) * d_pattern_exponent[l];
-    }
+    direct_derivative(at_leaves, c, &d_direct);
     shots += leaf_rho.asDiagonal() * d_direct;
     Eigen::MatrixXd& influence = impl.previous_influence[c];
     SolveTransportSystems(transport, leaf_rho, shots, options_.influence_tolerance_relative,
@@ -362,6 +432,12 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     d_h += d_direct;
     d_radiosity_y += y_weight * influence;
     d_illuminance_y += y_weight * d_h;
+    if (receivers > 0) {
+      impl.d_receiver_direct.setZero(receivers, dim);
+      direct_derivative(at_receivers, c, &impl.d_receiver_direct);
+      state_.d_receiver_illuminance +=
+          y_weight * (impl.receiver_indirect * influence + impl.d_receiver_direct);
+    }
   }
   for (int c = channels; c < 3; ++c)
     state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);

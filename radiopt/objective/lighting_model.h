@@ -26,6 +26,14 @@
 // The leaves stay those refined for the initial beams; radiopt_optimize
 // re-solves the final design on a freshly refined hierarchy.
 //
+// Receivers (calculation points, e.g. EN 12464-1 grid points) are followed
+// too: their indirect part is a fixed linear map M of the leaf radiosities
+// (solve/calculation_points.h, elements opened at the initial design) and
+// their direct part the same analytic function of the light variables as a
+// leaf's, with one shadow ray per light cast once:
+//   E_p = (M B)_p + Σ_l I_l(θ_p) cos θ_r,p / r_p² V_p,
+//   ∂E/∂x_j = M ∂B/∂x_j + ∂E^lights/∂x_j.
+//
 // Evaluate is memoised on x: the terms of an objective all read one state.
 // Thread safety: not thread-safe (it caches); use one model per thread.
 #ifndef RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
@@ -40,6 +48,7 @@
 #include "radiopt/base/progress.h"
 #include "radiopt/base/status.h"
 #include "radiopt/objective/design_space.h"
+#include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -54,6 +63,10 @@ struct LightingState {
   // Leaves × design entries: column j is ∂/∂x_j. Empty without a gradient.
   Eigen::MatrixXd d_radiosity;
   Eigen::MatrixXd d_illuminance;
+  // Per receiver (LightingModel::Create's order): illuminance in lux (Y)
+  // and, with a gradient, receivers × design entries ∂E/∂x_j.
+  Eigen::VectorXd receiver_illuminance_lux;
+  Eigen::MatrixXd d_receiver_illuminance;
   bool has_gradient = false;
 };
 
@@ -89,10 +102,11 @@ struct LightingCounters {
 class LightingModel {
  public:
   // Reuses `solution`'s refined hierarchy and ray caster. Solves the
-  // lighting at space.InitialPoint().
-  static StatusOr<std::unique_ptr<LightingModel>> Create(RadiositySolution solution,
-                                                         DesignSpace space,
-                                                         const LightingModelOptions& options);
+  // lighting at space.InitialPoint(). `receivers` are evaluated as
+  // ComputePointIlluminance would (InvalidArgument naming a bad point).
+  static StatusOr<std::unique_ptr<LightingModel>> Create(
+      RadiositySolution solution, DesignSpace space, const LightingModelOptions& options,
+      const std::vector<CalculationPoint>& receivers = {});
 
   // The state at x (size space().size()); recomputed only when x changed
   // or a gradient is newly needed. InvalidArgument if x is infeasible;
@@ -103,6 +117,7 @@ class LightingModel {
   const RadiositySolution& solution() const { return solution_; }
   const LightingCounters& counters() const { return counters_; }
   int leaf_count() const { return static_cast<int>(leaf_area_m2_.size()); }
+  int receiver_count() const { return receiver_count_; }
   // Per leaf: area, scene surface, unit normal, and the leaves that share an
   // edge with it on the same surface (for non-uniformity).
   const Eigen::VectorXd& leaf_area_m2() const { return leaf_area_m2_; }
@@ -125,6 +140,7 @@ class LightingModel {
   std::vector<int> leaf_surface_;
   std::vector<Vec3> leaf_normal_;
   std::vector<std::vector<int>> leaf_neighbours_;
+  int receiver_count_ = 0;
   std::unique_ptr<Impl> impl_;
   LightingState state_;
   Eigen::VectorXd state_x_;
