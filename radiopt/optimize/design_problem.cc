@@ -15,6 +15,7 @@ double DesignProblem::WorstViolation(const double* x) {
   double worst = 0.0;
   for (const std::shared_ptr<ConstraintTerm>& c : constraints)
     worst = std::max(worst, c->Violation(*input));
+  for (const std::shared_ptr<GridGoalTerm>& g : grid_goals) worst = std::max(worst, g->Violation(*input));
   return worst;
 }
 
@@ -26,8 +27,13 @@ StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, 
   RADIOPT_ASSIGN_OR_RETURN(DesignSpace space, DesignSpace::Create(scene, goals.variables));
   LightingModelOptions model_options = options.model;
   model_options.threads = options.radiosity.threads;
-  RADIOPT_ASSIGN_OR_RETURN(problem->model,
-                           LightingModel::Create(std::move(solution), std::move(space), model_options));
+  std::vector<CalculationPoint> receivers;
+  for (const Grid& grid : goals.grids) {
+    problem->grid_first_receiver.push_back(static_cast<int>(receivers.size()));
+    receivers.insert(receivers.end(), grid.points.begin(), grid.points.end());
+  }
+  RADIOPT_ASSIGN_OR_RETURN(problem->model, LightingModel::Create(std::move(solution), std::move(space),
+                                                                 model_options, receivers));
 
   std::vector<SurfaceClass> classes = ClassifySurfaces(scene);
   for (const auto& [surface, surface_class] : goals.classes) classes[surface] = surface_class;
@@ -64,6 +70,20 @@ StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, 
     problem->constraints.push_back(*term);
     // The goal's weight is inside the term.
     add(*term, 1.0);
+  }
+  for (GridGoal& goal : goals.grid_goals) {
+    goal.spec.first_receiver = problem->grid_first_receiver[goal.grid];
+    StatusOr<std::shared_ptr<GridGoalTerm>> term = GridGoalTerm::Create(goal.spec);
+    if (!term.ok()) return InvalidArgumentError(goal.source + ": " + term.status().message());
+    problem->grid_goals.push_back(*term);
+    add(*term, 1.0);
+  }
+  if (goals.power_density) {
+    StatusOr<std::shared_ptr<PowerDensityTerm>> term =
+        PowerDensityTerm::Create(scene, goals.power_density->area_m2);
+    if (!term.ok()) return InvalidArgumentError("power_density: " + term.status().message());
+    problem->power_density = *term;
+    add(*term, goals.power_density->weight);
   }
   if (problem->model->space().size() > 0) add(std::make_shared<BarrierTerm>(), goals.barrier_weight);
   problem->goals = std::move(goals);

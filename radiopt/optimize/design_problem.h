@@ -42,6 +42,11 @@ struct DesignProblem {
   std::unique_ptr<SumFunction> objective;
   // Parallel to goals.constraints.
   std::vector<std::shared_ptr<ConstraintTerm>> constraints;
+  // Parallel to goals.grid_goals; the model's receivers are the points of
+  // goals.grids in order, grid g's first at grid_first_receiver[g].
+  std::vector<std::shared_ptr<GridGoalTerm>> grid_goals;
+  std::vector<int> grid_first_receiver;
+  std::shared_ptr<PowerDensityTerm> power_density;  // Null without the goal.
 
   // Worst normalised violation over the design goals at x (0 if all hold
   // or there are none).

@@ -9,6 +9,7 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/solve/grids_file.h"
 
 namespace radiopt {
 namespace {
@@ -157,7 +158,7 @@ class GoalsParser {
     }
     CheckKeys(root, "",
               {"description", "variables", "objective", "impressions", "classes", "constraints",
-               "solver"});
+               "solver", "grids", "power_density"});
     for (const char* term : kGoalObjectiveTerms) goals_.objective_weights[term] = 0.0;
 
     if (root.contains("description") && !root["description"].is_string())
@@ -170,11 +171,14 @@ class GoalsParser {
     if (root.contains("objective")) ParseObjective(root["objective"]);
     if (root.contains("impressions")) ParseImpressions(root["impressions"]);
     if (root.contains("classes")) ParseClasses(root["classes"]);
+    if (root.contains("grids")) ParseGridsKey(root["grids"]);
+    if (root.contains("power_density")) ParsePowerDensity(root["power_density"]);
     if (root.contains("constraints")) ParseConstraints(root["constraints"]);
     if (root.contains("solver")) ParseSolver(root["solver"]);
 
     if (errors_.empty()) {
-      bool any = !goals_.constraints.empty();
+      bool any = !goals_.constraints.empty() || !goals_.grid_goals.empty() ||
+                 goals_.power_density.has_value();
       for (const auto& [term, weight] : goals_.objective_weights) any |= weight != 0.0;
       if (!any)
         errors_.AddFileLevel(
@@ -513,6 +517,10 @@ class GoalsParser {
       const std::string path = Index("constraints", i);
       const json& c = list[i];
       if (!ExpectObject(c, path)) continue;
+      if (c.contains("grid")) {
+        ParseGridGoal(c, path);
+        continue;
+      }
       CheckKeys(c, path,
                 {"surfaces", "quantity", "aggregate", "equal", "min", "max", "weight", "penalty",
                  "label"});
@@ -624,6 +632,161 @@ class GoalsParser {
     if (s.min && s.max) return label + " in [" + Num(*s.min) + ", " + Num(*s.max) + "]";
     if (s.min) return label + " >= " + Num(*s.min);
     return label + " <= " + Num(*s.max);
+  }
+
+  // ---------------------------------------------------------------- grids.
+
+  // The grids_file reader on {"grids": ...}: its messages name this file
+  // and grids[i].key; then the grids are laid out on the scene.
+  void ParseGridsKey(const json& grids) {
+    json wrapped = json::object();
+    wrapped["grids"] = grids;
+    StatusOr<std::vector<GridDefinition>> definitions = ParseGrids(wrapped.dump(), context_);
+    if (!definitions.ok()) {
+      errors_.AddLinesOf(definitions.status());
+      return;
+    }
+    StatusOr<std::vector<Grid>> laid_out = LayOutGrids(scene_, *definitions);
+    if (!laid_out.ok()) {
+      errors_.AddLinesOf(laid_out.status());
+      return;
+    }
+    goals_.grids = std::move(laid_out).value();
+  }
+
+  void ParseGridGoal(const json& c, const std::string& path) {
+    CheckKeys(c, path, {"grid", "quantity", "min", "max", "maintenance_factor", "weight", "label"});
+    GridGoal goal;
+    goal.source = context_ + ": " + path;
+    bool ok = true;
+    const std::optional<std::string> name = String(c["grid"], Key(path, "grid"));
+    std::vector<std::string> grid_names;
+    for (size_t g = 0; g < goals_.grids.size(); ++g) {
+      grid_names.push_back(goals_.grids[g].name);
+      if (name && goals_.grids[g].name == *name) goal.grid = static_cast<int>(g);
+    }
+    if (name && goal.grid < 0) {
+      Error(Key(path, "grid"), "no grid named '" + *name + "'" +
+                                   (grid_names.empty() ? " (the file defines no 'grids')"
+                                                       : " (grids: " + JoinNames(grid_names) + ")") +
+                                   Suggestion(*name, grid_names));
+    }
+    ok &= goal.grid >= 0;
+    static const std::pair<const char*, GridQuantity> kGridQuantities[] = {
+        {"mean", GridQuantity::kMean},
+        {"maintained_mean", GridQuantity::kMaintainedMean},
+        {"uniformity", GridQuantity::kUniformity}};
+    if (!c.contains("quantity")) {
+      Error(path, "a grid goal needs a 'quantity' (mean, maintained_mean or uniformity)");
+      ok = false;
+    } else if (const auto q = Choice(c["quantity"], Key(path, "quantity"), kGridQuantities, "quantity")) {
+      goal.spec.quantity = *q;
+    } else {
+      ok = false;
+    }
+    const bool uniformity = goal.spec.quantity == GridQuantity::kUniformity;
+    for (const char* key : {"min", "max"}) {
+      if (!c.contains(key)) continue;
+      const std::string kpath = Key(path, key);
+      std::optional<double> v = Number(c[key], kpath);
+      if (v && (*v < 0.0 || (uniformity && *v > 1.0))) {
+        Error(kpath, Num(*v) + (uniformity ? " must be in [0, 1] (U0 = Emin/mean)" : " lx must be >= 0"));
+        v.reset();
+      }
+      ok &= v.has_value();
+      (std::string(key) == "min" ? goal.spec.min : goal.spec.max) = v;
+    }
+    if (!c.contains("min") && !c.contains("max")) {
+      Error(path, "needs a target: 'min' and/or 'max'");
+      ok = false;
+    }
+    if (c.contains("maintenance_factor")) {
+      const std::string mpath = Key(path, "maintenance_factor");
+      std::optional<double> mf = Number(c["maintenance_factor"], mpath);
+      if (mf && uniformity) {
+        Error(mpath, "does not apply to uniformity (it cancels in Emin/mean)");
+        mf.reset();
+      } else if (mf && !(*mf > 0.0 && *mf <= 1.0)) {
+        Error(mpath, Num(*mf) + " must be in (0, 1]");
+        mf.reset();
+      }
+      ok &= mf.has_value();
+      if (mf) goal.spec.maintenance_factor = *mf;
+    } else if (goal.spec.quantity == GridQuantity::kMaintainedMean) {
+      Error(path, "maintained_mean needs a 'maintenance_factor' in (0, 1]");
+      ok = false;
+    }
+    if (c.contains("weight")) {
+      std::optional<double> w = Number(c["weight"], Key(path, "weight"));
+      if (w && *w < 0.0) {
+        Error(Key(path, "weight"), Num(*w) + " must be >= 0");
+        w.reset();
+      }
+      ok &= w.has_value();
+      if (w) goal.spec.weight = *w;
+    }
+    if (c.contains("label")) {
+      const std::optional<std::string> label = String(c["label"], Key(path, "label"));
+      ok &= label.has_value();
+      if (label) goal.label = *label;
+    }
+    if (!ok) return;
+    goal.spec.grid = goals_.grids[goal.grid].name;
+    goal.spec.points = static_cast<int>(goals_.grids[goal.grid].points.size());
+    StatusOr<std::shared_ptr<GridGoalTerm>> term = GridGoalTerm::Create(goal.spec);
+    if (!term.ok()) {
+      Error(path, std::string(term.status().message()));
+      return;
+    }
+    if (goal.label.empty()) goal.label = (*term)->name();
+    goals_.grid_goals.push_back(std::move(goal));
+  }
+
+  void ParsePowerDensity(const json& j) {
+    const std::string path = "power_density";
+    if (!ExpectObject(j, path)) return;
+    CheckKeys(j, path, {"weight", "floor", "area_m2"});
+    PowerDensityGoal goal;
+    bool ok = true;
+    if (!j.contains("weight")) {
+      Error(path, "needs a 'weight' (>= 0)");
+      ok = false;
+    } else if (const std::optional<double> w = Number(j["weight"], Key(path, "weight")); w && *w >= 0.0) {
+      goal.weight = *w;
+    } else {
+      if (w) Error(Key(path, "weight"), Num(*w) + " must be >= 0");
+      ok = false;
+    }
+    if (j.contains("floor") == j.contains("area_m2")) {
+      Error(path, "needs exactly one of 'floor' (a surface name) and 'area_m2'");
+      ok = false;
+    } else if (j.contains("floor")) {
+      const int s = ResolveSurface(j["floor"], Key(path, "floor"));
+      ok &= s >= 0;
+      if (s >= 0) {
+        goal.area_m2 = scene_.surfaces[s].AreaM2();
+        goal.area_source = "surface '" + scene_.surfaces[s].name + "'";
+      }
+    } else if (const std::optional<double> a = Number(j["area_m2"], Key(path, "area_m2")); a && *a > 0.0) {
+      goal.area_m2 = *a;
+      goal.area_source = "area_m2";
+    } else {
+      if (a) Error(Key(path, "area_m2"), Num(*a) + " must be > 0");
+      ok = false;
+    }
+    if (!ok) return;
+    std::vector<std::string> unrated;
+    for (const Light& light : scene_.lights) {
+      double power_w = 0.0;
+      if (!LightPowerW(light, light.flux_lm, &power_w, nullptr)) unrated.push_back(light.name);
+    }
+    if (!unrated.empty() || scene_.lights.empty()) {
+      Error(path, scene_.lights.empty() ? "the scene has no lights"
+                                        : "needs every light's power; without a rating "
+                                          "(luminous_efficacy_lm_per_w): " + JoinNames(unrated));
+      return;
+    }
+    goals_.power_density = goal;
   }
 
   // ---------------------------------------------------------------- solver.

@@ -39,6 +39,9 @@
 //        "penalty": "quadratic" | "quartic",                   default "quadratic"
 //        "label": "desk"}                                      default generated
 //     ],
+//     "grids": [{"name": "Task", "type": "horizontal", "height_m": 0.75,   see solve/grids_file.h
+//                "rectangle": {"min": [1, 1], "max": [2.6, 1.8]}}],
+//     "power_density": {"weight": 0.01, "floor": "Office_floor"},     or "area_m2": 17.3
 //     "solver": {"max_iterations": 200, "max_time_s": 600, "barrier_weight": 1e-4,
 //                "barrier_final_weight": 1e-8, "barrier_reduction": 0.01,
 //                "adaptation": "fixed" | "varying", "function_tolerance": 1e-6,
@@ -82,6 +85,21 @@
 // given weight (ConstraintTerm). At least one of equal/min/max is required;
 // equal excludes min and max.
 //
+// Grids. EN 12464-1 calculation grids (solve/grids.h), laid out on the
+// scene when the file is read. A constraints entry with "grid" instead of
+// "surfaces" is a goal on a grid's points (objective/grid_terms.h):
+//   {"grid": "Task", "quantity": "maintained_mean" | "mean" | "uniformity",
+//    "min": 500, "max": ..., "maintenance_factor": 0.8,   (means; required
+//    for maintained_mean, default 1 for mean), "weight": 1, "label": "task"}
+// Uniformity targets U0 = Emin/Ē in [0, 1] through a smooth minimum that
+// never exceeds the true one; walls and ceilings take "mean" goals on grids
+// of type "vertical" / "surface".
+//
+// Power density. The installed power of all lights (each light's
+// luminous_efficacy_lm_per_w, at its current flux) per m² of `floor`
+// (a surface's area) or of `area_m2`, minimised with `weight` (W/m² is
+// O(10), so 0.01 weighs it like a 10 % miss of a goal).
+//
 // Solver. max_iterations (integer >= 0), max_time_s (> 0), the three Ceres
 // tolerances (> 0) as in OptimizerOptions (same defaults); barrier_weight
 // (>= 0, default 1e-4) weights the BarrierTerm in the first stage of the
@@ -118,8 +136,10 @@
 #include "radiopt/base/status.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/objective/objective_terms.h"
+#include "radiopt/objective/grid_terms.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/scene/scene.h"
+#include "radiopt/solve/grids.h"
 
 namespace radiopt {
 
@@ -156,6 +176,21 @@ struct ConstraintGoal {
   std::string source;  // "goals.json: constraints[0]".
 };
 
+// A goal on a grid: `spec` is ready for GridGoalTerm::Create once its
+// first_receiver is set (BuildDesignProblem stacks the grids' points).
+struct GridGoal {
+  GridGoalSpec spec;
+  int grid = -1;       // Index into Goals::grids.
+  std::string label;   // The file's "label", else GridGoalTerm's name.
+  std::string source;  // "goals.json: constraints[3]".
+};
+
+struct PowerDensityGoal {
+  double weight = 0.0;
+  double area_m2 = 0.0;
+  std::string area_source;  // "surface 'Office_floor'" or "area_m2".
+};
+
 struct Goals {
   // Free parameters in file order (an entry freeing several parameters
   // gives several specs, in the order emission, reflectance, flux,
@@ -176,6 +211,10 @@ struct Goals {
   double barrier_weight = 1e-4;
   // BrightnessOptions::adaptation_varies ("adaptation": "varying").
   bool adaptation_varies = false;
+  // Calculation grids, laid out on the scene, and the goals on them.
+  std::vector<Grid> grids;
+  std::vector<GridGoal> grid_goals;
+  std::optional<PowerDensityGoal> power_density;
 
   // Weight of an objective term (0 for names it does not know).
   double ObjectiveWeight(const std::string& term) const {

@@ -8,7 +8,8 @@
 namespace radiopt {
 
 std::string SolutionToJson(const RadiositySolution& solution, const RadiositySummary& summary,
-                           const std::vector<PointIlluminance>& points) {
+                           const std::vector<PointIlluminance>& points,
+                           const std::vector<GridResult>& grids) {
   using nlohmann::json;
   json root;
   json surfaces = json::array();
@@ -30,6 +31,31 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
                           {"direct_illuminance_lux", Luminance(p.direct_lux)}});
   }
   root["points"] = point_rows;
+  json grid_rows = json::array();
+  for (const GridResult& g : grids) {
+    json values = json::array();
+    for (size_t i = 0; i < g.grid.points.size(); ++i) {
+      const Vec3& p = g.grid.points[i].position_m;
+      values.push_back({{"name", g.grid.points[i].name},
+                        {"position", {p.x(), p.y(), p.z()}},
+                        {"illuminance_lux", g.illuminance_lux[i]},
+                        {"direct_illuminance_lux", g.direct_illuminance_lux[i]}});
+    }
+    const GridStatistics& s = g.statistics;
+    grid_rows.push_back({{"name", g.grid.name},
+                         {"type", ToString(g.grid.type)},
+                         {"spacing_m", g.grid.spacing_m()},
+                         {"points", s.points},
+                         {"nx", g.grid.nx},
+                         {"nz", g.grid.nz},
+                         {"mean_lux", s.mean_lux},
+                         {"min_lux", s.min_lux},
+                         {"max_lux", s.max_lux},
+                         {"u0", s.u0},
+                         {"ud", s.ud},
+                         {"values", values}});
+  }
+  root["grids"] = grid_rows;
   double emitted = 0.0;
   const LightingParameters& params = solution.parameters();
   for (size_t s = 0; s < solution.scene().surfaces.size(); ++s)
@@ -60,8 +86,9 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
 
 Status WriteSolutionJson(const std::string& path, const RadiositySolution& solution,
                          const RadiositySummary& summary,
-                         const std::vector<PointIlluminance>& points) {
-  return WriteFileAtomically(path, SolutionToJson(solution, summary, points));
+                         const std::vector<PointIlluminance>& points,
+                         const std::vector<GridResult>& grids) {
+  return WriteFileAtomically(path, SolutionToJson(solution, summary, points, grids));
 }
 
 }  // namespace radiopt

@@ -5,6 +5,10 @@
 //                  "min_illuminance_lux", "max_illuminance_lux",
 //                  "mean_radiosity_lm_per_m2", "mean_luminance_cd_per_m2"}],
 //    "points":   [{"name", "illuminance_lux", "direct_illuminance_lux"}],
+//    "grids":    [{"name", "type", "spacing_m", "points", "nx", "nz",
+//                  "mean_lux", "min_lux", "max_lux", "u0", "ud",
+//                  "values": [{"name", "position", "illuminance_lux",
+//                              "direct_illuminance_lux"}]}],   (solve/grids.h)
 //    "totals":   {"emitted_flux_lm", "absorbed_flux_lm", "elements", "leaves",
 //                 "links", "light_links", "sweeps", "solver_iterations",
 //                 "refinement_passes", "channels", "outcome",
@@ -19,18 +23,21 @@
 
 #include "radiopt/base/status.h"
 #include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/grids.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
 
 // The solution as JSON text (2-space indented).
 std::string SolutionToJson(const RadiositySolution& solution, const RadiositySummary& summary,
-                           const std::vector<PointIlluminance>& points);
+                           const std::vector<PointIlluminance>& points,
+                           const std::vector<GridResult>& grids = {});
 
 // Writes SolutionToJson atomically to `path`.
 Status WriteSolutionJson(const std::string& path, const RadiositySolution& solution,
                          const RadiositySummary& summary,
-                         const std::vector<PointIlluminance>& points);
+                         const std::vector<PointIlluminance>& points,
+                         const std::vector<GridResult>& grids = {});
 
 }  // namespace radiopt
 

@@ -201,6 +201,41 @@ TEST_P(ClosedFormTest, EveryGridValueIsIntensityCosOverDistanceSquared) {
 
 INSTANTIATE_TEST_SUITE_P(PointAndSpots, ClosedFormTest, ::testing::Values(0.0, 1.0, 8.0));
 
+// The indirect map reproduces ComputePointIlluminance's indirect part from
+// the leaf radiosities (what objective/ follows as the design changes).
+TEST(Grids, IndirectMapReproducesThePointsIndirectLight) {
+  SceneBuilder b;
+  const int grey = b.AddMaterial("grey", Rgb(0.7, 0.6, 0.5));
+  b.AddBox("Room", grey, Vec3(0, 0, 0), Vec3(6, 3, 4), /*inward=*/true);
+  b.AddSpotLight("Spot", Vec3(2.5, 2.8, 1.5), Vec3(0.3, -1, 0).normalized(), 4.0, 3000.0);
+  const Scene scene = *std::move(b).Build();
+  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, RadiosityOptions(), nullptr);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  GridDefinition wall;
+  wall.name = "Wall";
+  wall.type = GridType::kVertical;
+  wall.surface = "Room_wall_x1";
+  StatusOr<std::vector<Grid>> grids = LayOutGrids(scene, {Rectangle("Work", 0.2, 0.2, 5.8, 3.8), wall});
+  ASSERT_TRUE(grids.ok()) << grids.status();
+  std::vector<CalculationPoint> points = (*grids)[0].points;
+  points.insert(points.end(), (*grids)[1].points.begin(), (*grids)[1].points.end());
+  StatusOr<std::vector<PointIlluminance>> direct_and_indirect =
+      ComputePointIlluminance(*solution, points, CalculationPointOptions());
+  ASSERT_TRUE(direct_and_indirect.ok());
+  StatusOr<Eigen::SparseMatrix<double, Eigen::RowMajor>> map =
+      ComputePointIndirectMap(*solution, points, CalculationPointOptions());
+  ASSERT_TRUE(map.ok()) << map.status();
+  const Eigen::MatrixX3d& b_rgb = solution->leaf_radiosity();
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd indirect = *map * b_rgb.col(c);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double expected = (*direct_and_indirect)[i].indirect_lux[c];
+      EXPECT_GT(expected, 0.0);
+      EXPECT_NEAR(indirect[i], expected, 1e-12 * expected) << points[i].name << " channel " << c;
+    }
+  }
+}
+
 TEST(Grids, BadDefinitionsAreNamed) {
   const Scene scene = BlackRoomWithLight(false, 0);
   GridDefinition d = Rectangle("Tiny", 0, 0, 1, 1);
