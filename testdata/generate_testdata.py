@@ -5,6 +5,7 @@ Run from anywhere:  python3 testdata/generate_testdata.py
 Writes (relative to this file's folder):
   analytic/*.gltf, analytic/spot_over_floor.glb   closed-form scenes
   default/conference_room.gltf + .bin             the paper-like default room
+  office/en12464_office.gltf                      a cellular office for EN 12464-1 goals
   peers/splash2_room.gltf, peers/splash2_largeroom.gltf
                                                   SPLASH-2's room scenes
   manifest.json                                   what a reader must find
@@ -905,6 +906,40 @@ def scene_conference_room():
                              "painting, four 3000 lm ceiling panels and three spots.")
 
 
+def scene_en12464_office():
+    """A 4.8 x 3.6 x 2.8 m cellular office (x in [0, 4.8], z in [0, 3.6]) with
+    a 1.6 x 0.8 m desk near the west wall and four 600 x 600 ceiling panels
+    in a 2 x 2 layout. The panels stand in for the LEDVANCE PANEL 600
+    (about 4400 lm, 40 W, so 110 lm/W) as downward cos^1 (Lambertian) spots
+    1 cm below the ceiling until the photometric files can be read.
+    Reflectances as EN 12464-1 assumes: ceiling 0.7, walls 0.5, floor 0.2."""
+    ceiling = Material("OfficeCeiling", grey(0.7))
+    walls = Material("OfficeWalls", grey(0.5))
+    floor = Material("OfficeFloor", grey(0.2))
+    desk = Material("DeskLaminate", grey(0.4))
+    lo, hi = (0.0, 0.0, 0.0), (4.8, 2.8, 3.6)
+    room = [
+        Node("Office_floor", mesh=Mesh(floor, [box_face(lo, hi, "y0", inward=True, n=2)])),
+        Node("Office_ceiling", mesh=Mesh(ceiling, [box_face(lo, hi, "y1", inward=True, n=2)])),
+    ]
+    for face in ("x0", "x1", "z0", "z1"):
+        room.append(Node("Office_wall_" + face,
+                         mesh=Mesh(walls, [box_face(lo, hi, face, inward=True, n=2)])))
+    desk_node = Node("Desk", mesh=Mesh(desk, [box((0.8, 0.71, 1.4), (2.4, 0.75, 2.2))]))
+    panels = []
+    for k, (x, z) in enumerate(((1.2, 0.9), (3.6, 0.9), (1.2, 2.7), (3.6, 2.7))):
+        panels.append(Node("Panel%d" % (k + 1), translation=(x, 2.79, z),
+                           rotation=look_rotation((0.0, -1.0, 0.0), up_hint=(0.0, 0.0, -1.0)),
+                           light=spot_light(4400.0, 1.0, efficacy_lm_per_w=110.0)))
+    eye, look_at = (4.5, 1.7, 3.3), (1.6, 0.75, 1.8)
+    camera = Node("Camera", translation=eye, rotation=look_rotation(sub(look_at, eye)),
+                  camera=perspective_camera(1.0, 1.5, 0.05, 50.0))
+    return Scene("en12464_office", room + [desk_node] + panels + [camera],
+                 description="A 4.8 x 3.6 x 2.8 m cellular office with a desk and four "
+                             "4400 lm, 40 W ceiling panels (cos^1 stand-ins) for EN 12464-1 "
+                             "grid goals.")
+
+
 def scene_splash2(model_path, scene_name):
     with open(model_path) as f:
         model = json.load(f)
@@ -942,6 +977,7 @@ def main():
         ("analytic/spot_over_floor.glb", scene_spot_over_floor, "glb"),
         ("analytic/point_over_floor.gltf", scene_point_over_floor, "embedded"),
         ("default/conference_room.gltf", scene_conference_room, "external"),
+        ("office/en12464_office.gltf", scene_en12464_office, "embedded"),
     ]
     for file_name, model in (("peers/splash2_room.gltf", "room_model.json"),
                              ("peers/splash2_largeroom.gltf", "largeroom_model.json")):

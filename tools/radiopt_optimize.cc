@@ -2,8 +2,9 @@
 // goals.json, finds the light outputs, reflectances, spot aims and beam
 // widths that best meet the goals (Ceres line-search BFGS on influence-factor
 // gradients), and writes DIR/report.json, DIR/solution.json (the final design
-// solved on a freshly refined hierarchy), DIR/optimized.gltf and, unless
-// --noimages, DIR/before.png, after.png, falsecolor_after.png and baked.glb;
+// solved on a freshly refined hierarchy, with goals.json's grids),
+// DIR/optimized.gltf and, unless --noimages, DIR/before.png, after.png,
+// falsecolor_after.png, baked.glb and one grid_<name>.png per grid;
 // with --frames=FRAMES, FRAMES/frame_0000.png, frame_0001.png, ... one render
 // per BFGS iteration (0 = the initial design), for watching the run or
 // making a video.
@@ -38,6 +39,7 @@
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/output/frame_renderer.h"
+#include "radiopt/output/grid_picture.h"
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/solution_json.h"
@@ -170,10 +172,11 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
     return 1;
   }
-  std::vector<double> initial_achieved;
+  std::vector<double> initial_achieved, initial_grid;
   {
     radiopt::StatusOr<radiopt::TermInput> input = problem.InputAt(x0.data());
     for (const auto& c : problem.constraints) initial_achieved.push_back(input.ok() ? c->Achieved(*input) : 0.0);
+    for (const auto& g : problem.grid_goals) initial_grid.push_back(input.ok() ? g->TrueValue(*input) : 0.0);
   }
   {
     char line[256];
@@ -317,11 +320,56 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: final solve: " << final_solution.status() << "\n";
     return 1;
   }
+  // Grid goals judged on the fresh solve, as a designer's tool would.
+  std::vector<radiopt::GridResult> grid_results;
+  if (!problem.goals.grids.empty()) {
+    radiopt::CalculationPointOptions point_options;
+    point_options.threads = options.radiosity.threads;
+    radiopt::StatusOr<std::vector<radiopt::GridResult>> computed =
+        radiopt::EvaluateGrids(*final_solution, problem.goals.grids, point_options);
+    if (!computed.ok()) {
+      std::cerr << "radiopt_optimize: final grids: " << computed.status() << "\n";
+      return 1;
+    }
+    grid_results = std::move(computed).value();
+  }
+  for (size_t g = 0; g < problem.grid_goals.size(); ++g) {
+    const radiopt::GridGoalTerm& term = *problem.grid_goals[g];
+    const radiopt::GridResult& fresh = grid_results[problem.goals.grid_goals[g].grid];
+    radiopt::ReportGridGoal row;
+    row.grid = term.spec().grid;
+    row.quantity = radiopt::ToString(term.spec().quantity);
+    row.min = term.spec().min;
+    row.max = term.spec().max;
+    row.maintenance_factor = term.spec().maintenance_factor;
+    row.initial_value = initial_grid[g];
+    row.model_value = final_input.ok() ? term.TrueValue(*final_input) : 0.0;
+    row.achieved = term.TrueValue(fresh.illuminance_lux);
+    row.satisfied = term.ViolationOf(row.achieved) <= kSatisfiedViolation;
+    row.mean_lux = fresh.statistics.mean_lux;
+    row.min_lux = fresh.statistics.min_lux;
+    row.u0 = fresh.statistics.u0;
+    report.grid_goals.push_back(row);
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: %.4g on the fresh solve (model %.4g) -> %s",
+                  problem.goals.grid_goals[g].label.c_str(), row.achieved, row.model_value,
+                  row.satisfied ? "met" : "NOT met");
+    printer.Message(line);
+  }
+  if (problem.power_density) {
+    report.power_density_w_per_m2 = {problem.power_density->Of(*scene), problem.power_density->Of(optimized)};
+    char line[160];
+    std::snprintf(line, sizeof line, "power density %.3g W/m2 -> %.3g W/m2 over %.4g m2",
+                  report.power_density_w_per_m2->first, report.power_density_w_per_m2->second,
+                  problem.power_density->area_m2());
+    printer.Message(line);
+  }
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
   if (written.ok()) written = radiopt::WriteReportJson(FLAGS_out + "/report.json", report);
   if (written.ok())
-    written = radiopt::WriteSolutionJson(FLAGS_out + "/solution.json", *final_solution, final_summary, {});
+    written = radiopt::WriteSolutionJson(FLAGS_out + "/solution.json", *final_solution, final_summary, {},
+                                         grid_results);
   if (written.ok()) written = radiopt::WriteOptimizedGltf(FLAGS_scene, optimized, FLAGS_out + "/optimized.gltf");
   if (written.ok() && FLAGS_images) {
     written = radiopt::WriteViewOutputs(problem.model->solution(), {FLAGS_out + "/before.png", "", ""},
@@ -331,6 +379,8 @@ int main(int argc, char** argv) {
           *final_solution,
           {FLAGS_out + "/after.png", FLAGS_out + "/falsecolor_after.png", FLAGS_out + "/baked.glb"},
           raster);
+    if (written.ok() && !grid_results.empty())
+      written = radiopt::WriteGridPictures(grid_results, FLAGS_out).status();
   }
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";

@@ -1,9 +1,11 @@
 // radiopt_solve: hierarchical radiosity for a glTF scene, with optional
-// calculation points. Writes DIR/solution.json (schema in the README) and,
-// unless --noimages, DIR/render.png, DIR/falsecolor.png and DIR/baked.glb.
+// calculation points and EN 12464-1 grids. Writes DIR/solution.json (schema
+// in the README) and, unless --noimages, DIR/render.png, DIR/falsecolor.png,
+// DIR/baked.glb and one DIR/grid_<name>.png per grid.
 //
 //   radiopt_solve                       # the bundled default scene
-//   radiopt_solve --scene=room.glb --points=grid.json --out=out/room
+//   radiopt_solve --scene=room.glb --points=points.json --out=out/room
+//   radiopt_solve --scene=office.gltf --grids=office_grids.json
 //
 // Progress of the refinement passes and the final solve goes to stderr: one
 // line rewritten in place on a terminal, plain lines otherwise
@@ -14,17 +16,20 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/base/progress.h"
+#include "radiopt/output/grid_picture.h"
 #include "radiopt/output/points_file.h"
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/grids_file.h"
 #include "radiopt/solve/radiosity.h"
 #include "tools/flag_syntax.h"
 
@@ -32,6 +37,7 @@ DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
 DEFINE_string(out, "out/solve", "Output folder for solution.json (created if missing).");
 DEFINE_string(points, "", "Optional points.json with calculation points.");
+DEFINE_string(grids, "", "Optional grids file (EN 12464-1 calculation grids, README).");
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold, as a fraction of the radiated flux; in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
@@ -96,7 +102,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
-  gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [accuracy flags]");
+  gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [--grids=FILE] [accuracy flags]");
   if (!radiopt_tools::CheckFlagSyntax("radiopt_solve", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
@@ -125,6 +131,21 @@ int main(int argc, char** argv) {
     points = std::move(read).value();
   }
 
+  std::vector<radiopt::Grid> grids;
+  if (!FLAGS_grids.empty()) {
+    radiopt::StatusOr<std::vector<radiopt::GridDefinition>> read = radiopt::ReadGridsFile(FLAGS_grids);
+    if (!read.ok()) {
+      std::cerr << read.status().message() << "\n";
+      return 1;
+    }
+    radiopt::StatusOr<std::vector<radiopt::Grid>> laid_out = radiopt::LayOutGrids(*scene, *read);
+    if (!laid_out.ok()) {
+      std::cerr << laid_out.status().message() << "\n";
+      return 1;
+    }
+    grids = std::move(laid_out).value();
+  }
+
   radiopt::ProgressPrinter::Options print_options;
   print_options.terminal = radiopt::ProgressPrinter::StderrIsTerminal();
   print_options.quiet = FLAGS_quiet;
@@ -151,9 +172,25 @@ int main(int argc, char** argv) {
     illuminance = std::move(computed).value();
   }
 
+  std::vector<radiopt::GridResult> grid_results;
+  if (!grids.empty()) {
+    radiopt::CalculationPointOptions point_options;
+    point_options.threads = options.threads;
+    radiopt::StatusOr<std::vector<radiopt::GridResult>> computed =
+        radiopt::EvaluateGrids(*solution, grids, point_options);
+    if (!computed.ok()) {
+      std::cerr << FLAGS_grids << ": " << computed.status() << "\n";
+      return 1;
+    }
+    grid_results = std::move(computed).value();
+  }
+
   const std::string path = FLAGS_out + "/solution.json";
   radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
-  if (written.ok()) written = radiopt::WriteSolutionJson(path, *solution, summary, illuminance);
+  if (written.ok())
+    written = radiopt::WriteSolutionJson(path, *solution, summary, illuminance, grid_results);
+  if (written.ok() && FLAGS_images && !grid_results.empty())
+    written = radiopt::WriteGridPictures(grid_results, FLAGS_out).status();
   if (written.ok() && FLAGS_images) {
     radiopt::RasterOptions raster;
     raster.width_px = FLAGS_image_width;
@@ -167,6 +204,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << (FLAGS_verbose ? summary.FullReport() : summary.BriefReport() + "\n");
+  for (const radiopt::GridResult& g : grid_results) {
+    char line[256];
+    std::snprintf(line, sizeof line, "grid %s: %d points, mean %.1f lx, min %.1f lx, U0 %.3f, Ud %.3f\n",
+                  g.grid.name.c_str(), g.statistics.points, g.statistics.mean_lux,
+                  g.statistics.min_lux, g.statistics.u0, g.statistics.ud);
+    std::cerr << line;
+  }
   std::cout << "wrote " << path << "\n";
   return 0;
 }

@@ -56,9 +56,11 @@ Status GridPictureOptions::Validate() const {
   return OkStatus();
 }
 
-double IsoluxStepLux(double max_lux) {
-  if (!(max_lux > 0.0) || !std::isfinite(max_lux)) return 1.0;
-  const double rough = max_lux / 6.0;
+double IsoluxStepLux(double min_lux, double max_lux) {
+  double span = max_lux - min_lux;
+  if (!(span > 1e-3 * max_lux)) span = max_lux;
+  if (!(span > 0.0) || !std::isfinite(span)) return 1.0;
+  const double rough = span / 6.0;
   const double decade = std::pow(10.0, std::floor(std::log10(rough)));
   for (double m : {1.0, 2.0, 5.0})
     if (m * decade >= rough) return m * decade;
@@ -79,14 +81,28 @@ StatusOr<Image> RenderGridPicture(const GridResult& result, const GridPictureOpt
   const double px_per_m = options.plan_size_px / std::max(width_m, height_m);
   const int plan_w = std::max(1, static_cast<int>(std::lround(width_m * px_per_m)));
   const int plan_h = std::max(1, static_cast<int>(std::lround(height_m * px_per_m)));
-  const int text_w = 62 * 6 * kTextScale;
-  const int image_w = std::max(plan_w, text_w) + 2 * kMarginPx;
-  const int image_h = plan_h + 2 * kMarginPx + 2 * kLineHeightPx + kMarginPx;
-  Image image(image_w, image_h, kPanel);
-
   const GridStatistics& s = result.statistics;
-  const double top = s.max_lux > 0.0 ? s.max_lux : 1.0;
-  const double step = IsoluxStepLux(top);
+  const double step = IsoluxStepLux(s.min_lux, s.max_lux);
+  // The colours span whole isolux steps around the values.
+  const double bottom = std::floor(s.min_lux / step) * step;
+  const double top = std::max(std::ceil(s.max_lux / step) * step, bottom + step);
+  const std::vector<std::string> lines = {
+      grid.name + "  Em " + Format("%.0f", s.mean_lux) + " lx  Emin " + Format("%.0f", s.min_lux) +
+          " lx  Emax " + Format("%.0f", s.max_lux) + " lx  U0 " + Format("%.2f", s.u0) + "  Ud " +
+          Format("%.2f", s.ud),
+      std::to_string(s.points) + " points (" + std::to_string(nx) + " x " + std::to_string(nz) +
+          "), spacing " + Format("%.2f", grid.spacing_m()) + " m, isolux every " + FormatLux(step),
+      "colour " + FormatLux(bottom) + " (blue) to " + FormatLux(top) +
+          " (red); as installed, no maintenance factor"};
+  int text_w = 0;
+  for (const std::string& line : lines) {
+    std::string copy = line;
+    text_w = std::max(text_w, stb_easy_font_width(copy.data()) * kTextScale);
+  }
+  const int image_w = std::max(plan_w, text_w) + 2 * kMarginPx;
+  const int image_h =
+      plan_h + 2 * kMarginPx + static_cast<int>(lines.size()) * kLineHeightPx + kMarginPx;
+  Image image(image_w, image_h, kPanel);
   // Value at a pixel: bilinear between cell centres; vertical grids have v
   // up, so their rows are flipped.
   const bool flip = grid.type != GridType::kHorizontal;
@@ -120,7 +136,8 @@ StatusOr<Image> RenderGridPicture(const GridResult& result, const GridPictureOpt
   for (int py = 0; py < plan_h; ++py) {
     for (int px = 0; px < plan_w; ++px) {
       const double value = field[py * plan_w + px];
-      Rgb8 colour = std::isnan(value) ? kOutside : FalseColourRamp(value / top);
+      Rgb8 colour =
+          std::isnan(value) ? kOutside : FalseColourRamp((value - bottom) / (top - bottom));
       if (!std::isnan(value)) {
         // On an isolux line where the level band changes to the right or below.
         const int band = static_cast<int>(std::floor(value / step));
@@ -143,14 +160,8 @@ StatusOr<Image> RenderGridPicture(const GridResult& result, const GridPictureOpt
     image.SetClipped(cx, cy, kIsolux);
   }
   const int text_y = plan_h + 2 * kMarginPx;
-  DrawText(grid.name + "  Em " + Format("%.0f", s.mean_lux) + " lx  Emin " +
-               Format("%.0f", s.min_lux) + " lx  Emax " + Format("%.0f", s.max_lux) + " lx  U0 " +
-               Format("%.2f", s.u0) + "  Ud " + Format("%.2f", s.ud),
-           kMarginPx, text_y, kText, &image);
-  DrawText(std::to_string(s.points) + " points (" + std::to_string(nx) + " x " +
-               std::to_string(nz) + "), spacing " + Format("%.2f", grid.spacing_m()) +
-               " m   isolux every " + FormatLux(step) + ", colour 0 to " + FormatLux(top),
-           kMarginPx, text_y + kLineHeightPx, kText, &image);
+  for (size_t k = 0; k < lines.size(); ++k)
+    DrawText(lines[k], kMarginPx, text_y + static_cast<int>(k) * kLineHeightPx, kText, &image);
   return image;
 }
 

@@ -32,11 +32,12 @@ GridResult RampGrid() {
 }
 
 TEST(GridPicture, IsoluxSteps) {
-  EXPECT_EQ(IsoluxStepLux(600), 100);
-  EXPECT_EQ(IsoluxStepLux(500), 100);
-  EXPECT_EQ(IsoluxStepLux(60), 10);
-  EXPECT_EQ(IsoluxStepLux(1200), 200);
-  EXPECT_EQ(IsoluxStepLux(2500), 500);
+  EXPECT_EQ(IsoluxStepLux(0, 600), 100);
+  EXPECT_EQ(IsoluxStepLux(0, 500), 100);
+  EXPECT_EQ(IsoluxStepLux(0, 60), 10);
+  EXPECT_EQ(IsoluxStepLux(100, 1300), 200);
+  EXPECT_EQ(IsoluxStepLux(2000, 2300), 50);
+  EXPECT_EQ(IsoluxStepLux(500, 500), 100) << "flat: max/6";
 }
 
 TEST(GridPicture, ColoursIsoluxLinesAndText) {
@@ -48,20 +49,21 @@ TEST(GridPicture, ColoursIsoluxLinesAndText) {
   const int margin = 8;
   // Values interpolate bilinearly between cell centres (100 px apart):
   // along x, E = 100 (1 + u) lx with u = (px + 0.5)/100 − 0.5, clamped to
-  // [0, 3]; left of column 0's centre it stays 100 lx.
-  EXPECT_EQ(image->Get(margin + 30, margin + 60), FalseColourRamp(100.0 / 400.0));
+  // [0, 3]; left of column 0's centre it stays 100 lx. Steps of 50 lx over
+  // 100..400 lx: the colours run from 100 lx (blue) to 400 lx (red).
+  EXPECT_EQ(image->Get(margin + 30, margin + 60), FalseColourRamp(0.0));
   EXPECT_EQ(image->Get(margin + 260, margin + 140),
-            FalseColourRamp(100.0 * (1.0 + (260.5 / 100.0 - 0.5)) / 400.0));
+            FalseColourRamp((100.0 * (1.0 + (260.5 / 100.0 - 0.5)) - 100.0) / 300.0));
   // Cell (3, 2) is outside: grey.
   EXPECT_EQ(image->Get(margin + 350, margin + 250), (Rgb8{128, 128, 128}));
-  // Isolux every 100 lx: 200 lx is crossed between px 149 (199.5 lx) and
+  // Isolux every 50 lx: 200 lx is crossed between px 149 (199.5 lx) and
   // 150 (200.5 lx); one line pixel per level on a row (rows 0 and 1 are
-  // whole): 200, 300 and 400 lx (reached at column 3's centre).
+  // whole): 150, 200, ..., 400 lx (reached at column 3's centre).
   EXPECT_EQ(image->Get(margin + 149, margin + 140), (Rgb8{0, 0, 0}));
   int black_on_row = 0;
   for (int x = margin; x < margin + 400; ++x)
     if (image->Get(x, margin + 140) == (Rgb8{0, 0, 0})) ++black_on_row;
-  EXPECT_EQ(black_on_row, 3) << "lines at 200, 300 and 400 lx";
+  EXPECT_EQ(black_on_row, 6) << "lines at 150, 200, ..., 400 lx";
   // The statistics below the plan: dark text pixels on the white panel.
   int text = 0;
   for (int y = margin + 300 + margin; y < image->height_px(); ++y)

@@ -87,6 +87,34 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
     constraints.push_back(std::move(row));
   }
   root["constraints"] = std::move(constraints);
+  if (!report.grid_goals.empty()) {
+    Json grid_goals = Json::array();
+    for (size_t i = 0; i < report.grid_goals.size(); ++i) {
+      const ReportGridGoal& g = report.grid_goals[i];
+      Json target = Json::object();
+      if (g.min) target["min"] = Number(*g.min);
+      if (g.max) target["max"] = Number(*g.max);
+      if (target.empty() || g.grid.empty())
+        problems.push_back("report grid_goals[" + std::to_string(i) + "]: no grid or no target");
+      Json row;
+      row["grid"] = g.grid;
+      row["quantity"] = g.quantity;
+      row["target"] = std::move(target);
+      row["maintenance_factor"] = Number(g.maintenance_factor);
+      row["initial"] = Number(g.initial_value);
+      row["model"] = Number(g.model_value);
+      row["achieved"] = Number(g.achieved);
+      row["satisfied"] = g.satisfied;
+      row["mean_lux"] = Number(g.mean_lux);
+      row["min_lux"] = Number(g.min_lux);
+      row["u0"] = Number(g.u0);
+      grid_goals.push_back(std::move(row));
+    }
+    root["grid_goals"] = std::move(grid_goals);
+  }
+  if (report.power_density_w_per_m2)
+    root["power_density_w_per_m2"] = {{"initial", Number(report.power_density_w_per_m2->first)},
+                                      {"final", Number(report.power_density_w_per_m2->second)}};
   root["iterations"] = report.iterations;
   root["termination"] = report.termination;
   root["time_s"] = Number(report.time_s);

@@ -13,6 +13,12 @@
 //    "constraints": [{"surfaces": ["DeskTop"], "quantity": "illuminance",
 //                     "aggregate": "mean", "target": {"min": 150},
 //                     "initial": 480, "achieved": 151.2, "satisfied": true}],
+//    "grid_goals": [{"grid": "Task", "quantity": "uniformity",
+//                    "target": {"min": 0.6}, "maintenance_factor": 1,
+//                    "initial": 0.41, "model": 0.63, "achieved": 0.62,
+//                    "satisfied": true, "mean_lux": 540, "min_lux": 335,
+//                    "u0": 0.62}],
+//    "power_density_w_per_m2": {"initial": 12.1, "final": 7.4},
 //    "iterations": 37, "termination": "Function tolerance reached ...",
 //    "time_s": 12.5, "evaluations": 52, "radiosity_solves": 52,
 //    "influence_solves": 38}
@@ -26,6 +32,12 @@
 //   (lux for illuminance, lm/m² for radiosity); `initial` and `achieved` are
 //   the group's aggregate value before and after; `satisfied` whether the
 //   goal holds at the end (within the tolerance the caller applied).
+// * grid_goals: `initial` and `model` are the true value (MF Ē or U0) in
+//   the optimiser's model at the start and the end; `achieved`, the
+//   statistics and `satisfied` come from a fresh solve of the final design
+//   (a newly refined hierarchy); present only when goals.json has grid goals.
+// * power_density_w_per_m2: the installed W/m² at the start and the end,
+//   present only with a power_density goal.
 // * counters: BFGS iterations, Ceres' termination message, wall time,
 //   objective evaluations, radiosity solves and influence-vector solves.
 // Numbers are written with full double precision; a non-finite number
@@ -43,6 +55,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "radiopt/base/status.h"
@@ -74,12 +87,27 @@ struct ReportConstraint {
   bool satisfied = false;
 };
 
+struct ReportGridGoal {
+  std::string grid;
+  std::string quantity;  // "mean", "maintained_mean" or "uniformity".
+  std::optional<double> min, max;
+  double maintenance_factor = 1.0;
+  double initial_value = 0.0;  // Model, start.
+  double model_value = 0.0;    // Model, end.
+  double achieved = 0.0;       // Fresh solve, end.
+  bool satisfied = false;
+  double mean_lux = 0.0, min_lux = 0.0, u0 = 0.0;  // Fresh solve's grid.
+};
+
 struct OptimizationReport {
   std::vector<ReportVariable> variables;
   double initial_objective = 0.0;
   double final_objective = 0.0;
   std::vector<ReportTerm> terms;  // Names must be unique.
   std::vector<ReportConstraint> constraints;
+  std::vector<ReportGridGoal> grid_goals;
+  // W/m² at the start and the end; empty without a power-density goal.
+  std::optional<std::pair<double, double>> power_density_w_per_m2;
   int iterations = -1;
   std::string termination;
   double time_s = -1.0;

@@ -72,7 +72,8 @@ std::string Where(const GridDefinition& d) {
 
 // Rasterises an area given as triangles in the plane's (s, t) coordinates.
 Status Rasterise(const GridDefinition& definition, const std::vector<Triangle2d>& triangles,
-                 const std::function<Vec3(const Vec2&)>& to_world, Grid* grid) {
+                 const std::function<Vec3(const Vec2&)>& to_world,
+                 const std::function<bool(const Vec2&)>& excluded, Grid* grid) {
   Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Triangle2d& t : triangles)
     for (const Vec2& v : t) {
@@ -113,6 +114,7 @@ Status Rasterise(const GridDefinition& definition, const std::vector<Triangle2d>
       for (const auto& [a, b] : outline)
         clear = clear && DistanceToSegment(c, a, b) >= border * (1.0 - 1e-12);
       if (!clear) continue;
+      if (excluded && excluded(c)) continue;
       CalculationPoint point;
       point.name = definition.name + "[" + std::to_string(ix) + "," + std::to_string(iz) + "]";
       point.position_m = to_world(c);
@@ -202,8 +204,19 @@ StatusOr<Grid> LayOutGrid(const Scene& scene, const GridDefinition& definition) 
                                     "' has no extent seen from above");
     }
     const double h = definition.height_m;
+    std::function<bool(const Vec2&)> excluded;
+    if (definition.exclude_xz) {
+      const auto [lo, hi] = *definition.exclude_xz;
+      if (!lo.allFinite() || !hi.allFinite() || !(lo.x() < hi.x() && lo.y() < hi.y()))
+        return InvalidArgumentError(
+            Where(definition) + ": the excluded rectangle needs finite min < max in x and in z");
+      excluded = [lo = lo, hi = hi](const Vec2& p) {
+        return (p.array() > lo.array()).all() && (p.array() < hi.array()).all();
+      };
+    }
     RADIOPT_RETURN_IF_ERROR(Rasterise(
-        definition, triangles, [h](const Vec2& p) { return Vec3(p.x(), h, p.y()); }, &grid));
+        definition, triangles, [h](const Vec2& p) { return Vec3(p.x(), h, p.y()); }, excluded,
+        &grid));
     return grid;
   }
   const int s = scene.FindSurface(definition.surface);
@@ -248,7 +261,8 @@ StatusOr<Grid> LayOutGrid(const Scene& scene, const GridDefinition& definition) 
   }
   const Vec3 offset = n.dot(anchor) * n;
   RADIOPT_RETURN_IF_ERROR(Rasterise(
-      definition, triangles, [&](const Vec2& p) { return offset + p.x() * u + p.y() * v; }, &grid));
+      definition, triangles, [&](const Vec2& p) { return offset + p.x() * u + p.y() * v; }, {},
+      &grid));
   return grid;
 }
 

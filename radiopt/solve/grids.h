@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "radiopt/base/status.h"
@@ -64,6 +65,9 @@ struct GridDefinition {
   Eigen::Vector2d rectangle_min_xz = Eigen::Vector2d::Zero();
   Eigen::Vector2d rectangle_max_xz = Eigen::Vector2d::Zero();
   std::string area_surface;
+  // Horizontal: an optional x,z rectangle left out (the task area inside
+  // its surround); a cell whose centre lies inside it has no point.
+  std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> exclude_xz;
   // Vertical / surface: the planar surface the grid lies on.
   std::string surface;
   // Cell size limit in metres (> 0), or empty for the EN 12464-1 rule.

@@ -4,6 +4,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
@@ -73,7 +74,8 @@ StatusOr<std::vector<GridDefinition>> ParseGrids(const std::string& text,
     }
     const size_t before = errors.size();
     CheckKeys(g, where,
-              {"name", "type", "height_m", "rectangle", "area", "surface", "spacing_m", "border_m"},
+              {"name", "type", "height_m", "rectangle", "area", "exclude", "surface", "spacing_m",
+               "border_m"},
               &errors);
     GridDefinition d;
     d.source = context + ": " + where;
@@ -93,6 +95,18 @@ StatusOr<std::vector<GridDefinition>> ParseGrids(const std::string& text,
         errors.Add(where + ".surface",
                    "belongs to vertical and surface grids; a horizontal grid "
                    "takes 'rectangle' or 'area'");
+      if (g.contains("exclude")) {
+        const json& r = g["exclude"];
+        Eigen::Vector2d lo, hi;
+        if (!r.is_object() || !r.contains("min") || !r.contains("max") || r.size() != 2 ||
+            !ReadPair(r["min"], &lo) || !ReadPair(r["max"], &hi) ||
+            !(lo.array() < hi.array()).all()) {
+          errors.Add(where + ".exclude",
+                     "must be {\"min\": [x, z], \"max\": [x, z]} with min below max (metres)");
+        } else {
+          d.exclude_xz = std::make_pair(lo, hi);
+        }
+      }
       if (g.contains("rectangle") == g.contains("area")) {
         errors.Add(where, "a horizontal grid needs exactly one of 'rectangle' and 'area'");
       } else if (g.contains("rectangle")) {
@@ -119,7 +133,7 @@ StatusOr<std::vector<GridDefinition>> ParseGrids(const std::string& text,
         }
       }
     } else {
-      for (const char* key : {"height_m", "rectangle", "area"})
+      for (const char* key : {"height_m", "rectangle", "area", "exclude"})
         if (g.contains(key))
           errors.Add(where + "." + key, "belongs to horizontal grids; a " +
                                             std::string(ToString(d.type)) +

@@ -7,13 +7,16 @@
 //      "spacing_m": "en12464", "border_m": 0},
 //     {"name": "Room", "type": "horizontal", "height_m": 0.75,
 //      "area": {"surface": "Office_floor"}, "border_m": 0.5},     a floor outline
+//     {"name": "Surround", "rectangle": {"min": [0.5, 0.5], "max": [3.1, 2.3]},
+//      "exclude": {"min": [1, 1], "max": [2.6, 1.8]}},           a band around a task
 //     {"name": "WallN", "type": "vertical", "surface": "Office_wall_z0"},
 //     {"name": "Ceiling", "type": "surface", "surface": "Office_ceiling"}]}
 //
 // Keys: name (REQUIRED, unique, non-empty); type (default "horizontal");
 // horizontal grids need height_m (default 0.75) and exactly one of
-// rectangle / area; vertical and surface grids need surface and take no
-// height_m, rectangle or area; spacing_m a number > 0 (the largest cell,
+// rectangle / area, and may leave out an `exclude` rectangle; vertical and
+// surface grids need surface and take no height_m, rectangle, area or
+// exclude; spacing_m a number > 0 (the largest cell,
 // metres) or "en12464" (the default: grids.h's rule); border_m >= 0
 // (default 0). Unknown keys are errors naming the key, the grid and the
 // file; every problem is reported at once (base/error_list.h). Surfaces are

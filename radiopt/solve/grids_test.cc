@@ -88,6 +88,25 @@ TEST(Grids, RectangularAreasCountEachSide) {
   EXPECT_EQ(g->nz, 6);
   EXPECT_NEAR(g->points.front().position_m.x(), 0.75, 1e-12);
   EXPECT_NEAR(g->area_m2, 5.0 * 3.0, 1e-9);
+  // A surround band: the task rectangle's cells are left out.
+  GridDefinition surround = Rectangle("Surround", 0.5, 0.5, 3.1, 2.3);
+  surround.exclude_xz = std::make_pair(Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(2.6, 1.8));
+  StatusOr<Grid> band = LayOutGrid(scene, surround);
+  ASSERT_TRUE(band.ok()) << band.status();
+  int inside = 0;
+  for (int iz = 0; iz < band->nz; ++iz) {
+    for (int ix = 0; ix < band->nx; ++ix) {
+      const double x = 0.5 + (ix + 0.5) * band->spacing_u_m,
+                   z = 0.5 + (iz + 0.5) * band->spacing_v_m;
+      inside += x > 1.0 && x < 2.6 && z > 1.0 && z < 1.8;
+    }
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_EQ(band->points.size(), static_cast<size_t>(band->nx * band->nz - inside));
+  for (const CalculationPoint& p : band->points)
+    EXPECT_FALSE(p.position_m.x() > 1.0 && p.position_m.x() < 2.6 && p.position_m.z() > 1.0 &&
+                 p.position_m.z() < 1.8)
+        << p.name;
 }
 
 TEST(Grids, FloorOutlineAndWallGrids) {
@@ -215,7 +234,8 @@ TEST(Grids, IndirectMapReproducesThePointsIndirectLight) {
   wall.name = "Wall";
   wall.type = GridType::kVertical;
   wall.surface = "Room_wall_x1";
-  StatusOr<std::vector<Grid>> grids = LayOutGrids(scene, {Rectangle("Work", 0.2, 0.2, 5.8, 3.8), wall});
+  StatusOr<std::vector<Grid>> grids =
+      LayOutGrids(scene, {Rectangle("Work", 0.2, 0.2, 5.8, 3.8), wall});
   ASSERT_TRUE(grids.ok()) << grids.status();
   std::vector<CalculationPoint> points = (*grids)[0].points;
   points.insert(points.end(), (*grids)[1].points.begin(), (*grids)[1].points.end());
@@ -258,7 +278,8 @@ TEST(Grids, BadDefinitionsAreNamed) {
 TEST(GridsFile, ParsesTheSchema) {
   StatusOr<std::vector<GridDefinition>> grids = ParseGrids(R"({"grids": [
       {"name": "Task", "type": "horizontal", "height_m": 0.8,
-       "rectangle": {"min": [1, 2], "max": [3, 4]}, "spacing_m": "en12464", "border_m": 0.1},
+       "rectangle": {"min": [1, 2], "max": [3, 4]}, "spacing_m": "en12464", "border_m": 0.1,
+       "exclude": {"min": [1.5, 2.5], "max": [2, 3]}},
       {"name": "Room", "area": {"surface": "Room_floor"}, "spacing_m": 0.5},
       {"name": "Wall", "type": "vertical", "surface": "Room_wall_x0"}]})",
                                                            "g.json");
@@ -268,6 +289,8 @@ TEST(GridsFile, ParsesTheSchema) {
   EXPECT_EQ((*grids)[0].rectangle_max_xz, Eigen::Vector2d(3, 4));
   EXPECT_FALSE((*grids)[0].spacing_m.has_value());
   EXPECT_EQ((*grids)[0].border_m, 0.1);
+  ASSERT_TRUE((*grids)[0].exclude_xz.has_value());
+  EXPECT_EQ((*grids)[0].exclude_xz->second, Eigen::Vector2d(2, 3));
   EXPECT_EQ((*grids)[1].area_surface, "Room_floor");
   EXPECT_EQ(*(*grids)[1].spacing_m, 0.5);
   EXPECT_EQ((*grids)[2].type, GridType::kVertical);
