@@ -644,11 +644,13 @@ class GoalsParser {
     StatusOr<std::vector<GridDefinition>> definitions = ParseGrids(wrapped.dump(), context_);
     if (!definitions.ok()) {
       errors_.AddLinesOf(definitions.status());
+      grids_failed_ = true;
       return;
     }
     StatusOr<std::vector<Grid>> laid_out = LayOutGrids(scene_, *definitions);
     if (!laid_out.ok()) {
       errors_.AddLinesOf(laid_out.status());
+      grids_failed_ = true;
       return;
     }
     goals_.grids = std::move(laid_out).value();
@@ -665,7 +667,7 @@ class GoalsParser {
       grid_names.push_back(goals_.grids[g].name);
       if (name && goals_.grids[g].name == *name) goal.grid = static_cast<int>(g);
     }
-    if (name && goal.grid < 0) {
+    if (name && goal.grid < 0 && !grids_failed_) {
       Error(Key(path, "grid"), "no grid named '" + *name + "'" +
                                    (grid_names.empty() ? " (the file defines no 'grids')"
                                                        : " (grids: " + JoinNames(grid_names) + ")") +
@@ -676,14 +678,14 @@ class GoalsParser {
         {"mean", GridQuantity::kMean},
         {"maintained_mean", GridQuantity::kMaintainedMean},
         {"uniformity", GridQuantity::kUniformity}};
+    bool quantity_ok = false;
     if (!c.contains("quantity")) {
       Error(path, "a grid goal needs a 'quantity' (mean, maintained_mean or uniformity)");
-      ok = false;
     } else if (const auto q = Choice(c["quantity"], Key(path, "quantity"), kGridQuantities, "quantity")) {
       goal.spec.quantity = *q;
-    } else {
-      ok = false;
+      quantity_ok = true;
     }
+    ok &= quantity_ok;
     const bool uniformity = goal.spec.quantity == GridQuantity::kUniformity;
     for (const char* key : {"min", "max"}) {
       if (!c.contains(key)) continue;
@@ -712,7 +714,7 @@ class GoalsParser {
       }
       ok &= mf.has_value();
       if (mf) goal.spec.maintenance_factor = *mf;
-    } else if (goal.spec.quantity == GridQuantity::kMaintainedMean) {
+    } else if (quantity_ok && goal.spec.quantity == GridQuantity::kMaintainedMean) {
       Error(path, "maintained_mean needs a 'maintenance_factor' in (0, 1]");
       ok = false;
     }
@@ -860,6 +862,7 @@ class GoalsParser {
   std::vector<std::string> surface_names_, light_names_;
   ErrorList errors_;
   std::vector<std::string> variable_paths_;  // Parallel to goals_.variables.
+  bool grids_failed_ = false;                // The grids key had errors (reported).
   Goals goals_;
 };
 

@@ -41,13 +41,25 @@ const VariableSpec* Find(const Goals& goals, VariableKind kind, int target) {
   return nullptr;
 }
 
+// The office of the EN 12464-1 example (its goals name its panels).
+const Scene& OfficeScene() {
+  static const Scene* scene = [] {
+    StatusOr<Scene> s =
+        ReadGltfScene(std::string(RADIOPT_TESTDATA_DIR) + "/office/en12464_office.gltf");
+    EXPECT_TRUE(s.ok()) << s.status();
+    return new Scene(s.ok() ? *s : Scene());
+  }();
+  return *scene;
+}
+
 TEST(Goals, EveryExampleFileParsesAgainstTheDefaultScene) {
-  const Scene& scene = DefaultScene();
-  ASSERT_FALSE(scene.surfaces.empty());
+  ASSERT_FALSE(DefaultScene().surfaces.empty());
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kGoalsDir)) {
     if (entry.path().extension() != ".json") continue;
     ++files;
+    const Scene& scene =
+        entry.path().filename() == "en12464_office.json" ? OfficeScene() : DefaultScene();
     StatusOr<Goals> goals = ReadGoalsFile(entry.path().string(), scene);
     ASSERT_TRUE(goals.ok()) << goals.status();
     EXPECT_EQ(goals->variables.size(), goals->variable_sources.size());
@@ -62,7 +74,7 @@ TEST(Goals, EveryExampleFileParsesAgainstTheDefaultScene) {
       if (v.kind != VariableKind::kDirection) EXPECT_LT(v.lower, v.upper) << entry.path();
     }
   }
-  EXPECT_EQ(files, 4) << "default, clear, private, emission_only";
+  EXPECT_EQ(files, 5) << "default, clear, private, emission_only, en12464_office";
 }
 
 // What ParseGoals accepts, DesignSpace must accept too (it re-checks the
@@ -121,20 +133,28 @@ TEST(Goals, DefaultFileResolvesNamesBoundsAndDefaults) {
 
   EXPECT_EQ(goals->ObjectiveWeight("energy"), 1e-4);
   EXPECT_EQ(goals->ObjectiveWeight("brightness"), 0.0);
-  ASSERT_EQ(goals->constraints.size(), 1u);
-  const ConstraintGoal& desk = goals->constraints[0];
-  ASSERT_EQ(desk.spec.surfaces.size(), 1u);
-  EXPECT_EQ(desk.spec.surfaces[0], scene.FindSurface("DeskTop"));
-  EXPECT_EQ(desk.surface_names[0], "DeskTop");
-  EXPECT_EQ(desk.spec.quantity, ConstraintQuantity::kIlluminance);
-  EXPECT_EQ(desk.spec.aggregate, ConstraintAggregate::kMean);
-  EXPECT_EQ(desk.spec.penalty, PenaltyKind::kQuadratic);
-  ASSERT_TRUE(desk.spec.min.has_value());
-  EXPECT_EQ(*desk.spec.min, 150.0);
-  EXPECT_FALSE(desk.spec.max.has_value());
-  EXPECT_FALSE(desk.spec.equal.has_value());
-  EXPECT_EQ(desk.spec.weight, 10.0);
-  EXPECT_EQ(desk.label, "desk at least 150 lx");
+  // The table's goals are on an EN 12464-1 grid over the table top
+  // (2.4 x 1.2 m: ratio 2, so d = 1.2 m, p = 0.227 m, 11 x 6 points).
+  EXPECT_TRUE(goals->constraints.empty());
+  ASSERT_EQ(goals->grids.size(), 1u);
+  EXPECT_EQ(goals->grids[0].name, "Table");
+  EXPECT_EQ(goals->grids[0].nx, 11);
+  EXPECT_EQ(goals->grids[0].nz, 6);
+  EXPECT_EQ(goals->grids[0].points.size(), 66u);
+  ASSERT_EQ(goals->grid_goals.size(), 2u);
+  const GridGoal& mean = goals->grid_goals[0];
+  EXPECT_EQ(mean.spec.quantity, GridQuantity::kMean);
+  EXPECT_EQ(mean.spec.maintenance_factor, 1.0);
+  ASSERT_TRUE(mean.spec.min.has_value());
+  EXPECT_EQ(*mean.spec.min, 500.0);
+  EXPECT_FALSE(mean.spec.max.has_value());
+  EXPECT_EQ(mean.spec.weight, 10.0);
+  EXPECT_EQ(mean.label, "table mean at least 500 lx");
+  const GridGoal& uniformity = goals->grid_goals[1];
+  EXPECT_EQ(uniformity.spec.quantity, GridQuantity::kUniformity);
+  EXPECT_EQ(*uniformity.spec.min, 0.6);
+  EXPECT_EQ(uniformity.spec.points, 66);
+  EXPECT_EQ(uniformity.grid, 0);
   EXPECT_EQ(goals->optimizer.max_iterations, 200);
   EXPECT_EQ(goals->optimizer.max_time_s, 600.0);
   EXPECT_EQ(goals->barrier_weight, 1e-4);

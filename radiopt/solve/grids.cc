@@ -160,8 +160,10 @@ double En12464MaxCellM(double side_a_m, double side_b_m) {
 }
 
 int GridCellCount(double side_m, double max_cell_m) {
-  const double ratio = side_m / max_cell_m;
-  return std::max(1, static_cast<int>(std::ceil(ratio * (1.0 - 1e-9))));
+  // Capped so that the cast stays defined for any finite (or infinite)
+  // side; LayOutGrid rejects more than 1e6 cells anyway.
+  const double cells = std::ceil(side_m / max_cell_m * (1.0 - 1e-9));
+  return cells < 1.0 ? 1 : static_cast<int>(std::min(cells, 1e9));
 }
 
 StatusOr<Grid> LayOutGrid(const Scene& scene, const GridDefinition& definition) {

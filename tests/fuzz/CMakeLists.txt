@@ -1,8 +1,9 @@
-# libFuzzer targets for radiopt's three input readers (README "Hardening").
+# libFuzzer targets for radiopt's four input readers (README "Hardening").
 #
 #   fuzz_gltf    ReadGltfScene (.gltf JSON and .glb)     seeds: testdata/fuzz/gltf/
 #   fuzz_goals   ParseGoals against a fixed small scene  seeds: testdata/fuzz/goals/
 #   fuzz_points  ParsePoints                             seeds: testdata/fuzz/points/
+#   fuzz_grids   ParseGrids + LayOutGrids (fixed scene)  seeds: testdata/fuzz/grids/
 #
 # Configured only with -DRADIOPT_FUZZ=ON (clang), which also turns on
 # ASan + UBSan for the whole tree: the fuzzers link the same instrumented
@@ -17,7 +18,9 @@
 set(_radiopt_fuzzed_sources
   "radiopt/scene/gltf_reader.cc"
   "radiopt/optimize/goals.cc"
-  "radiopt/output/points_file.cc")
+  "radiopt/output/points_file.cc"
+  "radiopt/solve/grids_file.cc"
+  "radiopt/solve/grids.cc")
 foreach(src IN LISTS _radiopt_fuzzed_sources)
   get_filename_component(dir "${PROJECT_SOURCE_DIR}/${src}" DIRECTORY)
   set_source_files_properties("${PROJECT_SOURCE_DIR}/${src}" DIRECTORY "${dir}"
@@ -25,7 +28,7 @@ foreach(src IN LISTS _radiopt_fuzzed_sources)
 endforeach()
 
 set(_radiopt_fuzz_corpus "${PROJECT_SOURCE_DIR}/testdata/fuzz")
-foreach(reader gltf goals points)
+foreach(reader gltf goals points grids)
   add_executable(fuzz_${reader} ${reader}_fuzzer.cc)
   target_link_libraries(fuzz_${reader} PRIVATE radiopt::radiopt)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer -Wall -Wextra)

@@ -1,0 +1,79 @@
+// The EN 12464-1 office of testdata/ optimised end to end: the goals file as
+// a user writes it, the optimiser, and the final design judged on a fresh
+// solve (a newly refined hierarchy), as radiopt_optimize reports it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/grids.h"
+
+namespace radiopt {
+namespace {
+
+const std::string kTestdata = RADIOPT_TESTDATA_DIR;
+
+TEST(GridGoals, OfficeFileParsesIntoGridsGoalsAndPowerDensity) {
+  StatusOr<Scene> scene = ReadGltfScene(kTestdata + "/office/en12464_office.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<Goals> goals = ReadGoalsFile(kTestdata + "/goals/en12464_office.json", *scene);
+  ASSERT_TRUE(goals.ok()) << goals.status();
+  ASSERT_EQ(goals->grids.size(), 7u);
+  EXPECT_EQ(goals->grids[0].name, "Task");
+  // The 1.6 x 0.8 m desk: ratio 2, so d = 0.8 m and p = 0.2 × 5^log10(0.8).
+  EXPECT_EQ(goals->grids[0].nx, 6);
+  EXPECT_EQ(goals->grids[0].nz, 3);
+  ASSERT_EQ(goals->grid_goals.size(), 9u);
+  EXPECT_EQ(goals->grid_goals[0].spec.quantity, GridQuantity::kMaintainedMean);
+  EXPECT_EQ(goals->grid_goals[0].spec.maintenance_factor, 0.8);
+  EXPECT_EQ(goals->grid_goals[1].spec.quantity, GridQuantity::kUniformity);
+  EXPECT_EQ(goals->grid_goals[1].label, "grid Task uniformity >= 0.6");
+  EXPECT_EQ(goals->grid_goals[1].source, kTestdata + "/goals/en12464_office.json: constraints[1]");
+  ASSERT_TRUE(goals->power_density.has_value());
+  EXPECT_NEAR(goals->power_density->area_m2, 4.8 * 3.6, 1e-5);
+}
+
+TEST(GridGoals, OptimisedOfficeMeetsTheGoalsOnAFreshSolve) {
+  StatusOr<Scene> scene = ReadGltfScene(kTestdata + "/office/en12464_office.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<Goals> goals = ReadGoalsFile(kTestdata + "/goals/en12464_office.json", *scene);
+  ASSERT_TRUE(goals.ok()) << goals.status();
+  DesignProblemOptions options;
+  StatusOr<std::unique_ptr<DesignProblem>> problem = BuildDesignProblem(*scene, *goals, options);
+  ASSERT_TRUE(problem.ok()) << problem.status();
+  DesignProblem& p = **problem;
+  const Eigen::VectorXd x0 = p.model->space().InitialPoint();
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(p.objective.get(), p.model->space(), x0, p.goals.optimizer, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.termination;
+
+  const Scene optimized = p.model->space().Apply(x->data());
+  StatusOr<RadiositySolution> fresh = SolveRadiosity(optimized, options.radiosity, nullptr);
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  StatusOr<std::vector<GridResult>> grids = EvaluateGrids(*fresh, p.goals.grids, {});
+  ASSERT_TRUE(grids.ok()) << grids.status();
+  for (size_t g = 0; g < p.grid_goals.size(); ++g) {
+    const GridGoalTerm& term = *p.grid_goals[g];
+    const GridResult& r = (*grids)[p.goals.grid_goals[g].grid];
+    const double achieved = term.TrueValue(r.illuminance_lux);
+    std::printf("%-40s fresh %.4g  (mean %.1f lx, min %.1f lx, U0 %.3f)\n", term.name().c_str(),
+                achieved, r.statistics.mean_lux, r.statistics.min_lux, r.statistics.u0);
+    // A penalty leaves a binding goal a hair short: at most 0.2 % here.
+    EXPECT_LE(term.ViolationOf(achieved), 2e-3) << term.name() << ": " << achieved;
+  }
+  // The true U0 on the fresh solve, not only the model's smooth one.
+  const GridResult& task = (*grids)[0];
+  EXPECT_GE(task.statistics.min_lux / task.statistics.mean_lux, 0.6);
+  // Less power than all panels at full output, which also met the goals.
+  const double before = p.power_density->Of(*scene), after = p.power_density->Of(optimized);
+  std::printf("power density %.3f -> %.3f W/m2\n", before, after);
+  EXPECT_NEAR(before, 4 * 40.0 / (4.8 * 3.6), 1e-6);
+  EXPECT_LT(after, 0.8 * before);
+}
+
+}  // namespace
+}  // namespace radiopt
