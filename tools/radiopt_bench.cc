@@ -1434,8 +1434,8 @@ class InjectedGradient : public ceres::FirstOrderFunction {
 };
 
 // The second point of the study: a dimmed design, so that a lower-bound
-// goal that holds at x0 (the default goals' desk >= 150 lx holds with
-// 340 lx) is violated and its penalty's gradient reads the influence
+// goal that holds at x0 (the default goals' table grid mean >= 500 lx
+// holds with 673 lx) is violated and its penalty's gradient reads the influence
 // vectors: emissions and fluxes at 30 % of x0's, reflectances and
 // exponents halfway from x0 to the middle of their range, every spot
 // direction turned 10 degrees (about the axis least aligned with it).
