@@ -43,6 +43,7 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/energy_balance.h"
 #include "tools/flag_syntax.h"
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
@@ -337,6 +338,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << summary.BriefReport() << "\n";
+  // Never silent: inside-out meshes, light that escapes, no convergence.
+  for (const std::string& w : radiopt::SolveWarnings(
+           *final_solution, final_summary, radiopt::ComputeEnergyBalance(*final_solution)))
+    std::cerr << "radiopt_optimize: warning: " << w << "\n";
   std::cout << "wrote " << FLAGS_out << "/report.json, solution.json, optimized.gltf\n";
   return 0;
 }

@@ -53,6 +53,8 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
       const double exitance = Luminance(m.EmittedExitanceLmPerM2());
       std::printf(" %14.3f %12.3f", exitance, exitance * s.AreaM2());
     }
+    if (s.twin >= 0)
+      std::printf("  double-sided, %s side", s.back_side ? "back" : "front");
     std::printf("\n");
   }
   std::printf("\nlights (%zu):\n", scene.lights.size());
@@ -74,6 +76,10 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
                 Vec(c.position_m).c_str(), Vec(c.forward).c_str(), Vec(c.up).c_str(), c.yfov_rad);
     if (c.aspect_ratio > 0.0) std::printf(", aspect %.3f", c.aspect_ratio);
     std::printf("\n");
+  }
+  if (!scene.warnings.empty()) {
+    std::printf("\nwarnings (%zu):\n", scene.warnings.size());
+    for (const std::string& w : scene.warnings) std::printf("  %s\n", w.c_str());
   }
   std::printf("\ntotals: %zu surfaces, %d triangles, %.4f m2, emitted flux %.3f lm\n",
               scene.surfaces.size(), scene.TriangleCount(), scene.TotalAreaM2(),

@@ -25,6 +25,7 @@
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
+#include "radiopt/solve/energy_balance.h"
 #include "radiopt/solve/radiosity.h"
 #include "tools/flag_syntax.h"
 
@@ -167,6 +168,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << (FLAGS_verbose ? summary.FullReport() : summary.BriefReport() + "\n");
+  // Never silent: inside-out meshes, light that escapes, no convergence.
+  for (const std::string& w : radiopt::SolveWarnings(*solution, summary,
+                                                     radiopt::ComputeEnergyBalance(*solution)))
+    std::cerr << "radiopt_solve: warning: " << w << "\n";
   std::cout << "wrote " << path << "\n";
   return 0;
 }

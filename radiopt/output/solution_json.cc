@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/solve/energy_balance.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
@@ -55,6 +56,19 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
                       {"refine", summary.refine_time_s},
                       {"solve", summary.solve_time_s},
                       {"total", summary.total_time_s}}}};
+  // Where the light went, and what the user should know (energy_balance.h).
+  const EnergyBalance energy = ComputeEnergyBalance(solution);
+  json back_faces = json::array();
+  for (const BackFaceFlux& b : energy.back_faces)
+    back_faces.push_back(
+        {{"surface", solution.scene().surfaces[b.surface].name}, {"flux_lm", b.flux_lm}});
+  root["energy"] = {{"emitted_flux_lm", energy.emitted_lm},
+                    {"absorbed_front_lm", energy.absorbed_front_lm},
+                    {"absorbed_back_lm", energy.absorbed_back_lm},
+                    {"escaped_lm", energy.escaped_lm},
+                    {"rays", energy.rays},
+                    {"back_faces", back_faces}};
+  root["warnings"] = SolveWarnings(solution, summary, energy);
   return root.dump(2) + "\n";
 }
 

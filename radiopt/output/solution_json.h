@@ -9,7 +9,11 @@
 //                 "links", "light_links", "sweeps", "solver_iterations",
 //                 "refinement_passes", "channels", "outcome",
 //                 "relative_residual", "rows_normalized", "columns_balanced",
-//                 "time_s": {"setup", "lights", "refine", "solve", "total"}}}
+//                 "time_s": {"setup", "lights", "refine", "solve", "total"}},
+//    "energy":   {"emitted_flux_lm", "absorbed_front_lm", "absorbed_back_lm",
+//                 "escaped_lm", "rays",
+//                 "back_faces": [{"surface", "flux_lm"}]},   (energy_balance.h)
+//    "warnings": ["...", ...]}                            (SolveWarnings)
 // Photometric values are Y of linear RGB.
 #ifndef RADIOPT_OUTPUT_SOLUTION_JSON_H_
 #define RADIOPT_OUTPUT_SOLUTION_JSON_H_

@@ -7,25 +7,38 @@
 //   node, depth first, composing node transforms (matrix or T·R·S) from the
 //   root down: world = parent_world × local. Node cycles, a node with two
 //   parents and out-of-range child indices are errors.
-// * Surfaces: every node with a mesh is one surface group named by the node's
-//   name (else the mesh's name; both empty is an error). Its triangles are in
-//   world space. All primitives of the mesh must use the same material. Only
-//   mode 4 (TRIANGLES, the default) is read; POSITION must be float VEC3;
-//   indices (optional) are unsigned 8/16/32-bit. Every accessor and buffer
-//   view is bounds-checked (count × stride must fit the view, the view its
-//   buffer, index values must be < the vertex count). The front of a triangle
-//   is its counter-clockwise side in world space: a node whose world matrix has
-//   a negative determinant (a mirror) has its triangles' winding flipped so the
-//   front stays where the file's author saw it. NORMAL is ignored: radiopt's
-//   surfaces are flat and one-sided.
+// * Surfaces: every node with a mesh gives one surface per material its
+//   primitives use, named by the node when there is one material, else
+//   "Node/Material" (material name, else "material N"). The node's name is
+//   its own, else its mesh's, else "node N"; a name an earlier node already
+//   has becomes "Name (node N)" (both listed in Scene::warnings). A material
+//   with doubleSided adds the back side "Name (back)" (scene.h). Triangles are
+//   in world space. Only mode 4 (TRIANGLES, the default) is read; POSITION must
+//   be float VEC3, or with KHR_mesh_quantization (8/16-bit, normalized or not)
+//   integer VEC3; indices (optional) are unsigned 8/16/32-bit. Every accessor
+//   and buffer view is bounds-checked (count × stride must fit the view, the
+//   view its buffer, index values must be < the vertex count). The front of a
+//   triangle is its counter-clockwise side in world space: a node whose world
+//   matrix has a negative determinant (a mirror) has its triangles' winding
+//   flipped so the front stays where the file's author saw it. NORMAL is
+//   ignored. World geometry that is not finite (huge scales) is an error
+//   naming the node. EXT_mesh_gpu_instancing: instance i (float TRANSLATION /
+//   ROTATION / SCALE) of node N gives surfaces "N[i]".
 // * Materials: reflectance = pbrMetallicRoughness.baseColorFactor rgb
-//   (linear; glTF's default 1 when absent); emission luminance in cd/m²
+//   (linear; glTF's default 1 when absent) × the mean linear colour of every
+//   texel of baseColorTexture (sRGB-decoded, alpha ignored; the whole image,
+//   not the UV footprint); emission luminance in cd/m²
 //     L = emissiveFactor × KHR_materials_emissive_strength.emissiveStrength
-//   (strength 1 when absent), so exitance E = π L lm/m². Textures are ignored
-//   without an error (unless GltfReadOptions::reject_textures). A primitive
-//   without a material gets the default material `kDefaultMaterialName`, grey
-//   reflectance 0.5, not emitting. metallic/roughness, alpha and doubleSided
-//   are ignored.
+//         × mean of emissiveTexture
+//   (strength 1 when absent), so exitance E = π L lm/m². An image that cannot
+//   be loaded or decoded is an error naming it (GltfReadOptions::
+//   reject_textures refuses every texture). A primitive without a material
+//   gets the default material `kDefaultMaterialName`, grey reflectance 0.5,
+//   not emitting, one-sided. metallic/roughness and alpha are ignored.
+// * Extensions: KHR_draco_mesh_compression and EXT_meshopt_compression are
+//   refused with one message saying how to export without them; an unknown
+//   required extension is an error, an unknown used one a warning.
+// * External files (buffers, images) must resolve inside the glTF's folder.
 // * Lights (KHR_lights_punctual), placed at the node's world origin, aimed
 //   along the node's world -Z (normalised):
 //     point:  Φ = 4π I                       (I = `intensity`, candela)
@@ -83,9 +96,8 @@ inline constexpr char kDefaultMaterialName[] = "radiopt_default_grey";
 
 struct GltfReadOptions {
   // When true, a material with any texture (base colour, emissive, normal,
-  // occlusion, metallic-roughness) is an error, for users who want to be told
-  // that radiopt uses only the constant factors. By default textures are
-  // ignored silently.
+  // occlusion, metallic-roughness) is an error, for users who want constant
+  // factors only. By default colour textures count by their mean.
   bool reject_textures = false;
 };
 

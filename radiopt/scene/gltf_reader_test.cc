@@ -950,6 +950,12 @@ TEST(GltfExporters, HugeScaleIsAnErrorNamingTheNode) {
                  "geometry non-finite"});
 }
 
+TEST(GltfExporters, AbsurdEmissionIsRefused) {
+  ExpectRefused(kExporters + "emissive_strength_1e300.gltf",
+                {"material 1 'Blinding': emission 1e+300 cd/m2 is beyond any real light source",
+                 "check emissiveFactor and emissiveStrength"});
+}
+
 // The textured desk of the Blender office: reflectance = baseColorFactor
 // (absent: 1) x the mean linear colour of desk_wood.png, computed here
 // from the PNG itself.

@@ -113,6 +113,9 @@ std::string Describe(const std::string& source, const std::string& kind, size_t 
 }
 
 constexpr double kMinTriangleAreaM2 = 1e-12;
+// Far above any real source, far below where radiosities overflow or the
+// solver's tolerances stop meaning anything.
+constexpr double kMaxEmissionLuminanceCdPerM2 = 1e12;
 constexpr double kUnitTolerance = 1e-6;
 
 }  // namespace
@@ -126,6 +129,15 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
       std::ostringstream os;
       os << "reflectance (" << m.reflectance.transpose()
          << ") must be finite and within [0, 1] in every channel";
+      errors.Add(where, os.str());
+    }
+    if (m.emission_luminance_cd_per_m2.allFinite() &&
+        m.emission_luminance_cd_per_m2.maxCoeff() > kMaxEmissionLuminanceCdPerM2) {
+      std::ostringstream os;
+      os << "emission " << m.emission_luminance_cd_per_m2.maxCoeff()
+         << " cd/m2 is beyond any real light source (the sun's disc is about 1.6e9 cd/m2); "
+            "radiopt refuses luminances above 1e12 cd/m2, where the solve would lose its "
+            "precision (check emissiveFactor and emissiveStrength)";
       errors.Add(where, os.str());
     }
     if (!m.emission_luminance_cd_per_m2.allFinite() || (m.emission_luminance_cd_per_m2 < 0.0).any()) {

@@ -163,7 +163,8 @@ std::vector<int> TwinTriangles(const Scene& scene);
 // Checks everything the later stages rely on and returns one
 // InvalidArgument error that lists every problem (each naming the entity's
 // source), or OK: names non-empty and unique per kind, materials in range,
-// reflectance in [0, 1], emission >= 0, finite vertices, triangles of
+// reflectance in [0, 1], emission in [0, 1e12] cd/m² (the sun's disc is
+// 1.6e9), finite vertices, triangles of
 // positive area (> 1e-12 m²), unit spot directions, exponent >= 0, flux >= 0,
 // cameras with a valid frame, twins that name each other and hold the same
 // triangles reversed (one front, one back). `context` (usually the file name) prefixes

@@ -170,8 +170,8 @@ EnergyBalance ComputeEnergyBalance(const RadiositySolution& solution, int rays, 
 std::vector<std::string> SolveWarnings(const RadiositySolution& solution,
                                        const RadiositySummary& summary,
                                        const EnergyBalance& energy) {
-  std::vector<std::string> warnings;
   const Scene& scene = solution.scene();
+  std::vector<std::string> warnings = scene.warnings;
   if (summary.outcome != SolveOutcome::kConverged) {
     std::ostringstream os;
     os << "the solve did not converge (relative residual " << summary.relative_residual << " after "

@@ -61,7 +61,8 @@ EnergyBalance ComputeEnergyBalance(const RadiositySolution& solution, int rays =
                                    uint64_t seed = 1);
 
 // Plain-language warnings about a result that is probably not what the
-// user wants (one line each, no "warning:" prefix): a solve that did not
+// user wants (one line each, no "warning:" prefix): first the scene's own
+// (Scene::warnings: renamed nodes, ignored extensions), then a solve that did not
 // converge; more than kBackFaceWarningFraction of the emitted flux on back
 // faces, naming the top surfaces; most of the light escaping; a scene that
 // emits nothing.

@@ -21,6 +21,7 @@ import sys
 
 import bmesh
 import bpy
+from mathutils import Vector
 
 argv = sys.argv[sys.argv.index("--") + 1:]
 out_path = os.path.abspath(argv[0])
@@ -145,8 +146,10 @@ lamp = link(bpy.data.objects.new("Point", point_data))
 lamp.location = (0.8, 3.2, 1.8)
 
 cam = link(bpy.data.objects.new("Camera", bpy.data.cameras.new("CameraData")))
-cam.location = (4.6, 0.4, 1.6)
-cam.rotation_euler = (math.radians(80), 0, math.radians(45))
+cam.location = (4.8, 0.2, 2.4)
+# Aim at the far corner above the desk (Blender cameras look along -Z).
+cam.rotation_euler = (Vector((1.0, 3.6, 0.6)) - cam.location).to_track_quat("-Z", "Y").to_euler()
+cam.data.lens = 18.0
 
 if chairs:
     seat = material("ChairSeat", (0.2, 0.3, 0.6))
