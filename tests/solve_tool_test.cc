@@ -127,4 +127,59 @@ TEST(SolveTool, BadInputsExitOneAndWriteNothing) {
   fs::remove_all(out);
 }
 
+// Issue 10: every real-exporter fixture solves with a plausible energy
+// balance and no warning, or fails naming the file, element and what to do;
+// an inside-out room is solved but said to be inside out.
+TEST(SolveTool, ExporterFixturesSolveOrFailClearly) {
+  const std::string out = TempDir("exporters");
+  // (The small exporters/ files have no light: reader tests only.)
+  for (const char* file :
+       {"blender/office.glb", "blender/office_inward.glb", "blender/office_chairs.glb"}) {
+    SCOPED_TRACE(file);
+    fs::remove_all(out);
+    const ToolRun run = RunTool(kTool, {"--out=" + out, "--scene=" + kTestdata + "/" + file});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+    std::ifstream in(out + "/solution.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& e = j.at("energy");
+    const double emitted = e.at("emitted_flux_lm");
+    EXPECT_GT(emitted, 0.0);
+    EXPECT_NEAR(e.at("absorbed_front_lm").get<double>() + e.at("absorbed_back_lm").get<double>() +
+                    e.at("escaped_lm").get<double>(),
+                emitted, 0.02 * emitted);
+    EXPECT_TRUE(j.at("warnings").empty()) << j.at("warnings");
+  }
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"blender/draco_required.gltf", "export it again without compression"},
+      {"exporters/meshopt_required.gltf", "export it again without compression"},
+      {"exporters/unknown_required_extension.gltf", "requires extension KHR_materials_transmission"},
+      {"exporters/buffer_outside_folder.gltf", "is outside the glTF's folder"},
+      {"exporters/huge_scale.gltf", "node 0 'Floor'"},
+      {"exporters/emissive_strength_1e300.gltf", "material 1 'Blinding'"}};
+  for (const auto& [file, part] : refused) {
+    SCOPED_TRACE(file);
+    fs::remove_all(out);
+    const ToolRun run = RunTool(kTool, {"--out=" + out, "--scene=" + kTestdata + "/" + file});
+    EXPECT_EQ(run.exit_code, 1);
+    EXPECT_NE(run.err.find(file), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find(part), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(out + "/solution.json"));
+  }
+  fs::remove_all(out);
+  const ToolRun run =
+      RunTool(kTool, {"--out=" + out, "--scene=" + kTestdata + "/exporters/inside_out_room.gltf"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("warning: 100.0 % of the emitted flux"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("'Room' (100.0 %): is the mesh inside out? set doubleSided or flip its "
+                         "normals"),
+            std::string::npos)
+      << run.err;
+  std::ifstream in(out + "/solution.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j.at("warnings").size(), 1u);
+  EXPECT_EQ(j.at("energy").at("back_faces")[0].at("surface"), "Room");
+  fs::remove_all(out);
+}
+
 }  // namespace

@@ -153,5 +153,22 @@ TEST(BlenderOffice, InsideOutRoomWarnsNamingTheSurfaces) {
       << warnings[0];
 }
 
+// A solve that did not converge is never reported as a plain result.
+TEST(BlenderOffice, UnconvergedSolveWarns) {
+  const Scene scene = Read("office_inward.glb");
+  RadiosityOptions options;
+  options.max_solver_iterations = 1;
+  options.tolerance_relative = 1e-12;
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  ASSERT_EQ(summary.outcome, SolveOutcome::kNotConverged);
+  const std::vector<std::string> warnings =
+      SolveWarnings(*solution, summary, ComputeEnergyBalance(*solution));
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_EQ(warnings[0].rfind("the solve did not converge (relative residual ", 0), 0u)
+      << warnings[0];
+}
+
 }  // namespace
 }  // namespace radiopt

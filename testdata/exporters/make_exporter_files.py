@@ -120,6 +120,27 @@ def main():
     g["extensionsUsed"] = ["KHR_materials_emissive_strength"]
     write("emissive_strength_1e300.gltf", g)
 
+    # A room modelled as a plain cube: normals outwards, single-sided (what
+    # a Blender cube with Backface Culling on exports), a point light inside.
+    g = bad.base_scene()
+    corners = [(x, y, z) for x in (0.0, 3.0) for y in (0.0, 3.0) for z in (0.0, -3.0)]
+    # Each face as 4 corner indices, counter-clockwise seen from inside.
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    indices = []
+    for a, b, c, d in faces:
+        indices += [a, d, c, a, c, b]  # Reversed: the list above is inward.
+    data = bad.pack_geometry(corners, indices)
+    g["accessors"][0].update({"count": 8, "min": [0.0, 0.0, -3.0], "max": [3.0, 3.0, 0.0]})
+    g["accessors"][1]["count"] = len(indices)
+    g["bufferViews"][0]["byteLength"] = 96
+    g["bufferViews"][1].update({"byteOffset": 96, "byteLength": 2 * len(indices)})
+    g["buffers"][0].update({"byteLength": len(data), "uri": bad.data_uri(data)})
+    g["nodes"][0]["name"] = "Room"
+    g = bad.with_light(g, {"name": "bulb", "type": "point", "intensity": 100.0},
+                       node_name="Bulb")
+    g["nodes"][1]["translation"] = [1.5, 1.5, -1.5]
+    write("inside_out_room.gltf", g)
+
     # Draco (Blender's "Compression" export option; Debian's Blender lacks
     # the Draco library, so this one is written by hand): the primitive's
     # geometry is only in the Draco bitstream.
