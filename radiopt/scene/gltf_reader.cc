@@ -32,6 +32,8 @@ using Mat4 = Eigen::Matrix4d;
 
 constexpr char kExtLights[] = "KHR_lights_punctual";
 constexpr char kExtEmissiveStrength[] = "KHR_materials_emissive_strength";
+// 2^28 texels (16384 x 16384), 1 GiB as RGBA.
+constexpr int64_t kMaxTexels = int64_t{1} << 28;
 constexpr char kExtMeshQuantization[] = "KHR_mesh_quantization";
 constexpr char kExtGpuInstancing[] = "EXT_mesh_gpu_instancing";
 constexpr char kExtDraco[] = "KHR_draco_mesh_compression";
@@ -101,6 +103,18 @@ class Problems : public ErrorList {
 bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*,
                  int, int, const unsigned char* bytes, int size, void*) {
   int width = 0, height = 0, channels = 0;
+  // A header may declare any size; refuse what would not fit in memory
+  // before stb_image allocates it.
+  if (stbi_info_from_memory(bytes, size, &width, &height, &channels) != 0 &&
+      static_cast<int64_t>(width) * height > kMaxTexels) {
+    if (err != nullptr) {
+      *err += Label("image", static_cast<size_t>(image_index), image->name) + ": " +
+              std::to_string(width) + " x " + std::to_string(height) +
+              " texels is more than radiopt decodes (" + std::to_string(kMaxTexels) +
+              "); scale the texture down\n";
+    }
+    return false;
+  }
   unsigned char* pixels = stbi_load_from_memory(bytes, size, &width, &height, &channels, 4);
   if (pixels == nullptr) {
     if (err != nullptr) {

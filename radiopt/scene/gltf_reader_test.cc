@@ -950,6 +950,11 @@ TEST(GltfExporters, HugeScaleIsAnErrorNamingTheNode) {
                  "geometry non-finite"});
 }
 
+TEST(GltfExporters, UndecodableTextureNamesTheImage) {
+  ExpectRefused(kExporters + "undecodable_texture.gltf",
+                {"image 0 'junk': cannot decode the texture", "radiopt reads PNG and JPEG"});
+}
+
 TEST(GltfExporters, AbsurdEmissionIsRefused) {
   ExpectRefused(kExporters + "emissive_strength_1e300.gltf",
                 {"material 1 'Blinding': emission 1e+300 cd/m2 is beyond any real light source",

@@ -102,6 +102,15 @@ def main():
     g["buffers"][0]["uri"] = "/etc/passwd"
     write("buffer_absolute_path.gltf", g)
 
+    # A base colour texture whose PNG is broken.
+    g = bad.base_scene()
+    junk = b"\x89PNG\r\n\x1a\nnot really a PNG"
+    g["images"] = [{"name": "junk", "uri": "data:image/png;base64," +
+                    bad.base64.b64encode(junk).decode("ascii")}]
+    g["textures"] = [{"source": 0}]
+    g["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 0}
+    write("undecodable_texture.gltf", g)
+
     # Hostile: a node scale that overflows the world geometry to infinity.
     g = bad.base_scene()
     g["nodes"][0]["scale"] = [1e308, 1.0, 1e308]
