@@ -385,4 +385,31 @@ TEST(OptimizeTool, MissingGoalsFileExitsOneNamingIt) {
   fs::remove_all(out);
 }
 
+// Issue 10: a Blender scene (material slots, double-sided desk) goes
+// through the optimiser and back into a glTF: the writer matches the
+// reader's surface names ("Room/Wall", "Desk (back)") to their nodes.
+TEST(OptimizeTool, OptimizesABlenderExport) {
+  const std::string out = TempDir("blender");
+  fs::create_directories(out);
+  const std::string goals = out + "/goals.json";
+  std::ofstream(goals) << R"({"variables": [
+      {"surface": "PanelA", "emission": {"min": 0, "max": 2000}},
+      {"surface": "Room/Wall", "reflectance": {"min": 0.2, "max": 0.9}}],
+    "objective": {"energy": 0.0001},
+    "constraints": [{"surfaces": ["Desk"], "quantity": "illuminance", "aggregate": "mean",
+                     "min": 150, "weight": 10}],
+    "solver": {"max_iterations": 2, "max_time_s": 60, "barrier_weight": 0.0001,
+               "adaptation": "fixed"}})";
+  const ToolRun run = RunTool(kTool, {"--scene=" + kTestdata + "/blender/office_inward.glb",
+                                      "--goals=" + goals, "--out=" + out + "/run", "--quiet",
+                                      "--images=false"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.err.find("does not match"), std::string::npos) << run.err;
+  EXPECT_TRUE(fs::exists(out + "/run/optimized.gltf"));
+  const json solution = json::parse(Slurp(out + "/run/solution.json"));
+  EXPECT_TRUE(solution.contains("energy"));
+  fs::remove_all(out);
+}
+
 }  // namespace
+

@@ -352,8 +352,13 @@ class Updater {
         problems.push_back(where + ": " + node_label + " has no mesh");
         continue;
       }
-      const std::string& name = node.name.empty() ? model_.meshes[node.mesh].name : node.name;
-      if (name != s.name) problems.push_back(where + ": " + node_label + " names another surface");
+      // The reader names a node's surfaces by the node (else its mesh, else
+      // "node N"), adding "/Material", "[instance]", " (node N)" or
+      // " (back)" (gltf_reader.h): the name must start with the node's.
+      std::string name = node.name.empty() ? model_.meshes[node.mesh].name : node.name;
+      if (name.empty()) name = "node " + std::to_string(s.gltf_node);
+      if (s.name.compare(0, name.size(), name) != 0)
+        problems.push_back(where + ": " + node_label + " names another surface");
       if (s.material < 0 || s.material >= static_cast<int>(scene_.materials.size()))
         problems.push_back(where + ": material " + std::to_string(s.material) +
                            " does not exist in the scene");
