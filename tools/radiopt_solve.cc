@@ -30,6 +30,7 @@
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/grids_file.h"
+#include "radiopt/solve/energy_balance.h"
 #include "radiopt/solve/radiosity.h"
 #include "tools/flag_syntax.h"
 #include "tools/tool_help.h"
@@ -229,6 +230,10 @@ int main(int argc, char** argv) {
                   g.statistics.min_lux, g.statistics.u0, g.statistics.ud);
     std::cerr << line;
   }
+  // Never silent: inside-out meshes, light that escapes, no convergence.
+  for (const std::string& w : radiopt::SolveWarnings(*solution, summary,
+                                                     radiopt::ComputeEnergyBalance(*solution)))
+    std::cerr << "radiopt_solve: warning: " << w << "\n";
   std::cout << "wrote " << path << "\n";
   return 0;
 }
