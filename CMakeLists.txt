@@ -45,6 +45,8 @@ find_package(embree 3 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# cpp-httplib for the studio stage's HTTP server (Debian builds it as a library).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 if(RADIOPT_BUILD_TOOLS OR RADIOPT_BUILD_TESTS)
   find_package(gflags REQUIRED)
   find_package(glog REQUIRED)
@@ -72,6 +74,7 @@ add_subdirectory(radiopt/perception)
 add_subdirectory(radiopt/objective)
 add_subdirectory(radiopt/optimize)
 add_subdirectory(radiopt/output)
+add_subdirectory(radiopt/studio)
 
 # The umbrella target that users link: radiopt::radiopt.
 add_library(radiopt INTERFACE)
@@ -173,7 +176,8 @@ set(_radiopt_dependency_map
   "nlohmann_json::nlohmann_json=nlohmann_json"
   "embree=embree"
   "Ceres::ceres=Ceres"
-  "PkgConfig::STB=STB")
+  "PkgConfig::STB=STB"
+  "PkgConfig::HTTPLIB=HTTPLIB")
 set(RADIOPT_CONFIG_DEPENDENCIES "")
 foreach(stage IN LISTS RADIOPT_STAGES)
   get_target_property(direct ${stage} LINK_LIBRARIES)

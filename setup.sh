@@ -8,6 +8,7 @@
 #                     suite again built with clang + ASan/UBSan in
 #                     build/sanitize, and each fuzz target for a bounded time
 #   ./setup.sh build  set up only
+#   (run and test also install the studio page's npm packages: web/, npm ci)
 #
 # Environment: RADIOPT_BUILD_DIR (default build/release), RADIOPT_JOBS,
 # RADIOPT_SANITIZE_DIR (default build/sanitize), RADIOPT_FUZZ_SECONDS (per
@@ -29,7 +30,7 @@ packages=(
   libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtinygltf-dev libembree-dev libstb-dev nlohmann-json3-dev
-  gnuplot-nox
+  gnuplot-nox libcpp-httplib-dev
 )
 # Only the test mode's hardening phase needs these: clang with its sanitizer
 # and libFuzzer runtimes, and llvm-symbolizer for readable stack traces.
@@ -41,6 +42,10 @@ fuzz_seed="${RADIOPT_FUZZ_SEED:-1}"
 if [ "$mode" = test ] && [ "$hardening" != 0 ]; then
   packages+=("${hardening_packages[@]}")
 fi
+# The studio's page (web/) needs npm for its packages; its browser test needs
+# Debian's Chromium (puppeteer-core drives it and downloads nothing).
+if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
+if [ "$mode" = test ]; then packages+=(chromium); fi
 
 install_missing_packages() {
   local missing=()
@@ -142,8 +147,19 @@ run_hardening() {
     "fuzzing $((t3 - t2)) s"
 }
 
+# web/node_modules from the committed lock file, re-installed when the lock
+# changes (npm ci; no network at run time).
+install_web_packages() {
+  local stamp="$here/web/node_modules/.radiopt-lock"
+  if [ -f "$stamp" ] && cmp -s "$stamp" "$here/web/package-lock.json"; then return 0; fi
+  echo "setup: npm ci in web/" >&2
+  (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  cp "$here/web/package-lock.json" "$stamp"
+}
+
 install_missing_packages
 configure_and_build "$build_dir"
+if [ "$mode" = test ] || [ "$mode" = run ]; then install_web_packages; fi
 
 case "$mode" in
   build) ;;

@@ -18,3 +18,14 @@ add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_
   ${PROJECT_SOURCE_DIR})
 add_test(NAME house_rules_reports_violations
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)
+
+# The studio in headless Chromium (web/test/studio_browser_test.mjs): exit 77
+# = skipped where Chromium or web/node_modules is missing, never under CI.
+# Not in the sanitizer tree, where the optimiser is too slow for its budget.
+find_program(RADIOPT_NODE node)
+if(RADIOPT_NODE AND NOT RADIOPT_SANITIZE)
+  add_test(NAME studio_browser COMMAND ${RADIOPT_NODE}
+    ${PROJECT_SOURCE_DIR}/web/test/studio_browser_test.mjs $<TARGET_FILE:tool_radiopt_studio>
+    ${CMAKE_BINARY_DIR}/studio_browser)
+  set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
+endif()

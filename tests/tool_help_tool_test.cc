@@ -38,6 +38,9 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
       {"radiopt_reference",
        {"Inputs:", "Accuracy:", "Outputs:", "Machine:"},
        {"--photons (int64, default 4000000)", "--compare (string, default \"\")"}},
+      {"radiopt_studio",
+       {"Inputs:", "Server:", "Optimiser:", "Machine:"},
+       {"--port (int32, default 8080)", "--host (string, default \"127.0.0.1\")"}},
   };
   for (const HelpCase& c : cases) {
     for (const std::string flag : {"--help", "-h", "--helpshort"}) {

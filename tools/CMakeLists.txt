@@ -11,7 +11,8 @@ foreach(src IN LISTS tool_sources)
   # For the tools' shared headers (tools/flag_syntax.h).
   target_include_directories(tool_${tool} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(tool_${tool} PRIVATE
-    RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
+    RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata"
+    RADIOPT_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
   install(TARGETS tool_${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   set(RADIOPT_TOOL_TARGETS ${RADIOPT_TOOL_TARGETS} tool_${tool} CACHE INTERNAL "")
 endforeach()

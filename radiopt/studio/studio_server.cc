@@ -1,0 +1,178 @@
+#include "radiopt/studio/studio_server.h"
+
+// After Eigen (through studio_server.h): httplib pulls in <resolv.h>, whose
+// _res macro breaks Eigen's headers.
+#include <httplib.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "radiopt/base/file_util.h"
+
+namespace radiopt {
+namespace {
+
+namespace fs = std::filesystem;
+
+void SendError(httplib::Response& res, int http_status, const std::string& message) {
+  res.status = http_status;
+  res.set_content(nlohmann::json({{"error", message}}).dump(), "application/json");
+}
+
+int HttpStatusOf(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kInvalidArgument:
+      return 400;
+    case StatusCode::kNotFound:
+      return 404;
+    case StatusCode::kFailedPrecondition:
+      return 409;
+    default:
+      return 500;
+  }
+}
+
+std::string ContentTypeOf(const std::string& path) {
+  static const std::map<std::string, std::string> kTypes = {
+      {".html", "text/html; charset=utf-8"},
+      {".js", "text/javascript; charset=utf-8"},
+      {".mjs", "text/javascript; charset=utf-8"},
+      {".css", "text/css; charset=utf-8"},
+      {".json", "application/json"},
+      {".png", "image/png"},
+      {".svg", "image/svg+xml"}};
+  const auto it = kTypes.find(fs::path(path).extension().string());
+  return it == kTypes.end() ? "application/octet-stream" : it->second;
+}
+
+}  // namespace
+
+StatusOr<std::string> ResolveStaticPath(const std::string& root, const std::string& url_path) {
+  const Status not_found = NotFoundError("no file '" + url_path + "' in the app folder");
+  if (url_path.find('\0') != std::string::npos || url_path.find('\\') != std::string::npos)
+    return not_found;
+  std::error_code error;
+  const fs::path base = fs::canonical(root, error);
+  if (error) return NotFoundError("app folder '" + root + "': " + error.message());
+  std::string relative = url_path;
+  while (!relative.empty() && relative.front() == '/') relative.erase(0, 1);
+  if (relative.empty() || relative.back() == '/') relative += "index.html";
+  for (const fs::path& part : fs::path(relative))
+    if (part == "..") return not_found;
+  // canonical resolves symbolic links, so a link out of the folder is caught too.
+  const fs::path file = fs::canonical(base / relative, error);
+  if (error || !fs::is_regular_file(file, error)) return not_found;
+  const std::string base_text = base.string() + "/", file_text = file.string();
+  if (file_text.compare(0, base_text.size(), base_text) != 0) return not_found;
+  return file_text;
+}
+
+struct StudioServer::Impl {
+  StudioSession* session;
+  std::string web_root;
+  httplib::Server http;
+};
+
+StudioServer::StudioServer(StudioSession* session, std::string web_root)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->session = session;
+  impl_->web_root = std::move(web_root);
+  httplib::Server& http = impl_->http;
+  // Short keep-alive, so that Stop() does not wait long on idle connections.
+  http.set_keep_alive_timeout(1);
+  http.set_payload_max_length(16 << 20);
+  auto json = [](httplib::Response& res, const std::string& body) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(body, "application/json");
+  };
+
+  http.Get("/api/scene", [=](const httplib::Request&, httplib::Response& res) {
+    json(res, session->SceneJson());
+  });
+  http.Get("/api/geometry", [=](const httplib::Request&, httplib::Response& res) {
+    json(res, session->GeometryJson());
+  });
+  http.Get("/api/lighting", [=](const httplib::Request&, httplib::Response& res) {
+    json(res, session->LightingJson());
+  });
+  http.Get("/api/goals", [=](const httplib::Request&, httplib::Response& res) {
+    json(res, session->GoalsText());
+  });
+  http.Put("/api/goals", [=](const httplib::Request& req, httplib::Response& res) {
+    const Status set = session->SetGoals(req.body);
+    if (!set.ok()) return SendError(res, HttpStatusOf(set), set.message());
+    json(res, R"({"ok": true})");
+  });
+  http.Post("/api/run", [=](const httplib::Request&, httplib::Response& res) {
+    const Status started = session->StartRun();
+    if (!started.ok()) return SendError(res, HttpStatusOf(started), started.message());
+    res.status = 202;
+    json(res, R"({"started": true})");
+  });
+  http.Post("/api/stop", [=](const httplib::Request&, httplib::Response& res) {
+    json(res, session->Stop() ? R"({"stopping": true})" : R"({"stopping": false})");
+  });
+  http.Get("/api/report", [=](const httplib::Request&, httplib::Response& res) {
+    StatusOr<std::string> report = session->ReportJson();
+    if (!report.ok())
+      return SendError(res, HttpStatusOf(report.status()), report.status().message());
+    res.set_header("Content-Disposition", "attachment; filename=\"report.json\"");
+    json(res, *report);
+  });
+  http.Get("/api/model.glb", [=](const httplib::Request&, httplib::Response& res) {
+    StatusOr<std::string> glb = session->ModelGlb();
+    if (!glb.ok()) return SendError(res, HttpStatusOf(glb.status()), glb.status().message());
+    res.set_header("Content-Disposition", "attachment; filename=\"baked.glb\"");
+    res.set_content(*glb, "model/gltf-binary");
+  });
+  http.Get("/api/events", [=](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    const size_t first = session->FirstEventOfCurrentRun();
+    res.set_chunked_content_provider(
+        "text/event-stream", [session, next = first](size_t, httplib::DataSink& sink) mutable {
+          std::vector<std::string> events;
+          if (!session->WaitForEvents(&next, std::chrono::milliseconds(500), &events)) {
+            sink.done();
+            return true;
+          }
+          // A comment line when idle: writing is how a closed client is noticed.
+          if (events.empty()) events.push_back(": idle\n\n");
+          for (const std::string& e : events)
+            if (!sink.write(e.data(), e.size())) return false;
+          return true;
+        });
+  });
+  http.Get("/api/.*", [](const httplib::Request& req, httplib::Response& res) {
+    SendError(res, 404, "no API endpoint GET " + req.path);
+  });
+  http.Get("/.*", [this](const httplib::Request& req, httplib::Response& res) {
+    StatusOr<std::string> path = ResolveStaticPath(impl_->web_root, req.path);
+    if (!path.ok()) return SendError(res, 404, path.status().message());
+    StatusOr<std::string> body = ReadFileToString(*path);
+    if (!body.ok()) return SendError(res, 404, body.status().message());
+    res.set_content(*body, ContentTypeOf(*path).c_str());
+  });
+}
+
+StudioServer::~StudioServer() { Stop(); }
+
+StatusOr<int> StudioServer::Bind(const std::string& host, int port) {
+  const int bound = port == 0 ? impl_->http.bind_to_any_port(host)
+                              : (impl_->http.bind_to_port(host, port) ? port : -1);
+  if (bound <= 0)
+    return UnavailableError("cannot listen on " + host + ":" + std::to_string(port) +
+                            " (in use, or not an address of this machine)");
+  return bound;
+}
+
+bool StudioServer::Listen() { return impl_->http.listen_after_bind(); }
+
+void StudioServer::Stop() {
+  if (impl_ && impl_->http.is_running()) impl_->http.stop();
+}
+
+}  // namespace radiopt

@@ -1,0 +1,389 @@
+#include "radiopt/studio/studio_session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "radiopt/base/file_util.h"
+#include "radiopt/base/types.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/output/baked_gltf.h"
+#include "radiopt/output/rasterizer.h"
+#include "radiopt/output/report_json.h"
+#include "radiopt/output/tone_map.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/radiosity.h"
+#include "radiopt/studio/studio_report.h"
+
+namespace radiopt {
+namespace {
+
+using Json = nlohmann::json;
+
+// Non-finite numbers become null (JSON has no NaN).
+Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+double EpochMilliseconds() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::shared_ptr<const StudioGeometry> GeometryOf(const RadiositySolution& solution) {
+  auto geometry = std::make_shared<StudioGeometry>();
+  const ElementForest& forest = solution.forest();
+  for (int id : solution.transport().leaves()) {
+    const Element& e = forest[id];
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c)
+        geometry->positions_m.push_back(static_cast<float>(e.triangle.vertex(k)[c]));
+    geometry->leaf_surface.push_back(e.surface);
+    geometry->leaf_area_m2.push_back(e.area_m2);
+  }
+  return geometry;
+}
+
+// Display colours (tone_map.h, adapted to this design's own radiosity, as
+// the frames of radiopt_optimize are) and photometric values per leaf.
+StatusOr<StudioLighting> LightingOf(const Eigen::MatrixX3d& radiosity_rgb_lm_per_m2,
+                                    const Eigen::VectorXd& illuminance_lux,
+                                    const std::vector<double>& leaf_area_m2) {
+  const Eigen::VectorXd area = Eigen::Map<const Eigen::VectorXd>(
+      leaf_area_m2.data(), static_cast<Eigen::Index>(leaf_area_m2.size()));
+  RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper, ToneMapper::ForLeafRadiosity(radiosity_rgb_lm_per_m2,
+                                                                           area, ToneMapOptions()));
+  StudioLighting lighting;
+  const Eigen::Index leaves = radiosity_rgb_lm_per_m2.rows();
+  lighting.display_srgb.reserve(3 * leaves);
+  for (Eigen::Index i = 0; i < leaves; ++i) {
+    const Rgb luminance = Rgb(radiosity_rgb_lm_per_m2.row(i).transpose().array()) / M_PI;
+    const Rgb display = mapper.MapLinear(luminance);
+    for (int c = 0; c < 3; ++c) lighting.display_srgb.push_back(SrgbByte(display[c]));
+    lighting.illuminance_lux.push_back(static_cast<float>(illuminance_lux[i]));
+    lighting.luminance_cd_per_m2.push_back(static_cast<float>(Luminance(luminance)));
+  }
+  return lighting;
+}
+
+}  // namespace
+
+StudioSession::StudioSession(const StudioOptions& options) : options_(options) {}
+
+StudioSession::~StudioSession() { Shutdown(); }
+
+StatusOr<std::unique_ptr<StudioSession>> StudioSession::Create(const StudioOptions& options) {
+  std::unique_ptr<StudioSession> session(new StudioSession(options));
+  RADIOPT_ASSIGN_OR_RETURN(session->scene_, ReadGltfScene(options.scene_path));
+  if (!options.goals_path.empty()) {
+    RADIOPT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(options.goals_path));
+    RADIOPT_ASSIGN_OR_RETURN(Goals goals, ParseGoals(text, options.goals_path, session->scene_));
+    session->goals_text_ = std::move(text);
+    session->goals_ = std::move(goals);
+  }
+  RadiositySummary summary;
+  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
+                           SolveRadiosity(session->scene_, options.problem.radiosity, &summary));
+  session->geometry_ = GeometryOf(solution);
+  Eigen::VectorXd illuminance(solution.leaf_irradiance().rows());
+  for (Eigen::Index i = 0; i < illuminance.size(); ++i)
+    illuminance[i] = Luminance(Rgb(solution.leaf_irradiance().row(i).transpose().array()));
+  RADIOPT_ASSIGN_OR_RETURN(
+      StudioLighting lighting,
+      LightingOf(solution.leaf_radiosity(), illuminance, session->geometry_->leaf_area_m2));
+  session->lighting_ = std::make_shared<const StudioLighting>(std::move(lighting));
+  session->design_scene_ = std::make_shared<const Scene>(session->scene_);
+  return session;
+}
+
+std::string StudioSession::SceneJson() const {
+  std::shared_ptr<const StudioLighting> lighting;
+  std::shared_ptr<const StudioGeometry> geometry;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    lighting = lighting_;
+    geometry = geometry_;
+  }
+  // Per surface: area-weighted mean, min and max over its leaves.
+  const size_t n = scene_.surfaces.size();
+  std::vector<double> area(n, 0.0), lux_sum(n, 0.0), cd_sum(n, 0.0);
+  std::vector<double> lux_min(n, std::numeric_limits<double>::infinity()), lux_max(n, -lux_min[0]);
+  std::vector<double> cd_min(n, lux_min[0]), cd_max(n, -lux_min[0]);
+  for (size_t i = 0; i < geometry->leaf_surface.size(); ++i) {
+    const int s = geometry->leaf_surface[i];
+    const double a = geometry->leaf_area_m2[i], e = lighting->illuminance_lux[i],
+                 l = lighting->luminance_cd_per_m2[i];
+    area[s] += a;
+    lux_sum[s] += a * e;
+    cd_sum[s] += a * l;
+    lux_min[s] = std::min(lux_min[s], e);
+    lux_max[s] = std::max(lux_max[s], e);
+    cd_min[s] = std::min(cd_min[s], l);
+    cd_max[s] = std::max(cd_max[s], l);
+  }
+  Json surfaces = Json::array();
+  for (size_t s = 0; s < n; ++s) {
+    const bool lit = area[s] > 0;
+    surfaces.push_back({{"index", s},
+                        {"name", scene_.surfaces[s].name},
+                        {"area_m2", scene_.surfaces[s].AreaM2()},
+                        {"illuminance_lux",
+                         {{"mean", Number(lit ? lux_sum[s] / area[s] : NAN)},
+                          {"min", Number(lux_min[s])},
+                          {"max", Number(lux_max[s])}}},
+                        {"luminance_cd_per_m2",
+                         {{"mean", Number(lit ? cd_sum[s] / area[s] : NAN)},
+                          {"min", Number(cd_min[s])},
+                          {"max", Number(cd_max[s])}}}});
+  }
+  Json lights = Json::array();
+  for (const Light& l : scene_.lights)
+    lights.push_back({{"name", l.name},
+                      {"type", ToString(l.type)},
+                      {"position_m", {l.position_m.x(), l.position_m.y(), l.position_m.z()}},
+                      {"direction", {l.direction.x(), l.direction.y(), l.direction.z()}},
+                      {"flux_lm", l.flux_lm},
+                      {"exponent", l.exponent}});
+  Json cameras = Json::array();
+  for (const Camera& c : scene_.cameras)
+    cameras.push_back({{"name", c.name},
+                       {"position_m", {c.position_m.x(), c.position_m.y(), c.position_m.z()}},
+                       {"forward", {c.forward.x(), c.forward.y(), c.forward.z()}},
+                       {"up", {c.up.x(), c.up.y(), c.up.z()}},
+                       {"yfov_rad", c.yfov_rad}});
+  return Json({{"surfaces", surfaces},
+               {"lights", lights},
+               {"cameras", cameras},
+               {"objective_terms", kGoalObjectiveTerms},
+               {"run", lighting->run},
+               {"iteration", lighting->iteration},
+               {"running", running()}})
+      .dump();
+}
+
+std::string StudioSession::GeometryJson() const {
+  std::shared_ptr<const StudioGeometry> geometry;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    geometry = geometry_;
+  }
+  return Json({{"leaves", geometry->leaf_surface.size()},
+               {"positions_m", geometry->positions_m},
+               {"leaf_surface", geometry->leaf_surface}})
+      .dump();
+}
+
+std::string StudioSession::LightingJson() const {
+  std::shared_ptr<const StudioLighting> lighting;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    lighting = lighting_;
+  }
+  return Json({{"run", lighting->run},
+               {"iteration", lighting->iteration},
+               {"leaves", lighting->illuminance_lux.size()},
+               {"display_srgb", lighting->display_srgb},
+               {"illuminance_lux", lighting->illuminance_lux}})
+      .dump();
+}
+
+std::string StudioSession::GoalsText() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return goals_text_.empty() ? std::string("{}") : goals_text_;
+}
+
+Status StudioSession::SetGoals(const std::string& text) {
+  RADIOPT_ASSIGN_OR_RETURN(Goals goals, ParseGoals(text, "goals.json", scene_));
+  std::lock_guard<std::mutex> lock(mu_);
+  goals_text_ = text;
+  goals_ = std::move(goals);
+  return OkStatus();
+}
+
+Status StudioSession::StartRun() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (shutting_down_) return FailedPreconditionError("the studio is shutting down");
+  if (running_)
+    return FailedPreconditionError("an optimisation is already running; POST /api/stop first");
+  if (!goals_)
+    return FailedPreconditionError("no goals yet: PUT /api/goals a goals.json document first");
+  if (run_thread_.joinable()) run_thread_.join();  // The last run has finished.
+  running_ = true;
+  cancel_.store(false);
+  const int run = ++runs_started_;
+  run_first_event_ = events_.size();
+  run_thread_ = std::thread(&StudioSession::RunOptimisation, this, run, *goals_);
+  return OkStatus();
+}
+
+bool StudioSession::Stop() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!running_) return false;
+  cancel_.store(true);
+  return true;
+}
+
+bool StudioSession::running() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return running_;
+}
+
+void StudioSession::WaitForRun() {
+  std::unique_lock<std::mutex> lock(mu_);
+  events_changed_.wait(lock, [&] { return !running_; });
+}
+
+StatusOr<std::string> StudioSession::ReportJson() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!report_json_) return NotFoundError("no report yet: no optimisation has finished");
+  return *report_json_;
+}
+
+StatusOr<std::string> StudioSession::ModelGlb() const {
+  std::shared_ptr<const Scene> design;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    design = design_scene_;
+  }
+  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
+                           SolveRadiosity(*design, options_.problem.radiosity, nullptr));
+  return BakedGlb(solution, BakedGltfOptions());
+}
+
+size_t StudioSession::FirstEventOfCurrentRun() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return run_first_event_;
+}
+
+bool StudioSession::WaitForEvents(size_t* next, std::chrono::milliseconds timeout,
+                                  std::vector<std::string>* events) {
+  std::unique_lock<std::mutex> lock(mu_);
+  events_changed_.wait_for(lock, timeout, [&] { return shutting_down_ || events_.size() > *next; });
+  if (shutting_down_) return false;
+  for (; *next < events_.size(); ++*next) events->push_back(events_[*next]);
+  return true;
+}
+
+void StudioSession::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    shutting_down_ = true;
+    cancel_.store(true);
+  }
+  events_changed_.notify_all();
+  if (run_thread_.joinable()) run_thread_.join();
+}
+
+void StudioSession::Publish(const std::string& name, const std::string& json) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    events_.push_back("event: " + name + "\ndata: " + json + "\n\n");
+  }
+  events_changed_.notify_all();
+}
+
+StatusOr<StudioLighting> StudioSession::LightingAt(DesignProblem* problem, const double* x, int run,
+                                                   int iteration) const {
+  RADIOPT_ASSIGN_OR_RETURN(const LightingState* state,
+                           problem->model->Evaluate(x, /*with_gradient=*/false));
+  const Eigen::VectorXd& area = problem->model->leaf_area_m2();
+  RADIOPT_ASSIGN_OR_RETURN(StudioLighting lighting,
+                           LightingOf(state->radiosity_rgb_lm_per_m2, state->illuminance_lux,
+                                      std::vector<double>(area.data(), area.data() + area.size())));
+  lighting.run = run;
+  lighting.iteration = iteration;
+  return lighting;
+}
+
+void StudioSession::RunOptimisation(int run, Goals goals) {
+  // The done event and the end of `running` together: a client that saw
+  // the event can start the next run.
+  const auto finish = [&](const Json& done) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      events_.push_back("event: done\ndata: " + done.dump() + "\n\n");
+      running_ = false;
+    }
+    events_changed_.notify_all();
+  };
+  const auto fail = [&](const Status& status) {
+    finish({{"run", run}, {"error", status.message()}});
+  };
+  Publish("status", Json({{"run", run}, {"phase", "building"}}).dump());
+  StatusOr<std::unique_ptr<DesignProblem>> built =
+      BuildDesignProblem(scene_, goals, options_.problem);
+  if (!built.ok())
+    return fail(Status(built.status().code(), "goals.json: " + built.status().message()));
+  DesignProblem& problem = **built;
+  const DesignSpace& space = problem.model->space();
+  const Eigen::VectorXd x0 = space.InitialPoint();
+  {
+    // The problem's hierarchy is the one its lighting is given on.
+    std::shared_ptr<const StudioGeometry> geometry = GeometryOf(problem.model->solution());
+    std::lock_guard<std::mutex> lock(mu_);
+    geometry_ = std::move(geometry);
+  }
+  StatusOr<StudioReportStart> start = StudioReportStart::At(&problem, x0);
+  if (!start.ok()) return fail(start.status());
+  Publish("status", Json({{"run", run},
+                          {"phase", "optimising"},
+                          {"leaves", problem.model->leaf_count()},
+                          {"design_entries", space.size()}})
+                        .dump());
+
+  OptimizerOptions optimizer = goals.optimizer;
+  if (options_.max_iterations >= 0) optimizer.max_iterations = options_.max_iterations;
+  optimizer.cancel = &cancel_;
+  Status callback_error;
+  optimizer.callback = [&](const IterationReport& it) {
+    StatusOr<StudioLighting> lighting = LightingAt(&problem, it.x, run, it.iteration);
+    if (!lighting.ok()) {
+      callback_error = lighting.status();
+      return false;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      lighting_ = std::make_shared<const StudioLighting>(std::move(lighting).value());
+    }
+    Json terms = Json::object();
+    for (size_t t = 0; t < it.term_names.size(); ++t)
+      terms[it.term_names[t]] = Number(it.term_values[t]);
+    const StatusOr<double> worst = problem.WorstViolation(it.x);
+    Json event = {{"run", run},
+                  {"iteration", it.iteration},
+                  {"stage", it.stage},
+                  {"objective", Number(it.objective)},
+                  {"terms", terms},
+                  {"worst_violation", worst.ok() ? Number(*worst) : Json(nullptr)},
+                  {"elapsed_s", it.time_s},
+                  {"goals", GoalProgressJson(&problem, it.x)},
+                  {"variables", VariableValuesJson(scene_, space, it.x)},
+                  {"wall_ms", EpochMilliseconds()}};
+    Publish("iteration", event.dump());
+    return !cancel_.load();
+  };
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> best =
+      Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+  if (!callback_error.ok()) return fail(callback_error);
+  if (!best.ok()) return fail(best.status());
+  StatusOr<OptimizationReport> report = BuildStudioReport(scene_, &problem, *start, *best, summary);
+  if (!report.ok()) return fail(report.status());
+  StatusOr<std::string> report_json = OptimizationReportToJson(*report);
+  if (!report_json.ok()) return fail(report_json.status());
+  StatusOr<StudioLighting> lighting = LightingAt(&problem, best->data(), run, summary.iterations);
+  if (!lighting.ok()) return fail(lighting.status());
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    report_json_ = *report_json;
+    design_scene_ = std::make_shared<const Scene>(space.Apply(best->data()));
+    lighting_ = std::make_shared<const StudioLighting>(std::move(lighting).value());
+  }
+  finish({{"run", run},
+          {"outcome", ToString(summary.outcome)},
+          {"iterations", summary.iterations},
+          {"report", Json::parse(*report_json)}});
+}
+
+}  // namespace radiopt

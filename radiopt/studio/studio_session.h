@@ -1,0 +1,133 @@
+// The state behind radiopt_studio (studio/): one scene, the current
+// goals.json, the lighting of the current design per leaf, and an
+// optimisation that runs on a background thread and can be stopped.
+//
+// Goals are validated with the same reader as radiopt_optimize
+// (optimize/goals.h ParseGoals, context "goals.json"), so the messages a
+// client sees are the tool's. A run builds the design problem for the
+// current goals (BuildDesignProblem: solve, shadow rays, influence factors),
+// starts from the scene's own initial design, and publishes after every BFGS
+// iteration an `iteration` event and a new lighting snapshot; at the end a
+// `done` event with the report (output/report_json.h). Events are text in
+// Server-Sent-Events framing ("event: NAME\ndata: JSON\n\n"), kept for the
+// current run so that a client that connects mid-run sees it from its start.
+//
+//   StatusOr<std::unique_ptr<StudioSession>> s = StudioSession::Create(options);
+//   (*s)->SetGoals(text);  (*s)->StartRun();  ...  (*s)->Stop();
+//
+// Thread safety: every public member may be called from any thread (the
+// HTTP server's workers); the design problem is used by the run thread only.
+#ifndef RADIOPT_STUDIO_STUDIO_SESSION_H_
+#define RADIOPT_STUDIO_STUDIO_SESSION_H_
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "radiopt/base/status.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/scene/scene.h"
+
+namespace radiopt {
+
+struct StudioOptions {
+  std::string scene_path;
+  std::string goals_path;  // Empty: goals start as an empty document (no run possible until PUT).
+  DesignProblemOptions problem;
+  // Overrides goals.json's solver.max_iterations when >= 0 (tests, benches).
+  int max_iterations = -1;
+};
+
+// Per-leaf geometry of the hierarchy the lighting is given on: leaves in
+// TransportOperator slot order, 9 coordinates (3 corners) each, metres.
+struct StudioGeometry {
+  std::vector<float> positions_m;
+  std::vector<int> leaf_surface;
+  std::vector<double> leaf_area_m2;
+};
+
+// The lighting of one design on the geometry.
+struct StudioLighting {
+  int run = 0;                        // 0 = before any run.
+  int iteration = -1;                 // -1 = the initial design.
+  std::vector<uint8_t> display_srgb;  // Leaves × 3: display-mapped, as the renders are.
+  std::vector<float> illuminance_lux;
+  std::vector<float> luminance_cd_per_m2;
+};
+
+class StudioSession {
+ public:
+  // Reads the scene and goals (messages as the tools print them) and
+  // solves the initial lighting. The scene is not modified.
+  static StatusOr<std::unique_ptr<StudioSession>> Create(const StudioOptions& options);
+  ~StudioSession();  // Stops a run and joins its thread.
+
+  // JSON documents for the API (README "radiopt studio").
+  std::string SceneJson() const;
+  std::string GeometryJson() const;
+  std::string LightingJson() const;
+  std::string GoalsText() const;
+  // Validates `text` as goals.json for this scene; on success it becomes
+  // the goals of the next run. InvalidArgument with the reader's messages.
+  Status SetGoals(const std::string& text);
+
+  // FailedPrecondition when a run is going on (or the goals are empty).
+  Status StartRun();
+  // Asks the run to stop after its current iteration; true if one was running.
+  bool Stop();
+  bool running() const;
+  // Waits until the current run (if any) has finished.
+  void WaitForRun();
+
+  // report.json of the last finished run; NotFound before the first.
+  StatusOr<std::string> ReportJson() const;
+  // baked.glb of the last finished run's design (of the initial design before).
+  StatusOr<std::string> ModelGlb() const;
+
+  // Server-Sent Events: the index of the current run's first event, and a
+  // wait for events from *next on (advancing it). Returns false once the
+  // session is shutting down.
+  size_t FirstEventOfCurrentRun() const;
+  bool WaitForEvents(size_t* next, std::chrono::milliseconds timeout,
+                     std::vector<std::string>* events);
+  // Stops a run, joins it and releases every waiter (for Ctrl-C).
+  void Shutdown();
+
+ private:
+  explicit StudioSession(const StudioOptions& options);
+  void RunOptimisation(int run, Goals goals);
+  void Publish(const std::string& name, const std::string& json);
+  StatusOr<StudioLighting> LightingAt(DesignProblem* problem, const double* x, int run,
+                                      int iteration) const;
+
+  StudioOptions options_;
+  Scene scene_;
+  std::shared_ptr<const StudioGeometry> geometry_;
+
+  mutable std::mutex mu_;
+  std::condition_variable events_changed_;
+  std::string goals_text_;
+  std::optional<Goals> goals_;
+  std::shared_ptr<const StudioLighting> lighting_;
+  std::shared_ptr<const Scene> design_scene_;  // The last finished design.
+  std::optional<std::string> report_json_;
+  std::vector<std::string> events_;
+  size_t run_first_event_ = 0;
+  int runs_started_ = 0;
+  bool running_ = false;
+  bool shutting_down_ = false;
+  std::atomic<bool> cancel_{false};
+  std::thread run_thread_;
+};
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_STUDIO_STUDIO_SESSION_H_

@@ -1,0 +1,348 @@
+// The studio's HTTP API against a real server on an ephemeral loopback
+// port, driven by cpp-httplib's client: every endpoint, bad documents,
+// a second run while one runs, stopping mid-run, a client that goes away,
+// and static paths that try to leave the app folder.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "radiopt/studio/studio_server.h"
+#include "radiopt/studio/studio_session.h"
+// After Eigen: httplib pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace radiopt {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+const std::string kScene = RADIOPT_TESTDATA_DIR "/default/conference_room.gltf";
+
+// Only light outputs free: the lighting is linear in the design, so a run
+// is quick; at least 500 lx on the table for the least energy.
+const char kEmissionGoals[] = R"({
+  "variables": [
+    {"surface": "CeilingLight1", "emission": {"max": 20000}},
+    {"surface": "CeilingLight2", "emission": {"max": 20000}},
+    {"light": "Spot1", "flux": {"max": 5000}}
+  ],
+  "objective": {"energy": 1e-4},
+  "constraints": [{"surfaces": ["DeskTop"], "min": 500, "weight": 10, "label": "desk"}]
+})";
+
+// Aims and beams free too (nonlinear, many iterations): for stopping.
+const char kLongGoals[] = R"({
+  "variables": [
+    {"light": "Spot1", "flux": {"max": 5000}, "direction": true, "exponent": {"min": 1, "max": 200}},
+    {"light": "Spot2", "flux": {"max": 5000}, "direction": true, "exponent": {"min": 1, "max": 200}}
+  ],
+  "objective": {"energy": 1e-4, "non_uniform": 1},
+  "constraints": [{"surfaces": ["DeskTop"], "min": 2000, "weight": 10}],
+  "solver": {"max_iterations": 100000, "function_tolerance": 1e-15, "gradient_tolerance": 1e-30,
+             "parameter_tolerance": 1e-30}
+})";
+
+struct Event {
+  std::string name;
+  Json data;
+};
+
+// Reads Server-Sent Events from `client` until `enough` says so (or the
+// stream ends / times out).
+std::vector<Event> ReadEvents(httplib::Client& client,
+                              const std::function<bool(const std::vector<Event>&)>& enough) {
+  std::vector<Event> events;
+  std::string buffer;
+  client.Get("/api/events", [&](const char* data, size_t size) {
+    buffer.append(data, size);
+    for (size_t end; (end = buffer.find("\n\n")) != std::string::npos;) {
+      const std::string block = buffer.substr(0, end);
+      buffer.erase(0, end + 2);
+      if (block.rfind("event: ", 0) != 0) continue;  // A comment (idle).
+      const size_t newline = block.find('\n');
+      Event e{block.substr(7, newline - 7), Json::parse(block.substr(newline + 7))};
+      events.push_back(e);
+      if (enough(events)) return false;
+    }
+    return true;
+  });
+  return events;
+}
+
+class StudioApi : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    web_root_ =
+        new fs::path(fs::temp_directory_path() / ("studio_test_web_" + std::to_string(::getpid())));
+    fs::create_directories(*web_root_ / "app" / "sub");
+    std::ofstream(*web_root_ / "app" / "index.html") << "<title>studio</title>";
+    std::ofstream(*web_root_ / "app" / "sub" / "page.js") << "export {};";
+    std::ofstream(*web_root_ / "secret.txt") << "outside the app folder";
+    fs::create_symlink(*web_root_ / "secret.txt", *web_root_ / "app" / "link.txt");
+
+    StudioOptions options;
+    options.scene_path = kScene;
+    options.goals_path = RADIOPT_TESTDATA_DIR "/goals/emission_only.json";
+    // A coarse hierarchy: the API, not the lighting, is under test.
+    options.problem.radiosity.refinement.bf_threshold_relative = 3e-3;
+    options.problem.radiosity.refinement.min_element_area_m2 = 0.05;
+    options.problem.radiosity.threads = 2;
+    StatusOr<std::unique_ptr<StudioSession>> session = StudioSession::Create(options);
+    ASSERT_TRUE(session.ok()) << session.status();
+    session_ = session->release();
+    server_ = new StudioServer(session_, (*web_root_ / "app").string());
+    StatusOr<int> port = server_->Bind("127.0.0.1", 0);
+    ASSERT_TRUE(port.ok()) << port.status();
+    port_ = *port;
+    listener_ = new std::thread([] { server_->Listen(); });
+  }
+  static void TearDownTestSuite() {
+    session_->Shutdown();
+    server_->Stop();
+    listener_->join();
+    delete listener_;
+    delete server_;
+    delete session_;
+    fs::remove_all(*web_root_);
+    delete web_root_;
+  }
+  void TearDown() override {
+    session_->Stop();
+    session_->WaitForRun();
+  }
+  static httplib::Client Client() {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_read_timeout(std::chrono::seconds(120));
+    return client;
+  }
+  static Json Body(const httplib::Result& r) { return Json::parse(r->body); }
+
+  static fs::path* web_root_;
+  static StudioSession* session_;
+  static StudioServer* server_;
+  static std::thread* listener_;
+  static int port_;
+};
+fs::path* StudioApi::web_root_ = nullptr;
+StudioSession* StudioApi::session_ = nullptr;
+StudioServer* StudioApi::server_ = nullptr;
+std::thread* StudioApi::listener_ = nullptr;
+int StudioApi::port_ = 0;
+
+TEST_F(StudioApi, SceneSummaryNamesSurfacesLightsAndCameras) {
+  httplib::Client client = Client();
+  const httplib::Result r = client.Get("/api/scene");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  const Json scene = Body(r);
+  bool desk = false;
+  for (const Json& s : scene["surfaces"]) {
+    if (s["name"] != "DeskTop") continue;
+    desk = true;
+    EXPECT_GT(s["area_m2"].get<double>(), 0.5);
+    const Json& lux = s["illuminance_lux"];
+    EXPECT_GT(lux["mean"].get<double>(), 0.0);
+    EXPECT_LE(lux["min"].get<double>(), lux["mean"].get<double>());
+    EXPECT_GE(lux["max"].get<double>(), lux["mean"].get<double>());
+    EXPECT_GT(s["luminance_cd_per_m2"]["mean"].get<double>(), 0.0);
+  }
+  EXPECT_TRUE(desk) << scene["surfaces"].dump();
+  ASSERT_EQ(scene["lights"].size(), 3u);
+  EXPECT_EQ(scene["lights"][0]["name"], "Spot1");
+  EXPECT_GE(scene["cameras"].size(), 1u);
+  EXPECT_EQ(scene["objective_terms"].size(), 7u);
+}
+
+TEST_F(StudioApi, GeometryAndLightingCoverTheSameLeaves) {
+  httplib::Client client = Client();
+  const Json geometry = Body(client.Get("/api/geometry"));
+  const Json lighting = Body(client.Get("/api/lighting"));
+  const size_t leaves = geometry["leaves"].get<size_t>();
+  ASSERT_GT(leaves, 100u);
+  EXPECT_EQ(geometry["positions_m"].size(), 9 * leaves);
+  EXPECT_EQ(geometry["leaf_surface"].size(), leaves);
+  EXPECT_EQ(lighting["display_srgb"].size(), 3 * leaves);
+  EXPECT_EQ(lighting["illuminance_lux"].size(), leaves);
+  EXPECT_EQ(lighting["iteration"], -1);
+  // The lit room is not black.
+  int bright = 0;
+  for (const Json& v : lighting["display_srgb"]) bright += v.get<int>() > 64;
+  EXPECT_GT(bright, static_cast<int>(leaves));
+}
+
+TEST_F(StudioApi, GoalsRoundTripAndBadDocumentsAreRefusedWithTheReadersMessage) {
+  httplib::Client client = Client();
+  const httplib::Result initial = client.Get("/api/goals");
+  ASSERT_EQ(initial->status, 200);
+  EXPECT_NE(initial->body.find("CeilingLight4"), std::string::npos) << "starts with --goals' file";
+
+  const httplib::Result bad_json =
+      client.Put("/api/goals", "{\"variables\": [", "application/json");
+  ASSERT_EQ(bad_json->status, 400);
+  EXPECT_NE(Body(bad_json)["error"].get<std::string>().find("goals.json: invalid JSON"),
+            std::string::npos)
+      << bad_json->body;
+
+  const std::string unknown =
+      R"({"variables": [{"surface": "NoSuchDesk", "emission": {"max": 10}}], "objective": {"energy": 1}})";
+  const httplib::Result bad_name = client.Put("/api/goals", unknown, "application/json");
+  ASSERT_EQ(bad_name->status, 400);
+  EXPECT_NE(Body(bad_name)["error"].get<std::string>().find(
+                "goals.json: variables[0].surface: no surface named 'NoSuchDesk'"),
+            std::string::npos)
+      << bad_name->body;
+  EXPECT_EQ(client.Get("/api/goals")->body, initial->body) << "a refused document changes nothing";
+
+  const httplib::Result put = client.Put("/api/goals", kEmissionGoals, "application/json");
+  ASSERT_EQ(put->status, 200) << put->body;
+  EXPECT_EQ(client.Get("/api/goals")->body, kEmissionGoals);
+}
+
+TEST_F(StudioApi, RunStreamsIterationsThenTheReport) {
+  httplib::Client client = Client();
+  ASSERT_EQ(client.Put("/api/goals", kEmissionGoals, "application/json")->status, 200);
+  const httplib::Result none = client.Get("/api/report");
+  ASSERT_EQ(none->status, 404);
+  EXPECT_TRUE(Body(none).contains("error"));
+
+  ASSERT_EQ(client.Post("/api/run")->status, 202);
+  httplib::Client events_client = Client();
+  const std::vector<Event> events = ReadEvents(
+      events_client, [](const std::vector<Event>& e) { return e.back().name == "done"; });
+  ASSERT_FALSE(events.empty());
+  ASSERT_EQ(events.back().name, "done") << events.back().data.dump();
+  int iterations = 0;
+  double last_elapsed = -1.0;
+  for (const Event& e : events) {
+    if (e.name != "iteration") continue;
+    EXPECT_EQ(e.data["iteration"].get<int>(), iterations)
+        << "one event per BFGS iteration, in order";
+    ++iterations;
+    EXPECT_TRUE(e.data["objective"].is_number());
+    EXPECT_TRUE(e.data["terms"].contains("energy")) << e.data.dump();
+    EXPECT_TRUE(e.data["worst_violation"].is_number());
+    EXPECT_GE(e.data["elapsed_s"].get<double>(), last_elapsed);
+    last_elapsed = e.data["elapsed_s"].get<double>();
+    ASSERT_EQ(e.data["goals"].size(), 1u);
+    EXPECT_EQ(e.data["goals"][0]["label"], "desk");
+    EXPECT_EQ(e.data["variables"].size(), 3u);
+  }
+  EXPECT_GE(iterations, 3);
+  const Json& report = events.back().data["report"];
+  ASSERT_EQ(report["constraints"].size(), 1u);
+  // 500 lx for the least energy: the goal ends met, at its bound.
+  EXPECT_TRUE(report["constraints"][0]["satisfied"].get<bool>()) << report.dump(2);
+  EXPECT_NEAR(report["constraints"][0]["achieved"].get<double>(), 500.0, 25.0) << report.dump(2);
+  EXPECT_EQ(report["iterations"].get<int>() + 1, iterations) << "iteration 0 is the start";
+
+  const httplib::Result saved = client.Get("/api/report");
+  ASSERT_EQ(saved->status, 200);
+  EXPECT_EQ(Body(saved), report);
+  // The page's lighting is now the final design's: the desk near 500 lx.
+  const Json scene = Body(client.Get("/api/scene"));
+  for (const Json& s : scene["surfaces"])
+    if (s["name"] == "DeskTop")
+      EXPECT_NEAR(s["illuminance_lux"]["mean"].get<double>(), 500.0, 25.0);
+
+  const httplib::Result glb = client.Get("/api/model.glb");
+  ASSERT_EQ(glb->status, 200);
+  ASSERT_GT(glb->body.size(), 1000u);
+  EXPECT_EQ(glb->body.substr(0, 4), "glTF");
+}
+
+TEST_F(StudioApi, SecondRunIsRefusedAndStopEndsARunMidWay) {
+  httplib::Client client = Client();
+  ASSERT_EQ(client.Put("/api/goals", kLongGoals, "application/json")->status, 200);
+  ASSERT_EQ(client.Post("/api/run")->status, 202);
+  const httplib::Result again = client.Post("/api/run");
+  ASSERT_EQ(again->status, 409);
+  EXPECT_NE(Body(again)["error"].get<std::string>().find("already running"), std::string::npos);
+
+  httplib::Client events_client = Client();
+  bool stopped = false;
+  const std::vector<Event> events = ReadEvents(events_client, [&](const std::vector<Event>& e) {
+    if (e.back().name == "iteration" && e.back().data["iteration"] == 2 && !stopped) {
+      stopped = true;
+      EXPECT_EQ(Client().Post("/api/stop")->body, R"({"stopping": true})");
+    }
+    return e.back().name == "done";
+  });
+  ASSERT_TRUE(stopped);
+  ASSERT_EQ(events.back().name, "done");
+  EXPECT_EQ(events.back().data["outcome"], "cancelled") << events.back().data.dump();
+  EXPECT_LE(events.back().data["iterations"].get<int>(), 4) << "stops after the current iteration";
+  EXPECT_FALSE(session_->running());
+  EXPECT_EQ(client.Post("/api/stop")->body, R"({"stopping": false})");
+}
+
+TEST_F(StudioApi, AClientThatGoesAwayMidStreamLeavesTheServerServing) {
+  httplib::Client client = Client();
+  ASSERT_EQ(client.Put("/api/goals", kLongGoals, "application/json")->status, 200);
+  ASSERT_EQ(client.Post("/api/run")->status, 202);
+  for (int i = 0; i < 3; ++i) {  // Each reader hangs up after its first event.
+    httplib::Client reader = Client();
+    const std::vector<Event> first =
+        ReadEvents(reader, [](const std::vector<Event>&) { return true; });
+    ASSERT_EQ(first.size(), 1u);
+  }
+  EXPECT_TRUE(session_->running());
+  EXPECT_EQ(client.Get("/api/scene")->status, 200);
+  httplib::Client reader = Client();
+  const std::vector<Event> later = ReadEvents(reader, [](const std::vector<Event>& e) {
+    return e.back().name == "iteration" && e.back().data["iteration"].get<int>() >= 1;
+  });
+  EXPECT_EQ(later.back().name, "iteration") << "the run went on";
+}
+
+TEST_F(StudioApi, StaticFilesComeFromTheAppFolderOnly) {
+  httplib::Client client = Client();
+  const httplib::Result index = client.Get("/");
+  ASSERT_EQ(index->status, 200);
+  EXPECT_EQ(index->body, "<title>studio</title>");
+  EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  const httplib::Result js = client.Get("/sub/page.js");
+  ASSERT_EQ(js->status, 200);
+  EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  for (const std::string path : {"/../secret.txt", "/%2e%2e/secret.txt", "/sub/../../secret.txt",
+                                 "/sub/%2E%2E/%2E%2E/secret.txt", "/..%2fsecret.txt", "/link.txt",
+                                 "/nothing.html", "//etc/passwd", "/%2fetc/passwd"}) {
+    const httplib::Result r = client.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 404) << path << ": " << r->body;
+    EXPECT_EQ(r->body.find("outside the app folder"), std::string::npos) << path;
+  }
+  const httplib::Result unknown = client.Get("/api/nothing");
+  ASSERT_EQ(unknown->status, 404);
+  EXPECT_NE(Body(unknown)["error"].get<std::string>().find("/api/nothing"), std::string::npos);
+}
+
+TEST(ResolveStaticPath, RefusesEveryWayOut) {
+  const fs::path root =
+      fs::temp_directory_path() / ("studio_resolve_" + std::to_string(::getpid()));
+  fs::create_directories(root / "app");
+  std::ofstream(root / "app" / "index.html") << "x";
+  std::ofstream(root / "app.txt") << "beside, shares the prefix";
+  const std::string app = (root / "app").string();
+  StatusOr<std::string> index = ResolveStaticPath(app, "/");
+  ASSERT_TRUE(index.ok()) << index.status();
+  EXPECT_EQ(*index, fs::canonical(root / "app" / "index.html").string());
+  for (const std::string& path : std::vector<std::string>{
+           "/../app.txt", "/../app/../app.txt", "/./../app.txt", "/a\\..\\..\\app.txt",
+           std::string("/index.html\0x", 13), "/app/"}) {
+    EXPECT_FALSE(ResolveStaticPath(app, path).ok()) << path;
+  }
+  EXPECT_EQ(ResolveStaticPath(app + "/missing", "/").status().code(), StatusCode::kNotFound);
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace radiopt

@@ -1,0 +1,196 @@
+// The studio in a real browser: Debian's Chromium, headless, driven by
+// puppeteer-core (which downloads nothing). Starts radiopt_studio on an
+// ephemeral loopback port with the default scene and goals, clicks the desk
+// (its centre projected with the page's own camera), adds a "≥ 300 lx"
+// goal on it, runs, waits for ≥ 3 iterations in the plot, stops, and checks
+// that the page shows the goal's achieved value and that the canvas pixels
+// changed between the first and the last iteration shown. Screenshots and
+// the measured latencies go to ARTEFACT_DIR.
+//
+//   node web/test/studio_browser_test.mjs build/release/tools/radiopt_studio ARTEFACT_DIR
+//
+// Exit codes: 0 passed; 1 failed; 77 skipped (Chromium or puppeteer-core
+// missing or unable to start) — never skipped when CI is set.
+import { spawn } from 'node:child_process';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+const [studioBinary, artefactDir] = process.argv.slice(2);
+if (!studioBinary || !artefactDir) {
+  console.error('usage: node studio_browser_test.mjs RADIOPT_STUDIO ARTEFACT_DIR');
+  process.exit(2);
+}
+const CHROMIUM = '/usr/bin/chromium';
+const inCI = !!process.env.CI;
+function skip(why) {
+  if (inCI) {
+    console.error(`studio_browser: FAILED (CI must run this test): ${why}`);
+    process.exit(1);
+  }
+  console.error(`studio_browser: SKIPPED: ${why}`);
+  process.exit(77);
+}
+function fail(why) {
+  console.error(`studio_browser: FAILED: ${why}`);
+  throw new Error(why);
+}
+const check = (ok, why) => { if (!ok) fail(why); };
+
+let puppeteer;
+try {
+  puppeteer = (await import('puppeteer-core')).default;
+} catch (e) {
+  skip(`puppeteer-core is not installed (run npm ci in web/): ${e.message}`);
+}
+if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} is missing (Debian package chromium)`);
+mkdirSync(artefactDir, {recursive: true});
+
+// The server, on a free loopback port; its first stdout line has the URL.
+const server = spawn(studioBinary, ['--port=0', '--host=127.0.0.1'], {stdio: ['ignore', 'pipe', 'pipe']});
+let serverLog = '';
+server.stderr.on('data', (d) => { serverLog += d; });
+const exited = new Promise((resolve) => server.on('exit', (code, signal) => resolve({code, signal})));
+const url = await new Promise((resolve, reject) => {
+  let out = '';
+  server.stdout.on('data', (d) => {
+    out += d;
+    const m = out.match(/serving (http:\/\/\S+)/);
+    if (m) resolve(m[1]);
+  });
+  exited.then(({code}) => reject(new Error(`radiopt_studio exited (${code}) before serving:\n${serverLog}`)));
+  setTimeout(() => reject(new Error(`radiopt_studio did not print its URL in 60 s:\n${serverLog}`)), 60000);
+});
+
+const userDataDir = mkdtempSync(join(tmpdir(), 'studio-chromium-'));
+let browser;
+try {
+  browser = await puppeteer.launch({
+    executablePath: CHROMIUM,
+    userDataDir,
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync',
+           '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--window-size=1280,800'],
+    defaultViewport: {width: 1280, height: 800},
+  });
+} catch (e) {
+  server.kill('SIGINT');
+  rmSync(userDataDir, {recursive: true, force: true});
+  skip(`Chromium cannot start: ${e.message.split('\n')[0]}`);
+}
+
+// A downsampled grey copy of the 3-D canvas (64 × 48), read in the page.
+const canvasPixels = (page) => page.evaluate(() => {
+  const src = document.getElementById('scene-canvas');
+  const c = document.createElement('canvas');
+  c.width = 64; c.height = 48;
+  const ctx = c.getContext('2d');
+  ctx.drawImage(src, 0, 0, 64, 48);
+  const d = ctx.getImageData(0, 0, 64, 48).data, grey = [];
+  for (let i = 0; i < d.length; i += 4) grey.push((d[i] + d[i + 1] + d[i + 2]) / 3);
+  return grey;
+});
+
+let passed = false;
+try {
+  const page = await browser.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  // Nothing but the studio itself may be fetched.
+  const foreign = [];
+  page.on('request', (r) => { if (!r.url().startsWith(url) && !r.url().startsWith('data:')) foreign.push(r.url()); });
+  await page.goto(url, {waitUntil: 'load'});
+  await page.waitForSelector('body[data-ready="true"]', {timeout: 60000});
+  const loaded = await canvasPixels(page);
+  check(loaded.some((v) => v > 20), 'the 3-D view is black after loading (WebGL did not draw)');
+  await page.screenshot({path: join(artefactDir, 'loaded.png')});
+
+  // Click the desk where the page's camera projects it.
+  const point = await page.evaluate(() => window.studio.clickPointOf('DeskTop'));
+  check(point, 'the page cannot place DeskTop on screen');
+  await page.mouse.click(point.x, point.y);
+  await page.waitForSelector('#selected-name', {timeout: 5000});
+  const selected = await page.$eval('#selected-name', (e) => e.textContent);
+  check(selected === 'DeskTop', `clicking the desk selected '${selected}'`);
+  const selection = await page.$eval('#selection', (e) => e.textContent);
+  check(/area [0-9.]+ m²/.test(selection) && /illuminance mean [0-9.]+ lx/.test(selection),
+        `the selection does not show area and illuminance: ${selection}`);
+
+  // A "≥ 300 lx" goal on it.
+  await page.select('#goal-type', 'min');
+  await page.$eval('#goal-value', (e) => { e.value = '300'; });
+  await page.click('#add-goal');
+  await page.waitForFunction(() => [...document.querySelectorAll('#goals li')].some((li) => li.textContent.includes('DeskTop mean ≥ 300 lx')), {timeout: 10000});
+  const goalIndex = await page.evaluate(() => window.studio.state.goals.constraints.length - 1);
+
+  await page.click('#run');
+  await page.waitForFunction(() => window.studio.state.lastShownIteration >= 0, {timeout: 90000, polling: 20});
+  const first = await canvasPixels(page);
+  const firstIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
+  await page.screenshot({path: join(artefactDir, 'first_iteration.png')});
+  await page.waitForFunction(() => Number(document.getElementById('plot').dataset.iterations || 0) >= 4 &&
+                                   window.studio.state.lastShownIteration >= 3, {timeout: 60000, polling: 20});
+  const last = await canvasPixels(page);
+  const lastIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
+  await page.screenshot({path: join(artefactDir, 'mid_run.png')});
+  await page.click('#stop');
+  await page.waitForFunction(() => document.getElementById('report').textContent.includes('iterations'), {timeout: 30000});
+  await page.screenshot({path: join(artefactDir, 'stopped.png')});
+
+  const achieved = await page.evaluate((i) => {
+    const li = document.querySelectorAll('#goals li')[i];
+    const a = li && li.querySelector('.achieved');
+    return a ? a.textContent : null;
+  }, goalIndex);
+  check(achieved && /^achieved [0-9.]+ lx/.test(achieved), `the desk goal shows no achieved value: ${achieved}`);
+  const reported = await page.$$eval('#report .report-goal', (l) => l.map((e) => e.textContent));
+  check(reported.some((t) => t.startsWith('DeskTop mean') && /→ [0-9.]+ lx/.test(t)), `the report lacks the desk goal: ${reported}`);
+
+  let changed = 0, sum = 0;
+  for (let i = 0; i < first.length; ++i) { const d = Math.abs(first[i] - last[i]); sum += d; if (d > 2) ++changed; }
+  check(changed > 0.05 * first.length,
+        `the canvas barely changed between iteration ${firstIteration} and ${lastIteration}: ${changed} of ${first.length} samples, mean |Δ| ${(sum / first.length).toFixed(2)}`);
+  check(foreign.length === 0, `the page fetched from elsewhere: ${foreign.join(', ')}`);
+  check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
+
+  // Interactive rates: from an iteration's end (server clock) to its colours
+  // on screen (browser clock, same machine), and seconds per BFGS iteration.
+  const timing = await page.evaluate(() => {
+    const h = window.studio.state.history;
+    return {latencies_ms: window.studio.state.latencies_ms,
+            iteration_s: h.slice(1).map((e, i) => e.elapsed_s - h[i].elapsed_s)};
+  });
+  const median = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
+  const summary = {
+    iterations_shown: timing.latencies_ms.length,
+    latency_ms_median: median(timing.latencies_ms), latency_ms_max: Math.max(...timing.latencies_ms),
+    iteration_s_median: median(timing.iteration_s), iteration_s_max: Math.max(...timing.iteration_s),
+    first_iteration: firstIteration, last_iteration: lastIteration,
+    canvas_samples_changed: changed, achieved,
+  };
+  writeFileSync(join(artefactDir, 'timing.json'), JSON.stringify({...summary, ...timing}, null, 2));
+  console.log(`studio_browser: ${JSON.stringify(summary)}`);
+  passed = true;
+} catch (e) {
+  console.error(`studio_browser: ${e.stack || e}\nserver log:\n${serverLog}`);
+} finally {
+  await browser.close().catch(() => {});
+  rmSync(userDataDir, {recursive: true, force: true});
+}
+
+// Ctrl-C stops the server cleanly.
+server.kill('SIGINT');
+const end = await Promise.race([exited, new Promise((r) => setTimeout(() => r(null), 15000))]);
+if (!end) {
+  server.kill('SIGKILL');
+  console.error('studio_browser: FAILED: radiopt_studio did not exit within 15 s of SIGINT');
+  process.exit(1);
+}
+if (end.code !== 0) {
+  console.error(`studio_browser: FAILED: radiopt_studio exited with ${end.code} (${end.signal}) after SIGINT:\n${serverLog}`);
+  process.exit(1);
+}
+console.log(passed ? 'studio_browser: 1 passed, 0 failed' : 'studio_browser: 0 passed, 1 failed');
+process.exit(passed ? 0 : 1);
