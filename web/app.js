@@ -17,6 +17,7 @@ const state = {
   shading: 'display',
   history: [],       // iteration events of the current run
   latencies_ms: [],  // iteration end (server) -> colours on screen (browser)
+  latency_parts_ms: [],
   lastShownIteration: -1,
   running: false,
   report: null,
@@ -379,14 +380,22 @@ async function refreshLighting(event) {
   while (wantedIteration) {
     const e = wantedIteration;
     wantedIteration = null;
+    const t0 = performance.now();
     state.lighting = await api('GET', '/api/lighting');
     if (state.lighting.leaves !== state.geometry.leaves) {
       state.geometry = await api('GET', '/api/geometry');
       buildMesh();
     }
+    const t1 = performance.now();
     applyColours();
+    const t2 = performance.now();
     await new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve)));
-    if (e.wall_ms && state.lighting.iteration === e.iteration) state.latencies_ms.push(Date.now() - e.wall_ms);
+    if (e.wall_ms && state.lighting.iteration === e.iteration) {
+      // Where the time goes: event delivery, lighting fetch, recolour + draw, next frames.
+      state.latencies_ms.push(Date.now() - e.wall_ms);
+      state.latency_parts_ms.push({event_ms: e.received_ms - e.wall_ms, fetch_ms: t1 - t0, colour_and_draw_ms: t2 - t1,
+                                   frames_ms: performance.now() - t2});
+    }
     state.lastShownIteration = state.lighting.iteration;
   }
   lightingInFlight = false;
@@ -407,6 +416,7 @@ function listen() {
   });
   source.addEventListener('iteration', (m) => {
     const e = JSON.parse(m.data);
+    e.received_ms = Date.now();
     setRunning(true);
     state.history.push(e);
     $('iteration').textContent = `iteration ${e.iteration}, ${e.elapsed_s.toFixed(2)} s, worst violation ${fmt(e.worst_violation)}`;

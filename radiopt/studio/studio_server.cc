@@ -18,9 +18,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Content types with a parameter: httplib brotli-compresses bare
+// "application/json" and "application/javascript" at its highest quality
+// when the browser accepts br, which took seconds per lighting update (and
+// for three.js) on two cores. Loopback needs no compression.
+constexpr char kJson[] = "application/json; charset=utf-8";
+
 void SendError(httplib::Response& res, int http_status, const std::string& message) {
   res.status = http_status;
-  res.set_content(nlohmann::json({{"error", message}}).dump(), "application/json");
+  res.set_content(nlohmann::json({{"error", message}}).dump(), kJson);
 }
 
 int HttpStatusOf(const Status& status) {
@@ -39,10 +45,10 @@ int HttpStatusOf(const Status& status) {
 std::string ContentTypeOf(const std::string& path) {
   static const std::map<std::string, std::string> kTypes = {
       {".html", "text/html; charset=utf-8"},
-      {".js", "text/javascript; charset=utf-8"},
-      {".mjs", "text/javascript; charset=utf-8"},
+      {".js", "application/javascript; charset=utf-8"},
+      {".mjs", "application/javascript; charset=utf-8"},
       {".css", "text/css; charset=utf-8"},
-      {".json", "application/json"},
+      {".json", kJson},
       {".png", "image/png"},
       {".svg", "image/svg+xml"}};
   const auto it = kTypes.find(fs::path(path).extension().string());
@@ -84,10 +90,15 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
   httplib::Server& http = impl_->http;
   // Short keep-alive, so that Stop() does not wait long on idle connections.
   http.set_keep_alive_timeout(1);
+  // A browser opens spare connections that send nothing; each holds a
+  // worker until the read timeout. With httplib's default 8 workers and 5 s
+  // that queued the page's requests for ~5 s: more workers, a shorter wait.
+  http.set_read_timeout(1);
+  http.new_task_queue = [] { return new httplib::ThreadPool(32); };
   http.set_payload_max_length(16 << 20);
   auto json = [](httplib::Response& res, const std::string& body) {
     res.set_header("Cache-Control", "no-store");
-    res.set_content(body, "application/json");
+    res.set_content(body, kJson);
   };
 
   http.Get("/api/scene", [=](const httplib::Request&, httplib::Response& res) {

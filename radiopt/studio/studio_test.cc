@@ -142,7 +142,7 @@ TEST_F(StudioApi, SceneSummaryNamesSurfacesLightsAndCameras) {
   const httplib::Result r = client.Get("/api/scene");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200);
-  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json; charset=utf-8");
   const Json scene = Body(r);
   bool desk = false;
   for (const Json& s : scene["surfaces"]) {
@@ -164,6 +164,12 @@ TEST_F(StudioApi, SceneSummaryNamesSurfacesLightsAndCameras) {
 
 TEST_F(StudioApi, GeometryAndLightingCoverTheSameLeaves) {
   httplib::Client client = Client();
+  // As a browser asks: the per-iteration lighting must not be compressed
+  // (brotli at httplib's quality took seconds per update).
+  const httplib::Result compressed =
+      client.Get("/api/lighting", {{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_EQ(compressed->status, 200);
+  EXPECT_EQ(compressed->get_header_value("Content-Encoding"), "");
   const Json geometry = Body(client.Get("/api/geometry"));
   const Json lighting = Body(client.Get("/api/lighting"));
   const size_t leaves = geometry["leaves"].get<size_t>();
@@ -311,7 +317,7 @@ TEST_F(StudioApi, StaticFilesComeFromTheAppFolderOnly) {
   EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
   const httplib::Result js = client.Get("/sub/page.js");
   ASSERT_EQ(js->status, 200);
-  EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(js->get_header_value("Content-Type"), "application/javascript; charset=utf-8");
   for (const std::string path : {"/../secret.txt", "/%2e%2e/secret.txt", "/sub/../../secret.txt",
                                  "/sub/%2E%2E/%2E%2E/secret.txt", "/..%2fsecret.txt", "/link.txt",
                                  "/nothing.html", "//etc/passwd", "/%2fetc/passwd"}) {

@@ -159,7 +159,7 @@ try {
   // on screen (browser clock, same machine), and seconds per BFGS iteration.
   const timing = await page.evaluate(() => {
     const h = window.studio.state.history;
-    return {latencies_ms: window.studio.state.latencies_ms,
+    return {latencies_ms: window.studio.state.latencies_ms, latency_parts_ms: window.studio.state.latency_parts_ms,
             iteration_s: h.slice(1).map((e, i) => e.elapsed_s - h[i].elapsed_s)};
   });
   const median = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
