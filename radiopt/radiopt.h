@@ -13,7 +13,8 @@
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
-// images, false colour, baked .glb, frames).
+// images, false colour, baked .glb, frames), studio (the HTTP API and
+// background optimisation behind radiopt_studio).
 #ifndef RADIOPT_RADIOPT_H_
 #define RADIOPT_RADIOPT_H_
 
@@ -57,5 +58,7 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/tone_map.h"
 #include "radiopt/output/view_outputs.h"
+#include "radiopt/studio/studio_server.h"
+#include "radiopt/studio/studio_session.h"
 
 #endif  // RADIOPT_RADIOPT_H_
