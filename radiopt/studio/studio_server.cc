@@ -140,6 +140,17 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
     res.set_header("Content-Disposition", "attachment; filename=\"baked.glb\"");
     res.set_content(*glb, "model/gltf-binary");
   });
+  http.Get("/api/optimized.gltf", [=](const httplib::Request&, httplib::Response& res) {
+    StatusOr<std::string> gltf = session->OptimizedGltf();
+    if (!gltf.ok()) return SendError(res, HttpStatusOf(gltf.status()), gltf.status().message());
+    res.set_header("Content-Disposition", "attachment; filename=\"optimized.gltf\"");
+    res.set_content(*gltf, "model/gltf+json");
+  });
+  http.Get("/api/after.png", [=](const httplib::Request&, httplib::Response& res) {
+    StatusOr<std::string> png = session->AfterPng();
+    if (!png.ok()) return SendError(res, HttpStatusOf(png.status()), png.status().message());
+    res.set_content(*png, "image/png");
+  });
   http.Get("/api/events", [=](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     const size_t first = session->FirstEventOfCurrentRun();

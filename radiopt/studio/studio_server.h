@@ -5,6 +5,7 @@
 //   GET  /api/geometry     leaf triangles (positions_m, 9 per leaf) and their surface index
 //   GET  /api/lighting     per leaf: display sRGB (3 bytes) and illuminance of the latest design
 //   GET  /api/model.glb    baked.glb of the current design
+//   GET  /api/optimized.gltf, /api/after.png  optimized.gltf and after.png of it
 //   GET  /api/goals        the current goals.json;   PUT /api/goals  replaces it (validated)
 //   POST /api/run          starts an optimisation (202; 409 while one runs)
 //   POST /api/stop         asks the run to stop after its current iteration

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -10,9 +12,13 @@
 #include "radiopt/base/types.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/output/baked_gltf.h"
+#include "radiopt/output/frame_renderer.h"
+#include "radiopt/output/gltf_writer.h"
+#include "radiopt/output/image.h"
 #include "radiopt/output/rasterizer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/tone_map.h"
+#include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/studio/studio_report.h"
@@ -249,6 +255,40 @@ StatusOr<std::string> StudioSession::ModelGlb() const {
   RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
                            SolveRadiosity(*design, options_.problem.radiosity, nullptr));
   return BakedGlb(solution, BakedGltfOptions());
+}
+
+StatusOr<std::string> StudioSession::OptimizedGltf() const {
+  std::shared_ptr<const Scene> design;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    design = design_scene_;
+  }
+  // The writer writes a file (atomically): a private folder, read back, removed.
+  std::string folder = (std::filesystem::temp_directory_path() / "radiopt_studio_XXXXXX").string();
+  if (mkdtemp(folder.data()) == nullptr)
+    return UnavailableError("cannot make a temporary folder for optimized.gltf");
+  const std::string path = folder + "/optimized.gltf";
+  Status written = WriteOptimizedGltf(options_.scene_path, *design, path);
+  StatusOr<std::string> text =
+      written.ok() ? ReadFileToString(path) : StatusOr<std::string>(written);
+  std::error_code ignored;
+  std::filesystem::remove_all(folder, ignored);
+  return text;
+}
+
+StatusOr<std::string> StudioSession::AfterPng() const {
+  std::shared_ptr<const Scene> design;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    design = design_scene_;
+  }
+  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
+                           SolveRadiosity(*design, options_.problem.radiosity, nullptr));
+  RADIOPT_ASSIGN_OR_RETURN(
+      FrameRenderer renderer,
+      FrameRenderer::Create(solution, ViewCamera(*design), RasterOptions(), ToneMapOptions()));
+  RADIOPT_ASSIGN_OR_RETURN(Image image, renderer.Render(solution.leaf_radiosity()));
+  return EncodePng(image);
 }
 
 size_t StudioSession::FirstEventOfCurrentRun() const {

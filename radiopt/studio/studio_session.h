@@ -91,6 +91,11 @@ class StudioSession {
   StatusOr<std::string> ReportJson() const;
   // baked.glb of the last finished run's design (of the initial design before).
   StatusOr<std::string> ModelGlb() const;
+  // The same design as radiopt_optimize's optimized.gltf (the scene file
+  // with the design written back, self-contained) and as after.png (the
+  // scene's first camera, display-mapped).
+  StatusOr<std::string> OptimizedGltf() const;
+  StatusOr<std::string> AfterPng() const;
 
   // Server-Sent Events: the index of the current run's first event, and a
   // wait for events from *next on (advancing it). Returns false once the

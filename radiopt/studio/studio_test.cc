@@ -263,6 +263,14 @@ TEST_F(StudioApi, RunStreamsIterationsThenTheReport) {
   ASSERT_EQ(glb->status, 200);
   ASSERT_GT(glb->body.size(), 1000u);
   EXPECT_EQ(glb->body.substr(0, 4), "glTF");
+  const httplib::Result gltf = client.Get("/api/optimized.gltf");
+  ASSERT_EQ(gltf->status, 200) << gltf->body;
+  const Json written = Json::parse(gltf->body);
+  EXPECT_EQ(written["asset"]["version"], "2.0");
+  EXPECT_EQ(gltf->body.find("\"uri\": \"conference_room"), std::string::npos) << "self-contained";
+  const httplib::Result png = client.Get("/api/after.png");
+  ASSERT_EQ(png->status, 200) << png->body;
+  EXPECT_EQ(png->body.substr(1, 3), "PNG");
 }
 
 TEST_F(StudioApi, SecondRunIsRefusedAndStopEndsARunMidWay) {
