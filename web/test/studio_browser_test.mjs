@@ -180,7 +180,23 @@ try {
   rmSync(userDataDir, {recursive: true, force: true});
 }
 
-// Ctrl-C stops the server cleanly.
+// Ctrl-C in the middle of a run stops the run and the server cleanly.
+if (passed) {
+  try {
+    const started = await fetch(`${url}api/run`, {method: 'POST'});
+    check(started.status === 202, `a second run did not start: ${started.status} ${await started.text()}`);
+    const deadline = Date.now() + 60000;
+    for (;;) {
+      const lighting = await (await fetch(`${url}api/lighting`)).json();
+      if (lighting.run === 2 && lighting.iteration >= 1) break;
+      check(Date.now() < deadline, 'the second run showed no iteration within 60 s');
+      await new Promise((r) => setTimeout(r, 100));
+    }
+  } catch (e) {
+    console.error(`studio_browser: ${e.stack || e}`);
+    passed = false;
+  }
+}
 server.kill('SIGINT');
 const end = await Promise.race([exited, new Promise((r) => setTimeout(() => r(null), 15000))]);
 if (!end) {
