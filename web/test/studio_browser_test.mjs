@@ -130,8 +130,8 @@ try {
   const first = await canvasPixels(page);
   const firstIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
   await page.screenshot({path: join(artefactDir, 'first_iteration.png')});
-  await page.waitForFunction(() => Number(document.getElementById('plot').dataset.iterations || 0) >= 4 &&
-                                   window.studio.state.lastShownIteration >= 3, {timeout: 60000, polling: 20});
+  await page.waitForFunction((f) => Number(document.getElementById('plot').dataset.iterations || 0) >= 4 &&
+                                   window.studio.state.lastShownIteration >= f + 3, {timeout: 60000, polling: 20}, firstIteration);
   const last = await canvasPixels(page);
   const lastIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
   await page.screenshot({path: join(artefactDir, 'mid_run.png')});
@@ -152,6 +152,15 @@ try {
   for (let i = 0; i < first.length; ++i) { const d = Math.abs(first[i] - last[i]); sum += d; if (d > 2) ++changed; }
   check(changed > 0.05 * first.length,
         `the canvas barely changed between iteration ${firstIteration} and ${lastIteration}: ${changed} of ${first.length} samples, mean |Δ| ${(sum / first.length).toFixed(2)}`);
+  // False-colour lux with its legend.
+  const displayMapped = await canvasPixels(page);
+  await page.select('#shading', 'lux');
+  const legend = await page.$eval('#legend', (e) => (e.hidden ? '' : e.textContent));
+  check(/illuminance, lx/.test(legend), `no false-colour legend: '${legend}'`);
+  const falseColour = await canvasPixels(page);
+  check(falseColour.some((v, i) => Math.abs(v - displayMapped[i]) > 10), 'false colour looks like the display-mapped view');
+  await page.screenshot({path: join(artefactDir, 'false_colour.png')});
+
   check(foreign.length === 0, `the page fetched from elsewhere: ${foreign.join(', ')}`);
   check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
 
