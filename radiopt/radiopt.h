@@ -13,7 +13,8 @@
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
-// images, false colour, baked .glb, frames).
+// images, false colour, baked .glb, frames), bench (the benchmark harness:
+// suites, error metrics, targets).
 #ifndef RADIOPT_RADIOPT_H_
 #define RADIOPT_RADIOPT_H_
 
@@ -57,5 +58,10 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/tone_map.h"
 #include "radiopt/output/view_outputs.h"
+#include "radiopt/bench/bench.h"
+#include "radiopt/bench/child_process.h"
+#include "radiopt/bench/format.h"
+#include "radiopt/bench/metrics.h"
+#include "radiopt/bench/targets.h"
 
 #endif  // RADIOPT_RADIOPT_H_

@@ -1,0 +1,57 @@
+// Helpers shared by the benchmark suites (bench/ only; not installed API).
+#ifndef RADIOPT_BENCH_INTERNAL_BENCH_UTIL_H_
+#define RADIOPT_BENCH_INTERNAL_BENCH_UTIL_H_
+
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "radiopt/base/status.h"
+#include "radiopt/bench/bench.h"
+#include "radiopt/bench/child_process.h"
+#include "radiopt/scene/scene.h"
+
+namespace radiopt {
+namespace bench_internal {
+
+// The swept settings, in the order of the settings plot's panels.
+inline constexpr const char* kSweepParameters[] = {"bf_threshold", "min_element_area",
+                                                   "visibility_samples", "solver_tolerance"};
+
+std::vector<std::string> Split(const std::string& s, char sep);
+// A whole finite number, nothing after it.
+bool ParseDouble(const std::string& s, double* value);
+// "path/to/room.gltf" -> "room".
+std::string Stem(const std::string& path);
+double SecondsSince(std::chrono::steady_clock::time_point start);
+// A JSON number, NaN when the key is absent, null or not a number.
+double Number(const nlohmann::json& j, const char* key);
+// One CSV cell: strings quoted when needed, booleans 1/0, doubles with 6 digits.
+std::string CsvCell(const nlohmann::json& row, const std::string& key);
+// `ok`, `message` and the child's memory as the rows of bench.json carry them.
+nlohmann::json ChildJson(const ChildResult& child);
+// ChildJson with the child's output (a JSON object) merged in;
+// {"ok": false, "message": ...} when the child failed or wrote no object.
+nlohmann::json ChildOutputJson(const ChildResult& child);
+
+// Writes OUT/<name>.gp, which sets `variables` (gnuplot statements) and
+// loads BENCH_DIR/plots/<script>, and runs gnuplot on it when available.
+// A failure to write or plot is reported on `log`, not fatal.
+void Plot(const BenchContext& context, const std::string& name, const std::string& script,
+          const std::string& variables);
+// A gnuplot string literal: 'text' with quotes doubled.
+std::string GnuplotString(const std::string& text);
+
+// The optimizer and gradient suites' scene; errors name --optimizer_scene.
+StatusOr<Scene> ReadSceneFlag(const std::string& path);
+
+std::unique_ptr<Suite> MakeAccuracySuite();
+std::unique_ptr<Suite> MakeOptimizerSuite();
+std::unique_ptr<Suite> MakeGradientSuite();
+
+}  // namespace bench_internal
+}  // namespace radiopt
+
+#endif  // RADIOPT_BENCH_INTERNAL_BENCH_UTIL_H_

@@ -1,0 +1,92 @@
+#include "radiopt/bench/targets.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "radiopt/base/file_util.h"
+
+namespace radiopt {
+namespace {
+
+using nlohmann::json;
+
+// Every key of `object` in `allowed`, and each of them present.
+Status CheckKeys(const json& object, const std::set<std::string>& allowed,
+                 const std::string& where) {
+  if (!object.is_object()) return InvalidArgumentError(where + ": must be an object");
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    if (!allowed.count(it.key()))
+      return InvalidArgumentError(where + ": unknown key '" + it.key() + "'");
+  }
+  for (const std::string& key : allowed) {
+    if (!object.contains(key)) return InvalidArgumentError(where + ": missing key '" + key + "'");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
+  const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) return InvalidArgumentError(source + ": not valid JSON");
+  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source));
+  BenchTargets targets;
+  const json& accuracy = doc["accuracy"];
+  RADIOPT_RETURN_IF_ERROR(CheckKeys(accuracy, {"max_relative_error"}, source + ": accuracy"));
+  const json& max_error = accuracy["max_relative_error"];
+  if (!max_error.is_number() || !(max_error.get<double>() > 0 && max_error.get<double>() < 1))
+    return InvalidArgumentError(source +
+                                ": accuracy.max_relative_error must be a number in (0, 1)");
+  targets.max_relative_error = max_error.get<double>();
+
+  const json& optimizer = doc["optimizer"];
+  RADIOPT_RETURN_IF_ERROR(CheckKeys(optimizer, {"targets", "none"}, source + ": optimizer"));
+  if (!optimizer["none"].is_string())
+    return InvalidArgumentError(source + ": optimizer.none must be a string");
+  targets.no_optimizer_target = optimizer["none"].get<std::string>();
+  if (!optimizer["targets"].is_array())
+    return InvalidArgumentError(source + ": optimizer.targets must be an array");
+  for (size_t i = 0; i < optimizer["targets"].size(); ++i) {
+    const json& t = optimizer["targets"][i];
+    const std::string where = source + ": optimizer.targets[" + std::to_string(i) + "]";
+    RADIOPT_RETURN_IF_ERROR(CheckKeys(t, {"name", "design", "min_variables", "limit_s"}, where));
+    OptimizerSpeedTarget target;
+    if (!t["name"].is_string()) return InvalidArgumentError(where + ".name must be a string");
+    target.name = t["name"].get<std::string>();
+    if (t["design"] != "linear" && t["design"] != "nonlinear")
+      return InvalidArgumentError(where + ".design must be \"linear\" or \"nonlinear\"");
+    target.linear = t["design"] == "linear";
+    if (!t["min_variables"].is_number_integer() || t["min_variables"].get<int>() < 0)
+      return InvalidArgumentError(where + ".min_variables must be an integer >= 0");
+    target.min_variables = t["min_variables"].get<int>();
+    if (!t["limit_s"].is_number() || !(t["limit_s"].get<double>() > 0) ||
+        !std::isfinite(t["limit_s"].get<double>()))
+      return InvalidArgumentError(where + ".limit_s must be a number of seconds > 0");
+    target.limit_s = t["limit_s"].get<double>();
+    targets.optimizer.push_back(std::move(target));
+  }
+  return targets;
+}
+
+StatusOr<BenchTargets> ReadTargetsFile(const std::string& path) {
+  RADIOPT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(path));
+  return ParseTargets(text, path);
+}
+
+TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTimes& run) {
+  TargetVerdict verdict;
+  verdict.name = targets.no_optimizer_target;
+  for (const OptimizerSpeedTarget& t : targets.optimizer) {
+    if (t.linear != run.linear || run.variables < t.min_variables) continue;
+    verdict.name = t.name;
+    verdict.applies = true;
+    verdict.limit_s = t.limit_s;
+    verdict.holds_optimizer_phase = run.converged && run.optimizer_s < t.limit_s;
+    verdict.holds_including_setup = run.converged && run.total_s < t.limit_s;
+    return verdict;
+  }
+  return verdict;
+}
+
+}  // namespace radiopt

@@ -1,0 +1,68 @@
+// The benchmark harness's speed and accuracy targets (bench/), read from a
+// file (bench/targets.json) instead of being compiled in, so that changing a
+// target is a data change the results and the README can cite.
+//
+//   {
+//     "accuracy": {"max_relative_error": 0.01},
+//     "optimizer": {
+//       "targets": [{"name": "emission-only converges in < 1 s", "design": "linear",
+//                    "min_variables": 0, "limit_s": 1.0}, ...],
+//       "none": "none (mixed with fewer than 8 variables)"}
+//   }
+//
+// accuracy.max_relative_error (in (0, 1)) is the error a sweep's
+// "time_to_1pct_s" looks for. An optimiser target applies to a run whose
+// design space is "linear" (emissions and fluxes only) or "nonlinear" and has
+// at least min_variables variables; the first that applies is the run's
+// target, `none` names the verdict when none does. A target holds when Ceres
+// reported convergence and the time is below limit_s (seconds, > 0).
+//
+// Every key is required and an unknown key is an error naming the file and
+// the key. Values; thread-safe.
+#ifndef RADIOPT_BENCH_TARGETS_H_
+#define RADIOPT_BENCH_TARGETS_H_
+
+#include <string>
+#include <vector>
+
+#include "radiopt/base/status.h"
+
+namespace radiopt {
+
+struct OptimizerSpeedTarget {
+  std::string name;
+  bool linear = false;    // Applies to linear ("linear") or other ("nonlinear") designs.
+  int min_variables = 0;  // >= 0.
+  double limit_s = 0.0;   // > 0.
+};
+
+struct BenchTargets {
+  double max_relative_error = 0.01;
+  std::vector<OptimizerSpeedTarget> optimizer;
+  std::string no_optimizer_target;
+};
+
+// Parses the text of a targets file; `source` names it in messages.
+StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source);
+StatusOr<BenchTargets> ReadTargetsFile(const std::string& path);
+
+// What the optimiser suite measured of one run, and the verdict on it.
+struct OptimizerTimes {
+  bool linear = false;
+  int variables = 0;
+  bool converged = false;
+  double optimizer_s = 0.0;  // Optimisation phase, set-up excluded.
+  double total_s = 0.0;      // Set-up + optimisation.
+};
+struct TargetVerdict {
+  std::string name;
+  bool applies = false;  // False: `name` is BenchTargets::no_optimizer_target.
+  double limit_s = 0.0;
+  bool holds_optimizer_phase = false;
+  bool holds_including_setup = false;
+};
+TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTimes& run);
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_BENCH_TARGETS_H_

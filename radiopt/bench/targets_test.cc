@@ -1,0 +1,86 @@
+// The targets file: the repository's own, and what a bad one says.
+#include "radiopt/bench/targets.h"
+
+#include <gtest/gtest.h>
+
+namespace radiopt {
+namespace {
+
+constexpr char kTargets[] = R"({
+  "accuracy": {"max_relative_error": 0.02},
+  "optimizer": {
+    "targets": [
+      {"name": "fast linear", "design": "linear", "min_variables": 0, "limit_s": 1.0},
+      {"name": "big mixed", "design": "nonlinear", "min_variables": 8, "limit_s": 10.0}
+    ],
+    "none": "no target"
+  }
+})";
+
+TEST(Targets, ReadsTheRepositorysFile) {
+  StatusOr<BenchTargets> targets = ReadTargetsFile(RADIOPT_BENCH_DIR "/targets.json");
+  ASSERT_TRUE(targets.ok()) << targets.status().ToString();
+  EXPECT_EQ(targets->max_relative_error, 0.01);
+  ASSERT_EQ(targets->optimizer.size(), 2u);
+  EXPECT_TRUE(targets->optimizer[0].linear);
+  EXPECT_EQ(targets->optimizer[0].limit_s, 1.0);
+  EXPECT_FALSE(targets->optimizer[1].linear);
+  EXPECT_EQ(targets->optimizer[1].min_variables, 8);
+  EXPECT_EQ(targets->optimizer[1].limit_s, 10.0);
+}
+
+TEST(Targets, JudgesEachRunByTheFirstTargetThatApplies) {
+  StatusOr<BenchTargets> targets = ParseTargets(kTargets, "t.json");
+  ASSERT_TRUE(targets.ok()) << targets.status().ToString();
+  EXPECT_EQ(targets->max_relative_error, 0.02);
+
+  OptimizerTimes linear{true, 3, true, 0.4, 1.2};
+  TargetVerdict v = JudgeOptimizerRun(*targets, linear);
+  EXPECT_EQ(v.name, "fast linear");
+  EXPECT_TRUE(v.applies);
+  EXPECT_TRUE(v.holds_optimizer_phase);   // 0.4 < 1.
+  EXPECT_FALSE(v.holds_including_setup);  // 1.2 >= 1.
+
+  OptimizerTimes mixed{false, 8, true, 9.0, 9.5};
+  v = JudgeOptimizerRun(*targets, mixed);
+  EXPECT_EQ(v.name, "big mixed");
+  EXPECT_TRUE(v.holds_optimizer_phase && v.holds_including_setup);
+  mixed.converged = false;  // Stopped by max_iterations: fails however fast.
+  EXPECT_FALSE(JudgeOptimizerRun(*targets, mixed).holds_optimizer_phase);
+
+  OptimizerTimes small{false, 7, true, 0.1, 0.2};
+  v = JudgeOptimizerRun(*targets, small);
+  EXPECT_FALSE(v.applies);
+  EXPECT_EQ(v.name, "no target");
+}
+
+TEST(Targets, BadFilesNameTheFileAndTheKey) {
+  struct Case {
+    std::string text, expected;
+  };
+  const std::vector<Case> cases = {
+      {"{", "t.json: not valid JSON"},
+      {R"({"accuracy": {"max_relative_error": 0.01}})", "t.json: missing key 'optimizer'"},
+      {R"({"accuracy": {"max_relative_error": 1.5}, "optimizer": {"targets": [], "none": ""}})",
+       "accuracy.max_relative_error must be a number in (0, 1)"},
+      {R"({"accuracy": {"max_relative_error": 0.01, "speed": 1},
+           "optimizer": {"targets": [], "none": ""}})",
+       "t.json: accuracy: unknown key 'speed'"},
+      {R"({"accuracy": {"max_relative_error": 0.01}, "optimizer": {"none": "", "targets": [
+           {"name": "x", "design": "linear", "min_variables": 0, "limit_s": 0}]}})",
+       "optimizer.targets[0].limit_s must be a number of seconds > 0"},
+      {R"({"accuracy": {"max_relative_error": 0.01}, "optimizer": {"none": "", "targets": [
+           {"name": "x", "design": "quadratic", "min_variables": 0, "limit_s": 1}]}})",
+       "optimizer.targets[0].design must be \"linear\" or \"nonlinear\""},
+  };
+  for (const Case& c : cases) {
+    StatusOr<BenchTargets> targets = ParseTargets(c.text, "t.json");
+    ASSERT_FALSE(targets.ok()) << c.text;
+    EXPECT_EQ(targets.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(targets.status().message().find(c.expected), std::string::npos)
+        << targets.status().message();
+  }
+}
+
+}  // namespace
+}  // namespace radiopt
