@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -158,27 +159,55 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
 }
 
 // OUT/optimizer_<goals>.csv: the curve, one row per iteration, one column per term.
-radiopt::Status WriteCurveCsv(const std::string& path, const json& run) {
+// One iteration of a run's curve, as the child reported it.
+struct CurvePoint {
+  int iteration = 0;
+  double time_s = 0.0, objective = 0.0, worst_violation = 0.0;
+  double gradient_max_norm = 0.0, step_norm = 0.0;
+  int64_t evaluations = 0;
+  std::map<std::string, double> terms;  // Weighted, by term name.
+};
+
+std::vector<CurvePoint> CurveFromJson(const json& curve) {
+  std::vector<CurvePoint> points;
+  for (const json& p : curve) {
+    CurvePoint point;
+    point.iteration = p["iteration"].get<int>();
+    point.time_s = Number(p, "time_s");
+    point.objective = Number(p, "objective");
+    point.worst_violation = Number(p, "worst_violation");
+    point.gradient_max_norm = Number(p, "gradient_max_norm");
+    point.step_norm = Number(p, "step_norm");
+    point.evaluations = p["evaluations"].get<int64_t>();
+    for (auto it = p["terms"].begin(); it != p["terms"].end(); ++it)
+      point.terms[it.key()] = Number(p["terms"], it.key().c_str());
+    points.push_back(std::move(point));
+  }
+  return points;
+}
+
+// OUT/optimizer_<goals>.csv: the curve, one row per iteration, one column per term.
+Status WriteCurveCsv(const std::string& path, const std::vector<CurvePoint>& curve) {
   std::vector<std::string> term_names;
-  for (const json& point : run["curve"])
-    for (auto it = point["terms"].begin(); it != point["terms"].end(); ++it)
-      if (std::find(term_names.begin(), term_names.end(), it.key()) == term_names.end())
-        term_names.push_back(it.key());
+  for (const CurvePoint& point : curve)
+    for (const auto& [name, value] : point.terms)
+      if (std::find(term_names.begin(), term_names.end(), name) == term_names.end())
+        term_names.push_back(name);
   std::ostringstream csv;
   csv << "iteration,time_s,objective,worst_violation,gradient_max_norm,step_norm,evaluations";
   for (const std::string& t : term_names) csv << ",term_" << t;
   csv << "\n" << std::setprecision(10);
-  for (const json& point : run["curve"]) {
-    csv << point["iteration"].get<int>() << "," << point["time_s"].get<double>() << ","
-        << point["objective"].get<double>() << "," << point["worst_violation"].get<double>() << ","
-        << point["gradient_max_norm"].get<double>() << "," << point["step_norm"].get<double>()
-        << "," << point["evaluations"].get<int64_t>();
-    for (const std::string& t : term_names)
-      csv << ","
-          << (point["terms"].contains(t) ? FormatNumber(point["terms"][t].get<double>(), 10) : "");
+  for (const CurvePoint& point : curve) {
+    csv << point.iteration << "," << point.time_s << "," << point.objective << ","
+        << point.worst_violation << "," << point.gradient_max_norm << "," << point.step_norm << ","
+        << point.evaluations;
+    for (const std::string& t : term_names) {
+      const auto it = point.terms.find(t);
+      csv << "," << (it != point.terms.end() ? FormatNumber(it->second, 10) : "");
+    }
     csv << "\n";
   }
-  return radiopt::WriteFileAtomically(path, csv.str());
+  return WriteFileAtomically(path, csv.str());
 }
 
 json TargetJson(const BenchTargets& targets, const json& run) {
@@ -217,7 +246,10 @@ class OptimizerSuite : public Suite {
   Status Run(const BenchContext& context, json* doc) override;
 
  private:
-  void PlotObjective(const BenchContext& context, const json& runs) const;
+  // The curves of the runs that succeeded, by goals name.
+  void PlotObjective(
+      const BenchContext& context,
+      const std::vector<std::pair<std::string, std::vector<CurvePoint>>>& curves) const;
 
   std::optional<Scene> scene_;
   std::vector<std::pair<std::string, Goals>> goals_;
@@ -227,23 +259,21 @@ class OptimizerSuite : public Suite {
 // negative (impressions), so each run plots its relative gap
 // (f_k − f_final) / (f_0 − f_final), 1 at the start; the final point (gap 0)
 // is left off.
-void OptimizerSuite::PlotObjective(const BenchContext& context, const json& runs) const {
+void OptimizerSuite::PlotObjective(
+    const BenchContext& context,
+    const std::vector<std::pair<std::string, std::vector<CurvePoint>>>& curves) const {
   const std::string& out = context.plan->options.out;
   std::string files, names;
-  for (const json& run : runs) {
-    if (!run.value("ok", false) || run["curve"].empty()) continue;
-    const json& curve = run["curve"];
-    const double f0 = curve.front()["objective"].get<double>();
-    const double f_final = curve.back()["objective"].get<double>();
+  for (const auto& [name, curve] : curves) {
+    if (curve.empty()) continue;
+    const double f0 = curve.front().objective;
+    const double f_final = curve.back().objective;
     if (!(f0 > f_final)) continue;
     std::ostringstream data;
-    for (const json& point : curve) {
-      const double gap = (point["objective"].get<double>() - f_final) / (f0 - f_final);
-      if (gap > 0)
-        data << point["iteration"].get<int>() << " " << point["time_s"].get<double>() << " " << gap
-             << "\n";
+    for (const CurvePoint& point : curve) {
+      const double gap = (point.objective - f_final) / (f0 - f_final);
+      if (gap > 0) data << point.iteration << " " << point.time_s << " " << gap << "\n";
     }
-    const std::string name = run["goals"].get<std::string>();
     const std::string dat = out + "/optimizer_" + name + ".dat";
     if (!WriteFileAtomically(dat, data.str()).ok()) {
       std::cerr << "radiopt_bench: could not write " << dat << "\n";
@@ -278,6 +308,7 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
       << std::setw(10) << "violation"
       << "  outcome / target\n";
   json optimizer_runs = json::array();
+  std::vector<std::pair<std::string, std::vector<CurvePoint>>> curves;
   for (const auto& [path, goals] : goals_) {
     const double load = LoadAverage1();
     const std::string name = Stem(path);
@@ -325,10 +356,12 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
         << FormatNumber(best["final_objective"].get<double>(), 6) << std::setw(10)
         << FormatNumber(Number(best, "final_worst_violation"), 2) << "  "
         << best["outcome"].get<std::string>() << "; " << verdict << "\n";
-    RADIOPT_RETURN_IF_ERROR(WriteCurveCsv(o.out + "/optimizer_" + name + ".csv", best));
+    curves.push_back({name, CurveFromJson(best["curve"])});
+    RADIOPT_RETURN_IF_ERROR(
+        WriteCurveCsv(o.out + "/optimizer_" + name + ".csv", curves.back().second));
     optimizer_runs.push_back(best);
   }
-  PlotObjective(context, optimizer_runs);
+  PlotObjective(context, curves);
   (*doc)["optimizer"] = {
       {"definitions",
        {{"setup_s",
