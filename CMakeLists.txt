@@ -74,6 +74,7 @@ add_subdirectory(radiopt/perception)
 add_subdirectory(radiopt/objective)
 add_subdirectory(radiopt/optimize)
 add_subdirectory(radiopt/output)
+add_subdirectory(radiopt/bench)
 add_subdirectory(radiopt/studio)
 
 # The umbrella target that users link: radiopt::radiopt.

@@ -389,7 +389,7 @@ TEST(OptimizeTool, MissingGoalsFileExitsOneNamingIt) {
   fs::remove_all(out);
 }
 
-// Issue 10: a Blender scene (material slots, double-sided desk) goes
+// A Blender scene (material slots, double-sided desk) goes
 // through the optimiser and back into a glTF: the writer matches the
 // reader's surface names ("Room/Wall", "Desk (back)") to their nodes.
 TEST(OptimizeTool, OptimizesABlenderExport) {

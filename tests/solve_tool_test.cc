@@ -127,7 +127,7 @@ TEST(SolveTool, BadInputsExitOneAndWriteNothing) {
   fs::remove_all(out);
 }
 
-// Issue 10: every real-exporter fixture solves with a plausible energy
+// Every real-exporter fixture solves with a plausible energy
 // balance and no warning, or fails naming the file, element and what to do;
 // an inside-out room is solved but said to be inside out.
 TEST(SolveTool, ExporterFixturesSolveOrFailClearly) {

@@ -1,4 +1,4 @@
-// solution.json's "energy" and "warnings" keys (issue 10) on the Blender
+// solution.json's "energy" and "warnings" keys on the Blender
 // office: a closed room that balances, and the same room inside out.
 #include <gtest/gtest.h>
 
