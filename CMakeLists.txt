@@ -70,6 +70,7 @@ add_subdirectory(radiopt/perception)
 add_subdirectory(radiopt/objective)
 add_subdirectory(radiopt/optimize)
 add_subdirectory(radiopt/output)
+add_subdirectory(radiopt/batch)
 
 # The umbrella target that users link: radiopt::radiopt.
 add_library(radiopt INTERFACE)

@@ -42,6 +42,7 @@
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
+#include "radiopt/scene/crop.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "tools/flag_syntax.h"
 #include "tools/tool_help.h"
@@ -49,6 +50,9 @@
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
 DEFINE_string(goals, RADIOPT_TESTDATA_DIR "/goals/default.json", "goals.json with the design goals.");
+DEFINE_string(crop_box, "",
+              "Optimise only the part of the scene inside the box x0,y0,z0,x1,y1,z1 (m; one room "
+              "of a building, scene/crop.h); empty = the whole scene.");
 DEFINE_string(out, "out/optimize", "Output folder (created if missing).");
 DEFINE_int32(max_iterations, -1, "BFGS iterations; -1 = goals.json's solver.max_iterations; 0..100000.");
 DEFINE_double(bf_threshold, 1e-4, "BF refinement threshold (fraction of radiated flux); in (0, 1).");
@@ -93,7 +97,7 @@ const radiopt_tools::ToolHelp kHelp{
     "finds the light outputs, reflectances, aims and beams that best meet goals.json.",
     "radiopt_optimize [--scene=FILE] [--goals=FILE] [--out=DIR] [--max_iterations=N] "
     "[--frames=DIR]",
-    {{"Inputs", {"scene", "goals"}},
+    {{"Inputs", {"scene", "goals", "crop_box"}},
      {"Optimiser and accuracy", {"max_iterations", "bf_threshold", "min_element_area"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
      {"Machine", {"threads"}}},
@@ -152,6 +156,26 @@ int main(int argc, char** argv) {
   if (!scene.ok()) {
     std::cerr << scene.status().message() << "\n";
     return 1;
+  }
+  if (!FLAGS_crop_box.empty()) {
+    radiopt::AxisAlignedBox box;
+    double* c[6] = {&box.min_m.x(), &box.min_m.y(), &box.min_m.z(), &box.max_m.x(), &box.max_m.y(), &box.max_m.z()};
+    char tail = 0;
+    if (std::sscanf(FLAGS_crop_box.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", c[0], c[1], c[2], c[3], c[4], c[5],
+                    &tail) != 6) {
+      std::cerr << "radiopt_optimize: --crop_box='" << FLAGS_crop_box << "' must be six numbers x0,y0,z0,x1,y1,z1\n";
+      return 2;
+    }
+    radiopt::CropSummary cropped;
+    scene = radiopt::CropScene(*scene, box, FLAGS_scene + " --crop_box", &cropped);
+    if (!scene.ok()) {
+      std::cerr << scene.status().message() << "\n";
+      return 1;
+    }
+    std::cerr << "radiopt_optimize: cropped to " << radiopt::ToString(box) << ": " << cropped.surfaces_kept
+              << " surfaces kept (" << cropped.triangles_clipped << " triangles clipped), "
+              << cropped.surfaces_dropped << " dropped; " << cropped.lights_kept << " lights kept, "
+              << cropped.lights_dropped << " dropped; light crossing the box is ignored\n";
   }
   radiopt::StatusOr<radiopt::Goals> goals = radiopt::ReadGoalsFile(FLAGS_goals, *scene);
   if (!goals.ok()) {

@@ -17,7 +17,7 @@ root="${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}"
 cd "$root" || exit 2
 
 stage_order=(base photometry scene hierarchy solve reference perception objective optimize
-             output bench studio)
+             output batch bench studio)
 declare -A rank
 for i in "${!stage_order[@]}"; do rank[${stage_order[$i]}]=$i; done
 

@@ -1,0 +1,1 @@
+radiopt_add_stage(batch DEPS radiopt_output radiopt_optimize nlohmann_json::nlohmann_json)
