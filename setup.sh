@@ -41,6 +41,12 @@ fuzz_seed="${RADIOPT_FUZZ_SEED:-1}"
 if [ "$mode" = test ] && [ "$hardening" != 0 ]; then
   packages+=("${hardening_packages[@]}")
 fi
+# The test mode's single-node Slurm cluster (tests/slurm/slurm_cluster_test.sh)
+# runs a batch through these daemons.
+cluster_test_packages=(slurm-wlm munge)
+if [ "$mode" = test ]; then
+  packages+=("${cluster_test_packages[@]}")
+fi
 
 install_missing_packages() {
   local missing=()

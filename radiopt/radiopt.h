@@ -11,7 +11,8 @@
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
-// images, false colour, baked .glb, frames).
+// images, false colour, baked .glb, frames), batch (manifests, task runs,
+// merge, Slurm / Kubernetes job scripts).
 #ifndef RADIOPT_RADIOPT_H_
 #define RADIOPT_RADIOPT_H_
 
@@ -21,6 +22,7 @@
 #include "radiopt/base/progress.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/scene/crop.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/hierarchy/links.h"
@@ -51,5 +53,9 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/tone_map.h"
 #include "radiopt/output/view_outputs.h"
+#include "radiopt/batch/cluster_scripts.h"
+#include "radiopt/batch/manifest.h"
+#include "radiopt/batch/merge.h"
+#include "radiopt/batch/task_run.h"
 
 #endif  // RADIOPT_RADIOPT_H_

@@ -18,3 +18,10 @@ add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_
   ${PROJECT_SOURCE_DIR})
 add_test(NAME house_rules_reports_violations
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)
+
+# A real single-node Slurm cluster runs a batch (radiopt_batch slurm), with a
+# task cancelled and the batch resumed; skipped (77) only outside CI where the
+# daemons cannot run.
+add_test(NAME slurm_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
+  $<TARGET_FILE_DIR:tool_radiopt_batch> ${PROJECT_SOURCE_DIR}/testdata)
+set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

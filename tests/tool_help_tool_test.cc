@@ -18,6 +18,7 @@ struct HelpCase {
   std::string tool;
   std::vector<std::string> groups;  // Headings, in order.
   std::vector<std::string> flags;   // Some of the tool's flags, each shown with its default.
+  std::string example_start = "";   // How an example starts after the tool's name; "" = " --".
 };
 
 TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
@@ -35,6 +36,10 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
        {"Suites and outputs:", "Accuracy suites:", "Large suite:", "Optimizer suite:",
         "Gradient suite:", "Machine:"},
        {"--suite (string, default", "--repeat (int32, default 3)"}},
+      {"radiopt_batch",
+       {"Plan:", "Run:", "Merge:", "Cluster scripts:"},
+       {"--manifest (string, default", "--task (int32, default -1)", "--max_parallel (int32, default 0)"},
+       " plan --"},
   };
   for (const HelpCase& c : cases) {
     for (const std::string flag : {"--help", "-h", "--helpshort"}) {
@@ -55,7 +60,8 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
         EXPECT_NE(run.out.find(shown), std::string::npos) << what << ": " << shown << "\n"
                                                           << run.out;
       EXPECT_NE(run.out.find("\nExample"), std::string::npos) << what;
-      EXPECT_NE(run.out.find("  " + c.tool + " --"), std::string::npos) << what << ": example";
+      const std::string example_start = c.example_start.empty() ? " --" : c.example_start;
+      EXPECT_NE(run.out.find("  " + c.tool + example_start), std::string::npos) << what << ": example";
       // Library flags are not in the short help, and nothing flags "not defined".
       EXPECT_EQ(run.out.find("log_dir"), std::string::npos) << what;
       EXPECT_EQ(run.out.find("logbufsecs"), std::string::npos) << what;

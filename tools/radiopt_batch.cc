@@ -42,8 +42,9 @@ DEFINE_int32(jobs, 0,
 DEFINE_int32(threads, 0,
              "run: radiopt_optimize --threads per task; 0 = SLURM_CPUS_PER_TASK if set, else "
              "hardware threads / --jobs; 0..1024.");
-DEFINE_string(optimizer, "",
-              "run: the radiopt_optimize program; empty = the one beside radiopt_batch.");
+DEFINE_string(
+    optimizer, "",
+    "run, slurm, k8s: the radiopt_optimize program; empty = the one beside radiopt_batch.");
 DEFINE_int32(max_parallel, 0,
              "slurm, k8s: tasks at once (Slurm's %K, the Job's parallelism); 0 = all.");
 DEFINE_int32(cpus_per_task, 1, "slurm, k8s: CPUs (threads) per task; 1..1024.");
@@ -63,7 +64,7 @@ const radiopt_tools::ToolHelp kHelp{
      {"Run", {"task", "jobs", "threads", "optimizer"}},
      {"Merge", {"plot"}},
      {"Cluster scripts", {"max_parallel", "cpus_per_task", "image", "volume_claim"}}},
-    {"radiopt_batch plan --manifest=testdata/batch/sweep.json --out=out/sweep",
+    {"radiopt_batch plan --manifest=testdata/batch/default_room_sweep.json --out=out/sweep",
      "radiopt_batch run --out=out/sweep --jobs=2", "radiopt_batch merge --out=out/sweep",
      "radiopt_batch slurm --out=out/sweep --max_parallel=8 && sbatch --wait "
      "out/sweep/radiopt_batch.sbatch"}};
@@ -193,6 +194,9 @@ int WriteJobScript(const std::string& command, const std::string& dir, size_t ta
   options.cpus_per_task = FLAGS_cpus_per_task;
   options.image = FLAGS_image;
   options.volume_claim = FLAGS_volume_claim;
+  // Tasks run in the batch folder (Slurm's --chdir) or another machine's.
+  if (FLAGS_optimizer.find('/') != std::string::npos)
+    options.optimizer_path = fs::absolute(FLAGS_optimizer).lexically_normal().string();
   const bool slurm = command == "slurm";
   if (!slurm) options.batch_program = "radiopt_batch";  // On the image's PATH.
   const std::string path = dir + (slurm ? "/radiopt_batch.sbatch" : "/radiopt_batch.k8s.yaml");

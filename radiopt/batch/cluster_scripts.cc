@@ -39,6 +39,7 @@ std::string SlurmBatchScript(const ClusterJobOptions& o) {
   s += "#SBATCH --output=" + o.batch_dir + "/logs/slurm-%A_%a.out\n";
   s += "#SBATCH --chdir=" + o.batch_dir + "\n";
   s += "exec " + ShellQuote(o.batch_program) + " run --out=" + ShellQuote(o.batch_dir) +
+       (o.optimizer_path.empty() ? std::string() : " --optimizer=" + ShellQuote(o.optimizer_path)) +
        " --threads=\"${SLURM_CPUS_PER_TASK:-" + std::to_string(std::max(1, o.cpus_per_task)) +
        "}\"\n";
   return s;
@@ -68,7 +69,10 @@ std::string KubernetesIndexedJob(const ClusterJobOptions& o) {
   y += "      - name: radiopt\n";
   y += "        image: " + YamlQuote(o.image) + "\n";
   y += "        command: [" + YamlQuote(o.batch_program) + ", \"run\", " +
-       YamlQuote("--out=" + o.batch_dir) + ", " + YamlQuote("--threads=" + cpus) + "]\n";
+       YamlQuote("--out=" + o.batch_dir) + ", " + YamlQuote("--threads=" + cpus) +
+       (o.optimizer_path.empty() ? std::string()
+                                 : ", " + YamlQuote("--optimizer=" + o.optimizer_path)) +
+       "]\n";
   y += "        resources:\n";
   y += "          requests: {cpu: " + YamlQuote(cpus) + "}\n";
   y += "          limits: {cpu: " + YamlQuote(cpus) + "}\n";

@@ -12,11 +12,12 @@
 namespace radiopt {
 
 struct ClusterJobOptions {
-  std::string batch_dir;      // Absolute: every node must see it (shared file system).
-  std::string batch_program;  // The radiopt_batch to call (absolute path or on PATH).
-  int task_count = 0;         // N: indices 0 .. N-1.
-  int max_parallel = 0;       // K: tasks at once; 0 = no limit (Slurm), N (Kubernetes).
-  int cpus_per_task = 1;      // Threads of each task.
+  std::string batch_dir;       // Absolute: every node must see it (shared file system).
+  std::string batch_program;   // The radiopt_batch to call (absolute path or on PATH).
+  std::string optimizer_path;  // Passed as run --optimizer when not empty.
+  int task_count = 0;          // N: indices 0 .. N-1.
+  int max_parallel = 0;        // K: tasks at once; 0 = no limit (Slurm), N (Kubernetes).
+  int cpus_per_task = 1;       // Threads of each task.
   std::string job_name = "radiopt_batch";
   std::string image = "radiopt:latest";  // Kubernetes: an image with radiopt installed.
   std::string volume_claim;  // Kubernetes: PersistentVolumeClaim holding batch_dir; "" = hostPath.
