@@ -1,5 +1,6 @@
 #include "radiopt/batch/manifest.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -137,6 +138,16 @@ std::vector<std::pair<std::string, json>> ReadSweep(const json& doc, ErrorList* 
     axes.emplace_back(key, values);
   }
   return axes;
+}
+
+// Adds each line of a reader's (possibly multi-line) message under `where`.
+void AddEachLine(ErrorList* errors, const std::string& where, const std::string& message) {
+  size_t start = 0;
+  while (start <= message.size()) {
+    const size_t end = std::min(message.find('\n', start), message.size());
+    if (end > start) errors->Add(where, message.substr(start, end - start));
+    start = end + 1;
+  }
 }
 
 bool IsIndex(const std::string& segment) {
@@ -283,7 +294,7 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
     if (found == scene_cache.end())
       found = scene_cache.emplace(task.scene_path, ReadGltfScene(task.scene_path)).first;
     if (!found->second.ok()) {
-      errors.Add(where, found->second.status().message());
+      AddEachLine(&errors, where, found->second.status().message());
       continue;
     }
     StatusOr<Scene> scene = *found->second;
@@ -291,19 +302,19 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
       scene = CropScene(*found->second, task.room->box,
                         task.scene_path + " room '" + task.room->name + "'");
       if (!scene.ok()) {
-        errors.Add(where, scene.status().message());
+        AddEachLine(&errors, where, scene.status().message());
         continue;
       }
     }
     StatusOr<std::string> text = TaskGoalsText(task);
     if (!text.ok()) {
-      errors.Add(where, text.status().message());
+      AddEachLine(&errors, where, text.status().message());
       continue;
     }
     std::string goals_context = task.goals_path;
     for (const auto& [key, value] : task.settings) goals_context += " " + key + "=" + value.dump();
     StatusOr<Goals> parsed = ParseGoals(*text, goals_context, *scene);
-    if (!parsed.ok()) errors.Add(where, parsed.status().message());
+    if (!parsed.ok()) AddEachLine(&errors, where, parsed.status().message());
     if (errors.size() >= 20) break;  // The same mistake in every task says nothing more.
   }
   if (!errors.empty()) return errors.ToStatus();
