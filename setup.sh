@@ -97,7 +97,7 @@ configure_and_build_sanitized() {
 # same inputs in the same order on every machine, as far as time allows);
 # exploring is a longer run with RADIOPT_FUZZ_SEED=0 (README "Hardening").
 run_fuzzers() {
-  local pids=() readers=(gltf goals points) failed=0
+  local pids=() readers=(gltf goals points manifest) failed=0
   for r in "${readers[@]}"; do
     local scratch="$sanitize_dir/fuzz-corpus/$r" artifacts="$sanitize_dir/fuzz-artifacts/$r"
     mkdir -p "$scratch" "$artifacts"
@@ -110,7 +110,7 @@ run_fuzzers() {
       >"$sanitize_dir/fuzz-$r.log" 2>&1 &
     pids+=($!)
   done
-  # All three at once: on two cores that is ~$fuzz_seconds of wall time.
+  # All at once: on two cores that is ~$fuzz_seconds of wall time.
   for i in "${!readers[@]}"; do
     local r="${readers[$i]}"
     if wait "${pids[$i]}"; then

@@ -253,7 +253,7 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
   const size_t room_count = rooms.empty() ? 1 : rooms.size();
   size_t combinations = 1;
   for (const auto& axis : sweep) combinations *= axis.second.size();
-  constexpr size_t kMaxTasks = 1000000;
+  constexpr size_t kMaxTasks = 100000;
   if (scenes.size() * room_count * goals.size() * combinations > kMaxTasks) {
     errors.AddFileLevel("the product of the lists is more than " + std::to_string(kMaxTasks) +
                         " tasks");

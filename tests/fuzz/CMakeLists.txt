@@ -3,6 +3,7 @@
 #   fuzz_gltf    ReadGltfScene (.gltf JSON and .glb)     seeds: testdata/fuzz/gltf/
 #   fuzz_goals   ParseGoals against a fixed small scene  seeds: testdata/fuzz/goals/
 #   fuzz_points  ParsePoints                             seeds: testdata/fuzz/points/
+#   fuzz_manifest ExpandManifest (batch.json)            seeds: testdata/fuzz/manifest/
 #
 # Configured only with -DRADIOPT_FUZZ=ON (clang), which also turns on
 # ASan + UBSan for the whole tree: the fuzzers link the same instrumented
@@ -17,7 +18,8 @@
 set(_radiopt_fuzzed_sources
   "radiopt/scene/gltf_reader.cc"
   "radiopt/optimize/goals.cc"
-  "radiopt/output/points_file.cc")
+  "radiopt/output/points_file.cc"
+  "radiopt/batch/manifest.cc")
 foreach(src IN LISTS _radiopt_fuzzed_sources)
   get_filename_component(dir "${PROJECT_SOURCE_DIR}/${src}" DIRECTORY)
   set_source_files_properties("${PROJECT_SOURCE_DIR}/${src}" DIRECTORY "${dir}"
@@ -25,8 +27,9 @@ foreach(src IN LISTS _radiopt_fuzzed_sources)
 endforeach()
 
 set(_radiopt_fuzz_corpus "${PROJECT_SOURCE_DIR}/testdata/fuzz")
-foreach(reader gltf goals points)
+foreach(reader gltf goals points manifest)
   add_executable(fuzz_${reader} ${reader}_fuzzer.cc)
+  target_compile_definitions(fuzz_${reader} PRIVATE RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
   target_link_libraries(fuzz_${reader} PRIVATE radiopt::radiopt)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer -Wall -Wextra)
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
