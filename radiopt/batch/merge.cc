@@ -247,7 +247,7 @@ std::string ParetoGnuplotScript(const json& summary, const std::string& data_pat
                 "(energy against each criterion; lower is better on both axes)'\n",
                 static_cast<int>(560 * fronts), png_path.c_str(), fronts);
   gp += line;
-  gp += "set grid\nset key top right\nset xlabel 'emitted flux, lm'\n";
+  gp += "set grid\nset format x \"%.0f\"\nset xtics rotate by -30\nset format y \"%.4g\"\nset key top right\nset xlabel 'emitted flux, lm'\n";
   for (size_t f = 0; f < fronts; ++f) {
     const std::string criterion = summary["pareto"][f]["criterion"].get<std::string>();
     const std::string label = criterion == "worst_goal_violation"
