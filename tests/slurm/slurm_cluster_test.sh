@@ -55,13 +55,14 @@ fail() {
 }
 
 host="$(hostname -s)"
-# Ports away from a system Slurm's 6817/6818.
+# Ports away from a system Slurm's 6817/6818; the loopback address, so that
+# the test does not depend on how this host's name resolves.
 port=$((20000 + RANDOM % 20000))
 mkdir -p "$work/state" "$work/spool"
 export SLURM_CONF="$work/slurm.conf"
 cat > "$SLURM_CONF" <<CONF
 ClusterName=radiopttest
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$port
 SlurmdPort=$((port + 1))
 AuthType=auth/munge
@@ -84,7 +85,7 @@ AccountingStorageType=accounting_storage/none
 MpiDefault=none
 ReturnToService=2
 KillWait=5
-NodeName=$host CPUs=$(nproc) State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=radiopt Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 
