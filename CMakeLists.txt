@@ -63,9 +63,11 @@ include(cmake/RadioptStage.cmake)
 # Pipeline stages, in dependency order (a stage uses only base/ and the
 # stages listed before it).
 add_subdirectory(radiopt/base)
+add_subdirectory(radiopt/photometry)
 add_subdirectory(radiopt/scene)
 add_subdirectory(radiopt/hierarchy)
 add_subdirectory(radiopt/solve)
+add_subdirectory(radiopt/reference)
 add_subdirectory(radiopt/perception)
 add_subdirectory(radiopt/objective)
 add_subdirectory(radiopt/optimize)

@@ -4,10 +4,12 @@
 //   find_package(radiopt REQUIRED)
 //   target_link_libraries(app PRIVATE radiopt::radiopt)
 //
-// Stages in pipeline order: base (Status, Eigen aliases, files), scene
+// Stages in pipeline order: base (Status, Eigen aliases, files), photometry
+// (IES LM-63 and EULUMDAT readers, intensity tables I(C, γ)), scene
 // (Scene, SceneBuilder, glTF reader), hierarchy (element trees, form
 // factors, visibility, links), solve (hierarchical radiosity, calculation
-// points, surface statistics), perception (luminance -> brightness,
+// points, surface statistics), reference (an unbiased Monte Carlo light
+// tracer to check the engine against), perception (luminance -> brightness,
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
@@ -20,6 +22,8 @@
 #include "radiopt/base/types.h"
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/progress.h"
+#include "radiopt/photometry/photometric_table.h"
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/crop.h"
@@ -30,12 +34,17 @@
 #include "radiopt/solve/block_solver.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/dense_reference.h"
+#include "radiopt/solve/grids.h"
+#include "radiopt/solve/grids_file.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 #include "radiopt/solve/transport.h"
+#include "radiopt/reference/light_tracer.h"
+#include "radiopt/reference/reference_json.h"
 #include "radiopt/perception/brightness.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/objective/gradient_check.h"
+#include "radiopt/objective/grid_terms.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
@@ -46,6 +55,7 @@
 #include "radiopt/output/false_colour.h"
 #include "radiopt/output/frame_renderer.h"
 #include "radiopt/output/gltf_writer.h"
+#include "radiopt/output/grid_picture.h"
 #include "radiopt/output/image.h"
 #include "radiopt/output/points_file.h"
 #include "radiopt/output/rasterizer.h"

@@ -1,8 +1,10 @@
-# libFuzzer targets for radiopt's three input readers (README "Hardening").
+# libFuzzer targets for radiopt's five input readers (README "Hardening").
 #
 #   fuzz_gltf    ReadGltfScene (.gltf JSON and .glb)     seeds: testdata/fuzz/gltf/
 #   fuzz_goals   ParseGoals against a fixed small scene  seeds: testdata/fuzz/goals/
 #   fuzz_points  ParsePoints                             seeds: testdata/fuzz/points/
+#   fuzz_photometry  ParseIes and ParseEulumdat          seeds: testdata/fuzz/photometry/
+#   fuzz_grids   ParseGrids + LayOutGrids (fixed scene)  seeds: testdata/fuzz/grids/
 #   fuzz_manifest ExpandManifest (batch.json)            seeds: testdata/fuzz/manifest/
 #
 # Configured only with -DRADIOPT_FUZZ=ON (clang), which also turns on
@@ -19,6 +21,12 @@ set(_radiopt_fuzzed_sources
   "radiopt/scene/gltf_reader.cc"
   "radiopt/optimize/goals.cc"
   "radiopt/output/points_file.cc"
+  "radiopt/photometry/ies_reader.cc"
+  "radiopt/photometry/eulumdat_reader.cc"
+  "radiopt/photometry/photometry_text.cc"
+  "radiopt/photometry/photometric_table.cc"
+  "radiopt/solve/grids_file.cc"
+  "radiopt/solve/grids.cc"
   "radiopt/batch/manifest.cc")
 foreach(src IN LISTS _radiopt_fuzzed_sources)
   get_filename_component(dir "${PROJECT_SOURCE_DIR}/${src}" DIRECTORY)
@@ -27,7 +35,7 @@ foreach(src IN LISTS _radiopt_fuzzed_sources)
 endforeach()
 
 set(_radiopt_fuzz_corpus "${PROJECT_SOURCE_DIR}/testdata/fuzz")
-foreach(reader gltf goals points manifest)
+foreach(reader gltf goals points photometry grids manifest)
   add_executable(fuzz_${reader} ${reader}_fuzzer.cc)
   target_compile_definitions(fuzz_${reader} PRIVATE RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
   target_link_libraries(fuzz_${reader} PRIVATE radiopt::radiopt)
