@@ -46,6 +46,12 @@ fi
 # Debian's Chromium (puppeteer-core drives it and downloads nothing).
 if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
 if [ "$mode" = test ]; then packages+=(chromium); fi
+# The test mode's single-node Slurm cluster (tests/slurm/slurm_cluster_test.sh)
+# runs a batch through these daemons.
+cluster_test_packages=(slurm-wlm munge)
+if [ "$mode" = test ]; then
+  packages+=("${cluster_test_packages[@]}")
+fi
 
 install_missing_packages() {
   local missing=()
@@ -96,7 +102,7 @@ configure_and_build_sanitized() {
 # same inputs in the same order on every machine, as far as time allows);
 # exploring is a longer run with RADIOPT_FUZZ_SEED=0 (README "Hardening").
 run_fuzzers() {
-  local pids=() readers=(gltf goals points photometry grids) failed=0
+  local pids=() readers=(gltf goals points photometry grids manifest) failed=0
   for r in "${readers[@]}"; do
     local scratch="$sanitize_dir/fuzz-corpus/$r" artifacts="$sanitize_dir/fuzz-artifacts/$r"
     mkdir -p "$scratch" "$artifacts"
@@ -110,7 +116,7 @@ run_fuzzers() {
       >"$sanitize_dir/fuzz-$r.log" 2>&1 &
     pids+=($!)
   done
-  # All five at once: on two cores that is ~$fuzz_seconds of wall time.
+  # All six at once: on two cores that is ~$fuzz_seconds of wall time.
   for i in "${!readers[@]}"; do
     local r="${readers[$i]}"
     if wait "${pids[$i]}"; then

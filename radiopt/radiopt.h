@@ -13,7 +13,8 @@
 // adaptation), objective (design space, lighting model with influence
 // factors, objective terms), optimize (goals.json, design problem, Ceres
 // BFGS), output (points.json, solution.json, report.json, glTF write-back,
-// images, false colour, baked .glb, frames), bench (the benchmark harness:
+// images, false colour, baked .glb, frames), batch (manifests, task runs,
+// merge, Slurm / Kubernetes job scripts), bench (the benchmark harness:
 // suites, error metrics, targets), studio (the HTTP API and background
 // optimisation behind radiopt_studio).
 #ifndef RADIOPT_RADIOPT_H_
@@ -27,6 +28,7 @@
 #include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/scene/crop.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/hierarchy/links.h"
@@ -63,6 +65,10 @@
 #include "radiopt/output/solution_json.h"
 #include "radiopt/output/tone_map.h"
 #include "radiopt/output/view_outputs.h"
+#include "radiopt/batch/cluster_scripts.h"
+#include "radiopt/batch/manifest.h"
+#include "radiopt/batch/merge.h"
+#include "radiopt/batch/task_run.h"
 #include "radiopt/bench/bench.h"
 #include "radiopt/bench/child_process.h"
 #include "radiopt/bench/format.h"

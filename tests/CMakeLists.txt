@@ -29,3 +29,9 @@ if(RADIOPT_NODE AND NOT RADIOPT_SANITIZE)
     ${CMAKE_BINARY_DIR}/studio_browser)
   set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
+# A real single-node Slurm cluster runs a batch (radiopt_batch slurm), with a
+# task cancelled and the batch resumed; skipped (77) only outside CI where the
+# daemons cannot run.
+add_test(NAME slurm_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
+  $<TARGET_FILE_DIR:tool_radiopt_batch> ${PROJECT_SOURCE_DIR}/testdata)
+set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

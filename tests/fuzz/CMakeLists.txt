@@ -5,6 +5,7 @@
 #   fuzz_points  ParsePoints                             seeds: testdata/fuzz/points/
 #   fuzz_photometry  ParseIes and ParseEulumdat          seeds: testdata/fuzz/photometry/
 #   fuzz_grids   ParseGrids + LayOutGrids (fixed scene)  seeds: testdata/fuzz/grids/
+#   fuzz_manifest ExpandManifest (batch.json)            seeds: testdata/fuzz/manifest/
 #
 # Configured only with -DRADIOPT_FUZZ=ON (clang), which also turns on
 # ASan + UBSan for the whole tree: the fuzzers link the same instrumented
@@ -25,7 +26,8 @@ set(_radiopt_fuzzed_sources
   "radiopt/photometry/photometry_text.cc"
   "radiopt/photometry/photometric_table.cc"
   "radiopt/solve/grids_file.cc"
-  "radiopt/solve/grids.cc")
+  "radiopt/solve/grids.cc"
+  "radiopt/batch/manifest.cc")
 foreach(src IN LISTS _radiopt_fuzzed_sources)
   get_filename_component(dir "${PROJECT_SOURCE_DIR}/${src}" DIRECTORY)
   set_source_files_properties("${PROJECT_SOURCE_DIR}/${src}" DIRECTORY "${dir}"
@@ -33,8 +35,9 @@ foreach(src IN LISTS _radiopt_fuzzed_sources)
 endforeach()
 
 set(_radiopt_fuzz_corpus "${PROJECT_SOURCE_DIR}/testdata/fuzz")
-foreach(reader gltf goals points photometry grids)
+foreach(reader gltf goals points photometry grids manifest)
   add_executable(fuzz_${reader} ${reader}_fuzzer.cc)
+  target_compile_definitions(fuzz_${reader} PRIVATE RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
   target_link_libraries(fuzz_${reader} PRIVATE radiopt::radiopt)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer -Wall -Wextra)
   target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
