@@ -61,6 +61,15 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
                 Vec(l.position_m).c_str());
     if (l.type == radiopt::LightType::kSpot)
       std::printf(", direction %s, exponent %.3f", Vec(l.direction).c_str(), l.exponent);
+    if (l.type == radiopt::LightType::kPhotometric && l.photometry) {
+      const radiopt::PhotometricTable& t = *l.photometry;
+      std::printf(", nadir %s, C0 %s, file %s (%s, %s; symmetry %s): integrated flux %.2f lm, "
+                  "power %.2f W, multiplier %.4g",
+                  Vec(l.direction).c_str(), Vec(l.photometry_c0).c_str(),
+                  l.photometry_file.c_str(), t.format.c_str(), t.luminaire.c_str(),
+                  radiopt::ToString(t.symmetry), t.flux_lm, t.input_power_w,
+                  l.rated_flux_lm / t.flux_lm);
+    }
     std::printf(", flux %.3f lm, on-axis %.3f cd", l.flux_lm, l.OnAxisIntensityCd());
     if (l.luminous_efficacy_lm_per_w) {
       std::printf(", efficacy %.1f lm/W (%.2f W)", *l.luminous_efficacy_lm_per_w,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "radiopt/base/parallel.h"
@@ -133,7 +134,7 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
           const double r = std::sqrt(r2);
           const double cos_receiver = e.unit_normal.dot(d) / r;
           if (cos_receiver <= 0.0) continue;
-          const double intensity_per_lm = light.IntensityCd(-light.direction.dot(d) / r) / flux;
+          const double intensity_per_lm = light.IntensityTowardCd(-d / r) / flux;
           unshadowed[q] = intensity_per_lm * cos_receiver / r2;
           if (unshadowed[q] > 0.0) {
             Segment s;
@@ -184,18 +185,29 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
           AxisAngleRange(light.position_m, light.direction, e.triangle, &cos_min_angle, &cos_max_angle);
           variation_lm = (light.IntensityCd(cos_min_angle) - light.IntensityCd(cos_max_angle)) *
                          solid_angle_bound;
+        } else if (light.type == LightType::kPhotometric) {
+          // A measured distribution has no monotone law to bound: its spread
+          // over the corners and centroid stands in for it.
+          double lowest = std::numeric_limits<double>::infinity(), highest = 0.0;
+          for (int v = 0; v < 4; ++v) {
+            const Vec3 p = v < 3 ? e.triangle.vertex(v) : e.triangle.Centroid();
+            const double i = light.IntensityTowardCd((p - light.position_m).normalized());
+            lowest = std::min(lowest, i);
+            highest = std::max(highest, i);
+          }
+          variation_lm = (highest - lowest) * solid_angle_bound;
         }
         const double rc = dc.norm();
         const double cos_rc = std::max(0.0, e.unit_normal.dot(dc) / rc);
         const double centroid_value =
-            light.IntensityCd(-light.direction.dot(dc) / rc) / flux * cos_rc / (rc * rc);
+            light.IntensityTowardCd(-dc / rc) / flux * cos_rc / (rc * rc);
         variation_lm = std::max(variation_lm,
                                 std::abs(centroid_value - unshadowed_value) * e.area_m2 * flux);
         // A spot's quadrature against the exact solid angle at the
         // centroid's intensity: catches the 1/r² and cos falloff the rule
         // misses on large, near elements.
-        if (light.type == LightType::kSpot) {
-          const double centroid_intensity = light.IntensityCd(-light.direction.dot(dc) / rc);
+        if (light.type != LightType::kPoint) {
+          const double centroid_intensity = light.IntensityTowardCd(-dc / rc);
           variation_lm = std::max(variation_lm, std::abs(unshadowed_value * e.area_m2 * flux -
                                                          centroid_intensity * solid_angle));
         }

@@ -261,6 +261,26 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     pattern[l] = Eigen::VectorXd::Zero(n);
     if (want_direction) d_pattern_direction[l] = Eigen::MatrixXd::Zero(n, 3);
     if (want_exponent) d_pattern_exponent[l] = Eigen::VectorXd::Zero(n);
+    if (light.type == LightType::kPhotometric) {
+      // The measured table per lumen, aimed along the axis at x; the aim's
+      // gradient through the luminaire frame (scene.h).
+      Light per_lumen = light;
+      per_lumen.flux_lm = 1.0;
+      per_lumen.direction = axis;
+      const Vec3 raw_axis = axis * axis_length;
+      for (const LightSample& sample : impl.light_samples[l]) {
+        if (!want_direction) {
+          pattern[l][sample.leaf] += sample.geometry * per_lumen.IntensityTowardCd(sample.direction);
+          continue;
+        }
+        Vec3 d_axis;
+        pattern[l][sample.leaf] +=
+            sample.geometry *
+            PhotometricIntensityAndAxisGradient(per_lumen, raw_axis, sample.direction, &d_axis);
+        d_pattern_direction[l].row(sample.leaf) += sample.geometry * d_axis.transpose();
+      }
+      continue;
+    }
     for (const LightSample& sample : impl.light_samples[l]) {
       if (light.type == LightType::kPoint) {
         pattern[l][sample.leaf] += sample.geometry / (4.0 * kPi);

@@ -309,12 +309,16 @@ class GoalsParser {
         }
         if (!frees) Error(path, "frees nothing: give 'emission' and/or 'reflectance'");
       } else {
-        CheckKeys(entry, path, {"light", "flux", "direction", "exponent"});
+        CheckKeys(entry, path, {"light", "flux", "dimming", "direction", "exponent"});
         const int l = ResolveLight(entry["light"], Key(path, "light"));
         bool frees = false;
         if (entry.contains("flux")) {
           frees = true;
           AddBounded(entry["flux"], Key(path, "flux"), VariableKind::kFlux, l);
+        }
+        if (entry.contains("dimming")) {
+          frees = true;
+          AddDimming(entry["dimming"], Key(path, "dimming"), l);
         }
         if (entry.contains("direction")) {
           frees = true;
@@ -335,7 +339,8 @@ class GoalsParser {
           if (l < 0 || CheckSpot(l, epath, "exponent"))
             AddBounded(entry["exponent"], epath, VariableKind::kExponent, l);
         }
-        if (!frees) Error(path, "frees nothing: give 'flux', 'direction' and/or 'exponent'");
+        if (!frees)
+          Error(path, "frees nothing: give 'flux' (or 'dimming'), 'direction' and/or 'exponent'");
       }
     }
   }
@@ -343,14 +348,51 @@ class GoalsParser {
   bool CheckSpot(int light, const std::string& path, const char* parameter) {
     if (light < 0) return false;  // Already reported.
     const Light& l = scene_.lights[light];
-    if (l.type == LightType::kSpot) return true;
+    const bool aim = std::string(parameter) == "direction";
+    if (l.type == LightType::kSpot || (aim && l.type == LightType::kPhotometric)) return true;
     Error(path, "light '" + l.name + "' is a " + ToStringLocal(l.type) + " light; " + parameter +
-                    " applies only to spot lights");
+                    (aim ? " applies only to spot lights and photometric luminaires"
+                         : " applies only to spot lights"));
     return false;
   }
 
-  static std::string ToStringLocal(LightType type) {
-    return type == LightType::kSpot ? "spot" : "point";
+  static std::string ToStringLocal(LightType type) { return ToString(type); }
+
+  // {"min", "max"}: fractions (default 0 and 1) of a photometric luminaire's
+  // rated flux; becomes its flux variable within [min, max] × rated flux.
+  void AddDimming(const json& j, const std::string& path, int light) {
+    if (!ExpectObject(j, path)) return;
+    CheckKeys(j, path, {"min", "max"});
+    double bounds[2] = {0.0, 1.0};
+    const char* const keys[2] = {"min", "max"};
+    bool ok = true;
+    for (int k = 0; k < 2; ++k) {
+      if (!j.contains(keys[k])) continue;
+      const std::optional<double> v = Number(j[keys[k]], Key(path, keys[k]));
+      if (v && !(*v >= 0.0 && *v <= 1.0))
+        Error(Key(path, keys[k]), Num(*v) + " is outside [0, 1] (a fraction of the rated flux)");
+      ok &= v && *v >= 0.0 && *v <= 1.0;
+      if (v) bounds[k] = *v;
+    }
+    if (!ok) return;
+    if (!(bounds[0] < bounds[1])) {
+      Error(Key(path, "min"), Num(bounds[0]) + " must be less than max " + Num(bounds[1]));
+      return;
+    }
+    if (light < 0) return;
+    const Light& l = scene_.lights[light];
+    if (l.type != LightType::kPhotometric) {
+      Error(path, "light '" + l.name + "' is a " + ToStringLocal(l.type) +
+                      " light; dimming applies only to photometric luminaires "
+                      "(extras.radiopt.photometry); free its 'flux' instead");
+      return;
+    }
+    VariableSpec spec;
+    spec.kind = VariableKind::kFlux;
+    spec.target = light;
+    spec.lower = bounds[0] * l.rated_flux_lm;
+    spec.upper = bounds[1] * l.rated_flux_lm;
+    Add(spec, path);
   }
 
   // A {"min", "max"} object for a scalar parameter of target `target`

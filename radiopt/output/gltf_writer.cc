@@ -477,6 +477,16 @@ class Updater {
       }
       tinygltf::Light& gl = model_.lights[index];
       gl.intensity = l.OnAxisIntensityCd();
+      if (l.type == LightType::kPhotometric && l.photometry) {
+        // The file's candela multiplier (dimming); the photometry extras stay.
+        gl.intensity = l.flux_lm / l.photometry->flux_lm;
+        const Mat4 world = parent_world[l.gltf_node] * LocalMatrix(node);
+        const Vec3 current = (world.block<3, 3>(0, 0) * Vec3(0, 0, -1)).normalized();
+        if ((current - l.direction.normalized()).norm() > 1e-14)
+          RADIOPT_RETURN_IF_ERROR(
+              AimNode(&node, parent_world[l.gltf_node], l.direction.normalized(), where));
+        continue;
+      }
       if (l.type != LightType::kSpot) continue;
       const double file_exponent = FileExponent(node, gl);
       if (!(std::abs(file_exponent - l.exponent) <= 1e-12 * std::max(1.0, l.exponent)))

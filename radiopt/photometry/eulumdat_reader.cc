@@ -91,7 +91,12 @@ StatusOr<PhotometricTable> ParseEulumdat(const std::string& text, const std::str
       !in.Count(kMcLine, "Mc (the number of C planes)", 1, 3600, &mc) ||
       !in.Count(kNgLine, "Ng (the number of intensities per C plane)", 2, 1801, &ng))
     return errors.ToStatus();
-  table.luminaire = in.Text(kLuminaireLine);
+  // "Maker Name (number)": line 1, 9 and 10.
+  table.luminaire = in.Text(1);
+  const std::string name = in.Text(kLuminaireLine), number = in.Text(kLuminaireLine + 1);
+  if (!name.empty()) table.luminaire += (table.luminaire.empty() ? "" : " ") + name;
+  if (!number.empty() && name.find(number) == std::string::npos)
+    table.luminaire += " (" + number + ")";
   double luminous_length = 0, luminous_width = 0, lor_percent = 0, conversion = 0;
   if (!in.Number(kLuminousLengthLine, "the luminous area length or diameter (mm)",
                  &luminous_length) ||

@@ -240,7 +240,9 @@ void PhotometricTable::Scale(double factor) {
 void LocalDirectionToCGammaDeg(const Vec3& local, double* c_deg, double* gamma_deg) {
   const double horizontal = std::hypot(local.x(), local.y());
   *gamma_deg = std::atan2(horizontal, -local.z()) / kDegToRad;
-  double c = horizontal > 0.0 ? std::atan2(local.y(), local.x()) / kDegToRad : 0.0;
+  // At the poles C is undefined; round-off must not pick a plane at random.
+  const bool c_defined = horizontal > 1e-12 * std::abs(local.z());
+  double c = c_defined ? std::atan2(local.y(), local.x()) / kDegToRad : 0.0;
   if (c < 0.0) c += 360.0;
   if (c >= 360.0) c -= 360.0;
   *c_deg = c;

@@ -88,6 +88,7 @@ TEST(EulumdatReader, RealFileDetails) {
       ReadPhotometryFile(kDir + "LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt");
   ASSERT_TRUE(panel.ok()) << panel.status();
   EXPECT_EQ(panel->lamp_flux_lm, 4400.0);
+  EXPECT_EQ(panel->luminaire, "LEDVANCE GmbH BIOLUX HCL PL 600 S 40W TW ZB (4058075724549)");
   EXPECT_EQ(panel->light_output_ratio, 1.0);
   EXPECT_NEAR(panel->luminous_length_m, 0.553, 1e-12);
   // Isym 4 unfolds C0-C90 into the whole circle: C = 120 is C = 60.
@@ -265,6 +266,7 @@ TEST(EulumdatReader, Isym1AxialWithDecimalCommas) {
       ParseEulumdat(TinyLdt(1, 1, 0, kOneSet, 1, Values({100, 50.5, 0})), "a.ldt");
   ASSERT_TRUE(t.ok()) << t.status();
   EXPECT_EQ(t->symmetry, PhotometricSymmetry::kAxial);
+  EXPECT_EQ(t->luminaire, "Maker Tiny LDT (123)");
   // cd/klm × 2000 lm / 1000.
   EXPECT_DOUBLE_EQ(t->IntensityCd(0.0, 45.0), 101.0);
   EXPECT_DOUBLE_EQ(t->input_power_w, 20.5);
@@ -324,6 +326,9 @@ TEST(PhotometricTable, DirectionsAndAngles) {
   LocalDirectionToCGammaDeg(Vec3(1, -1, -std::sqrt(2.0)), &c, &g);
   EXPECT_NEAR(c, 315.0, 1e-12);
   EXPECT_NEAR(g, 45.0, 1e-12);
+  // At the nadir round-off in x and y must not choose a C plane.
+  LocalDirectionToCGammaDeg(Vec3(1e-17, 3e-17, -1), &c, &g);
+  EXPECT_EQ(c, 0.0);
   const Vec3 d = LocalDirection(315.0, 45.0);
   EXPECT_NEAR((d - Vec3(0.5, -0.5, -std::sqrt(0.5))).norm(), 0.0, 1e-12);
 }

@@ -1,1 +1,1 @@
-radiopt_add_stage(scene DEPS radiopt_base PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+radiopt_add_stage(scene DEPS radiopt_base radiopt_photometry PRIVATE_DEPS TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

@@ -36,6 +36,18 @@ bool WriteNothing(std::string* err, const std::string&, const std::vector<unsign
 
 }  // namespace
 
+StatusOr<std::string> GltfFileSystem::ResolveBesideGltf(const std::string& uri) const {
+  const std::filesystem::path relative(uri);
+  const std::string normal = relative.lexically_normal().generic_string();
+  if (uri.empty() || relative.is_absolute() || normal == ".." || normal.rfind("../", 0) == 0)
+    return InvalidArgumentError("'" + uri + "' must be a relative path inside the glTF's folder");
+  const std::string path = base_dir_.empty() ? normal : base_dir_ + "/" + normal;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return NotFoundError("'" + uri + "' not found (looked for " + path + ")");
+  return path;
+}
+
 tinygltf::FsCallbacks GltfFileSystem::callbacks() {
   return {&FileExistsBesideGltf, &ExpandNothing, &ReadFileBytes, &WriteNothing, this};
 }

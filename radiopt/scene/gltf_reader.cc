@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -18,6 +19,7 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/internal/gltf_file_system.h"
 
 namespace radiopt {
@@ -30,6 +32,7 @@ constexpr char kExtEmissiveStrength[] = "KHR_materials_emissive_strength";
 constexpr char kExtrasRadiopt[] = "radiopt";
 constexpr char kKeyExponent[] = "exponent";
 constexpr char kKeyEfficacy[] = "luminous_efficacy_lm_per_w";
+constexpr char kKeyPhotometry[] = "photometry";
 
 // Extensions a file may *require* that radiopt reads correctly (texture
 // transforms are harmless because textures are ignored).
@@ -556,6 +559,7 @@ std::optional<Mat4> LocalTransform(const tinygltf::Node& node, std::string* erro
 struct RadioptExtras {
   std::optional<double> exponent;
   std::optional<double> efficacy_lm_per_w;
+  std::optional<std::string> photometry;  // An .ies / .ldt file beside the glTF.
 };
 
 RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node_label,
@@ -589,9 +593,16 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
                                       kKeyEfficacy + " and " + qualified + ")");
       }
       out.efficacy_lm_per_w = read_number(r.Get(key), qualified);
+    } else if (key == kKeyPhotometry) {
+      if (!r.Get(key).IsString()) {
+        problems->Add(node_label, qualified + " must be a file name (a string)");
+      } else {
+        out.photometry = r.Get(key).Get<std::string>();
+      }
     } else {
       problems->Add(node_label, "unknown key '" + key + "' in extras.radiopt (known keys: " +
-                                    kKeyExponent + ", " + kKeyEfficacy + ")");
+                                    kKeyExponent + ", " + kKeyEfficacy + ", " + kKeyPhotometry +
+                                    ")");
     }
   }
   return out;
@@ -601,8 +612,10 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
 
 class Reader {
  public:
-  Reader(const tinygltf::Model& model, const GltfReadOptions& options, Problems* problems)
-      : model_(model), options_(options), problems_(problems) {}
+  // `gltf_dir`: the glTF's folder, where photometry files are looked for.
+  Reader(const tinygltf::Model& model, const GltfReadOptions& options, Problems* problems,
+         const std::string& gltf_dir = "")
+      : model_(model), options_(options), problems_(problems), file_system_(gltf_dir) {}
 
   Scene Read() {
     CheckAsset();
@@ -824,6 +837,8 @@ class Reader {
       problems_->Add(node_label, "extras.radiopt.exponent applies only to spot-light nodes");
     if (extras.efficacy_lm_per_w && light_ext == node.extensions.end())
       problems_->Add(node_label, "a luminous efficacy applies only to light nodes");
+    if (extras.photometry && light_ext == node.extensions.end())
+      problems_->Add(node_label, "extras.radiopt.photometry applies only to light nodes");
     if (node.skin >= 0) problems_->Add(node_label, "skinned meshes are not supported");
 
     if (node.mesh >= 0 || node.mesh < -1) AddSurface(index, world, transform_ok);
@@ -950,7 +965,67 @@ class Reader {
       }
     }
     if (extras.efficacy_lm_per_w) l.luminous_efficacy_lm_per_w = *extras.efficacy_lm_per_w;
+    if (extras.photometry && ok) ok = MakePhotometric(*extras.photometry, world, extras, &l);
     if (ok) scene_.lights.push_back(std::move(l));
+  }
+
+  // Turns light `l` into a photometric luminaire whose table comes from
+  // `file` (README "Luminaire photometry"): nadir along the node's −Z, C0
+  // along its +X, glTF `intensity` a multiplier of the file's candela.
+  bool MakePhotometric(const std::string& file, const Mat4& world, const RadioptExtras& extras,
+                       Light* l) {
+    const tinygltf::Light& gl = model_.lights[l->gltf_light];
+    const std::string where = std::string("extras.radiopt.") + kKeyPhotometry;
+    if (extras.exponent) {
+      problems_->Add(l->source, "extras.radiopt.exponent and " + where +
+                                    " exclude each other (the file gives the distribution)");
+      return false;
+    }
+    const Mat3 linear = world.block<3, 3>(0, 0);
+    const Vec3 nadir = linear * Vec3(0, 0, -1), c0 = linear * Vec3(1, 0, 0);
+    if (!(nadir.norm() > 1e-12) || !(c0.norm() > 1e-12)) {
+      problems_->Add(l->source, "the node's transform collapses its -Z or +X axis (zero scale)");
+      return false;
+    }
+    auto cached = photometry_.find(file);
+    if (cached == photometry_.end()) {
+      StatusOr<std::string> path = file_system_.ResolveBesideGltf(file);
+      StatusOr<PhotometricTable> table =
+          path.ok() ? ReadPhotometryFile(*path) : StatusOr<PhotometricTable>(path.status());
+      if (!table.ok()) {
+        problems_->Add(l->source, where + ": " + table.status().message());
+        return false;
+      }
+      if (!(table->flux_lm > 0.0)) {
+        problems_->Add(l->source, where + " '" + file + "' has no light (integrated flux 0 lm)");
+        return false;
+      }
+      cached =
+          photometry_.emplace(file, std::make_shared<const PhotometricTable>(*std::move(table)))
+              .first;
+    }
+    const PhotometricTable& table = *cached->second;
+    const double multiplier = gl.intensity;  // tinygltf: 1 when absent.
+    l->type = LightType::kPhotometric;
+    l->photometry = cached->second;
+    l->photometry_file = file;
+    l->direction = nadir.normalized();
+    Vec3 c90;
+    PhotometricFrame(l->direction, c0.normalized(), &l->photometry_c0, &c90);
+    l->exponent = 0.0;
+    l->flux_lm = multiplier * table.flux_lm;
+    l->rated_flux_lm = l->flux_lm;
+    l->rated_power_w = multiplier * table.input_power_w;
+    if (table.input_power_w > 0.0) {
+      if (extras.efficacy_lm_per_w) {
+        problems_->Add(l->source, std::string("extras.radiopt.") + kKeyEfficacy + " and " + where +
+                                      " '" + file + "' (which gives the input power) exclude "
+                                      "each other");
+        return false;
+      }
+      l->luminous_efficacy_lm_per_w = table.flux_lm / table.input_power_w;
+    }
+    return true;
   }
 
   void AddCamera(int node_index, const Mat4& world) {
@@ -998,6 +1073,9 @@ class Reader {
   const tinygltf::Model& model_;
   const GltfReadOptions& options_;
   Problems* problems_;
+  // Photometry files are read once each, beside the glTF.
+  GltfFileSystem file_system_;
+  std::map<std::string, std::shared_ptr<const PhotometricTable>> photometry_;
   Scene scene_;
   int default_material_ = -1;
   std::vector<std::optional<MeshGeometry>> meshes_;
@@ -1019,7 +1097,8 @@ StatusOr<Scene> ReadGltfScene(const std::string& path, const GltfReadOptions& op
   tinygltf::Model model;
   if (!LoadModel(path, bytes, &model, &problems)) return problems.ToStatus();
 
-  Scene scene = Reader(model, options, &problems).Read();
+  Scene scene =
+      Reader(model, options, &problems, std::filesystem::path(path).parent_path().string()).Read();
   // ValidateScene's checks (names unique, reflectance in [0, 1], finite
   // vertices, positive areas, ...) join the reader's own into one error.
   problems.AddLinesOf(ValidateScene(scene, path));

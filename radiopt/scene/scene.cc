@@ -1,5 +1,6 @@
 #include "radiopt/scene/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -18,17 +19,102 @@ const char* ToString(LightType type) {
   switch (type) {
     case LightType::kPoint: return "point";
     case LightType::kSpot: return "spot";
+    case LightType::kPhotometric: return "photometric";
   }
   return "unknown";
 }
 
 double Light::IntensityCd(double cos_theta) const {
   if (type == LightType::kPoint) return flux_lm / (4.0 * kPi);
+  if (type == LightType::kPhotometric) {
+    // The C0 half-plane at angle θ from the nadir (see the header).
+    if (!photometry || !(photometry->flux_lm > 0.0)) return 0.0;
+    const double gamma_deg = std::acos(std::clamp(cos_theta, -1.0, 1.0)) * 180.0 / kPi;
+    return flux_lm / photometry->flux_lm * photometry->IntensityCd(0.0, gamma_deg);
+  }
   if (cos_theta <= 0.0) return 0.0;
   return flux_lm * (exponent + 1.0) / (2.0 * kPi) * std::pow(cos_theta, exponent);
 }
 
-double Light::OnAxisIntensityCd() const { return IntensityCd(1.0); }
+double Light::IntensityTowardCd(const Vec3& toward) const {
+  if (type != LightType::kPhotometric) return IntensityCd(direction.dot(toward));
+  if (!photometry || !(photometry->flux_lm > 0.0)) return 0.0;
+  Vec3 c0, c90;
+  PhotometricFrame(direction, photometry_c0, &c0, &c90);
+  const Vec3 local(toward.dot(c0), toward.dot(c90), -toward.dot(direction));
+  return flux_lm / photometry->flux_lm * photometry->IntensityCd(local);
+}
+
+double Light::OnAxisIntensityCd() const {
+  if (type == LightType::kPhotometric) return IntensityTowardCd(direction);
+  return IntensityCd(1.0);
+}
+
+void PhotometricFrame(const Vec3& nadir, const Vec3& c0_reference, Vec3* c0, Vec3* c90) {
+  Vec3 projected = c0_reference - c0_reference.dot(nadir) * nadir;
+  if (!(projected.norm() > 1e-9)) {
+    const Vec3 fallback = std::abs(nadir.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 0, 1);
+    projected = fallback - fallback.dot(nadir) * nadir;
+  }
+  *c0 = projected.normalized();
+  *c90 = c0->cross(nadir);
+}
+
+double PhotometricIntensityAndAxisGradient(const Light& light, const Vec3& raw_axis,
+                                           const Vec3& toward, Vec3* d_intensity_d_axis) {
+  *d_intensity_d_axis = Vec3::Zero();
+  if (!light.photometry || !(light.photometry->flux_lm > 0.0)) return 0.0;
+  const double axis_length = raw_axis.norm();
+  const Vec3 n = raw_axis / axis_length;
+  // Frame: u = r − (r·n) n, x = u/|u|, y = x × n (PhotometricFrame).
+  Vec3 r = light.photometry_c0;
+  Vec3 u = r - r.dot(n) * n;
+  if (!(u.norm() > 1e-9)) {
+    r = std::abs(n.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 0, 1);
+    u = r - r.dot(n) * n;
+  }
+  const double u_norm = u.norm();
+  const Vec3 x = u / u_norm;
+  const Vec3 y = x.cross(n);
+  const double a = toward.dot(x), b = toward.dot(y), g = -toward.dot(n);
+  double c_deg = 0.0, gamma_deg = 0.0;
+  LocalDirectionToCGammaDeg(Vec3(a, b, g), &c_deg, &gamma_deg);
+  double d_dc = 0.0, d_dgamma = 0.0;
+  const double scale = light.flux_lm / light.photometry->flux_lm;
+  const double intensity =
+      scale * light.photometry->IntensityCd(c_deg, gamma_deg, &d_dc, &d_dgamma);
+  // Chain rule, angles in radians, local coordinates (a, b, z) with
+  // z = −w·n: C = atan2(b, a), γ = atan2(h, −z), h = √(a² + b²).
+  constexpr double kDegPerRad = 180.0 / kPi;
+  const double h2 = a * a + b * b, h = std::sqrt(h2);
+  Eigen::RowVector3d d_local = Eigen::RowVector3d::Zero();  // dI/d(a, b, z).
+  if (h > 1e-12) {
+    const double dI_dC = d_dc * kDegPerRad, dI_dG = d_dgamma * kDegPerRad;
+    const double rho2 = h2 + g * g;
+    d_local[0] = dI_dC * (-b / h2) + dI_dG * (-g / rho2) * (a / h);
+    d_local[1] = dI_dC * (a / h2) + dI_dG * (-g / rho2) * (b / h);
+    d_local[2] = dI_dG * (h / rho2);
+  }
+  // d(a, b, z)/dn: da = wᵀ dx, db = wᵀ dy, dz = −wᵀ.
+  const Mat3 I = Mat3::Identity();
+  const Mat3 du_dn = -(r.dot(n)) * I - n * r.transpose();
+  const Mat3 dx_dn = (I - x * x.transpose()) / u_norm * du_dn;
+  auto cross_matrix = [](const Vec3& v) {
+    Mat3 m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  };
+  // y = x × n: dy = dx × n + x × dn = −[n]× dx + [x]× dn.
+  const Mat3 dy_dn = -cross_matrix(n) * dx_dn + cross_matrix(x);
+  Eigen::Matrix3d d_abg_dn;
+  d_abg_dn.row(0) = toward.transpose() * dx_dn;
+  d_abg_dn.row(1) = toward.transpose() * dy_dn;
+  d_abg_dn.row(2) = -toward.transpose();
+  const Mat3 dn_dv = (I - n * n.transpose()) / axis_length;
+  const Eigen::RowVector3d gradient = scale * d_local * d_abg_dn * dn_dv;
+  *d_intensity_d_axis = gradient.transpose();
+  return intensity;
+}
 
 int Scene::FindSurface(const std::string& name) const {
   for (size_t i = 0; i < surfaces.size(); ++i)
@@ -150,6 +236,14 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
       errors.Add(where, "colour must be finite and non-negative");
     if (l.luminous_efficacy_lm_per_w && !(*l.luminous_efficacy_lm_per_w > 0.0))
       errors.Add(where, "luminous efficacy must be > 0 lm/W");
+    if (l.type == LightType::kPhotometric) {
+      if (!l.photometry)
+        errors.Add(where, "a photometric light needs its table (photometry)");
+      if (!IsFinite(l.direction) || std::abs(l.direction.norm() - 1.0) > kUnitTolerance)
+        errors.Add(where, "photometric light direction must be a finite unit vector");
+      if (!IsFinite(l.photometry_c0) || !(l.photometry_c0.norm() > 0.0))
+        errors.Add(where, "photometric light C0 axis must be finite and non-zero");
+    }
     if (l.type == LightType::kSpot) {
       if (!IsFinite(l.direction) || std::abs(l.direction.norm() - 1.0) > kUnitTolerance)
         errors.Add(where, "spot direction must be a finite unit vector");
@@ -239,6 +333,28 @@ int SceneBuilder::AddSpotLight(const std::string& name, const Vec3& position_m,
   l.direction = direction.normalized();
   l.exponent = exponent;
   l.flux_lm = flux_lm;
+  scene_.lights.push_back(l);
+  return static_cast<int>(scene_.lights.size()) - 1;
+}
+
+int SceneBuilder::AddPhotometricLight(const std::string& name, const Vec3& position_m,
+                                      const Vec3& nadir, const Vec3& c0,
+                                      std::shared_ptr<const PhotometricTable> table,
+                                      double multiplier) {
+  Light l;
+  l.name = name;
+  l.type = LightType::kPhotometric;
+  l.position_m = position_m;
+  l.direction = nadir.normalized();
+  Vec3 c90;
+  PhotometricFrame(l.direction, c0.normalized(), &l.photometry_c0, &c90);
+  l.exponent = 0.0;
+  l.flux_lm = l.rated_flux_lm = multiplier * table->flux_lm;
+  l.rated_power_w = multiplier * table->input_power_w;
+  if (table->input_power_w > 0.0)
+    l.luminous_efficacy_lm_per_w = table->flux_lm / table->input_power_w;
+  l.photometry_file = table->source;
+  l.photometry = std::move(table);
   scene_.lights.push_back(l);
   return static_cast<int>(scene_.lights.size()) - 1;
 }

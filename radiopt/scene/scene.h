@@ -12,6 +12,11 @@
 // total flux does not depend on the exponent n):
 //   I(θ) = Φ (n + 1) / (2π) cos^n θ   for θ < 90°, else 0     [cd]
 // Point light: I = Φ / (4π).
+// Photometric light (an IES LM-63 or EULUMDAT file, photometry/): the file's
+// table T(C, γ) scaled to the light's flux,
+//   I(w) = Φ / Φ_T × T(C(w), γ(w))   [cd],  Φ_T = the table's integrated flux,
+// with γ measured from `direction` (the luminaire's nadir, the node's −Z) and
+// C counter-clockwise seen from above from the C0 axis (the node's +X).
 //
 // Example (a renderer handing radiopt its own geometry):
 //   SceneBuilder b;
@@ -25,12 +30,14 @@
 #ifndef RADIOPT_SCENE_SCENE_H_
 #define RADIOPT_SCENE_SCENE_H_
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "radiopt/base/status.h"
 #include "radiopt/base/types.h"
+#include "radiopt/photometry/photometric_table.h"
 
 namespace radiopt {
 
@@ -75,7 +82,7 @@ struct Surface {
   double AreaM2() const;
 };
 
-enum class LightType { kPoint, kSpot };
+enum class LightType { kPoint, kSpot, kPhotometric };
 const char* ToString(LightType type);
 
 struct Light {
@@ -96,12 +103,45 @@ struct Light {
   int gltf_node = -1;   // glTF node and KHR_lights_punctual light index,
   int gltf_light = -1;  // -1 if not from a file.
 
+  // Photometric lights only: the measured distribution (shared, immutable),
+  // the file as the glTF names it, the world direction the C = 0 half-plane
+  // points to when the luminaire is aimed along its file `direction` (the
+  // node's +X; for another aim the frame follows, see PhotometricFrame), and
+  // the rated flux Φ_rated = glTF `intensity` multiplier × Φ_T (lm) and rated
+  // input power (W; 0 when the file gives none). Dimming scales flux_lm
+  // within [0, rated_flux_lm]; power follows linearly (efficacy is fixed).
+  std::shared_ptr<const PhotometricTable> photometry;
+  std::string photometry_file;
+  Vec3 photometry_c0 = Vec3(1, 0, 0);
+  double rated_flux_lm = 0.0;
+  double rated_power_w = 0.0;
+
   // Luminous intensity in candela in a direction at angle θ from the axis,
-  // given cos θ (spot), or in any direction (point).
+  // given cos θ (spot), or in any direction (point); for photometric lights
+  // the C0 half-plane's intensity at θ from the nadir (their intensity
+  // depends on the whole direction: use IntensityTowardCd).
   double IntensityCd(double cos_theta) const;
-  // Spot: Φ (n+1)/(2π); point: Φ/(4π).
+  // Intensity in cd towards the unit world direction `toward` (from the light
+  // outwards), for every light type.
+  double IntensityTowardCd(const Vec3& toward) const;
+  // Spot: Φ (n+1)/(2π); point: Φ/(4π); photometric: the nadir intensity.
   double OnAxisIntensityCd() const;
 };
+
+// The luminaire frame of a photometric light aimed along unit `nadir` with C0
+// reference `c0_reference`: *c0 = the reference made orthogonal to the nadir
+// (normalised), *c90 = c0 × nadir, so that a world direction w has luminaire
+// coordinates (w·c0, w·c90, −w·nadir) (photometric_table.h). If the reference
+// is parallel to the nadir, world +X (or +Z) stands in for it.
+void PhotometricFrame(const Vec3& nadir, const Vec3& c0_reference, Vec3* c0, Vec3* c90);
+
+// Intensity of photometric light `light` (cd) towards unit world direction
+// `toward` when aimed along raw = the (not necessarily unit) axis vector V,
+// and its gradient with respect to V (cd per unit of V; tangent to the sphere
+// |V| = const). Bilinear interpolation makes the gradient piecewise smooth:
+// one-sided at table angles.
+double PhotometricIntensityAndAxisGradient(const Light& light, const Vec3& raw_axis,
+                                           const Vec3& toward, Vec3* d_intensity_d_axis);
 
 // A pinhole camera.
 struct Camera {
@@ -161,6 +201,12 @@ class SceneBuilder {
   int AddPointLight(const std::string& name, const Vec3& position_m, double flux_lm);
   int AddSpotLight(const std::string& name, const Vec3& position_m, const Vec3& direction,
                    double exponent, double flux_lm);
+  // A photometric luminaire aimed along `nadir` with its C0 half-plane
+  // towards `c0` (made orthogonal to the nadir), flux and power = multiplier
+  // × the table's (photometric_table.h).
+  int AddPhotometricLight(const std::string& name, const Vec3& position_m, const Vec3& nadir,
+                          const Vec3& c0, std::shared_ptr<const PhotometricTable> table,
+                          double multiplier = 1.0);
   int AddCamera(const Camera& camera);
 
   // Direct access for anything the helpers above do not cover.

@@ -67,7 +67,7 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
         if (!(cos_receiver > 0.0)) continue;
         Light current = light;
         current.flux_lm = solution.parameters().light_flux_lm[l];
-        const double lux = current.IntensityCd(-light.direction.dot(d) / r) * cos_receiver / r2;
+        const double lux = current.IntensityTowardCd(-d / r) * cos_receiver / r2;
         if (!(lux > 0.0)) continue;
         segments[0] = Segment{x, light.position_m, -1, -1};
         caster.Occluded(segments, &occluded);

@@ -185,7 +185,7 @@ StatusOr<DenseReferenceSolution> SolveDenseReference(const Scene& scene,
             const double r = std::sqrt(r2);
             const double cos_receiver = e.unit_normal.dot(d) / r;
             if (!(cos_receiver > 0.0)) continue;
-            const double lux = light.IntensityCd(-light.direction.dot(d) / r) * cos_receiver / r2;
+            const double lux = light.IntensityTowardCd(-d / r) * cos_receiver / r2;
             if (!(lux > 0.0)) continue;
             Segment seg;
             seg.from = light.position_m;

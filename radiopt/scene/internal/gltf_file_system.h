@@ -18,6 +18,8 @@
 
 #include <string>
 
+#include "radiopt/base/status.h"
+
 namespace radiopt {
 
 class GltfFileSystem {
@@ -30,6 +32,11 @@ class GltfFileSystem {
   const std::string& base_dir() const { return base_dir_; }
   // Callbacks bound to this object.
   tinygltf::FsCallbacks callbacks();
+  // The path of a file a glTF names by relative `uri` (photometry files),
+  // by the same rule as tinygltf's external files: beside the glTF only, never
+  // expanded. InvalidArgument for an absolute path or one leaving the folder
+  // ("../x"), NotFound when it is not a regular file.
+  StatusOr<std::string> ResolveBesideGltf(const std::string& uri) const;
 
  private:
   std::string base_dir_;
