@@ -101,8 +101,8 @@ TEST(PhotometricGltf, IntensityIsAMultiplierAndFrameFollowsTheNode) {
   // The parent 'LightingTrack' turns 30° about Y; the node's own rotation
   // Ry(60°) Rx(−90°) then gives world Ry(90°) Rx(−90°): nadir −Y, node +X to
   // world −Z.
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(kPi / 3, Vec3::UnitY()) *
-                               Eigen::AngleAxisd(-kPi / 2, Vec3::UnitX());
+  const Eigen::Quaterniond q =
+      Eigen::AngleAxisd(kPi / 3, Vec3::UnitY()) * Eigen::AngleAxisd(-kPi / 2, Vec3::UnitX());
   node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
   StatusOr<Scene> scene = v.Read();
   ASSERT_TRUE(scene.ok()) << scene.status();

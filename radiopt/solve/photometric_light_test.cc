@@ -43,8 +43,7 @@ Scene FloorWith(std::shared_ptr<const PhotometricTable> table, const Vec3& nadir
   SceneBuilder b;
   const int black = b.AddMaterial("black", Rgb::Zero());
   b.AddQuad("Floor", black, Vec3(-20, 0, -20), Vec3(0, 0, 40), Vec3(40, 0, 0));
-  b.AddPhotometricLight("Luminaire", Vec3(0.3, 2.5, 0.2), nadir, c0, std::move(table),
-                        multiplier);
+  b.AddPhotometricLight("Luminaire", Vec3(0.3, 2.5, 0.2), nadir, c0, std::move(table), multiplier);
   StatusOr<Scene> scene = std::move(b).Build();
   EXPECT_TRUE(scene.ok()) << scene.status();
   return *scene;
@@ -124,10 +123,10 @@ INSTANTIATE_TEST_SUITE_P(
 // (local → world; local nadir −Z, C0 +X), not from the library's frame.
 TEST(PhotometricPoints, RotatedLuminaireFollowsItsFrame) {
   std::shared_ptr<const PhotometricTable> table = Table("RAB_3.ies");  // Asymmetric.
-  const Mat3 m = (Eigen::AngleAxisd(35 * kDeg, Vec3::UnitZ()) *
-                  Eigen::AngleAxisd(50 * kDeg, Vec3::UnitY()) *
-                  Eigen::AngleAxisd(-90 * kDeg, Vec3::UnitX()))
-                     .toRotationMatrix();
+  const Mat3 m =
+      (Eigen::AngleAxisd(35 * kDeg, Vec3::UnitZ()) * Eigen::AngleAxisd(50 * kDeg, Vec3::UnitY()) *
+       Eigen::AngleAxisd(-90 * kDeg, Vec3::UnitX()))
+          .toRotationMatrix();
   const Vec3 nadir = m * Vec3(0, 0, -1), c0 = m * Vec3(1, 0, 0);
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution =
@@ -175,8 +174,8 @@ TEST(PhotometricFloor, FloorFluxMatchesIntegratedTable) {
         const Vec3 d = p - Vec3(0.3, 2.5, 0.2);
         double c_deg = 0, gamma_deg = 0;
         LocalDirectionToCGammaDeg(Vec3(d.x(), -d.z(), d.y()), &c_deg, &gamma_deg);
-        reference_lm += table->IntensityCd(c_deg, gamma_deg) * (2.5 / d.norm()) /
-                        d.squaredNorm() * step * step;
+        reference_lm +=
+            table->IntensityCd(c_deg, gamma_deg) * (2.5 / d.norm()) / d.squaredNorm() * step * step;
       }
     }
     EXPECT_NEAR(solver_lm, reference_lm, 0.005 * reference_lm)
