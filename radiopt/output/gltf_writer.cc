@@ -204,6 +204,34 @@ Status AimNode(tinygltf::Node* node, const Mat4& parent_world, const Vec3& direc
   return OkStatus();
 }
 
+// Turns a photometric luminaire's node so that its world −Z is `nadir` and
+// its world +X is `c0` (unit, orthogonal): the whole frame the luminaire
+// was evaluated in, not only the axis. Falls back to AimNode (axis only, the
+// turn about it then follows the smallest rotation) where the node's
+// rotation cannot hold it: a matrix node, or a parent that shears or scales
+// unevenly.
+Status AimPhotometricNode(tinygltf::Node* node, const Mat4& parent_world, const Vec3& nadir,
+                          const Vec3& c0, const std::string& where) {
+  const Mat3 p = parent_world.block<3, 3>(0, 0);
+  const Vec3 norms = p.colwise().norm();
+  const double s = norms.mean();
+  const bool similarity = s > 0.0 && (norms.array() - s).abs().maxCoeff() <= 1e-9 * s &&
+                          ((p / s).transpose() * (p / s) - Mat3::Identity()).norm() < 1e-9 &&
+                          p.determinant() > 0.0;
+  const bool positive_scale =
+      node->scale.size() != 3 || (node->scale[0] > 0 && node->scale[1] > 0 && node->scale[2] > 0);
+  if (node->matrix.size() == 16 || !similarity || !positive_scale)
+    return AimNode(node, parent_world, nadir, where);
+  Mat3 world;
+  world.col(0) = c0;
+  world.col(1) = c0.cross(nadir);
+  world.col(2) = -nadir;
+  const Eigen::Quaterniond q(Mat3((p / s).transpose() * world));
+  const Eigen::Quaterniond unit = q.normalized();
+  node->rotation = {unit.x(), unit.y(), unit.z(), unit.w()};
+  return OkStatus();
+}
+
 // ------------------------------------------------------------- Materials.
 
 struct MaterialValues {
@@ -279,16 +307,20 @@ double FileExponent(const tinygltf::Node& node, const tinygltf::Light& light) {
   return std::log(0.5) / std::log(std::cos(half_angle_rad));
 }
 
-void SetExponentExtras(tinygltf::Node* node, double exponent) {
+void SetRadioptExtra(tinygltf::Node* node, const char* key, double value) {
   tinygltf::Value::Object extras;
   if (node->extras.IsObject()) extras = node->extras.Get<tinygltf::Value::Object>();
   tinygltf::Value::Object radiopt;
   const auto it = extras.find("radiopt");
   if (it != extras.end() && it->second.IsObject())
     radiopt = it->second.Get<tinygltf::Value::Object>();
-  radiopt["exponent"] = tinygltf::Value(exponent);
+  radiopt[key] = tinygltf::Value(value);
   extras["radiopt"] = tinygltf::Value(std::move(radiopt));
   node->extras = tinygltf::Value(std::move(extras));
+}
+
+void SetExponentExtras(tinygltf::Node* node, double exponent) {
+  SetRadioptExtra(node, "exponent", exponent);
 }
 
 // Cone angles where cos^n θ falls to 0.9 and 0.1 of the on-axis intensity,
@@ -478,13 +510,18 @@ class Updater {
       tinygltf::Light& gl = model_.lights[index];
       gl.intensity = l.OnAxisIntensityCd();
       if (l.type == LightType::kPhotometric && l.photometry) {
-        // The file's candela multiplier (dimming); the photometry extras stay.
-        gl.intensity = l.flux_lm / l.photometry->flux_lm;
+        // `intensity` stays the rated multiplier; the dimming (flux / rated
+        // flux) goes in extras.radiopt.dimming, the photometry extras stay.
+        gl.intensity = l.rated_flux_lm / l.photometry->flux_lm;
+        SetRadioptExtra(&node, "dimming", l.rated_flux_lm > 0.0 ? l.flux_lm / l.rated_flux_lm : 0.0);
         const Mat4 world = parent_world[l.gltf_node] * LocalMatrix(node);
         const Vec3 current = (world.block<3, 3>(0, 0) * Vec3(0, 0, -1)).normalized();
-        if ((current - l.direction.normalized()).norm() > 1e-14)
-          RADIOPT_RETURN_IF_ERROR(
-              AimNode(&node, parent_world[l.gltf_node], l.direction.normalized(), where));
+        if ((current - l.direction.normalized()).norm() > 1e-14) {
+          Vec3 c0, c90;
+          PhotometricFrame(l.direction.normalized(), l.photometry_c0, &c0, &c90);
+          RADIOPT_RETURN_IF_ERROR(AimPhotometricNode(&node, parent_world[l.gltf_node],
+                                                     l.direction.normalized(), c0, where));
+        }
         continue;
       }
       if (l.type != LightType::kSpot) continue;
@@ -516,6 +553,23 @@ std::string LowerExtension(const std::string& path) {
 
 }  // namespace
 
+// The IES / EULUMDAT files photometric lights name go beside the output, at
+// the relative path the glTF gives, so the written glTF reads as it is.
+Status CopyPhotometryFiles(const Scene& scene, const std::string& output_path) {
+  const std::filesystem::path out_dir = std::filesystem::path(output_path).parent_path();
+  for (const Light& l : scene.lights) {
+    if (l.type != LightType::kPhotometric || !l.photometry || l.photometry_file.empty()) continue;
+    const std::filesystem::path target = out_dir / l.photometry_file;
+    std::error_code ec;
+    if (std::filesystem::equivalent(l.photometry->source, target, ec)) continue;
+    RADIOPT_ASSIGN_OR_RETURN(const std::string bytes, ReadFileToString(l.photometry->source));
+    if (!target.parent_path().empty())
+      RADIOPT_RETURN_IF_ERROR(MakeDirectories(target.parent_path().string()));
+    RADIOPT_RETURN_IF_ERROR(WriteFileAtomically(target.string(), bytes));
+  }
+  return OkStatus();
+}
+
 Status WriteOptimizedGltf(const std::string& input_path, const Scene& optimized,
                           const std::string& output_path) {
   const std::string ext = LowerExtension(output_path);
@@ -544,6 +598,7 @@ Status WriteOptimizedGltf(const std::string& input_path, const Scene& optimized,
   const bool binary = ext == ".glb";
   if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/true, binary))
     return InternalError(output_path + ": tinygltf could not serialise the model");
+  RADIOPT_RETURN_IF_ERROR(CopyPhotometryFiles(optimized, output_path));
   return WriteFileAtomically(output_path, stream.str());
 }
 

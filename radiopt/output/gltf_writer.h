@@ -41,7 +41,11 @@
 // (external .bin files of the input are inlined), or a .glb when
 // `output_path` ends in ".glb". Images that tinygltf can read are embedded
 // as buffer views; textures are otherwise untouched (radiopt ignores them).
-// The file is written atomically (WriteFileAtomically).
+// The file is written atomically (WriteFileAtomically). Photometric lights
+// keep their rated multiplier as `intensity` and get their dimming (flux /
+// rated flux) as extras.radiopt.dimming, their aim and C0 axis as the node
+// rotation, and their IES / EULUMDAT file copied beside the output at the
+// relative path the glTF names (so the output reads as it is).
 //
 // Errors: NotFound when the input does not exist; InvalidArgument when it
 // cannot be loaded, when output_path equals the input, has another

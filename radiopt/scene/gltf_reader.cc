@@ -33,6 +33,7 @@ constexpr char kExtrasRadiopt[] = "radiopt";
 constexpr char kKeyExponent[] = "exponent";
 constexpr char kKeyEfficacy[] = "luminous_efficacy_lm_per_w";
 constexpr char kKeyPhotometry[] = "photometry";
+constexpr char kKeyDimming[] = "dimming";
 
 // Extensions a file may *require* that radiopt reads correctly (texture
 // transforms are harmless because textures are ignored).
@@ -560,6 +561,7 @@ struct RadioptExtras {
   std::optional<double> exponent;
   std::optional<double> efficacy_lm_per_w;
   std::optional<std::string> photometry;  // An .ies / .ldt file beside the glTF.
+  std::optional<double> dimming;          // Photometric lights: flux / rated flux.
 };
 
 RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node_label,
@@ -593,6 +595,8 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
                                       kKeyEfficacy + " and " + qualified + ")");
       }
       out.efficacy_lm_per_w = read_number(r.Get(key), qualified);
+    } else if (key == kKeyDimming) {
+      out.dimming = read_number(r.Get(key), qualified);
     } else if (key == kKeyPhotometry) {
       if (!r.Get(key).IsString()) {
         problems->Add(node_label, qualified + " must be a file name (a string)");
@@ -602,7 +606,7 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
     } else {
       problems->Add(node_label, "unknown key '" + key + "' in extras.radiopt (known keys: " +
                                     kKeyExponent + ", " + kKeyEfficacy + ", " + kKeyPhotometry +
-                                    ")");
+                                    ", " + kKeyDimming + ")");
     }
   }
   return out;
@@ -839,6 +843,9 @@ class Reader {
       problems_->Add(node_label, "a luminous efficacy applies only to light nodes");
     if (extras.photometry && light_ext == node.extensions.end())
       problems_->Add(node_label, "extras.radiopt.photometry applies only to light nodes");
+    if (extras.dimming && !extras.photometry)
+      problems_->Add(node_label, "extras.radiopt.dimming applies only to photometric light "
+                                 "nodes (with extras.radiopt.photometry)");
     if (node.skin >= 0) problems_->Add(node_label, "skinned meshes are not supported");
 
     if (node.mesh >= 0 || node.mesh < -1) AddSurface(index, world, transform_ok);
@@ -1013,8 +1020,13 @@ class Reader {
     Vec3 c90;
     PhotometricFrame(l->direction, c0.normalized(), &l->photometry_c0, &c90);
     l->exponent = 0.0;
-    l->flux_lm = multiplier * table.flux_lm;
-    l->rated_flux_lm = l->flux_lm;
+    l->rated_flux_lm = multiplier * table.flux_lm;
+    const double dimming = extras.dimming.value_or(1.0);
+    if (!(dimming >= 0.0 && dimming <= 1.0)) {
+      problems_->Add(l->source, "extras.radiopt.dimming " + Num(dimming) + " must be within [0, 1]");
+      return false;
+    }
+    l->flux_lm = dimming * l->rated_flux_lm;
     l->rated_power_w = multiplier * table.input_power_w;
     if (table.input_power_w > 0.0) {
       if (extras.efficacy_lm_per_w) {

@@ -138,6 +138,8 @@ TEST(PhotometricGltf, BadReferencesNameTheNodeAndTheFile) {
        StatusCode::kInvalidArgument},
       {"efficacy", kLdt, "luminous_efficacy_lm_per_w", "exclude each other",
        StatusCode::kInvalidArgument},
+      {"dimming", kLdt, "dimming", "extras.radiopt.dimming 12 must be within [0, 1]",
+       StatusCode::kInvalidArgument},
   };
   for (const Case& c : cases) {
     Variant v(c.name);
