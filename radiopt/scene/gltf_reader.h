@@ -45,9 +45,17 @@
 //   efficacy (lm/W, > 0) comes from the node's extras
 //   {"radiopt": {"luminous_efficacy_lm_per_w": x}} (or, equivalently, a
 //   top-level extras key "luminous_efficacy_lm_per_w").
+// * Photometric luminaires: a point or spot light node with extras
+//   {"radiopt": {"photometry": "file.ies"}} (or .ldt; relative to the glTF,
+//   inside its folder) becomes LightType::kPhotometric: nadir (γ = 0) along
+//   the node's world −Z, C = 0 along its +X; `intensity` is a multiplier of
+//   the file's candela (rated flux = intensity × the table's flux), cone
+//   angles are ignored, extras.radiopt.dimming in [0, 1] (default 1) scales
+//   the flux, and the luminous efficacy is the file's flux / input watts.
 // * Node extras: "radiopt" must be an object whose keys are among "exponent"
-//   (spot-light nodes only) and "luminous_efficacy_lm_per_w" (light nodes
-//   only); any other key is an error naming the key and the node.
+//   (spot-light nodes only), "luminous_efficacy_lm_per_w" (light nodes
+//   only), "photometry" (light nodes) and "dimming" (photometric nodes); any
+//   other key is an error naming the key and the node.
 // * Cameras: perspective only (orthographic is an error); position = node's
 //   world origin, forward = world -Z, up = world +Y made orthogonal to
 //   forward; yfov in radians; aspectRatio (0 when absent).
