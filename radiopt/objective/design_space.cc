@@ -80,12 +80,15 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
       errors.Add(where.str(), "the same parameter is freed twice");
       continue;
     }
-    const LightType light_type = scene.lights[spec.target].type;
+    const LightType light_type =
+        surface_kind ? LightType::kPoint : scene.lights[spec.target].type;
     if ((spec.kind == VariableKind::kDirection && light_type != LightType::kSpot &&
          light_type != LightType::kPhotometric) ||
         (spec.kind == VariableKind::kExponent && light_type != LightType::kSpot)) {
-      errors.Add(where.str(), "light '" + scene.lights[spec.target].name + "' is not a spot light" +
-                                  (spec.kind == VariableKind::kDirection ? " or a photometric luminaire" : ""));
+      const bool aim = spec.kind == VariableKind::kDirection;
+      errors.Add(where.str(), "light '" + scene.lights[spec.target].name +
+                                  "' is not a spot light" +
+                                  (aim ? " or a photometric luminaire" : ""));
       continue;
     }
     if (spec.kind == VariableKind::kDirection) continue;
