@@ -261,7 +261,7 @@ StatusOr<PhotometricTable> ParseIes(const std::string& text, const std::string& 
   }
 
   double lamps = 0, lumens_per_lamp = 0, multiplier = 0, width = 0, length = 0, height = 0;
-  int vertical_count = 0, horizontal_count = 0, photometric_type = 0, units = 0;
+  int vertical_count = 0, horizontal_count = 0, units = 0;
   if (!in.Number("the number of lamps", &lamps)) return errors.ToStatus();
   const int counts_line = in.last_read_line();
   if (!in.Number("the lumens per lamp", &lumens_per_lamp)) return errors.ToStatus();
@@ -284,7 +284,6 @@ StatusOr<PhotometricTable> ParseIes(const std::string& text, const std::string& 
                                                      " (1 = type C, 2 = type B, 3 = type A)");
       return errors.ToStatus();
     }
-    photometric_type = 1;
   }
   if (!in.Count("the units type (1 feet, 2 metres)", 1, 2, &units)) return errors.ToStatus();
   if (!in.Number("the luminous width", &width) || !in.Number("the luminous length", &length) ||
@@ -392,7 +391,6 @@ StatusOr<PhotometricTable> ParseIes(const std::string& text, const std::string& 
   table.luminous_height_m = std::abs(height) * metres;
   table.lamp_flux_lm = lumens_per_lamp > 0.0 ? lamps * lumens_per_lamp : 0.0;
   table.input_power_w = watts;
-  (void)photometric_type;
   const Status built = table.SetFromStoredPlanes(symmetry, horizontal, vertical, values);
   if (!built.ok()) return built;
   return table;

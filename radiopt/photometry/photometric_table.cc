@@ -232,11 +232,6 @@ double PhotometricTable::IntegrateFluxLm() const {
   return flux;
 }
 
-void PhotometricTable::Scale(double factor) {
-  for (double& v : intensity_cd) v *= factor;
-  flux_lm *= factor;
-}
-
 void LocalDirectionToCGammaDeg(const Vec3& local, double* c_deg, double* gamma_deg) {
   const double horizontal = std::hypot(local.x(), local.y());
   *gamma_deg = std::atan2(horizontal, -local.z()) / kDegToRad;

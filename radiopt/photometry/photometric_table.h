@@ -122,9 +122,6 @@ struct PhotometricTable {
   double MaxIntensityCd() const;
   // Σ I sin γ integral of the interpolant (what flux_lm holds), lm.
   double IntegrateFluxLm() const;
-  // Multiplies every intensity and the integrated flux (not the lamp flux,
-  // which is the file's) by `factor` >= 0.
-  void Scale(double factor);
 };
 
 // (C, γ) in degrees of a luminaire-frame direction (C in [0, 360)).
