@@ -102,6 +102,15 @@ def main():
     g["buffers"][0]["uri"] = "/etc/passwd"
     write("buffer_absolute_path.gltf", g)
 
+    # A base colour texture whose PNG is broken.
+    g = bad.base_scene()
+    junk = b"\x89PNG\r\n\x1a\nnot really a PNG"
+    g["images"] = [{"name": "junk", "uri": "data:image/png;base64," +
+                    bad.base64.b64encode(junk).decode("ascii")}]
+    g["textures"] = [{"source": 0}]
+    g["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 0}
+    write("undecodable_texture.gltf", g)
+
     # Hostile: a node scale that overflows the world geometry to infinity.
     g = bad.base_scene()
     g["nodes"][0]["scale"] = [1e308, 1.0, 1e308]
@@ -119,6 +128,27 @@ def main():
     g["scenes"][0]["nodes"].append(1)
     g["extensionsUsed"] = ["KHR_materials_emissive_strength"]
     write("emissive_strength_1e300.gltf", g)
+
+    # A room modelled as a plain cube: normals outwards, single-sided (what
+    # a Blender cube with Backface Culling on exports), a point light inside.
+    g = bad.base_scene()
+    corners = [(x, y, z) for x in (0.0, 3.0) for y in (0.0, 3.0) for z in (0.0, -3.0)]
+    # Each face as 4 corner indices, counter-clockwise seen from inside.
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    indices = []
+    for a, b, c, d in faces:
+        indices += [a, d, c, a, c, b]  # Reversed: the list above is inward.
+    data = bad.pack_geometry(corners, indices)
+    g["accessors"][0].update({"count": 8, "min": [0.0, 0.0, -3.0], "max": [3.0, 3.0, 0.0]})
+    g["accessors"][1]["count"] = len(indices)
+    g["bufferViews"][0]["byteLength"] = 96
+    g["bufferViews"][1].update({"byteOffset": 96, "byteLength": 2 * len(indices)})
+    g["buffers"][0].update({"byteLength": len(data), "uri": bad.data_uri(data)})
+    g["nodes"][0]["name"] = "Room"
+    g = bad.with_light(g, {"name": "bulb", "type": "point", "intensity": 100.0},
+                       node_name="Bulb")
+    g["nodes"][1]["translation"] = [1.5, 1.5, -1.5]
+    write("inside_out_room.gltf", g)
 
     # Draco (Blender's "Compression" export option; Debian's Blender lacks
     # the Draco library, so this one is written by hand): the primitive's
