@@ -80,10 +80,15 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
       errors.Add(where.str(), "the same parameter is freed twice");
       continue;
     }
-    if ((spec.kind == VariableKind::kDirection || spec.kind == VariableKind::kExponent) &&
-        scene.lights[spec.target].type != LightType::kSpot) {
+    const LightType light_type =
+        surface_kind ? LightType::kPoint : scene.lights[spec.target].type;
+    if ((spec.kind == VariableKind::kDirection && light_type != LightType::kSpot &&
+         light_type != LightType::kPhotometric) ||
+        (spec.kind == VariableKind::kExponent && light_type != LightType::kSpot)) {
+      const bool aim = spec.kind == VariableKind::kDirection;
       errors.Add(where.str(), "light '" + scene.lights[spec.target].name +
-                       "' is not a spot light");
+                                  "' is not a spot light" +
+                                  (aim ? " or a photometric luminaire" : ""));
       continue;
     }
     if (spec.kind == VariableKind::kDirection) continue;

@@ -33,6 +33,26 @@ struct LightPattern {
     pattern = Eigen::VectorXd::Zero(receivers);
     if (want_direction) d_direction = Eigen::MatrixXd::Zero(receivers, 3);
     if (want_exponent) d_exponent = Eigen::VectorXd::Zero(receivers);
+    if (light.type == LightType::kPhotometric) {
+      // The measured table per lumen, aimed along the axis at x; the aim's
+      // gradient through the luminaire frame (scene.h).
+      Light per_lumen = light;
+      per_lumen.flux_lm = 1.0;
+      per_lumen.direction = axis;
+      const Vec3 raw_axis = axis * axis_length;
+      for (const LightSample& sample : samples) {
+        if (!want_direction) {
+          pattern[sample.leaf] += sample.geometry * per_lumen.IntensityTowardCd(sample.direction);
+          continue;
+        }
+        Vec3 d_axis;
+        pattern[sample.leaf] +=
+            sample.geometry *
+            PhotometricIntensityAndAxisGradient(per_lumen, raw_axis, sample.direction, &d_axis);
+        d_direction.row(sample.leaf) += sample.geometry * d_axis.transpose();
+      }
+      return;
+    }
     for (const LightSample& sample : samples) {
       if (light.type == LightType::kPoint) {
         pattern[sample.leaf] += sample.geometry / (4.0 * kPi);

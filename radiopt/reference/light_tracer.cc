@@ -148,6 +148,10 @@ class Tracer {
     for (size_t l = 0; l < scene_.lights.size(); ++l) {
       const Light& light = scene_.lights[l];
       if (!(light.flux_lm > 0.0)) continue;
+      if (light.type == LightType::kPhotometric)
+        return UnimplementedError("light '" + light.name +
+                                  "': the reference light tracer does not sample photometric "
+                                  "(IES / EULUMDAT) luminaires yet");
       Source source;
       source.kind = light.type == LightType::kSpot ? Source::Kind::kSpot : Source::Kind::kPoint;
       source.light = static_cast<int>(l);

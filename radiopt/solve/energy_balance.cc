@@ -130,6 +130,15 @@ EnergyBalance ComputeEnergyBalance(const RadiositySolution& solution, int rays, 
       if (l.type == LightType::kSpot) {
         // I ∝ cos^n θ: cos θ = u^(1/(n+1)).
         dir = AroundAxis(l.direction, std::pow(Uniform(&state), 1.0 / (l.exponent + 1.0)), phi);
+      } else if (l.type == LightType::kPhotometric && l.photometry &&
+                 l.photometry->MaxIntensityCd() > 0.0) {
+        // A measured table: uniform directions kept with probability I / I_max
+        // (rejection sampling; the table's flux is > 0, so this ends).
+        const double max_cd = l.flux_lm / l.photometry->flux_lm * l.photometry->MaxIntensityCd();
+        do {
+          dir = AroundAxis(Vec3(0, 0, 1), 2.0 * Uniform(&state) - 1.0,
+                           2.0 * kPi * Uniform(&state));
+        } while (Uniform(&state) * max_cd > l.IntensityTowardCd(dir));
       } else {
         dir = AroundAxis(Vec3(0, 0, 1), 2.0 * Uniform(&state) - 1.0, phi);
       }
