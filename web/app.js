@@ -233,8 +233,13 @@ $('goal-form').addEventListener('submit', (e) => {
 function goalText(c) {
   const target = c.equal !== undefined ? `= ${c.equal}` : c.min !== undefined && c.max !== undefined ? `in [${c.min}, ${c.max}]`
     : c.min !== undefined ? `≥ ${c.min}` : `≤ ${c.max}`;
+  // A goal on a calculation grid (goals.json "grid"): mean, maintained mean (lx) or uniformity U0.
+  if (c.grid !== undefined) {
+    const quantity = c.quantity || 'mean';
+    return `grid ${c.grid} ${quantity.replace('_', ' ')} ${target}${quantity === 'uniformity' ? '' : ' lx'}`;
+  }
   const unit = (c.quantity || 'illuminance') === 'illuminance' ? 'lx' : 'lm/m²';
-  return `${c.surfaces.join(' + ')} ${c.aggregate || 'mean'} ${target} ${unit}`;
+  return `${(c.surfaces || []).join(' + ')} ${c.aggregate || 'mean'} ${target} ${unit}`;
 }
 
 function showGoals() {
@@ -245,11 +250,13 @@ function showGoals() {
     const li = document.createElement('li');
     li.className = 'goal';
     li.innerHTML = `<span>${goalText(c)}</span> weight <input type="number" step="any" value="${c.weight ?? 1}">`;
-    const progress = last && last.goals[i];
+    // Each progress row names its goal's place in goals.json (surface and grid goals).
+    const progress = last && last.goals.find((g) => g.constraint === i);
     if (progress && progress.achieved !== null) {
       const span = document.createElement('span');
       span.className = 'achieved' + (progress.satisfied ? ' met' : '');
-      span.textContent = `achieved ${fmt(progress.achieved, 4)} lx ${progress.satisfied ? '✓' : '✗'}`;
+      const unit = c.quantity === 'uniformity' ? '' : c.quantity === 'radiosity' ? ' lm/m²' : ' lx';
+      span.textContent = `achieved ${fmt(progress.achieved, 4)}${unit} ${progress.satisfied ? '✓' : '✗'}`;
       li.append(span);
     }
     const del = document.createElement('button');
@@ -366,7 +373,7 @@ function showValues(e) {
 
 function showReport(report) {
   state.report = report;
-  const rows = report.constraints.map((c) => `<li class="report-goal">${c.surfaces.join(' + ')} ${c.aggregate}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${c.quantity === 'illuminance' ? 'lx' : 'lm/m²'} ${c.satisfied ? '<span class="met">met</span>' : '<span>not met</span>'}</li>`);
+  const rows = report.constraints.map((c) => `<li class="report-goal">${(c.surfaces || []).join(' + ')} ${c.aggregate}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${c.quantity === 'illuminance' ? 'lx' : 'lm/m²'} ${c.satisfied ? '<span class="met">met</span>' : '<span>not met</span>'}</li>`);
   $('report').innerHTML = `${report.iterations} iterations, objective ${fmt(report.objective.initial)} → ${fmt(report.objective.final)}<br>${report.termination}<ul>${rows.join('')}</ul>`;
 }
 

@@ -1,5 +1,7 @@
 #include "radiopt/studio/studio_report.h"
 
+#include <cstdlib>
+
 #include <string>
 
 namespace radiopt {
@@ -77,19 +79,46 @@ StatusOr<OptimizationReport> BuildStudioReport(const Scene& scene, DesignProblem
   return report;
 }
 
+namespace {
+
+// The index N of "goals.json: constraints[N]" (the goal's place in the
+// file the page edits), or -1.
+int ConstraintIndexOf(const std::string& source) {
+  const std::string key = "constraints[";
+  const size_t at = source.rfind(key);
+  if (at == std::string::npos) return -1;
+  return std::atoi(source.c_str() + at + key.size());
+}
+
+}  // namespace
+
 nlohmann::json GoalProgressJson(DesignProblem* problem, const double* x) {
   nlohmann::json goals = nlohmann::json::array();
   StatusOr<TermInput> input = problem->InputAt(x);
-  for (size_t c = 0; c < problem->constraints.size(); ++c) {
-    nlohmann::json row = {{"label", problem->goals.constraints[c].label}};
+  auto add = [&](const std::string& label, const std::string& source, auto achieved,
+                 auto violation) {
+    nlohmann::json row = {{"label", label}, {"constraint", ConstraintIndexOf(source)}};
     if (input.ok()) {
-      row["achieved"] = problem->constraints[c]->Achieved(*input);
-      row["satisfied"] = problem->constraints[c]->Violation(*input) <= kStudioSatisfiedViolation;
+      row["achieved"] = achieved(*input);
+      row["satisfied"] = violation(*input) <= kStudioSatisfiedViolation;
     } else {
       row["achieved"] = nullptr;
       row["satisfied"] = false;
     }
     goals.push_back(row);
+  };
+  for (size_t c = 0; c < problem->constraints.size(); ++c) {
+    const std::shared_ptr<ConstraintTerm>& term = problem->constraints[c];
+    add(problem->goals.constraints[c].label, problem->goals.constraints[c].source,
+        [&](const TermInput& in) { return term->Achieved(in); },
+        [&](const TermInput& in) { return term->Violation(in); });
+  }
+  // Grid goals report the true value (true U0, not its smooth minimum).
+  for (size_t g = 0; g < problem->grid_goals.size(); ++g) {
+    const std::shared_ptr<GridGoalTerm>& term = problem->grid_goals[g];
+    add(problem->goals.grid_goals[g].label, problem->goals.grid_goals[g].source,
+        [&](const TermInput& in) { return term->TrueValue(in); },
+        [&](const TermInput& in) { return term->ViolationOf(term->TrueValue(in)); });
   }
   return goals;
 }

@@ -41,8 +41,10 @@ StatusOr<OptimizationReport> BuildStudioReport(const Scene& scene, DesignProblem
                                                const Eigen::VectorXd& x,
                                                const OptimizerSummary& summary);
 
-// [{"label", "achieved", "satisfied"}] per goal at x (achieved null if the
-// lighting at x cannot be evaluated).
+// [{"label", "constraint", "achieved", "satisfied"}] per goal at x: the
+// surface goals, then the grid goals (their true value: U0 itself, not its
+// smooth minimum); "constraint" is the goal's index in goals.json's
+// "constraints"; achieved is null if the lighting at x cannot be evaluated.
 nlohmann::json GoalProgressJson(DesignProblem* problem, const double* x);
 // [{"target", "kind", "value": [...]}] per free variable at x.
 nlohmann::json VariableValuesJson(const Scene& scene, const DesignSpace& space, const double* x);

@@ -240,6 +240,7 @@ TEST_F(StudioApi, RunStreamsIterationsThenTheReport) {
     last_elapsed = e.data["elapsed_s"].get<double>();
     ASSERT_EQ(e.data["goals"].size(), 1u);
     EXPECT_EQ(e.data["goals"][0]["label"], "desk");
+    EXPECT_EQ(e.data["goals"][0]["constraint"], 0);
     EXPECT_EQ(e.data["variables"].size(), 3u);
   }
   EXPECT_GE(iterations, 3);
