@@ -271,6 +271,25 @@ class GoalsParser {
     return s;
   }
 
+  // The parts of a mesh node with several materials ("Room" -> "Room/Wall",
+  // "Room/Floor", ...; the glTF reader names them so) when no surface has
+  // exactly that name: their front sides, or their back sides for
+  // "Room (back)" (double-sided parts). Empty if there are none.
+  std::vector<int> NodeParts(const std::string& name) const {
+    std::vector<int> parts;
+    if (scene_.FindSurface(name) >= 0) return parts;
+    const std::string suffix = kBackSideSuffix;
+    const bool back = name.size() > suffix.size() &&
+                      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    const std::string prefix = (back ? name.substr(0, name.size() - suffix.size()) : name) + "/";
+    for (size_t s = 0; s < scene_.surfaces.size(); ++s) {
+      const Surface& surface = scene_.surfaces[s];
+      if (surface.name.compare(0, prefix.size(), prefix) == 0 && surface.back_side == back)
+        parts.push_back(static_cast<int>(s));
+    }
+    return parts;
+  }
+
   int ResolveLight(const json& j, const std::string& path) {
     const std::optional<std::string> name = String(j, path);
     if (!name) return -1;
@@ -581,19 +600,27 @@ class GoalsParser {
       } else {
         for (size_t k = 0; k < c["surfaces"].size(); ++k) {
           const std::string kpath = Index(spath, k);
-          const int s = ResolveSurface(c["surfaces"][k], kpath);
-          if (s < 0) {
-            ok = false;
-            continue;
+          // A node with several materials names all its parts.
+          std::vector<int> parts;
+          if (c["surfaces"][k].is_string()) parts = NodeParts(c["surfaces"][k].get<std::string>());
+          if (parts.empty()) {
+            const int s = ResolveSurface(c["surfaces"][k], kpath);
+            if (s < 0) {
+              ok = false;
+              continue;
+            }
+            parts.push_back(s);
           }
-          if (std::find(goal.spec.surfaces.begin(), goal.spec.surfaces.end(), s) !=
-              goal.spec.surfaces.end()) {
-            Error(kpath, "surface '" + scene_.surfaces[s].name + "' is named twice");
-            ok = false;
-            continue;
+          for (const int s : parts) {
+            if (std::find(goal.spec.surfaces.begin(), goal.spec.surfaces.end(), s) !=
+                goal.spec.surfaces.end()) {
+              Error(kpath, "surface '" + scene_.surfaces[s].name + "' is named twice");
+              ok = false;
+              continue;
+            }
+            goal.spec.surfaces.push_back(s);
+            goal.surface_names.push_back(scene_.surfaces[s].name);
           }
-          goal.spec.surfaces.push_back(s);
-          goal.surface_names.push_back(scene_.surfaces[s].name);
         }
       }
       if (c.contains("quantity")) {

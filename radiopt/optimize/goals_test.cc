@@ -230,6 +230,45 @@ TEST(Goals, OmittedKeysTakeTheirDocumentedDefaults) {
   EXPECT_TRUE(goals->classes.empty());
 }
 
+// A goal may name a mesh node with several materials (the Blender office's
+// one-object room): all its parts, front sides by default, back sides for
+// "Room (back)"; one part by its own name.
+TEST(Goals, ANodeNamesAllItsPartsAndOnePartNamesItself) {
+  StatusOr<Scene> scene = ReadGltfScene(std::string(RADIOPT_TESTDATA_DIR) + "/blender/office.glb");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<Goals> goals = ParseGoals(
+      R"json({"variables": [{"light": "Spot", "flux": {"max": 5000}}],
+          "constraints": [{"surfaces": ["Room"], "min": 100},
+                          {"surfaces": ["Room (back)"], "min": 100},
+                          {"surfaces": ["Room/Floor"], "min": 100}]})json",
+      "inline", *scene);
+  ASSERT_TRUE(goals.ok()) << goals.status();
+  auto names = [](const ConstraintGoal& g) {
+    std::set<std::string> n(g.surface_names.begin(), g.surface_names.end());
+    return n;
+  };
+  EXPECT_EQ(names(goals->constraints[0]),
+            (std::set<std::string>{"Room/Wall", "Room/Floor", "Room/Ceiling"}));
+  EXPECT_EQ(names(goals->constraints[1]),
+            (std::set<std::string>{"Room/Wall (back)", "Room/Floor (back)", "Room/Ceiling (back)"}));
+  EXPECT_EQ(names(goals->constraints[2]), (std::set<std::string>{"Room/Floor"}));
+  // A part named beside its node is named twice.
+  StatusOr<Goals> twice = ParseGoals(
+      R"json({"variables": [{"light": "Spot", "flux": {"max": 5000}}],
+          "constraints": [{"surfaces": ["Room", "Room/Wall"], "min": 100}]})json",
+      "inline", *scene);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("surface 'Room/Wall' is named twice"), std::string::npos)
+      << twice.status();
+  // A name that is neither a surface nor a node with parts is still an error.
+  StatusOr<Goals> unknown = ParseGoals(
+      R"json({"variables": [{"light": "Spot", "flux": {"max": 5000}}],
+          "constraints": [{"surfaces": ["Roo"], "min": 100}]})json",
+      "inline", *scene);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("no surface named 'Roo'"), std::string::npos);
+}
+
 TEST(Goals, CollectsEveryErrorAndFailsOnce) {
   StatusOr<Goals> goals = ParseGoals(
       R"({"variables": [{"light": "Spot9", "flux": {"max": 10}},
