@@ -35,7 +35,8 @@ struct SceneDeleter {
 
 // One emitting entity and its share of the photons.
 struct Source {
-  enum class Kind { kPoint, kSpot, kTriangle } kind = Kind::kPoint;
+  enum class Kind { kPoint, kSpot, kPhotometric, kTriangle } kind = Kind::kPoint;
+  double max_intensity_cd = 0.0;  // kPhotometric: the bound for rejection sampling.
   Rgb flux_rgb_lm = Rgb::Zero();
   int light = -1;     // kPoint, kSpot.
   int triangle = -1;  // kTriangle: index into the flattened triangles.
@@ -137,7 +138,7 @@ class Tracer {
       const double probability = Luminance(source.flux_rgb_lm) / total_flux_y_;
       Rgb power = source.flux_rgb_lm / (probability * static_cast<double>(photons));
       Vec3 origin, direction;
-      Emit(source, u01(), u01(), u01(), u01(), &origin, &direction);
+      Emit(source, u01, &origin, &direction);
       TracePhoton(origin, direction, power, u01, &tallies);
     }
     return tallies;
@@ -148,12 +149,19 @@ class Tracer {
     for (size_t l = 0; l < scene_.lights.size(); ++l) {
       const Light& light = scene_.lights[l];
       if (!(light.flux_lm > 0.0)) continue;
-      if (light.type == LightType::kPhotometric)
-        return UnimplementedError("light '" + light.name +
-                                  "': the reference light tracer does not sample photometric "
-                                  "(IES / EULUMDAT) luminaires yet");
       Source source;
       source.kind = light.type == LightType::kSpot ? Source::Kind::kSpot : Source::Kind::kPoint;
+      if (light.type == LightType::kPhotometric) {
+        if (!light.photometry || !(light.photometry->flux_lm > 0.0) ||
+            !(light.photometry->MaxIntensityCd() > 0.0))
+          return InvalidArgumentError("TraceReference: light '" + light.name +
+                                      "' has no usable photometric table");
+        source.kind = Source::Kind::kPhotometric;
+        // The table scaled to the light's flux bounds its intensity everywhere
+        // (bilinear interpolation never exceeds the largest node value).
+        source.max_intensity_cd =
+            light.flux_lm / light.photometry->flux_lm * light.photometry->MaxIntensityCd();
+      }
       source.light = static_cast<int>(l);
       source.flux_rgb_lm = light.flux_lm * light.color;
       sources_.push_back(source);
@@ -218,9 +226,11 @@ class Tracer {
     return OkStatus();
   }
 
-  void Emit(const Source& source, double u1, double u2, double u3, double u4, Vec3* origin,
-            Vec3* direction) const {
+  template <typename Uniform>
+  void Emit(const Source& source, Uniform& u01, Vec3* origin, Vec3* direction) const {
+    const double u1 = u01(), u2 = u01();
     if (source.kind == Source::Kind::kTriangle) {
+      const double u3 = u01(), u4 = u01();
       const Triangle& tri = triangles_[source.triangle];
       const double r = std::sqrt(u1);
       const Vec3 p = (1.0 - r) * tri.p0 + r * (1.0 - u2) * tri.p1 + r * u2 * tri.p2;
@@ -231,6 +241,14 @@ class Tracer {
     }
     const Light& light = scene_.lights[source.light];
     *origin = light.position_m;
+    if (source.kind == Source::Kind::kPhotometric) {
+      // Uniform directions kept with probability I / I_max: exactly the
+      // measured distribution (as interpolated), whatever its symmetry.
+      Vec3 d = SampleSphere(u1, u2);
+      while (u01() * source.max_intensity_cd > light.IntensityTowardCd(d)) d = SampleSphere(u01(), u01());
+      *direction = d;
+      return;
+    }
     *direction = source.kind == Source::Kind::kSpot
                      ? SampleCosinePower(light.direction.normalized(), light.exponent, u1, u2)
                      : SampleSphere(u1, u2);

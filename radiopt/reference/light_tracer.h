@@ -6,8 +6,9 @@
 //
 // Photons leave the light sources with probability proportional to their
 // luminous flux (point lights isotropically, spot lights with the cos^n law,
-// emitting surfaces uniformly over their area and cosine-distributed over
-// their front hemisphere) and carry linear-RGB power. At the first surface a
+// photometric luminaires by rejection from their measured I(C, γ), emitting
+// surfaces uniformly over their area and cosine-distributed over their front
+// hemisphere) and carry linear-RGB power. At the first surface a
 // photon meets:
 //   * front side: its power is tallied as incident flux on that surface;
 //     it survives with probability q = max channel of the reflectance ρ and,

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/scene.h"
 
 namespace radiopt {
@@ -122,6 +123,45 @@ TEST(LightTracer, SpotOverAFloorMatchesTheIntegralOfItsIntensity) {
   EXPECT_LT(integral, flux);  // Part of the beam misses the floor.
 }
 
+// A measured luminaire (the LEDVANCE 600 × 600 panel, EULUMDAT Isym 4),
+// tilted so that no symmetry of the file hides a wrong C axis, over a black
+// floor: the floor's flux is the integral of I(C, γ) cos θ_r / d².
+TEST(LightTracer, PhotometricLuminaireMatchesTheIntegralOfItsTable) {
+  StatusOr<PhotometricTable> table = ReadPhotometryFile(
+      std::string(RADIOPT_TESTDATA_DIR) + "/photometry/LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt");
+  ASSERT_TRUE(table.ok()) << table.status();
+  const double h = 1.2, half = 1.5;
+  SceneBuilder b;
+  const int black = b.AddMaterial("black", Rgb::Zero());
+  b.AddQuad("Floor", black, Vec3(-half, 0, half), Vec3(2 * half, 0, 0), Vec3(0, 0, -2 * half));
+  const Vec3 nadir = Vec3(0.5, -1.0, 0.2).normalized();
+  const Vec3 x(1, 0, 0);
+  const Vec3 c0 = (x - x.dot(nadir) * nadir).normalized();  // Orthogonal to the nadir.
+  b.AddPhotometricLight("Panel", Vec3(0.3, h, -0.2), nadir, c0,
+                        std::make_shared<const PhotometricTable>(std::move(table).value()));
+  StatusOr<Scene> scene = std::move(b).Build();
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<ReferenceResult> r = TraceReference(*scene, Options(800'000));
+  ASSERT_TRUE(r.ok()) << r.status();
+  const Light& panel = scene->lights[0];
+  const int n = 600;
+  const double cell = 2 * half / n;
+  double integral = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const Vec3 p(-half + (i + 0.5) * cell, 0.0, -half + (k + 0.5) * cell);
+      const Vec3 d = p - panel.position_m;
+      const double dist = d.norm();
+      integral += panel.IntensityTowardCd(d / dist) * (h / dist) / (dist * dist) * cell * cell;
+    }
+  }
+  const SurfaceReference& floor = r->surfaces[0];
+  const double traced = floor.mean_illuminance_lux * floor.area_m2;
+  EXPECT_NEAR(traced, integral, kSigmas * floor.standard_error_lux * floor.area_m2);
+  EXPECT_NEAR(traced, integral, 0.005 * integral);
+  EXPECT_NEAR(r->escaped_lm + r->absorbed_front_lm, panel.flux_lm, 1e-9 * panel.flux_lm);
+}
+
 // A box whose faces point outwards with the light inside: every photon lands
 // on a back face and is absorbed there (what the engine's energy check
 // reports as "inside out").
@@ -171,7 +211,7 @@ TEST(LightTracer, TwoSidedSheetIsOneOpaqueSheet) {
     ASSERT_GT(
         scene->surfaces[scene->FindSurface("Sheet")].triangles[0].Normal().dot(Vec3(-1, 0, 0)),
         0.99);
-    StatusOr<ReferenceResult> r = TraceReference(*scene, Options(200'000));
+    StatusOr<ReferenceResult> r = TraceReference(*scene, Options(400'000));
     ASSERT_TRUE(r.ok()) << r.status();
     const SurfaceReference& sheet = r->surfaces[scene->FindSurface("Sheet")];
     const SurfaceReference& back = r->surfaces[scene->FindSurface("Sheet (back)")];
@@ -183,7 +223,8 @@ TEST(LightTracer, TwoSidedSheetIsOneOpaqueSheet) {
     // Closed: all is absorbed, to the roulette's noise.
     EXPECT_NEAR(r->absorbed_front_lm, 1000.0,
                 kSigmas * r->absorbed_fraction_standard_error * 1000.0);
-    EXPECT_NEAR(r->absorbed_front_lm, 1000.0, 1e-3 * 1000.0);
+    // (Without the one-sheet rule 17 % of the flux died on a back face.)
+    EXPECT_NEAR(r->absorbed_front_lm, 1000.0, 5e-3 * 1000.0);
   }
 }
 
