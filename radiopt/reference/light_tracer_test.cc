@@ -26,6 +26,23 @@ LightTracerOptions Options(int64_t photons) {
   return options;
 }
 
+// The flux a light at `position` (above y = 0) sends onto the floor square
+// [−half, half]² at y = 0: the midpoint rule for ∫ I(d) cos θ_r / r² dA on an
+// n × n grid, I(d) in cd towards the unit direction d.
+template <typename Intensity>
+double FloorFluxByQuadrature(const Vec3& position, double half, int n, Intensity intensity_cd) {
+  const double cell = 2 * half / n;
+  double flux = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const Vec3 d = Vec3(-half + (i + 0.5) * cell, 0.0, -half + (k + 0.5) * cell) - position;
+      const double dist = d.norm();
+      flux += intensity_cd(d / dist) * (position.y() / dist) / (dist * dist) * cell * cell;
+    }
+  }
+  return flux;
+}
+
 // Every face of a closed box emits E and reflects ρ: H = E/(1 − ρ) on every
 // face, and all emitted flux is absorbed.
 TEST(LightTracer, FurnaceMatchesTheClosedForm) {
@@ -103,19 +120,11 @@ TEST(LightTracer, SpotOverAFloorMatchesTheIntegralOfItsIntensity) {
   ASSERT_TRUE(scene.ok()) << scene.status();
   StatusOr<ReferenceResult> r = TraceReference(*scene, Options(800'000));
   ASSERT_TRUE(r.ok()) << r.status();
+  // Evaluated through the cos^n law itself, not the light's own lookup.
   const Light& spot = scene->lights[0];
-  const int n = 800;
-  const double cell = 2 * half / n;
-  double integral = 0.0;
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) {
-      const Vec3 p(-half + (i + 0.5) * cell, 0.0, -half + (k + 0.5) * cell);
-      const Vec3 d = p - spot.position_m;
-      const double dist = d.norm();
-      const double cos_theta = d.dot(spot.direction) / dist;
-      integral += spot.IntensityCd(cos_theta) * (h / dist) / (dist * dist) * cell * cell;
-    }
-  }
+  const double integral = FloorFluxByQuadrature(spot.position_m, half, 800, [&](const Vec3& d) {
+    return spot.IntensityCd(d.dot(spot.direction));
+  });
   const SurfaceReference& floor = r->surfaces[0];
   const double traced = floor.mean_illuminance_lux * floor.area_m2;
   EXPECT_NEAR(traced, integral, kSigmas * floor.standard_error_lux * floor.area_m2);
@@ -144,17 +153,8 @@ TEST(LightTracer, PhotometricLuminaireMatchesTheIntegralOfItsTable) {
   StatusOr<ReferenceResult> r = TraceReference(*scene, Options(800'000));
   ASSERT_TRUE(r.ok()) << r.status();
   const Light& panel = scene->lights[0];
-  const int n = 600;
-  const double cell = 2 * half / n;
-  double integral = 0.0;
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) {
-      const Vec3 p(-half + (i + 0.5) * cell, 0.0, -half + (k + 0.5) * cell);
-      const Vec3 d = p - panel.position_m;
-      const double dist = d.norm();
-      integral += panel.IntensityTowardCd(d / dist) * (h / dist) / (dist * dist) * cell * cell;
-    }
-  }
+  const double integral = FloorFluxByQuadrature(
+      panel.position_m, half, 600, [&](const Vec3& d) { return panel.IntensityTowardCd(d); });
   const SurfaceReference& floor = r->surfaces[0];
   const double traced = floor.mean_illuminance_lux * floor.area_m2;
   EXPECT_NEAR(traced, integral, kSigmas * floor.standard_error_lux * floor.area_m2);
