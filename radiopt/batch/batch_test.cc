@@ -103,6 +103,9 @@ TEST(Manifest, ErrorsNameTheFileAndTheKey) {
       {R"({"scenes": ["../analytic/lamp_box.gltf"], "goals": ["lamp_goals.json"], "rooms": [{"name": "east", "min": [0.1, 0, -1], "max": [1, 2, 1]}]})",
        "no surface named 'Lamp'"},
       {"[1, 2", "batch.json: not valid JSON"},
+      // A number beyond double (the manifest fuzzer's find): an error, not a throw.
+      {R"({"scenes": [1e400], "goals": ["lamp_goals.json"]})",
+       "batch.json: not valid JSON: [json.exception.out_of_range.406] number overflow"},
   };
   for (const Case& c : cases) {
     StatusOr<std::vector<BatchTask>> tasks = ExpandManifest(c.text, "batch.json", kBatchData);

@@ -195,7 +195,8 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double (1e400).
     errors.AddFileLevel(std::string("not valid JSON: ") + e.what());
     return errors.ToStatus();
   }
