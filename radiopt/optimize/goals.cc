@@ -261,6 +261,28 @@ class GoalsParser {
     return std::nullopt;
   }
 
+  // The optional "weight" (>= 0) and "label" of a surface or grid goal;
+  // false (with the errors recorded) if either is given but bad.
+  bool ParseWeightAndLabel(const json& c, const std::string& path, double* weight,
+                           std::string* label) {
+    bool ok = true;
+    if (c.contains("weight")) {
+      std::optional<double> w = Number(c["weight"], Key(path, "weight"));
+      if (w && *w < 0.0) {
+        Error(Key(path, "weight"), Num(*w) + " must be >= 0");
+        w.reset();
+      }
+      ok &= w.has_value();
+      if (w) *weight = *w;
+    }
+    if (c.contains("label")) {
+      const std::optional<std::string> l = String(c["label"], Key(path, "label"));
+      ok &= l.has_value();
+      if (l) *label = *l;
+    }
+    return ok;
+  }
+
   int ResolveSurface(const json& j, const std::string& path) {
     const std::optional<std::string> name = String(j, path);
     if (!name) return -1;
@@ -668,20 +690,7 @@ class GoalsParser {
               Num(*goal.spec.min) + " must not exceed max " + Num(*goal.spec.max));
         ok = false;
       }
-      if (c.contains("weight")) {
-        std::optional<double> w = Number(c["weight"], Key(path, "weight"));
-        if (w && *w < 0.0) {
-          Error(Key(path, "weight"), Num(*w) + " must be >= 0");
-          w.reset();
-        }
-        ok &= w.has_value();
-        if (w) goal.spec.weight = *w;
-      }
-      if (c.contains("label")) {
-        const std::optional<std::string> label = String(c["label"], Key(path, "label"));
-        ok &= label.has_value();
-        if (label) goal.label = *label;
-      }
+      ok &= ParseWeightAndLabel(c, path, &goal.spec.weight, &goal.label);
       if (!ok) continue;
       if (goal.label.empty()) goal.label = GeneratedLabel(goal);
       goals_.constraints.push_back(std::move(goal));
@@ -787,20 +796,7 @@ class GoalsParser {
       Error(path, "maintained_mean needs a 'maintenance_factor' in (0, 1]");
       ok = false;
     }
-    if (c.contains("weight")) {
-      std::optional<double> w = Number(c["weight"], Key(path, "weight"));
-      if (w && *w < 0.0) {
-        Error(Key(path, "weight"), Num(*w) + " must be >= 0");
-        w.reset();
-      }
-      ok &= w.has_value();
-      if (w) goal.spec.weight = *w;
-    }
-    if (c.contains("label")) {
-      const std::optional<std::string> label = String(c["label"], Key(path, "label"));
-      ok &= label.has_value();
-      if (label) goal.label = *label;
-    }
+    ok &= ParseWeightAndLabel(c, path, &goal.spec.weight, &goal.label);
     if (!ok) return;
     goal.spec.grid = goals_.grids[goal.grid].name;
     goal.spec.points = static_cast<int>(goals_.grids[goal.grid].points.size());
