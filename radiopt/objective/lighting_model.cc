@@ -3,79 +3,10 @@
 #include <cmath>
 #include <sstream>
 
-#include "radiopt/base/parallel.h"
-#include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/block_solver.h"
 #include "radiopt/solve/calculation_points.h"
 
 namespace radiopt {
-
-namespace {
-
-// One quadrature point of a leaf that a light reaches unshadowed: its
-// weight × cos θ_r / r² and the unit direction from the light to it.
-struct LightSample {
-  int leaf;
-  double geometry;
-  Vec3 direction;
-};
-
-// A light's illuminance per lumen on `receivers` receivers (leaves or
-// calculation points) from its unshadowed samples at axis V = axis ×
-// axis_length and exponent n, and when asked its derivatives by V and n.
-struct LightPattern {
-  Eigen::VectorXd pattern, d_exponent;
-  Eigen::MatrixXd d_direction;
-
-  void Compute(const Light& light, const std::vector<LightSample>& samples, int receivers,
-               const Vec3& axis, double axis_length, double exponent, bool want_direction,
-               bool want_exponent) {
-    pattern = Eigen::VectorXd::Zero(receivers);
-    if (want_direction) d_direction = Eigen::MatrixXd::Zero(receivers, 3);
-    if (want_exponent) d_exponent = Eigen::VectorXd::Zero(receivers);
-    if (light.type == LightType::kPhotometric) {
-      // The measured table per lumen, aimed along the axis at x; the aim's
-      // gradient through the luminaire frame (scene.h).
-      Light per_lumen = light;
-      per_lumen.flux_lm = 1.0;
-      per_lumen.direction = axis;
-      const Vec3 raw_axis = axis * axis_length;
-      for (const LightSample& sample : samples) {
-        if (!want_direction) {
-          pattern[sample.leaf] += sample.geometry * per_lumen.IntensityTowardCd(sample.direction);
-          continue;
-        }
-        Vec3 d_axis;
-        pattern[sample.leaf] +=
-            sample.geometry *
-            PhotometricIntensityAndAxisGradient(per_lumen, raw_axis, sample.direction, &d_axis);
-        d_direction.row(sample.leaf) += sample.geometry * d_axis.transpose();
-      }
-      return;
-    }
-    for (const LightSample& sample : samples) {
-      if (light.type == LightType::kPoint) {
-        pattern[sample.leaf] += sample.geometry / (4.0 * kPi);
-        continue;
-      }
-      const double c = axis.dot(sample.direction);
-      if (!(c > 0.0)) continue;
-      const double c_n = std::pow(c, exponent);
-      pattern[sample.leaf] += sample.geometry * (exponent + 1.0) / (2.0 * kPi) * c_n;
-      if (want_exponent)
-        d_exponent[sample.leaf] +=
-            sample.geometry / (2.0 * kPi) * c_n * (1.0 + (exponent + 1.0) * std::log(c));
-      if (want_direction && exponent > 0.0) {
-        // ∂c/∂V for c = V·d/|V|: tangent to the sphere.
-        const Vec3 dc = (sample.direction - c * axis) / axis_length;
-        const double df_dc = (exponent + 1.0) / (2.0 * kPi) * exponent * std::pow(c, exponent - 1.0);
-        d_direction.row(sample.leaf) += sample.geometry * df_dc * dc.transpose();
-      }
-    }
-  }
-};
-
-}  // namespace
 
 Status LightingModelOptions::Validate() const {
   if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
@@ -86,8 +17,6 @@ Status LightingModelOptions::Validate() const {
     return InvalidArgumentError("LightingModelOptions.max_solver_iterations must be >= 1");
   if (threads < 1 || threads > 1024)
     return InvalidArgumentError("LightingModelOptions.threads must be in 1..1024");
-  if (light_quadrature_points < 1 || light_quadrature_points > 12)
-    return InvalidArgumentError("LightingModelOptions.light_quadrature_points must be in 1..12");
   return OkStatus();
 }
 
@@ -96,10 +25,10 @@ struct LightingModel::Impl {
   // Which design entry frees what (-1: fixed).
   std::vector<int> surface_emission_entry, surface_reflectance_entry;
   std::vector<int> light_flux_entry, light_direction_entry, light_exponent_entry;
-  std::vector<std::vector<LightSample>> light_samples;
-  // Receivers: unshadowed samples per light (`leaf` indexes the receiver)
-  // and the indirect map of solve/calculation_points.h.
-  std::vector<std::vector<LightSample>> receiver_samples;
+  // Receivers: their direct-light samples (the kernel's, one per point and
+  // light) and the indirect map of solve/calculation_points.h. The leaves'
+  // samples are the solution's (RadiositySolution::direct_light()).
+  DirectLightQuadrature receiver_light;
   Eigen::SparseMatrix<double, Eigen::RowMajor> receiver_indirect;
   Eigen::MatrixXd d_receiver_direct;
   std::vector<std::vector<int>> surface_leaves;
@@ -182,45 +111,6 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
     }
   }
 
-  // Shadow rays to every leaf's quadrature points, once: lights never move.
-  const std::vector<TriangleQuadraturePoint>& rule = TriangleQuadrature(options.light_quadrature_points);
-  const RayCaster& caster = m.solution_.ray_caster();
-  impl.light_samples.resize(scene.lights.size());
-  for (size_t l = 0; l < scene.lights.size(); ++l) {
-    const Vec3 p = scene.lights[l].position_m;
-    std::vector<std::vector<LightSample>> per_leaf(n);
-    ParallelFor(n, options.threads, [&](int begin, int end) {
-      std::vector<Segment> segments;
-      std::vector<LightSample> candidates;
-      std::vector<bool> occluded;
-      for (int k = begin; k < end; ++k) {
-        const Element& e = forest[transport.leaves()[k]];
-        segments.clear();
-        candidates.clear();
-        for (const TriangleQuadraturePoint& q : rule) {
-          const Vec3 x = PointOnTriangle(e.triangle, q.barycentric);
-          const Vec3 d = x - p;
-          const double r2 = d.squaredNorm();
-          const double r = std::sqrt(r2);
-          const double cos_receiver = -e.unit_normal.dot(d) / r;
-          if (!(cos_receiver > 0.0)) continue;
-          candidates.push_back({k, q.weight * cos_receiver / r2, d / r});
-          segments.push_back(Segment{p, x, -1, e.input_triangle});
-        }
-        caster.Occluded(segments, &occluded);
-        for (size_t i = 0; i < candidates.size(); ++i)
-          if (!occluded[i]) per_leaf[k].push_back(candidates[i]);
-      }
-    }, /*min_chunk=*/32);
-    for (const std::vector<LightSample>& samples : per_leaf)
-      impl.light_samples[l].insert(impl.light_samples[l].end(), samples.begin(), samples.end());
-    if (options.progress)
-      options.progress({"shadow rays", static_cast<int>(l) + 1, static_cast<int>(scene.lights.size()),
-                        scene.lights[l].name + ": " + std::to_string(impl.light_samples[l].size()) +
-                            " unshadowed samples",
-                        l + 1 == scene.lights.size()});
-  }
-
   if (!receivers.empty()) {
     // The same points, offsets and rays as ComputePointIlluminance.
     CalculationPointOptions point_options;
@@ -228,26 +118,18 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
     RADIOPT_ASSIGN_OR_RETURN(impl.receiver_indirect,
                              ComputePointIndirectMap(m.solution_, receivers, point_options));
     m.receiver_count_ = static_cast<int>(receivers.size());
-    impl.receiver_samples.resize(scene.lights.size());
-    std::vector<Segment> segment(1);
-    std::vector<bool> occluded;
-    for (size_t l = 0; l < scene.lights.size(); ++l) {
-      const Vec3 light_position = scene.lights[l].position_m;
-      for (size_t i = 0; i < receivers.size(); ++i) {
-        const CalculationPoint& p = receivers[i];
-        const Vec3 d = p.position_m - light_position;
-        const double r2 = d.squaredNorm();
-        const double r = std::sqrt(r2);
-        const double cos_receiver = -p.normal.dot(d) / r;
-        if (!(cos_receiver > 0.0)) continue;
-        segment[0] = Segment{p.position_m + point_options.surface_offset_m * p.normal,
-                             light_position, -1, -1};
-        caster.Occluded(segment, &occluded);
-        if (!occluded[0])
-          impl.receiver_samples[l].push_back({static_cast<int>(i), cos_receiver / r2, d / r});
-      }
+    std::vector<Vec3> positions, normals;
+    for (const CalculationPoint& p : receivers) {
+      positions.push_back(p.position_m);
+      normals.push_back(p.normal);
     }
+    impl.receiver_light =
+        DirectLightQuadrature::ForPoints(scene, m.solution_.ray_caster(), positions, normals,
+                                         point_options.surface_offset_m, options.threads);
   }
+  // Warm start from the solution: at the initial design the first solve
+  // then only confirms it.
+  impl.previous_radiosity = m.solution_.leaf_radiosity();
 
   impl.linear = m.space_.IsLinear();
   const Eigen::VectorXd x0 = m.space_.InitialPoint();
@@ -330,7 +212,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   const size_t lights = scene.lights.size();
   std::vector<double> flux(lights);
   const int receivers = receiver_count_;
-  std::vector<LightPattern> at_leaves(lights), at_receivers(receivers > 0 ? lights : 0);
+  std::vector<DirectLightPattern> at_leaves(lights), at_receivers(receivers > 0 ? lights : 0);
+  const DirectLightQuadrature& leaf_light = solution_.direct_light();
   for (size_t l = 0; l < lights; ++l) {
     const Light& light = scene.lights[l];
     flux[l] = light.flux_lm;
@@ -339,31 +222,31 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     double exponent = light.exponent;
     if (impl.light_exponent_entry[l] >= 0)
       exponent = space_.Physical(x, space_.variable_of_entry(impl.light_exponent_entry[l]));
-    Vec3 axis = light.direction;
-    double axis_length = 1.0;
+    LightBeam beam = LightBeam::FromLight(light);
+    beam.exponent = exponent;
     const int dir_entry = impl.light_direction_entry[l];
     if (dir_entry >= 0) {
       const Vec3 raw(x[dir_entry], x[dir_entry + 1], x[dir_entry + 2]);
-      axis_length = raw.norm();
-      axis = raw / axis_length;
+      beam.axis_length = raw.norm();
+      beam.axis = raw / beam.axis_length;
     }
     const bool want_direction = with_gradient && dir_entry >= 0;
     const bool want_exponent = with_gradient && impl.light_exponent_entry[l] >= 0;
-    at_leaves[l].Compute(light, impl.light_samples[l], n, axis, axis_length, exponent,
-                         want_direction, want_exponent);
+    at_leaves[l].Compute(light, leaf_light.samples(static_cast<int>(l)), n, beam, want_direction,
+                         want_exponent);
     if (receivers > 0)
-      at_receivers[l].Compute(light, impl.receiver_samples[l], receivers, axis, axis_length,
-                              exponent, want_direction, want_exponent);
+      at_receivers[l].Compute(light, impl.receiver_light.samples(static_cast<int>(l)), receivers,
+                              beam, want_direction, want_exponent);
   }
   // ∂(direct illuminance)/∂x of channel c, one column per design entry.
-  auto direct_derivative = [&](const std::vector<LightPattern>& patterns, int c,
+  auto direct_derivative = [&](const std::vector<DirectLightPattern>& patterns, int c,
                                Eigen::MatrixXd* d_direct) {
     for (size_t l = 0; l < lights; ++l) {
       const double colour = scene.lights[l].color[c];
       if (const int f = impl.light_flux_entry[l]; f >= 0)
-        d_direct->col(f) = colour * space_.entry_scale(f) * patterns[l].pattern;
+        d_direct->col(f) = colour * space_.entry_scale(f) * patterns[l].lux_per_lm;
       if (const int d = impl.light_direction_entry[l]; d >= 0)
-        d_direct->middleCols(d, 3) = colour * flux[l] * patterns[l].d_direction;
+        d_direct->middleCols(d, 3) = colour * flux[l] * patterns[l].d_axis;
       if (const int x_entry = impl.light_exponent_entry[l]; x_entry >= 0)
         d_direct->col(x_entry) =
             colour * flux[l] * space_.entry_scale(x_entry) * patterns[l].d_exponent;
@@ -388,7 +271,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     d_illuminance_y.resize(0, 0);
     state_.d_receiver_illuminance.resize(0, 0);
   }
-  if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixXd::Zero(n, 3);
+  if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixX3d::Zero(n, 3);
   impl.previous_influence.resize(3);
 
   for (int c = 0; c < channels; ++c) {
@@ -400,26 +283,22 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       leaf_emission[k] = exitance[leaf_surface_[k]][c];
     }
     for (size_t l = 0; l < lights; ++l)
-      direct += flux[l] * scene.lights[l].color[c] * at_leaves[l].pattern;
-    const Eigen::VectorXd rhs = leaf_emission + leaf_rho.cwiseProduct(direct);
-    Eigen::VectorXd b = impl.previous_radiosity.col(c);
-    double residual = 0.0;
-    (void)SolveTransportSystem(transport, leaf_rho, rhs, options_.tolerance_relative,
-                               options_.max_solver_iterations, &b, &residual);
+      direct += flux[l] * scene.lights[l].color[c] * at_leaves[l].lux_per_lm;
+    Eigen::VectorXd b = impl.previous_radiosity.col(c), h;
+    RADIOPT_ASSIGN_OR_RETURN(
+        const ChannelSolveResult solved,
+        SolveChannel(transport, leaf_rho, leaf_emission, direct, options_.tolerance_relative,
+                     options_.max_solver_iterations, &b, &h));
     ++counters_.radiosity_solves;
-    if (!(residual <= options_.tolerance_relative)) ++counters_.unconverged_radiosity_solves;
-    if (!b.allFinite()) return InternalError("LightingModel: radiosity solve produced non-finite values");
+    if (!solved.converged) ++counters_.unconverged_radiosity_solves;
     impl.previous_radiosity.col(c) = b;
     state_.radiosity_rgb_lm_per_m2.col(c) = b;
-    Eigen::VectorXd h;
-    transport.Apply(b, &h);
-    h += direct;
     radiosity_y += y_weight * b;
     illuminance_y += y_weight * h;
     if (receivers > 0) {
       Eigen::VectorXd e = impl.receiver_indirect * b;
       for (size_t l = 0; l < lights; ++l)
-        e += flux[l] * scene.lights[l].color[c] * at_receivers[l].pattern;
+        e += flux[l] * scene.lights[l].color[c] * at_receivers[l].lux_per_lm;
       state_.receiver_illuminance_lux += y_weight * e;
     }
     if (!with_gradient || dim == 0) continue;

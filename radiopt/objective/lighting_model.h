@@ -18,20 +18,25 @@
 // evaluation is a weighted sum with no solve at all. A cost-only evaluation
 // computes no influence vectors.
 //
-// Direct light from point and spot lights is integrated per leaf at fixed
-// quadrature points whose shadow rays are cast once (the lights do not
-// move), so a spot's direction and exponent change H^lights analytically:
-//   H_i = Σ_k w_k I(θ_k) cos θ_r,k / r_k² V_k,
-//   I(θ) = Φ (n+1)/(2π) cos^n θ,  cos θ = V·d_k / |V|.
-// The leaves stay those refined for the initial beams; radiopt_optimize
-// re-solves the final design on a freshly refined hierarchy.
+// The lighting kernel is solve/'s, shared with SolveRadiosity: each colour
+// channel is solved by SolveChannel (radiosity.h), and direct light is the
+// solution's DirectLightQuadrature (direct_light.h) on the same leaves —
+// quadrature points whose shadow rays were cast once by SolveRadiosity (the
+// lights do not move) — so a spot's direction and exponent change H^lights
+// analytically:
+//   H_i = Σ_k g_k I(θ_k) V_k,   I(θ) = Φ (n+1)/(2π) cos^n θ,  cos θ = V·d_k / |V|.
+// At the initial design the model therefore equals SolveRadiosity on the
+// same hierarchy, leaf by leaf (lighting_model_test.cc, "KernelMatches").
+// The leaves stay those refined for the initial design; radiopt_optimize
+// re-solves the final design on a freshly refined hierarchy, and the two
+// agree within the refinement's own error (measured in the same test file).
 //
 // Receivers (calculation points, e.g. EN 12464-1 grid points) are followed
 // too: their indirect part is a fixed linear map M of the leaf radiosities
 // (solve/calculation_points.h, elements opened at the initial design) and
 // their direct part the same analytic function of the light variables as a
 // leaf's, with one shadow ray per light cast once:
-//   E_p = (M B)_p + Σ_l I_l(θ_p) cos θ_r,p / r_p² V_p,
+//   E_p = (M B)_p + Σ_l I_l(θ_p) cos θ_r,p / r_p² V_p   (DirectLightQuadrature::ForPoints),
 //   ∂E/∂x_j = M ∂B/∂x_j + ∂E^lights/∂x_j.
 //
 // Evaluate is memoised on x: the terms of an objective all read one state.
@@ -79,11 +84,8 @@ struct LightingModelOptions {
   double influence_tolerance_relative = 1e-8;
   int max_solver_iterations = 1000;
   int threads = 1;
-  // Quadrature points per leaf for direct light from point/spot lights.
-  int light_quadrature_points = 7;
-  // Called by Create during set-up: phase "shadow rays" once per light,
-  // then "influence factors" once per colour channel solved (detail: the
-  // right-hand sides). Empty: no progress.
+  // Called by Create during set-up: phase "influence factors" once per
+  // colour channel solved (detail: the right-hand sides). Empty: no progress.
   ProgressCallback progress;
 
   Status Validate() const;

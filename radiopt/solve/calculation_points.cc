@@ -5,6 +5,7 @@
 
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
+#include "radiopt/solve/direct_light.h"
 
 namespace radiopt {
 
@@ -88,31 +89,26 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
   const RayCaster& caster = solution.ray_caster();
   const IndirectWalk walk(solution, options);
 
+  // Direct light: the kernel's quadrature, one sample per point and light.
+  std::vector<Vec3> positions, normals;
+  for (const CalculationPoint& p : points) {
+    positions.push_back(p.position_m);
+    normals.push_back(p.normal);
+  }
+  const Eigen::MatrixX3d direct =
+      DirectLightQuadrature::ForPoints(scene, caster, positions, normals, options.surface_offset_m,
+                                       options.threads)
+          .Illuminance(scene, solution.parameters().light_flux_lm);
+
   std::vector<PointIlluminance> results(points.size());
   ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
-    std::vector<Segment> segments(1);
-    std::vector<bool> occluded;
     std::vector<int> stack;
     for (int i = begin; i < end; ++i) {
       const CalculationPoint& p = points[i];
       const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
       PointIlluminance& out = results[i];
       out.name = p.name;
-      for (size_t l = 0; l < scene.lights.size(); ++l) {
-        const Light& light = scene.lights[l];
-        const Vec3 d = light.position_m - p.position_m;
-        const double r2 = d.squaredNorm();
-        const double r = std::sqrt(r2);
-        const double cos_receiver = p.normal.dot(d) / r;
-        if (!(cos_receiver > 0.0)) continue;
-        Light current = light;
-        current.flux_lm = solution.parameters().light_flux_lm[l];
-        const double lux = current.IntensityTowardCd(-d / r) * cos_receiver / r2;
-        if (!(lux > 0.0)) continue;
-        segments[0] = Segment{x, light.position_m, -1, -1};
-        caster.Occluded(segments, &occluded);
-        if (!occluded[0]) out.direct_lux += lux * light.color;
-      }
+      out.direct_lux = direct.row(i).transpose().array();
       walk.Walk(p, x, &stack, [&](int e, double weight) {
         out.indirect_lux += weight * walk.element_radiosity.row(e).transpose().array();
       });

@@ -203,20 +203,44 @@ double RadiositySolution::AbsorbedFluxLm() const {
   return absorbed;
 }
 
+StatusOr<ChannelSolveResult> SolveChannel(const TransportOperator& transport,
+                                          const Eigen::VectorXd& rho,
+                                          const Eigen::VectorXd& emission_lm_per_m2,
+                                          const Eigen::VectorXd& direct_lux,
+                                          double tolerance_relative, int max_iterations,
+                                          Eigen::VectorXd* radiosity, Eigen::VectorXd* irradiance) {
+  const int n = transport.leaf_count();
+  if (radiosity->size() != n) radiosity->setZero(n);
+  const Eigen::VectorXd rhs = emission_lm_per_m2 + rho.cwiseProduct(direct_lux);
+  ChannelSolveResult result;
+  result.iterations = SolveTransportSystem(transport, rho, rhs, tolerance_relative, max_iterations,
+                                           radiosity, &result.relative_residual);
+  result.converged = result.relative_residual <= tolerance_relative;
+  if (!radiosity->allFinite()) return InternalError("radiosity solve produced non-finite values");
+  transport.Apply(*radiosity, irradiance);
+  *irradiance += direct_lux;
+  return result;
+}
+
 Status RadiositySolution::SolveChannels(const RadiosityOptions& options,
                                         RadiositySummary* summary) {
   const int n = transport_->leaf_count();
   const std::vector<int>& leaves = transport_->leaves();
-  // Direct illuminance: light links on any level, pushed to the leaves.
-  Eigen::MatrixX3d direct_elements = Eigen::MatrixX3d::Zero(forest_->size(), 3);
-  for (const LightLink& link : light_links_) {
-    const Light& light = scene_.lights[link.light];
-    const Rgb lux = parameters_.light_flux_lm[link.light] * link.illuminance_lux_per_lm * light.color;
-    direct_elements.row(link.receiver) += lux.matrix().transpose();
+  if (direct_light_) {
+    leaf_direct_irradiance_ = direct_light_->Illuminance(scene_, parameters_.light_flux_lm);
+  } else {
+    // Intermediate passes: light links on any level, pushed to the leaves.
+    Eigen::MatrixX3d direct_elements = Eigen::MatrixX3d::Zero(forest_->size(), 3);
+    for (const LightLink& link : light_links_) {
+      const Light& light = scene_.lights[link.light];
+      const Rgb lux =
+          parameters_.light_flux_lm[link.light] * link.illuminance_lux_per_lm * light.color;
+      direct_elements.row(link.receiver) += lux.matrix().transpose();
+    }
+    leaf_direct_irradiance_.resize(n, 3);
+    for (int c = 0; c < 3; ++c)
+      leaf_direct_irradiance_.col(c) = transport_->PushToLeaves(direct_elements.col(c));
   }
-  leaf_direct_irradiance_.resize(n, 3);
-  for (int c = 0; c < 3; ++c)
-    leaf_direct_irradiance_.col(c) = transport_->PushToLeaves(direct_elements.col(c));
   if (leaf_radiosity_.rows() != n) leaf_radiosity_ = Eigen::MatrixX3d::Zero(n, 3);
   leaf_irradiance_.resize(n, 3);
 
@@ -229,22 +253,19 @@ Status RadiositySolution::SolveChannels(const RadiosityOptions& options,
       rho[k] = parameters_.surface_reflectance[surface][c];
       emission[k] = parameters_.surface_exitance_lm_per_m2[surface][c];
     }
-    const Eigen::VectorXd rhs = emission + rho.cwiseProduct(leaf_direct_irradiance_.col(c));
-    Eigen::VectorXd x = leaf_radiosity_.col(c);
-    double residual = 0.0;
-    const int iterations = SolveTransportSystem(*transport_, rho, rhs, options.tolerance_relative,
-                                                options.max_solver_iterations, &x, &residual);
-    if (!x.allFinite()) return InternalError("radiosity solve produced non-finite values");
+    Eigen::VectorXd x = leaf_radiosity_.col(c), h;
+    RADIOPT_ASSIGN_OR_RETURN(
+        const ChannelSolveResult result,
+        SolveChannel(*transport_, rho, emission, leaf_direct_irradiance_.col(c),
+                     options.tolerance_relative, options.max_solver_iterations, &x, &h));
     leaf_radiosity_.col(c) = x;
-    Eigen::VectorXd gathered;
-    transport_->Apply(x, &gathered);
-    leaf_irradiance_.col(c) = gathered + leaf_direct_irradiance_.col(c);
+    leaf_irradiance_.col(c) = h;
     if (summary) {
-      summary->solver_iterations += iterations;
-      summary->sweeps += 2 * iterations + 2;
+      summary->solver_iterations += result.iterations;
+      summary->sweeps += 2 * result.iterations + 2;
     }
-    worst_residual = std::max(worst_residual, residual);
-    converged = converged && residual <= options.tolerance_relative;
+    worst_residual = std::max(worst_residual, result.relative_residual);
+    converged = converged && result.converged;
   }
   for (int c = channels_; c < 3; ++c) {
     leaf_radiosity_.col(c) = leaf_radiosity_.col(0);
@@ -365,6 +386,13 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
       *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,
       options.threads, options.balance_columns);
   refine_time += SecondsSince(final_start);
+  // The direct light of the final leaves: the kernel's quadrature, cast once.
+  const auto direct_start = std::chrono::steady_clock::now();
+  solution.direct_light_ = std::make_shared<const DirectLightQuadrature>(
+      DirectLightQuadrature::ForLeaves(solution.scene_, *solution.forest_, *solution.transport_,
+                                       *solution.caster_, refinement.light_quadrature_points,
+                                       options.threads));
+  const double direct_time = SecondsSince(direct_start);
   auto solve_start = std::chrono::steady_clock::now();
   if (options.progress)
     options.progress({"solve", 0, 1,
@@ -386,12 +414,12 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   s.leaves = solution.transport_->leaf_count();
   s.links = solution.transport_->link_count();
   s.light_links = static_cast<int64_t>(solution.light_links_.size());
-  s.visibility_tests = r.visibility_tests;
+  s.visibility_tests = r.visibility_tests + solution.direct_light_->shadow_rays();
   s.rows_normalized = normalize;
   s.columns_balanced = solution.transport_->balanced();
   s.balance_iterations = solution.transport_->balance_iterations();
   s.balance_error = solution.transport_->balance_error();
-  s.light_time_s = r.light_time_s;
+  s.light_time_s = r.light_time_s + direct_time;
   s.refine_time_s = refine_time;
   s.solve_time_s = solve_time;
   s.total_time_s = SecondsSince(total_start);

@@ -3,9 +3,18 @@
 // Solves, per colour channel and for every leaf element i,
 //   B_i = E_i + ρ_i H_i,   H_i = Σ_j K_ij B_j + H_i^lights          (1)
 // where K is the hierarchical link network (TransportOperator) and H^lights
-// the direct illuminance of point and spot lights (light links). Units:
+// the direct illuminance of point, spot and photometric lights. Units:
 // B in lm/m² (exitance), H in lux, per channel of linear RGB; photometric
 // results are the luminance Y of a channel triple.
+//
+// The lighting kernel that the optimiser's model (objective/) shares:
+//   * SolveChannel: one colour channel of (1) on a fixed hierarchy;
+//   * DirectLightQuadrature (direct_light.h): H^lights at fixed quadrature
+//     points whose shadow rays are cast once, on the final leaves, and kept
+//     in the solution (direct_light()), so a re-solve or the optimiser
+//     re-weights them instead of casting again.
+// The refiner's light links only steer the refinement (and the intermediate
+// passes' solves); the final solve's direct light is the kernel's.
 //
 // Refinement iterates with the solve (Hanrahan, Salzman & Aupperle 1991):
 // link with the current estimate, solve, re-examine the links with the new
@@ -40,6 +49,7 @@
 #include "radiopt/hierarchy/links.h"
 #include "radiopt/hierarchy/visibility.h"
 #include "radiopt/scene/scene.h"
+#include "radiopt/solve/direct_light.h"
 #include "radiopt/solve/transport.h"
 
 namespace radiopt {
@@ -84,7 +94,7 @@ struct RadiositySummary {
   int leaves = 0;
   int64_t links = 0;             // Element links with non-zero transport.
   int64_t light_links = 0;
-  int64_t visibility_tests = 0;  // Ray segments cast.
+  int64_t visibility_tests = 0;  // Ray segments cast (links, light links, direct light).
   int solver_iterations = 0;     // BiCGSTAB iterations, all channels, all passes.
   int sweeps = 0;                // Transport applications, all channels, all passes.
   double relative_residual = -1.0;  // Final solve, worst channel.
@@ -121,6 +131,8 @@ class RadiositySolution {
   const TransportOperator& transport() const { return *transport_; }
   const RayCaster& ray_caster() const { return *caster_; }
   const std::vector<LightLink>& light_links() const { return light_links_; }
+  // The direct-light samples on the leaves (slot order), shadow rays cast once.
+  const DirectLightQuadrature& direct_light() const { return *direct_light_; }
   int channels() const { return channels_; }
 
   // Per leaf slot (TransportOperator::leaves()), per channel (3 columns;
@@ -150,6 +162,8 @@ class RadiositySolution {
   std::shared_ptr<ElementForest> forest_;
   std::shared_ptr<TransportOperator> transport_;
   std::vector<LightLink> light_links_;
+  // Null during the intermediate refinement passes (light links serve).
+  std::shared_ptr<const DirectLightQuadrature> direct_light_;
   LightingParameters parameters_;
   int channels_ = 3;
   Eigen::MatrixX3d leaf_radiosity_;
@@ -165,11 +179,29 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
 
 // Solves (I - diag(rho) K) x = rhs for one channel with BiCGSTAB, starting
 // from `x` (its size must be the leaf count). Returns the iteration count
-// and writes the relative residual. Used by SolveRadiosity and by the
-// influence-factor shooting in objective/.
+// and writes the relative residual.
 [[nodiscard]] int SolveTransportSystem(const TransportOperator& transport,
-                                       const Eigen::VectorXd& rho, const Eigen::VectorXd& rhs, double tolerance_relative, int max_iterations,
-                         Eigen::VectorXd* x, double* relative_residual);
+                                       const Eigen::VectorXd& rho, const Eigen::VectorXd& rhs,
+                                       double tolerance_relative, int max_iterations,
+                                       Eigen::VectorXd* x, double* relative_residual);
+
+struct ChannelSolveResult {
+  int iterations = 0;  // BiCGSTAB iterations (two transport applications each).
+  double relative_residual = 0.0;
+  bool converged = false;  // relative_residual <= the tolerance asked for.
+};
+
+// One colour channel of (1) on the leaves, the kernel of SolveRadiosity and
+// of the optimiser's LightingModel: solves
+//   (I - diag ρ K) B = E + ρ H^lights
+// starting from *radiosity (warm start; resized to zero if its size is not
+// the leaf count), then writes *irradiance = K B + H^lights. Internal if the
+// solve produced non-finite values.
+[[nodiscard]] StatusOr<ChannelSolveResult> SolveChannel(
+    const TransportOperator& transport, const Eigen::VectorXd& rho,
+    const Eigen::VectorXd& emission_lm_per_m2, const Eigen::VectorXd& direct_lux,
+    double tolerance_relative, int max_iterations, Eigen::VectorXd* radiosity,
+    Eigen::VectorXd* irradiance);
 
 }  // namespace radiopt
 

@@ -1,0 +1,179 @@
+#include "radiopt/solve/direct_light.h"
+
+#include <cmath>
+
+#include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/form_factor.h"
+
+namespace radiopt {
+
+LightBeam LightBeam::FromLight(const Light& light) {
+  LightBeam beam;
+  beam.axis = light.direction;
+  beam.exponent = light.exponent;
+  return beam;
+}
+
+void DirectLightPattern::Compute(const Light& light, const std::vector<DirectLightSample>& samples,
+                                 int receivers, const LightBeam& beam, bool want_axis,
+                                 bool want_exponent) {
+  lux_per_lm = Eigen::VectorXd::Zero(receivers);
+  if (want_axis) d_axis = Eigen::MatrixXd::Zero(receivers, 3);
+  if (want_exponent) d_exponent = Eigen::VectorXd::Zero(receivers);
+  if (light.type == LightType::kPhotometric) {
+    // The measured table per lumen, aimed along the axis; the aim's
+    // gradient through the luminaire frame (scene.h).
+    Light per_lumen = light;
+    per_lumen.flux_lm = 1.0;
+    per_lumen.direction = beam.axis;
+    const Vec3 raw_axis = beam.axis * beam.axis_length;
+    for (const DirectLightSample& sample : samples) {
+      if (!want_axis) {
+        lux_per_lm[sample.receiver] +=
+            sample.geometry * per_lumen.IntensityTowardCd(sample.direction);
+        continue;
+      }
+      Vec3 d_intensity;
+      lux_per_lm[sample.receiver] +=
+          sample.geometry *
+          PhotometricIntensityAndAxisGradient(per_lumen, raw_axis, sample.direction, &d_intensity);
+      d_axis.row(sample.receiver) += sample.geometry * d_intensity.transpose();
+    }
+    return;
+  }
+  const double n = beam.exponent;
+  for (const DirectLightSample& sample : samples) {
+    if (light.type == LightType::kPoint) {
+      lux_per_lm[sample.receiver] += sample.geometry / (4.0 * kPi);
+      continue;
+    }
+    const double c = beam.axis.dot(sample.direction);
+    if (!(c > 0.0)) continue;
+    const double c_n = std::pow(c, n);
+    lux_per_lm[sample.receiver] += sample.geometry * (n + 1.0) / (2.0 * kPi) * c_n;
+    if (want_exponent)
+      d_exponent[sample.receiver] +=
+          sample.geometry / (2.0 * kPi) * c_n * (1.0 + (n + 1.0) * std::log(c));
+    if (want_axis && n > 0.0) {
+      // ∂c/∂V for c = V·d/|V|: tangent to the sphere.
+      const Vec3 dc = (sample.direction - c * beam.axis) / beam.axis_length;
+      const double df_dc = (n + 1.0) / (2.0 * kPi) * n * std::pow(c, n - 1.0);
+      d_axis.row(sample.receiver) += sample.geometry * df_dc * dc.transpose();
+    }
+  }
+}
+
+DirectLightQuadrature DirectLightQuadrature::ForLeaves(const Scene& scene,
+                                                       const ElementForest& forest,
+                                                       const TransportOperator& transport,
+                                                       const RayCaster& caster,
+                                                       int quadrature_points, int threads) {
+  DirectLightQuadrature q;
+  const int n = transport.leaf_count();
+  q.receivers_ = n;
+  q.samples_.resize(scene.lights.size());
+  const std::vector<TriangleQuadraturePoint>& rule = TriangleQuadrature(quadrature_points);
+  for (size_t l = 0; l < scene.lights.size(); ++l) {
+    const Light& light = scene.lights[l];
+    const Vec3 p = light.position_m;
+    std::vector<std::vector<DirectLightSample>> per_leaf(n);
+    std::vector<int64_t> rays(n, 0);
+    ParallelFor(
+        n, threads,
+        [&](int begin, int end) {
+          std::vector<Segment> segments;
+          std::vector<DirectLightSample> candidates;
+          std::vector<bool> occluded;
+          for (int k = begin; k < end; ++k) {
+            const Element& e = forest[transport.leaves()[k]];
+            segments.clear();
+            candidates.clear();
+            double unshadowed = 0.0;
+            for (const TriangleQuadraturePoint& point : rule) {
+              const Vec3 x = PointOnTriangle(e.triangle, point.barycentric);
+              const Vec3 d = x - p;
+              const double r2 = d.squaredNorm();
+              const double r = std::sqrt(r2);
+              const double cos_receiver = -e.unit_normal.dot(d) / r;
+              if (!(cos_receiver > 0.0)) continue;
+              candidates.push_back({k, point.weight * cos_receiver / r2, d / r});
+              unshadowed += candidates.back().geometry;
+              segments.push_back(Segment{p, x, -1, e.input_triangle});
+            }
+            if (candidates.empty()) continue;
+            caster.Occluded(segments, &occluded);
+            rays[k] = static_cast<int64_t>(segments.size());
+            // A point light's visible fraction of the exact solid angle.
+            const double scale = light.type == LightType::kPoint
+                                     ? TriangleSolidAngle(p, e.triangle) / (e.area_m2 * unshadowed)
+                                     : 1.0;
+            for (size_t i = 0; i < candidates.size(); ++i) {
+              if (occluded[i]) continue;
+              candidates[i].geometry *= scale;
+              per_leaf[k].push_back(candidates[i]);
+            }
+          }
+        },
+        /*min_chunk=*/32);
+    for (int k = 0; k < n; ++k) {
+      q.samples_[l].insert(q.samples_[l].end(), per_leaf[k].begin(), per_leaf[k].end());
+      q.shadow_rays_ += rays[k];
+    }
+  }
+  return q;
+}
+
+DirectLightQuadrature DirectLightQuadrature::ForPoints(const Scene& scene, const RayCaster& caster,
+                                                       const std::vector<Vec3>& positions_m,
+                                                       const std::vector<Vec3>& normals,
+                                                       double surface_offset_m, int threads) {
+  DirectLightQuadrature q;
+  const int n = static_cast<int>(positions_m.size());
+  q.receivers_ = n;
+  q.samples_.resize(scene.lights.size());
+  for (size_t l = 0; l < scene.lights.size(); ++l) {
+    const Vec3 light_position = scene.lights[l].position_m;
+    std::vector<DirectLightSample> per_point(n);
+    std::vector<char> visible(n, 0), cast(n, 0);
+    ParallelFor(
+        n, threads,
+        [&](int begin, int end) {
+          std::vector<Segment> segment(1);
+          std::vector<bool> occluded;
+          for (int i = begin; i < end; ++i) {
+            const Vec3 d = positions_m[i] - light_position;
+            const double r2 = d.squaredNorm();
+            const double r = std::sqrt(r2);
+            const double cos_receiver = -normals[i].dot(d) / r;
+            if (!(cos_receiver > 0.0)) continue;
+            segment[0] =
+                Segment{positions_m[i] + surface_offset_m * normals[i], light_position, -1, -1};
+            caster.Occluded(segment, &occluded);
+            cast[i] = 1;
+            if (occluded[0]) continue;
+            visible[i] = 1;
+            per_point[i] = {i, cos_receiver / r2, d / r};
+          }
+        },
+        /*min_chunk=*/16);
+    for (int i = 0; i < n; ++i) {
+      q.shadow_rays_ += cast[i];
+      if (visible[i]) q.samples_[l].push_back(per_point[i]);
+    }
+  }
+  return q;
+}
+
+Eigen::MatrixX3d DirectLightQuadrature::Illuminance(const Scene& scene,
+                                                    const std::vector<double>& flux_lm) const {
+  Eigen::MatrixX3d lux = Eigen::MatrixX3d::Zero(receivers_, 3);
+  DirectLightPattern pattern;
+  for (size_t l = 0; l < samples_.size(); ++l) {
+    const Light& light = scene.lights[l];
+    pattern.Compute(light, samples_[l], receivers_, LightBeam::FromLight(light), false, false);
+    for (int c = 0; c < 3; ++c) lux.col(c) += flux_lm[l] * light.color[c] * pattern.lux_per_lm;
+  }
+  return lux;
+}
+
+}  // namespace radiopt

@@ -1,0 +1,104 @@
+// Direct light from point, spot and photometric lights (solve/): the one
+// quadrature that SolveRadiosity, ComputePointIlluminance and the
+// optimiser's LightingModel (objective/) all use.
+//
+// The lights never move, so the quadrature points and their shadow rays are
+// cast once and kept; what a design changes (a light's flux, aim and beam
+// exponent) only re-weights the samples:
+//   H_i = Σ_k g_k I(d_k) V_k,   g_k = w_k cos θ_r,k / r_k²,
+// with d_k the unit direction from the light to sample k and V_k its
+// visibility (only visible samples are kept). A leaf carries the points of
+// TriangleQuadrature(quadrature_points); a calculation point is one sample.
+//
+// For a point light the quadrature only estimates the visible fraction of
+// the element's exact solid angle Ω: a leaf's samples are scaled so that
+// the unshadowed leaf receives I Ω / A exactly (as the refiner's light links
+// do), and a closed room's direct light adds up to the light's flux
+// whatever the element sizes.
+//
+// Per lumen, at axis V (unit) and exponent n:
+//   spot:        I = (n+1)/(2π) cos^n θ,  cos θ = V·d
+//   point:       I = 1/(4π)
+//   photometric: the measured table aimed along V (scene.h's frame),
+// and, on request, ∂/∂V of the raw (unnormalised) axis and ∂/∂n.
+//
+// Thread safety: a DirectLightQuadrature is an immutable value after
+// construction; DirectLightPattern::Compute writes only its own members.
+#ifndef RADIOPT_SOLVE_DIRECT_LIGHT_H_
+#define RADIOPT_SOLVE_DIRECT_LIGHT_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "radiopt/hierarchy/element_tree.h"
+#include "radiopt/hierarchy/visibility.h"
+#include "radiopt/scene/scene.h"
+#include "radiopt/solve/transport.h"
+
+namespace radiopt {
+
+// One visible quadrature sample of a receiver (a leaf slot or a point index).
+struct DirectLightSample {
+  int receiver = -1;
+  double geometry = 0.0;  // w cos θ_r / r² (× the point-light solid-angle factor), 1/m².
+  Vec3 direction = Vec3::Zero();  // Unit, from the light to the sample.
+};
+
+// Where a light points and how its beam is shaped: the design-dependent
+// part of its intensity. `axis` is unit; `axis_length` the norm of the raw
+// design vector it came from (1 for a scene's own light).
+struct LightBeam {
+  Vec3 axis = Vec3(0, -1, 0);
+  double axis_length = 1.0;
+  double exponent = 0.0;
+  static LightBeam FromLight(const Light& light);
+};
+
+// A light's direct illuminance per lumen on every receiver, and when asked
+// its derivatives with respect to the raw axis (receivers × 3) and the
+// exponent.
+struct DirectLightPattern {
+  Eigen::VectorXd lux_per_lm;
+  Eigen::MatrixXd d_axis;
+  Eigen::VectorXd d_exponent;
+
+  void Compute(const Light& light, const std::vector<DirectLightSample>& samples, int receivers,
+               const LightBeam& beam, bool want_axis, bool want_exponent);
+};
+
+class DirectLightQuadrature {
+ public:
+  DirectLightQuadrature() = default;
+
+  // Samples on every leaf of `transport` (slot order), `quadrature_points`
+  // per leaf (1..12), one shadow ray each.
+  static DirectLightQuadrature ForLeaves(const Scene& scene, const ElementForest& forest,
+                                         const TransportOperator& transport,
+                                         const RayCaster& caster, int quadrature_points,
+                                         int threads);
+  // One sample per calculation point (position, unit normal) and light; the
+  // ray starts `surface_offset_m` off the point along its normal.
+  static DirectLightQuadrature ForPoints(const Scene& scene, const RayCaster& caster,
+                                         const std::vector<Vec3>& positions_m,
+                                         const std::vector<Vec3>& normals, double surface_offset_m,
+                                         int threads);
+
+  int receivers() const { return receivers_; }
+  int lights() const { return static_cast<int>(samples_.size()); }
+  const std::vector<DirectLightSample>& samples(int light) const { return samples_[light]; }
+  int64_t shadow_rays() const { return shadow_rays_; }
+
+  // Receivers × 3 (linear RGB) direct illuminance in lux of `scene`'s
+  // lights at their own beams with fluxes `flux_lm` (one per light).
+  Eigen::MatrixX3d Illuminance(const Scene& scene, const std::vector<double>& flux_lm) const;
+
+ private:
+  int receivers_ = 0;
+  std::vector<std::vector<DirectLightSample>> samples_;  // Per light.
+  int64_t shadow_rays_ = 0;
+};
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_SOLVE_DIRECT_LIGHT_H_
