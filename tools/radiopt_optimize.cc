@@ -32,21 +32,19 @@
 #include <string>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/base/parallel.h"
 #include "radiopt/base/progress.h"
 #include "radiopt/base/timing.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/output/frame_renderer.h"
-#include "radiopt/output/grid_picture.h"
-#include "radiopt/output/gltf_writer.h"
+#include "radiopt/output/optimization_outputs.h"
 #include "radiopt/output/report_json.h"
-#include "radiopt/output/solution_json.h"
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/crop.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/energy_balance.h"
+#include "tools/design_problem_flags.h"
 #include "tools/flag_syntax.h"
 #include "tools/tool_help.h"
 
@@ -74,23 +72,6 @@ namespace {
 std::atomic<bool> g_cancel{false};
 
 void HandleInterrupt(int) { g_cancel.store(true); }
-
-// A goal holds when its normalised violation is below 1 % of its target.
-constexpr double kSatisfiedViolation = 0.01;
-
-std::vector<double> VariableValue(const radiopt::DesignSpace& space, const double* x, int v) {
-  if (space.variables()[v].kind == radiopt::VariableKind::kDirection) {
-    const radiopt::Vec3 d = space.Direction(x, v);
-    return {d.x(), d.y(), d.z()};
-  }
-  return {space.Physical(x, v)};
-}
-
-std::string TargetName(const radiopt::Scene& scene, const radiopt::VariableSpec& spec) {
-  const bool surface =
-      spec.kind == radiopt::VariableKind::kEmission || spec.kind == radiopt::VariableKind::kReflectance;
-  return surface ? scene.surfaces[spec.target].name : scene.lights[spec.target].name;
-}
 
 }  // namespace
 
@@ -122,22 +103,12 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: --scene, --goals and --out must not be empty\n";
     return 2;
   }
-  if (FLAGS_max_iterations < -1 || FLAGS_max_iterations > 100000) {
-    std::cerr << "radiopt_optimize: --max_iterations=" << FLAGS_max_iterations << " must be -1 or in 0..100000\n";
+  radiopt::DesignProblemOptions options;
+  if (!radiopt_tools::DesignProblemOptionsFromFlags(
+          "radiopt_optimize",
+          {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads},
+          &options))
     return 2;
-  }
-  if (!(FLAGS_bf_threshold > 0 && FLAGS_bf_threshold < 1)) {
-    std::cerr << "radiopt_optimize: --bf_threshold=" << FLAGS_bf_threshold << " must be in (0, 1)\n";
-    return 2;
-  }
-  if (!(FLAGS_min_element_area > 0)) {
-    std::cerr << "radiopt_optimize: --min_element_area=" << FLAGS_min_element_area << " must be > 0\n";
-    return 2;
-  }
-  if (FLAGS_threads < 0 || FLAGS_threads > 1024) {
-    std::cerr << "radiopt_optimize: --threads=" << FLAGS_threads << " must be in 0..1024\n";
-    return 2;
-  }
   if (FLAGS_image_width < 16 || FLAGS_image_width > 8192) {
     std::cerr << "radiopt_optimize: --image_width=" << FLAGS_image_width << " must be in 16..8192\n";
     return 2;
@@ -188,10 +159,6 @@ int main(int argc, char** argv) {
   radiopt::OptimizerOptions optimizer = goals->optimizer;
   if (FLAGS_max_iterations >= 0) optimizer.max_iterations = FLAGS_max_iterations;
 
-  radiopt::DesignProblemOptions options;
-  options.radiosity.threads = FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
-  options.radiosity.refinement.bf_threshold_relative = FLAGS_bf_threshold;
-  options.radiosity.refinement.min_element_area_m2 = FLAGS_min_element_area;
   options.radiosity.progress = printer.Callback();
   options.model.progress = printer.Callback();
   radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> built =
@@ -201,23 +168,8 @@ int main(int argc, char** argv) {
     std::cerr << FLAGS_goals << ": " << built.status() << "\n";
     return 1;
   }
-  radiopt::DesignProblem& problem = **built;
+  const radiopt::DesignProblem& problem = **built;
   const radiopt::DesignSpace& space = problem.model->space();
-  const Eigen::VectorXd x0 = space.InitialPoint();
-
-  // Everything the report needs about the start.
-  radiopt::OptimizationReport report;
-  double initial_objective = 0.0;
-  if (!problem.objective->Evaluate(x0.data(), &initial_objective, nullptr)) {
-    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
-    return 1;
-  }
-  std::vector<double> initial_achieved, initial_grid;
-  {
-    radiopt::StatusOr<radiopt::TermInput> input = problem.InputAt(x0.data());
-    for (const auto& c : problem.constraints) initial_achieved.push_back(input.ok() ? c->Achieved(*input) : 0.0);
-    for (const auto& g : problem.grid_goals) initial_grid.push_back(input.ok() ? g->TrueValue(*input) : 0.0);
-  }
   {
     char line[256];
     std::snprintf(line, sizeof line, "%zu variables (%d design entries), %zu terms, %d leaves, %lld links",
@@ -291,7 +243,7 @@ int main(int argc, char** argv) {
   };
   std::signal(SIGINT, HandleInterrupt);
   radiopt::OptimizerSummary summary;
-  radiopt::StatusOr<Eigen::VectorXd> best = radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+  const radiopt::Status optimized_ok = radiopt::Optimize(problem, optimizer, &summary);
   std::signal(SIGINT, SIG_DFL);
   printer.Finish();
   if (!frame_error.ok()) {
@@ -304,116 +256,43 @@ int main(int argc, char** argv) {
                   FLAGS_frames.c_str(), 1e3 * frame_time_s / frames_written);
     printer.Message(line);
   }
-  if (!best.ok()) {
-    std::cerr << "radiopt_optimize: " << best.status() << "\n";
+  if (!optimized_ok.ok()) {
+    std::cerr << "radiopt_optimize: " << optimized_ok << "\n";
     return 1;
   }
-  const Eigen::VectorXd& x = *best;
-  // Optimize leaves the barrier at its last stage's weight: both ends of the
-  // report are evaluated with it, so that they compare what was minimised.
-  if (!problem.objective->Evaluate(x0.data(), &initial_objective, nullptr)) {
-    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the initial design\n";
-    return 1;
-  }
-  const std::vector<double> initial_terms = problem.objective->last_values();
-  double final_objective = 0.0;
-  if (!problem.objective->Evaluate(x.data(), &final_objective, nullptr)) {
-    std::cerr << "radiopt_optimize: the objective cannot be evaluated at the final design\n";
-    return 1;
-  }
-  const std::vector<double> final_terms = problem.objective->last_values();
-
-  for (size_t v = 0; v < space.variables().size(); ++v) {
-    radiopt::ReportVariable row;
-    row.target = TargetName(*scene, space.variables()[v]);
-    row.kind = radiopt::ToString(space.variables()[v].kind);
-    row.initial_value = VariableValue(space, x0.data(), static_cast<int>(v));
-    row.final_value = VariableValue(space, x.data(), static_cast<int>(v));
-    report.variables.push_back(row);
-  }
-  report.initial_objective = initial_objective;
-  report.final_objective = final_objective;
-  for (size_t t = 0; t < problem.objective->terms().size(); ++t)
-    report.terms.push_back({problem.objective->terms()[t].term->name(), initial_terms[t], final_terms[t]});
-  radiopt::StatusOr<radiopt::TermInput> final_input = problem.InputAt(x.data());
-  for (size_t c = 0; c < problem.constraints.size(); ++c) {
-    const radiopt::ConstraintSpec& spec = problem.constraints[c]->spec();
-    radiopt::ReportConstraint row;
-    row.surfaces = problem.goals.constraints[c].surface_names;
-    row.quantity = radiopt::ToString(spec.quantity);
-    row.aggregate = radiopt::ToString(spec.aggregate);
-    row.equal = spec.equal;
-    row.min = spec.min;
-    row.max = spec.max;
-    row.initial_value = initial_achieved[c];
-    if (final_input.ok()) {
-      row.achieved = problem.constraints[c]->Achieved(*final_input);
-      row.satisfied = problem.constraints[c]->Violation(*final_input) <= kSatisfiedViolation;
-    }
-    report.constraints.push_back(row);
-  }
-  report.iterations = summary.iterations;
-  report.termination = std::string(radiopt::ToString(summary.outcome)) + ": " + summary.termination;
-  report.evaluations = problem.model->counters().evaluations;
-  report.radiosity_solves = problem.model->counters().radiosity_solves;
-  report.influence_solves = problem.model->counters().influence_solves;
-  report.unconverged_radiosity_solves = problem.model->counters().unconverged_radiosity_solves;
-  report.unconverged_influence_solves = problem.model->counters().unconverged_influence_solves;
-  if (report.unconverged_radiosity_solves + report.unconverged_influence_solves > 0)
-    std::cerr << "radiopt_optimize: warning: " << report.unconverged_radiosity_solves
-              << " radiosity and " << report.unconverged_influence_solves
+  if (summary.counters.unconverged_radiosity_solves +
+          summary.counters.unconverged_influence_solves >
+      0)
+    std::cerr << "radiopt_optimize: warning: " << summary.counters.unconverged_radiosity_solves
+              << " radiosity and " << summary.counters.unconverged_influence_solves
               << " influence solves stopped above their tolerance (max_solver_iterations); "
                  "the optimiser's values and gradients are less accurate than asked for "
                  "(report.json unconverged_*)\n";
 
-  // The final design, solved on a hierarchy refined for it.
-  const radiopt::Scene optimized = space.Apply(x.data());
-  radiopt::RadiositySummary final_summary;
-  radiopt::StatusOr<radiopt::RadiositySolution> final_solution =
-      radiopt::SolveRadiosity(optimized, options.radiosity, &final_summary);
+  // The final design, solved on a hierarchy refined for it; every goal is
+  // judged on that solve.
+  radiopt::StatusOr<radiopt::FinalDesignCheck> fresh =
+      radiopt::CheckFinalDesign(problem, summary.final_x, options.radiosity);
   printer.Finish();
-  if (!final_solution.ok()) {
-    std::cerr << "radiopt_optimize: final solve: " << final_solution.status() << "\n";
+  if (!fresh.ok()) {
+    std::cerr << "radiopt_optimize: " << fresh.status() << "\n";
     return 1;
   }
-  // Grid goals judged on the fresh solve, as a designer's tool would.
-  std::vector<radiopt::GridResult> grid_results;
-  if (!problem.goals.grids.empty()) {
-    radiopt::CalculationPointOptions point_options;
-    point_options.threads = options.radiosity.threads;
-    radiopt::StatusOr<std::vector<radiopt::GridResult>> computed =
-        radiopt::EvaluateGrids(*final_solution, problem.goals.grids, point_options);
-    if (!computed.ok()) {
-      std::cerr << "radiopt_optimize: final grids: " << computed.status() << "\n";
-      return 1;
-    }
-    grid_results = std::move(computed).value();
+  radiopt::StatusOr<radiopt::OptimizationReport> built_report =
+      radiopt::BuildOptimizationReport(problem, summary, *fresh);
+  if (!built_report.ok()) {
+    std::cerr << "radiopt_optimize: " << built_report.status() << "\n";
+    return 1;
   }
-  for (size_t g = 0; g < problem.grid_goals.size(); ++g) {
-    const radiopt::GridGoalTerm& term = *problem.grid_goals[g];
-    const radiopt::GridResult& fresh = grid_results[problem.goals.grid_goals[g].grid];
-    radiopt::ReportGridGoal row;
-    row.grid = term.spec().grid;
-    row.quantity = radiopt::ToString(term.spec().quantity);
-    row.min = term.spec().min;
-    row.max = term.spec().max;
-    row.maintenance_factor = term.spec().maintenance_factor;
-    row.initial_value = initial_grid[g];
-    row.model_value = final_input.ok() ? term.TrueValue(*final_input) : 0.0;
-    row.achieved = term.TrueValue(fresh.illuminance_lux);
-    row.satisfied = term.ViolationOf(row.achieved) <= kSatisfiedViolation;
-    row.mean_lux = fresh.statistics.mean_lux;
-    row.min_lux = fresh.statistics.min_lux;
-    row.u0 = fresh.statistics.u0;
-    report.grid_goals.push_back(row);
+  radiopt::OptimizationReport& report = *built_report;
+  for (size_t g = 0; g < summary.goals.size(); ++g) {
     char line[256];
     std::snprintf(line, sizeof line, "%s: %.4g on the fresh solve (model %.4g) -> %s",
-                  problem.goals.grid_goals[g].label.c_str(), row.achieved, row.model_value,
-                  row.satisfied ? "met" : "NOT met");
+                  fresh->goals[g].label.c_str(), fresh->goals[g].final_value,
+                  summary.goals[g].final_value, fresh->goals[g].satisfied ? "met" : "NOT met");
     printer.Message(line);
   }
-  if (problem.power_density) {
-    report.power_density_w_per_m2 = {problem.power_density->Of(*scene), problem.power_density->Of(optimized)};
+  if (report.power_density_w_per_m2) {
     char line[160];
     std::snprintf(line, sizeof line, "power density %.3g W/m2 -> %.3g W/m2 over %.4g m2",
                   report.power_density_w_per_m2->first, report.power_density_w_per_m2->second,
@@ -421,31 +300,22 @@ int main(int argc, char** argv) {
     printer.Message(line);
   }
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
-  if (written.ok()) written = radiopt::WriteReportJson(FLAGS_out + "/report.json", report);
-  if (written.ok())
-    written = radiopt::WriteSolutionJson(FLAGS_out + "/solution.json", *final_solution, final_summary, {},
-                                         grid_results);
-  if (written.ok()) written = radiopt::WriteOptimizedGltf(FLAGS_scene, optimized, FLAGS_out + "/optimized.gltf");
-  if (written.ok() && FLAGS_images) {
-    written = radiopt::WriteViewOutputs(problem.model->solution(), {FLAGS_out + "/before.png", "", ""},
-                                        raster);
-    if (written.ok())
-      written = radiopt::WriteViewOutputs(
-          *final_solution,
-          {FLAGS_out + "/after.png", FLAGS_out + "/falsecolor_after.png", FLAGS_out + "/baked.glb"},
-          raster);
-    if (written.ok() && !grid_results.empty())
-      written = radiopt::WriteGridPictures(grid_results, FLAGS_out).status();
-  }
+  radiopt::OptimizationOutputOptions output_options;
+  output_options.source_scene_path = FLAGS_scene;
+  output_options.images = FLAGS_images;
+  output_options.raster = raster;
+  const radiopt::Status written =
+      radiopt::WriteOptimizationOutputs(FLAGS_out, problem, *fresh, report, output_options);
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";
     return 1;
   }
   std::cerr << summary.BriefReport() << "\n";
+  for (const std::string& w : radiopt::ReportWarnings(report))
+    std::cerr << "radiopt_optimize: warning: " << w << "\n";
   // Never silent: inside-out meshes, light that escapes, no convergence.
   for (const std::string& w : radiopt::SolveWarnings(
-           *final_solution, final_summary, radiopt::ComputeEnergyBalance(*final_solution)))
+           fresh->solution, fresh->solve_summary, radiopt::ComputeEnergyBalance(fresh->solution)))
     std::cerr << "radiopt_optimize: warning: " << w << "\n";
   std::cout << "wrote " << FLAGS_out << "/report.json, solution.json, optimized.gltf\n";
   return 0;

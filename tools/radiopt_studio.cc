@@ -19,9 +19,9 @@
 #include <string>
 #include <thread>
 
-#include "radiopt/base/parallel.h"
 #include "radiopt/studio/studio_server.h"
 #include "radiopt/studio/studio_session.h"
+#include "tools/design_problem_flags.h"
 #include "tools/flag_syntax.h"
 #include "tools/tool_help.h"
 
@@ -35,7 +35,14 @@ DEFINE_int32(port, 8080, "TCP port; 0 = any free port; 0..65535.");
 DEFINE_string(web_dir, RADIOPT_WEB_DIR, "The app's folder (index.html, node_modules/three).");
 DEFINE_int32(max_iterations, -1,
              "BFGS iterations per run; -1 = goals.json's solver.max_iterations.");
+DEFINE_double(bf_threshold, 1e-4,
+              "BF refinement threshold (fraction of radiated flux); in (0, 1).");
+DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
+DEFINE_string(
+    out, "",
+    "Folder for each run's files (run_N/report.json, optimized.gltf, baked.glb, after.png, "
+    "...); empty = a temporary folder removed on exit.");
 
 namespace {
 std::atomic<bool> g_interrupted{false};
@@ -49,7 +56,8 @@ const radiopt_tools::ToolHelp kHelp{
     "radiopt_studio --scene=FILE [--goals=goals.json] [--port=8080] [--host=127.0.0.1]",
     {{"Inputs", {"scene", "goals"}},
      {"Server", {"host", "port", "web_dir"}},
-     {"Optimiser", {"max_iterations"}},
+     {"Optimiser and accuracy", {"max_iterations", "bf_threshold", "min_element_area"}},
+     {"Outputs", {"out"}},
      {"Machine", {"threads"}}},
     {"radiopt_studio --scene=testdata/default/conference_room.gltf "
      "--goals=testdata/goals/default.json",
@@ -74,21 +82,16 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_studio: --port=" << FLAGS_port << " must be in 0..65535\n";
     return 2;
   }
-  if (FLAGS_max_iterations < -1 || FLAGS_max_iterations > 100000) {
-    std::cerr << "radiopt_studio: --max_iterations=" << FLAGS_max_iterations
-              << " must be -1 or in 0..100000\n";
-    return 2;
-  }
-  if (FLAGS_threads < 0 || FLAGS_threads > 1024) {
-    std::cerr << "radiopt_studio: --threads=" << FLAGS_threads << " must be in 0..1024\n";
-    return 2;
-  }
   radiopt::StudioOptions options;
+  if (!radiopt_tools::DesignProblemOptionsFromFlags(
+          "radiopt_studio",
+          {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads},
+          &options.problem))
+    return 2;
   options.scene_path = FLAGS_scene;
   options.goals_path = FLAGS_goals;
   options.max_iterations = FLAGS_max_iterations;
-  options.problem.radiosity.threads =
-      FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
+  options.out_dir = FLAGS_out;
   std::cerr << "radiopt_studio: solving " << FLAGS_scene << " ...\n";
   radiopt::StatusOr<std::unique_ptr<radiopt::StudioSession>> session =
       radiopt::StudioSession::Create(options);

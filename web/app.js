@@ -21,6 +21,7 @@ const state = {
   lastShownIteration: -1,
   running: false,
   report: null,
+  reports: [],       // every report this page has seen, oldest first
 };
 
 async function api(method, path, body) {
@@ -269,19 +270,22 @@ function showGoals() {
   });
 }
 
-// Objective weights on a log slider: 10^s for s in [-6, 2]; leftmost = off.
+// Objective weights on a log slider: |w| = 10^s for s in [-6, 2]; leftmost
+// = off. A negative weight (goals.json allows one: maximise the term) keeps
+// its sign.
 function showWeights() {
   const box = $('weights');
   box.innerHTML = '';
   for (const term of TERMS) {
     const w = (state.goals.objective || {})[term] || 0;
     const label = document.createElement('label');
-    const s = w > 0 ? Math.log10(w) : -6.5;
-    label.innerHTML = `<input type="range" min="-6.5" max="2" step="0.25" value="${s}"> ${term} <span>${w > 0 ? w.toExponential(1) : 'off'}</span>`;
+    label.dataset.term = term;
+    const s = w !== 0 ? Math.log10(Math.abs(w)) : -6.5;
+    label.innerHTML = `<input type="range" min="-6.5" max="2" step="0.25" value="${s}"> ${term} <span>${w !== 0 ? w.toExponential(1) : 'off'}</span>`;
     label.querySelector('input').onchange = (e) => {
       const v = Number(e.target.value), next = clone(state.goals);
       next.objective = {...(next.objective || {})};
-      if (v < -6) delete next.objective[term]; else next.objective[term] = Number(Math.pow(10, v).toPrecision(3));
+      if (v < -6) delete next.objective[term]; else next.objective[term] = (w < 0 ? -1 : 1) * Number(Math.pow(10, v).toPrecision(3));
       putGoals(next);
     };
     box.append(label);
@@ -331,7 +335,7 @@ function showVariables() {
 // --- run, events, plot ----------------------------------------------------
 $('run').onclick = async () => {
   try {
-    await api('POST', '/api/run');
+    await api('POST', '/api/run', JSON.stringify({start: $('start').value}));
     showError('');
   } catch (e) { showError(e.message); }
 };
@@ -342,6 +346,13 @@ function setRunning(running) {
   $('run').disabled = running;
   $('stop').disabled = !running;
 }
+
+// After a finished run: its files, and "start from the last result".
+function setHasResult(hasResult) {
+  $('downloads').hidden = !hasResult;
+  $('start').querySelector('option[value="last"]').disabled = !hasResult;
+}
+const START_TEXT = {scene: "the scene's design", last: 'the last result'};
 
 const PLOT_COLOURS = ['#fff', '#f66', '#6cf', '#6d6', '#fc6', '#c9f', '#f9c', '#9fc', '#ccc'];
 
@@ -371,10 +382,23 @@ function showValues(e) {
   $('values').innerHTML = e.variables.map((v) => `<tr><td>${v.target}</td><td>${v.kind}</td><td>${v.value.map((x) => fmt(x)).join(', ')}</td></tr>`).join('');
 }
 
-function showReport(report) {
+// Each goal: start → end in the optimiser's model, and the value on the
+// fresh solve of the final design (what radiopt_solve would say), which
+// decides "met".
+function showReport(report, start, warnings = []) {
   state.report = report;
-  const rows = report.constraints.map((c) => `<li class="report-goal">${(c.surfaces || []).join(' + ')} ${c.aggregate}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${c.quantity === 'illuminance' ? 'lx' : 'lm/m²'} ${c.satisfied ? '<span class="met">met</span>' : '<span>not met</span>'}</li>`);
-  $('report').innerHTML = `${report.iterations} iterations, objective ${fmt(report.objective.initial)} → ${fmt(report.objective.final)}<br>${report.termination}<ul>${rows.join('')}</ul>`;
+  state.reports.push(report);
+  const met = (ok) => (ok ? '<span class="met">met</span>' : '<span>not met</span>');
+  const rows = report.constraints.map((c) => {
+    const unit = c.quantity === 'illuminance' ? 'lx' : 'lm/m²';
+    return `<li class="report-goal">${(c.surfaces || []).join(' + ')} ${c.aggregate}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${unit} (model ${fmt(c.model, 4)}) ${met(c.satisfied)}</li>`;
+  });
+  for (const g of report.grid_goals || []) {
+    const unit = g.quantity === 'uniformity' ? '' : ' lx';
+    rows.push(`<li class="report-goal">grid ${g.grid} ${g.quantity.replace('_', ' ')}: ${fmt(g.initial, 4)} → <b>${fmt(g.achieved, 4)}</b>${unit} (model ${fmt(g.model, 4)}) ${met(g.satisfied)}</li>`);
+  }
+  $('report').innerHTML = `started from ${START_TEXT[start] || start}; ${report.iterations} iterations, objective ${fmt(report.objective.initial)} → ${fmt(report.objective.final)}<br>${report.termination}<ul>${rows.join('')}</ul>` +
+    warnings.map((w) => `<div class="warning">warning: ${w}</div>`).join('');
 }
 
 // Fetches the lighting of the newest iteration and shows it; one fetch at
@@ -419,7 +443,10 @@ function listen() {
   source.addEventListener('status', (m) => {
     const d = JSON.parse(m.data);
     if (d.phase === 'building') { state.history = []; drawPlot(); setRunning(true); }
-    $('status').textContent = d.phase === 'building' ? 'building the design problem…' : `optimising (${d.leaves} leaves, ${d.design_entries} design entries)`;
+    const from = `from ${START_TEXT[d.start] || d.start}`;
+    $('status').textContent = d.phase === 'building' ? `building the design problem ${from}…`
+      : d.phase === 'checking' ? 'solving the final design afresh…'
+      : `optimising ${from} (${d.leaves} leaves, ${d.design_entries} design entries)`;
   });
   source.addEventListener('iteration', (m) => {
     const e = JSON.parse(m.data);
@@ -436,8 +463,9 @@ function listen() {
     const d = JSON.parse(m.data);
     setRunning(false);
     if (d.error) { showError(d.error); $('status').textContent = 'failed'; return; }
-    $('status').textContent = `done: ${d.outcome}, ${d.iterations} iterations`;
-    showReport(d.report);
+    $('status').textContent = `done: ${d.outcome}, ${d.iterations} iterations from ${START_TEXT[d.start] || d.start}`;
+    showReport(d.report, d.start, d.warnings || []);
+    setHasResult(true);
     refreshLighting({iteration: d.iterations});
   });
 }
@@ -457,6 +485,7 @@ async function start() {
   showWeights();
   showVariables();
   setRunning(state.scene.running);
+  setHasResult(state.scene.has_result);
   listen();
   $('status').textContent = `${state.geometry.leaves} leaves`;
   document.body.dataset.ready = 'true';

@@ -83,7 +83,7 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
   radiopt::OptimizerSummary summary;
   const auto optimize_start = std::chrono::steady_clock::now();
   radiopt::StatusOr<Eigen::VectorXd> best =
-      radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+      radiopt::Optimize(*problem.objective, space, x0, optimizer, &summary);
   const double optimize_wall_s = SecondsSince(optimize_start);
   if (!best.ok()) return {{"ok", false}, {"message", best.status().message()}};
   const radiopt::LightingCounters counters = problem.model->counters();

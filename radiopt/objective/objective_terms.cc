@@ -478,12 +478,19 @@ double ConstraintTerm::TargetScale() const {
 
 bool ConstraintTerm::Gather(const TermInput& input, std::vector<int>* leaves, Eigen::VectorXd* q,
                             Eigen::VectorXd* a) const {
-  const std::vector<int>& leaf_surface = input.model.leaf_surface();
-  const Eigen::VectorXd& area = input.model.leaf_area_m2();
-  const Eigen::VectorXd& values = spec_.quantity == ConstraintQuantity::kIlluminance
-                                      ? input.state.illuminance_lux
-                                      : input.state.radiosity_lm_per_m2;
   if (surface_mask_.size() != input.model.space().scene().surfaces.size()) return false;
+  return Gather(Leaves{input.model.leaf_surface(), input.model.leaf_area_m2(),
+                       input.state.illuminance_lux, input.state.radiosity_lm_per_m2},
+                leaves, q, a);
+}
+
+bool ConstraintTerm::Gather(const Leaves& in, std::vector<int>* leaves, Eigen::VectorXd* q,
+                            Eigen::VectorXd* a) const {
+  const std::vector<int>& leaf_surface = in.surface;
+  const Eigen::VectorXd& area = in.area_m2;
+  const Eigen::VectorXd& values = spec_.quantity == ConstraintQuantity::kIlluminance
+                                      ? in.illuminance_lux
+                                      : in.radiosity_lm_per_m2;
   if (values.size() != area.size() || leaf_surface.size() != static_cast<size_t>(area.size())) {
     return false;
   }
@@ -585,10 +592,30 @@ bool ConstraintTerm::Evaluate(const TermInput& input, double* value, TermGradien
   return std::isfinite(f);
 }
 
-double ConstraintTerm::Violation(const TermInput& input) const {
+template <typename Input>
+double ConstraintTerm::OfGathered(const Input& input,
+                                  double (ConstraintTerm::*of)(const Eigen::VectorXd&,
+                                                               const Eigen::VectorXd&)
+                                      const) const {
   std::vector<int> leaves;
   Eigen::VectorXd q, a;
-  if (!Gather(input, &leaves, &q, &a)) return kNaN;
+  return Gather(input, &leaves, &q, &a) ? (this->*of)(q, a) : kNaN;
+}
+
+double ConstraintTerm::Violation(const TermInput& input) const {
+  return OfGathered(input, &ConstraintTerm::WorstOf);
+}
+double ConstraintTerm::Violation(const Leaves& in) const {
+  return OfGathered(in, &ConstraintTerm::WorstOf);
+}
+double ConstraintTerm::Achieved(const TermInput& input) const {
+  return OfGathered(input, &ConstraintTerm::AchievedOf);
+}
+double ConstraintTerm::Achieved(const Leaves& in) const {
+  return OfGathered(in, &ConstraintTerm::AchievedOf);
+}
+
+double ConstraintTerm::WorstOf(const Eigen::VectorXd& q, const Eigen::VectorXd& a) const {
   double worst = 0.0;
   if (spec_.aggregate == ConstraintAggregate::kEach) {
     for (Eigen::Index k = 0; k < q.size(); ++k) worst = std::max(worst, SignedViolation(q[k]));
@@ -598,10 +625,7 @@ double ConstraintTerm::Violation(const TermInput& input) const {
   return worst;
 }
 
-double ConstraintTerm::Achieved(const TermInput& input) const {
-  std::vector<int> leaves;
-  Eigen::VectorXd q, a;
-  if (!Gather(input, &leaves, &q, &a)) return kNaN;
+double ConstraintTerm::AchievedOf(const Eigen::VectorXd& q, const Eigen::VectorXd& a) const {
   if (spec_.aggregate != ConstraintAggregate::kEach) return Aggregate(q, a, nullptr);
   Eigen::Index worst = 0;
   double worst_violation = -std::numeric_limits<double>::infinity();

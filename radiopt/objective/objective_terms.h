@@ -295,6 +295,17 @@ class ConstraintTerm : public ObjectiveTerm {
   // failing. NaN as above.
   double Achieved(const TermInput& input) const;
 
+  // The same on any hierarchy's leaves (a fresh solve of the final design,
+  // not the model's): per leaf its surface, area and photometric values.
+  struct Leaves {
+    const std::vector<int>& surface;
+    const Eigen::VectorXd& area_m2;
+    const Eigen::VectorXd& illuminance_lux;
+    const Eigen::VectorXd& radiosity_lm_per_m2;
+  };
+  double Violation(const Leaves& leaves) const;
+  double Achieved(const Leaves& leaves) const;
+
   const ConstraintSpec& spec() const { return spec_; }
 
  private:
@@ -304,12 +315,22 @@ class ConstraintTerm : public ObjectiveTerm {
   // Per leaf value, leaf membership; false if the input does not fit.
   bool Gather(const TermInput& input, std::vector<int>* leaves, Eigen::VectorXd* q,
               Eigen::VectorXd* a) const;
+  bool Gather(const Leaves& in, std::vector<int>* leaves, Eigen::VectorXd* q,
+              Eigen::VectorXd* a) const;
   // Penalty (unweighted) of one value and its derivative d p/d v.
   double Penalty(double v, double* dp_dv) const;
   // Signed worst normalised violation of one value.
   double SignedViolation(double v) const;
   double Aggregate(const Eigen::VectorXd& q, const Eigen::VectorXd& a,
                    Eigen::VectorXd* dv_dq) const;
+  // Violation and Achieved of gathered values, and either of an input
+  // (NaN when it does not fit).
+  double WorstOf(const Eigen::VectorXd& q, const Eigen::VectorXd& a) const;
+  double AchievedOf(const Eigen::VectorXd& q, const Eigen::VectorXd& a) const;
+  template <typename Input>
+  double OfGathered(const Input& input,
+                    double (ConstraintTerm::*of)(const Eigen::VectorXd&, const Eigen::VectorXd&)
+                        const) const;
 
   ConstraintSpec spec_;
   std::vector<bool> surface_mask_;

@@ -1,21 +1,137 @@
 #include "radiopt/optimize/design_problem.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace radiopt {
+namespace {
 
-StatusOr<TermInput> DesignProblem::InputAt(const double* x) {
+// A goal's value and violation at one design (initial_value is filled by
+// the caller that has both ends).
+GoalOutcome MakeGoalOutcome(const std::string& label, bool grid, size_t index, double value,
+                            double violation) {
+  GoalOutcome o;
+  o.label = label;
+  o.grid = grid;
+  o.index = static_cast<int>(index);
+  o.final_value = value;
+  o.final_violation = violation;
+  o.satisfied = GoalSatisfied(violation);
+  return o;
+}
+
+// goals.json's label; the term's name for a problem assembled by hand
+// (tests) without its Goals.
+std::string ConstraintLabel(const DesignProblem& p, size_t c) {
+  return c < p.goals.constraints.size() ? p.goals.constraints[c].label : p.constraints[c]->name();
+}
+std::string GridGoalLabel(const DesignProblem& p, size_t g) {
+  return g < p.goals.grid_goals.size() ? p.goals.grid_goals[g].label : p.grid_goals[g]->name();
+}
+
+}  // namespace
+
+StatusOr<TermInput> DesignProblem::InputAt(const double* x) const {
   RADIOPT_ASSIGN_OR_RETURN(const LightingState* state, model->Evaluate(x, /*with_gradient=*/false));
   return TermInput{*model, *state, x};
 }
 
-StatusOr<double> DesignProblem::WorstViolation(const double* x) {
+StatusOr<std::vector<GoalOutcome>> DesignProblem::GoalsAt(const double* x) const {
   RADIOPT_ASSIGN_OR_RETURN(const TermInput input, InputAt(x));
+  std::vector<GoalOutcome> outcomes;
+  auto add = [&](const std::string& label, bool grid, size_t index, double value,
+                 double violation) {
+    outcomes.push_back(MakeGoalOutcome(label, grid, index, value, violation));
+  };
+  for (size_t c = 0; c < constraints.size(); ++c)
+    add(ConstraintLabel(*this, c), false, c, constraints[c]->Achieved(input),
+        constraints[c]->Violation(input));
+  // Grid goals by their true value (U0 itself, not its smooth minimum).
+  for (size_t g = 0; g < grid_goals.size(); ++g) {
+    const double value = grid_goals[g]->TrueValue(input);
+    add(GridGoalLabel(*this, g), true, g, value, grid_goals[g]->ViolationOf(value));
+  }
+  return outcomes;
+}
+
+StatusOr<double> DesignProblem::WorstViolation(const double* x) const {
+  RADIOPT_ASSIGN_OR_RETURN(const std::vector<GoalOutcome> outcomes, GoalsAt(x));
   double worst = 0.0;
-  for (const std::shared_ptr<ConstraintTerm>& c : constraints)
-    worst = std::max(worst, c->Violation(input));
-  for (const std::shared_ptr<GridGoalTerm>& g : grid_goals) worst = std::max(worst, g->Violation(input));
+  for (const GoalOutcome& o : outcomes) {
+    // NaN (a goal the model cannot evaluate) is shown as such, not as "holds".
+    if (std::isnan(o.final_violation)) return o.final_violation;
+    worst = std::max(worst, o.final_violation);
+  }
   return worst;
+}
+
+StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const Eigen::VectorXd& x,
+                                            const RadiosityOptions& options) {
+  const DesignSpace& space = problem.model->space();
+  if (x.size() != space.size())
+    return InvalidArgumentError(
+        "CheckFinalDesign: the design vector does not match the design space");
+  if (problem.goals.grid_goals.size() != problem.grid_goals.size())
+    return InvalidArgumentError(
+        "CheckFinalDesign: the problem's grid goals do not match its goals");
+  Scene design = space.Apply(x.data());
+  RadiositySummary solve_summary;
+  StatusOr<RadiositySolution> solved = SolveRadiosity(design, options, &solve_summary);
+  if (!solved.ok())
+    return Status(solved.status().code(), "final solve: " + solved.status().message());
+  FinalDesignCheck check{std::move(design), std::move(solved).value(), solve_summary, {}, {}};
+  if (!problem.goals.grids.empty()) {
+    CalculationPointOptions point_options;
+    point_options.threads = options.threads;
+    StatusOr<std::vector<GridResult>> grids =
+        EvaluateGrids(check.solution, problem.goals.grids, point_options);
+    if (!grids.ok())
+      return Status(grids.status().code(), "final grids: " + grids.status().message());
+    check.grids = std::move(grids).value();
+  }
+  // The fresh hierarchy's leaves, photometric (Y), as the model gives them.
+  const RadiositySolution& solution = check.solution;
+  const std::vector<int>& ids = solution.transport().leaves();
+  std::vector<int> surface(ids.size());
+  Eigen::VectorXd area(ids.size()), illuminance(ids.size()), radiosity(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Element& e = solution.forest()[ids[i]];
+    surface[i] = e.surface;
+    area[i] = e.area_m2;
+    illuminance[i] = Luminance(Rgb(solution.leaf_irradiance().row(i).transpose().array()));
+    radiosity[i] = Luminance(Rgb(solution.leaf_radiosity().row(i).transpose().array()));
+  }
+  const ConstraintTerm::Leaves leaves{surface, area, illuminance, radiosity};
+  auto add = [&](const std::string& label, bool grid, size_t index, double value,
+                 double violation) {
+    check.goals.push_back(MakeGoalOutcome(label, grid, index, value, violation));
+  };
+  for (size_t c = 0; c < problem.constraints.size(); ++c)
+    add(ConstraintLabel(problem, c), false, c, problem.constraints[c]->Achieved(leaves),
+        problem.constraints[c]->Violation(leaves));
+  for (size_t g = 0; g < problem.grid_goals.size(); ++g) {
+    const GridGoalTerm& term = *problem.grid_goals[g];
+    const double value =
+        term.TrueValue(check.grids[problem.goals.grid_goals[g].grid].illuminance_lux);
+    add(GridGoalLabel(problem, g), true, g, value, term.ViolationOf(value));
+  }
+  return check;
+}
+
+std::vector<double> VariableValue(const DesignSpace& space, const double* x, int v) {
+  if (space.variables()[v].kind == VariableKind::kDirection) {
+    const Vec3 d = space.Direction(x, v);
+    return {d.x(), d.y(), d.z()};
+  }
+  return {space.Physical(x, v)};
+}
+
+const std::string& VariableTargetName(const DesignSpace& space, int v) {
+  const VariableSpec& spec = space.variables()[v];
+  const bool surface =
+      spec.kind == VariableKind::kEmission || spec.kind == VariableKind::kReflectance;
+  return surface ? space.scene().surfaces[spec.target].name
+                 : space.scene().lights[spec.target].name;
 }
 
 StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, Goals goals,

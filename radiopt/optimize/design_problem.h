@@ -7,13 +7,15 @@
 //   StatusOr<Goals> goals = ReadGoalsFile("goals.json", scene);
 //   StatusOr<std::unique_ptr<DesignProblem>> problem =
 //       BuildDesignProblem(scene, *goals, DesignProblemOptions());
-//   Optimize((*problem)->objective.get(), (*problem)->model->space(), x0, ...);
+//   OptimizerSummary summary;
+//   Optimize(**problem, (*problem)->goals.optimizer, &summary);  // optimizer.h
 //
 // Perceptual terms with "adaptation": "fixed" keep the eye adapted to the
 // initial design (value and gradient then agree exactly); "varying" lets the
 // adaptation follow the design (docs/design.md, Perception).
 //
-// Thread safety: a problem is used from one thread.
+// Thread safety: a problem is used from one thread (its const members
+// evaluate the model, whose memo is the only state they change).
 #ifndef RADIOPT_OPTIMIZE_DESIGN_PROBLEM_H_
 #define RADIOPT_OPTIMIZE_DESIGN_PROBLEM_H_
 
@@ -26,6 +28,8 @@
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
 #include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/solve/grids.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -51,10 +55,38 @@ struct DesignProblem {
   // Worst normalised violation over the design goals at x (0 if all hold
   // or there are none); the evaluation's error if the lighting at x could
   // not be computed (never 0, which would read as "all goals hold").
-  [[nodiscard]] StatusOr<double> WorstViolation(const double* x);
+  [[nodiscard]] StatusOr<double> WorstViolation(const double* x) const;
+  // Every goal at x in the model (surface goals, then grid goals): its
+  // value as final_value, its violation and whether it holds
+  // (GoalSatisfied); initial_value is left 0.
+  [[nodiscard]] StatusOr<std::vector<GoalOutcome>> GoalsAt(const double* x) const;
   // The term input at x (evaluating the lighting without gradient).
-  StatusOr<TermInput> InputAt(const double* x);
+  StatusOr<TermInput> InputAt(const double* x) const;
 };
+
+// The design at x solved afresh on a hierarchy refined for it (not the
+// optimiser's model, whose hierarchy was refined for the start), and every
+// goal judged on that solve: the numbers a designer's tool would show.
+struct FinalDesignCheck {
+  Scene design;  // The scene with x written back.
+  RadiositySolution solution;
+  RadiositySummary solve_summary;
+  std::vector<GridResult> grids;  // goals.grids, in order; empty without grids.
+  // Parallel to DesignProblem::GoalsAt (surface goals, then grid goals): the
+  // value, its violation and whether it holds, on the fresh solve.
+  std::vector<GoalOutcome> goals;
+};
+
+// Solves the design at x with `options` (threads also for the grids).
+// Errors name the step that failed ("final solve", "final grids").
+StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const Eigen::VectorXd& x,
+                                            const RadiosityOptions& options);
+
+// Free variable v at x in physical units: one number (lm, lm/m², 1, cos^n
+// exponent), or x, y, z for a spot direction.
+std::vector<double> VariableValue(const DesignSpace& space, const double* x, int v);
+// The surface or light that free variable v changes.
+const std::string& VariableTargetName(const DesignSpace& space, int v);
 
 // Solves the scene, builds the model over goals.variables and the sum of
 // every term with a non-zero weight. Errors name the goal that failed.

@@ -44,12 +44,12 @@ TEST(GridGoals, OptimisedOfficeMeetsTheGoalsOnAFreshSolve) {
   DesignProblemOptions options;
   StatusOr<std::unique_ptr<DesignProblem>> problem = BuildDesignProblem(*scene, *goals, options);
   ASSERT_TRUE(problem.ok()) << problem.status();
-  DesignProblem& p = **problem;
-  const Eigen::VectorXd x0 = p.model->space().InitialPoint();
+  const DesignProblem& p = **problem;
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(p.objective.get(), p.model->space(), x0, p.goals.optimizer, &summary);
-  ASSERT_TRUE(x.ok()) << x.status();
+  const Status run = Optimize(p, p.goals.optimizer, &summary);
+  ASSERT_TRUE(run.ok()) << run;
   EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.termination;
+  const Eigen::VectorXd* x = &summary.final_x;
 
   const Scene optimized = p.model->space().Apply(x->data());
   StatusOr<RadiositySolution> fresh = SolveRadiosity(optimized, options.radiosity, nullptr);
@@ -64,6 +64,18 @@ TEST(GridGoals, OptimisedOfficeMeetsTheGoalsOnAFreshSolve) {
                 achieved, r.statistics.mean_lux, r.statistics.min_lux, r.statistics.u0);
     // A penalty leaves a binding goal a hair short: at most 0.2 % here.
     EXPECT_LE(term.ViolationOf(achieved), 2e-3) << term.name() << ": " << achieved;
+  }
+  // CheckFinalDesign judges the grid goals on the same fresh solve (the
+  // solve is deterministic for one scene and options).
+  StatusOr<FinalDesignCheck> check = CheckFinalDesign(p, summary.final_x, options.radiosity);
+  ASSERT_TRUE(check.ok()) << check.status();
+  ASSERT_EQ(check->goals.size(), p.constraints.size() + p.grid_goals.size());
+  for (size_t g = 0; g < p.grid_goals.size(); ++g) {
+    const GoalOutcome& o = check->goals[p.constraints.size() + g];
+    EXPECT_TRUE(o.grid);
+    EXPECT_DOUBLE_EQ(o.final_value, p.grid_goals[g]->TrueValue(
+                                        (*grids)[p.goals.grid_goals[g].grid].illuminance_lux));
+    EXPECT_EQ(o.satisfied, GoalSatisfied(o.final_violation));
   }
   // The true U0 on the fresh solve, not only the model's smooth one.
   const GridResult& task = (*grids)[0];

@@ -11,6 +11,8 @@
 #include <memory>
 #include <sstream>
 
+#include "radiopt/optimize/design_problem.h"
+
 namespace radiopt {
 
 namespace {
@@ -341,10 +343,14 @@ std::string OptimizerSummary::FullReport() const {
   return os.str();
 }
 
-StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& space,
+StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const DesignSpace& space,
                                    const Eigen::VectorXd& x0, const OptimizerOptions& options,
                                    OptimizerSummary* summary) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
+  // The stages reweight the barrier of a copy: the caller's objective stays
+  // as it was given.
+  SumFunction objective_copy = caller_objective;
+  SumFunction* objective = &objective_copy;
   if (x0.size() != space.size() || objective->NumParameters() != space.size())
     return InvalidArgumentError("Optimize: the design vector does not match the design space");
   OptimizerSummary local;
@@ -352,6 +358,7 @@ StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& sp
   s = OptimizerSummary();
   Eigen::VectorXd x = x0;
   space.Project(x.data());
+  const Eigen::VectorXd x_start = x;  // The caller's design, for the summary.
   // An interior-point method starts strictly inside, and in the chart an
   // entry exactly on a bound could never move.
   for (int j = 0; j < space.size(); ++j) {
@@ -430,10 +437,16 @@ StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& sp
   }
   // Both ends with the weights of the last stage: what was minimised.
   double final_value = 0.0;
-  if (!objective->Evaluate(x0_interior.data(), &initial, nullptr))
+  if (!objective->Evaluate(x_start.data(), &initial, nullptr))
     return InternalError("Optimize: the objective cannot be evaluated at the initial design");
+  const std::vector<double> initial_terms = objective->last_values();
   if (!objective->Evaluate(x.data(), &final_value, nullptr))
     return InternalError("Optimize: the objective cannot be evaluated at the final design");
+  for (size_t t = 0; t < objective->terms().size(); ++t)
+    s.terms.push_back(
+        {objective->terms()[t].term->name(), initial_terms[t], objective->last_values()[t]});
+  s.initial_x = x_start;
+  s.final_x = x;
   s.initial_objective = initial;
   s.final_objective = final_value;
   s.iterations = iterations;
@@ -451,6 +464,55 @@ StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& sp
                                                                       : OptimizerOutcome::kFailed;
   }
   return x;
+}
+
+namespace {
+
+LightingCounters CountersSince(const LightingCounters& now, const LightingCounters& then) {
+  LightingCounters d;
+  d.evaluations = now.evaluations - then.evaluations;
+  d.cost_only_evaluations = now.cost_only_evaluations - then.cost_only_evaluations;
+  d.radiosity_solves = now.radiosity_solves - then.radiosity_solves;
+  d.influence_solves = now.influence_solves - then.influence_solves;
+  d.setup_radiosity_solves = now.setup_radiosity_solves - then.setup_radiosity_solves;
+  d.setup_influence_solves = now.setup_influence_solves - then.setup_influence_solves;
+  d.unconverged_radiosity_solves =
+      now.unconverged_radiosity_solves - then.unconverged_radiosity_solves;
+  d.unconverged_influence_solves =
+      now.unconverged_influence_solves - then.unconverged_influence_solves;
+  return d;
+}
+
+}  // namespace
+
+Status Optimize(const DesignProblem& problem, const OptimizerOptions& options,
+                OptimizerSummary* summary) {
+  return Optimize(problem, problem.model->space().InitialPoint(), options, summary);
+}
+
+Status Optimize(const DesignProblem& problem, const Eigen::VectorXd& x0,
+                const OptimizerOptions& options, OptimizerSummary* summary) {
+  if (summary == nullptr) return InvalidArgumentError("Optimize: summary must not be null");
+  *summary = OptimizerSummary();
+  const LightingCounters before = problem.model->counters();
+  RADIOPT_ASSIGN_OR_RETURN(
+      const Eigen::VectorXd x,
+      Optimize(*problem.objective, problem.model->space(), x0, options, summary));
+  // Goals at both ends, in the model (the fresh re-solve of the final design
+  // is the caller's: output/report_json.h CheckFinalDesign).
+  StatusOr<std::vector<GoalOutcome>> initial = problem.GoalsAt(summary->initial_x.data());
+  if (!initial.ok())
+    return Status(initial.status().code(),
+                  "Optimize: goals at the initial design: " + initial.status().message());
+  StatusOr<std::vector<GoalOutcome>> final_goals = problem.GoalsAt(x.data());
+  if (!final_goals.ok())
+    return Status(final_goals.status().code(),
+                  "Optimize: goals at the final design: " + final_goals.status().message());
+  summary->goals = std::move(final_goals).value();
+  for (size_t g = 0; g < summary->goals.size(); ++g)
+    summary->goals[g].initial_value = (*initial)[g].final_value;
+  summary->counters = CountersSince(problem.model->counters(), before);
+  return OkStatus();
 }
 
 }  // namespace radiopt

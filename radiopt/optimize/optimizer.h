@@ -20,30 +20,44 @@
 // barrier holds off a bound moved along the central path (u ≈ w/g, so
 // u ← u · w_k/w_(k−1)). The
 // stages before the last stop at stage_function_tolerance; the last at the
-// caller's tolerances. On return the barrier term keeps the last stage's
-// weight, so that evaluating the objective afterwards gives what was
-// minimised.
+// caller's tolerances. The caller's objective is not changed: the stages
+// reweight a copy, and the summary's term values are evaluated with the
+// last stage's weight (what was minimised).
 //
-//   OptimizerOptions options;
+// Two entry points, in the manner of ceres::Solve: one for a whole design
+// problem (optimize/design_problem.h; the summary then also carries every
+// goal's initial and final value and whether it is met), one for a bare
+// objective over a design space (tests of the optimiser itself).
+//
 //   OptimizerSummary summary;
-//   StatusOr<Eigen::VectorXd> x = Optimize(&objective, model.space(), x0, options, &summary);
+//   Status s = Optimize(*problem, problem->goals.optimizer, &summary);
+//   Eigen::VectorXd x = summary.final_x;
 //
-// Thread safety: one optimisation per LightingModel at a time.
+// Thread safety: one optimisation per LightingModel at a time (the model's
+// memo and counters are the only state an optimisation changes).
 #ifndef RADIOPT_OPTIMIZE_OPTIMIZER_H_
 #define RADIOPT_OPTIMIZE_OPTIMIZER_H_
 
+#include <Eigen/Core>
 #include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "radiopt/base/status.h"
 #include "radiopt/objective/design_space.h"
+#include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/terms.h"
 
 namespace radiopt {
+
+struct DesignProblem;  // optimize/design_problem.h
+
+// A design goal holds when its worst normalised violation is at most 1 % of
+// its target: the one definition report.json, the progress line and the
+// studio use. NaN (the lighting could not be evaluated) does not hold.
+inline constexpr double kGoalSatisfiedViolation = 0.01;
+inline bool GoalSatisfied(double violation) { return violation <= kGoalSatisfiedViolation; }
 
 // What the iteration callback sees after each BFGS iteration.
 struct IterationReport {
@@ -90,6 +104,27 @@ struct OptimizerOptions {
 enum class OptimizerOutcome { kConverged, kNoConvergence, kCancelled, kFailed };
 const char* ToString(OptimizerOutcome outcome);
 
+// One weighted objective term at the start and the end (both with the last
+// barrier stage's weights).
+struct TermOutcome {
+  std::string name;
+  double initial_value = 0.0;
+  double final_value = 0.0;
+};
+
+// One design goal in the optimiser's model at the start and the end: the
+// aggregate of a surface goal (ConstraintTerm::Achieved) or the true value
+// of a grid goal (MF Ē or U0; GridGoalTerm::TrueValue).
+struct GoalOutcome {
+  std::string label;  // goals.json's label (or the term's name).
+  bool grid = false;  // A grid goal (index into goals.grid_goals) or a surface goal.
+  int index = -1;     // Into goals.constraints or goals.grid_goals.
+  double initial_value = 0.0;
+  double final_value = 0.0;
+  double final_violation = 0.0;  // Worst normalised violation at the end.
+  bool satisfied = false;        // GoalSatisfied(final_violation).
+};
+
 struct OptimizerSummary {
   OptimizerOutcome outcome = OptimizerOutcome::kFailed;
   std::string termination;  // Ceres' message.
@@ -101,17 +136,39 @@ struct OptimizerSummary {
   int cost_evaluations = -1;
   int gradient_evaluations = -1;
   double time_s = -1.0;
+  // The caller's start (projected onto the bounds; the search itself starts
+  // at least 1 % inside them) and the best design vector found; the initial
+  // values below are at initial_x.
+  Eigen::VectorXd initial_x;
+  Eigen::VectorXd final_x;
+  std::vector<TermOutcome> terms;
+  // With a DesignProblem: surface goals, then grid goals.
+  std::vector<GoalOutcome> goals;
+  // With a DesignProblem: the model's counters of this optimisation only.
+  LightingCounters counters;
   std::string BriefReport() const;
   std::string FullReport() const;
 };
 
 // Minimises `objective` from x0 (size space.size()); returns the best
-// design vector, projected onto the bounds. initial_objective and
-// final_objective are both evaluated with the last stage's barrier weight.
-// Scalar entries start at least 1 % of their range inside their bounds.
-StatusOr<Eigen::VectorXd> Optimize(SumFunction* objective, const DesignSpace& space,
+// design vector (also summary->final_x), projected onto the bounds.
+// initial_objective, final_objective and the terms are evaluated with the
+// last stage's barrier weight. Scalar entries start at least 1 % of their
+// range inside their bounds. `objective` is not modified.
+StatusOr<Eigen::VectorXd> Optimize(const SumFunction& objective, const DesignSpace& space,
                                    const Eigen::VectorXd& x0, const OptimizerOptions& options,
                                    OptimizerSummary* summary);
+
+// Minimises problem.objective from x0 (the design space's initial point
+// when omitted) and fills `summary` (not null) with the design vectors, the
+// terms and every goal's values. The problem's goals, terms and weights are
+// not modified. An error when x0 does not fit or the lighting cannot be
+// evaluated at the start or the end; a stopped or unconverged run is not an
+// error (summary->outcome says which).
+Status Optimize(const DesignProblem& problem, const OptimizerOptions& options,
+                OptimizerSummary* summary);
+Status Optimize(const DesignProblem& problem, const Eigen::VectorXd& x0,
+                const OptimizerOptions& options, OptimizerSummary* summary);
 
 }  // namespace radiopt
 

@@ -88,7 +88,8 @@ TEST(Optimizer, EmitterExitanceForATargetIlluminanceMatchesHowell) {
   ASSERT_NEAR(model->space().Physical(x0.data(), 0), 100.0, 1e-9);
 
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  StatusOr<Eigen::VectorXd> x =
+      Optimize(objective, model->space(), x0, OptimizerOptions(), &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
   const double exitance = model->space().Physical(x->data(), 0);
@@ -139,7 +140,8 @@ TEST(Optimizer, SpotAimedAtAnOffAxisTargetPointsAtIt) {
   const double initial_lux = AchievedAt(model.get(), *goal, x0);
 
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  StatusOr<Eigen::VectorXd> x =
+      Optimize(objective, model->space(), x0, OptimizerOptions(), &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_NE(summary.outcome, OptimizerOutcome::kFailed) << summary.FullReport();
   const Vec3 aim = model->space().Direction(x->data(), 0);
@@ -180,7 +182,8 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
   ASSERT_NEAR(model->space().Physical(x0.data(), 0), 0.2, 1e-9);
 
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  StatusOr<Eigen::VectorXd> x =
+      Optimize(objective, model->space(), x0, OptimizerOptions(), &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
   const double reflectance = model->space().Physical(x->data(), 0);
@@ -235,7 +238,8 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
 
   OptimizerSummary summary;
   const Eigen::VectorXd x0 = model->space().InitialPoint();
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, model->space(), x0, OptimizerOptions(), &summary);
+  StatusOr<Eigen::VectorXd> x =
+      Optimize(objective, model->space(), x0, OptimizerOptions(), &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
   const double flux = model->space().Physical(x->data(), 0);
@@ -298,7 +302,7 @@ TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
     return true;
   };
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, space, space.InitialPoint(), options, &summary);
+  StatusOr<Eigen::VectorXd> x = Optimize(objective, space, space.InitialPoint(), options, &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_NE(summary.outcome, OptimizerOutcome::kFailed) << summary.FullReport();
   EXPECT_GT(summary.iterations, 0);
@@ -345,11 +349,24 @@ TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
     return true;
   };
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> x = Optimize(&objective, space, space.InitialPoint(), options, &summary);
+  StatusOr<Eigen::VectorXd> x = Optimize(objective, space, space.InitialPoint(), options, &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_EQ(summary.stages, 3) << summary.FullReport();
   EXPECT_EQ(summary.final_barrier_weight, 1e-8);
-  EXPECT_EQ(objective.terms()[1].weight, 1e-8) << "the barrier keeps the last stage's weight";
+  // The stages reweight a copy: the caller's objective is as it was given,
+  // and the summary's terms are evaluated with the last stage's weight.
+  EXPECT_EQ(objective.terms()[1].weight, 1e-4) << "Optimize must not change its input";
+  ASSERT_EQ(summary.terms.size(), 2u);
+  {
+    SumFunction last_stage = objective;
+    last_stage.set_weight(1, 1e-8);
+    double cost = 0.0;
+    ASSERT_TRUE(last_stage.Evaluate(x->data(), &cost, nullptr));
+    EXPECT_DOUBLE_EQ(summary.final_objective, cost);
+    EXPECT_DOUBLE_EQ(summary.terms[1].final_value, last_stage.last_values()[1]);
+    EXPECT_EQ(summary.terms[1].name, "barrier");
+  }
+  EXPECT_EQ(summary.final_x, *x);
   ASSERT_FALSE(stages.empty());
   EXPECT_EQ(stages.back(), 2);
   for (size_t k = 1; k < stages.size(); ++k) {
@@ -389,7 +406,7 @@ TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
     OptimizerOptions options;
     options.max_iterations = max_iterations;
     StatusOr<Eigen::VectorXd> x =
-        Optimize(&objective, model->space(), model->space().InitialPoint(), options, summary);
+        Optimize(objective, model->space(), model->space().InitialPoint(), options, summary);
     ASSERT_TRUE(x.ok()) << x.status();
     *counters = model->counters();
   };
@@ -452,7 +469,7 @@ TEST(Optimizer, CancelStopsAtTheNextIterationWithAFeasibleDesign) {
   };
   OptimizerSummary summary;
   StatusOr<Eigen::VectorXd> x =
-      Optimize(&objective, model->space(), model->space().InitialPoint(), options, &summary);
+      Optimize(objective, model->space(), model->space().InitialPoint(), options, &summary);
   ASSERT_TRUE(x.ok()) << x.status();
   EXPECT_EQ(summary.outcome, OptimizerOutcome::kCancelled) << summary.FullReport();
   EXPECT_EQ(last_iteration, 2) << "callbacks ran after the cancel";

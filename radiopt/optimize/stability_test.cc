@@ -121,7 +121,7 @@ OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space
     if (!space.IsFeasible(it.x)) ADD_FAILURE() << "iteration " << it.iteration << ": outside the bounds";
     return true;
   };
-  StatusOr<Eigen::VectorXd> x = Optimize(objective, space, x0, options, &run.summary);
+  StatusOr<Eigen::VectorXd> x = Optimize(*objective, space, x0, options, &run.summary);
   EXPECT_TRUE(x.ok()) << x.status();
   if (x.ok()) run.x = *x;
   EXPECT_NE(run.summary.outcome, OptimizerOutcome::kFailed) << run.summary.FullReport();

@@ -1,6 +1,7 @@
 #include "radiopt/output/report_json.h"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -19,6 +20,16 @@ Json Values(const std::vector<double>& v, bool as_array) {
   Json a = Json::array();
   for (double x : v) a.push_back(Number(x));
   return a;
+}
+
+// A report row's values: start and end in the model, and the fresh solve's
+// value, which decides whether the goal is met.
+template <typename Row>
+void SetGoalValues(const GoalOutcome& model, const GoalOutcome& fresh, Row* row) {
+  row->initial_value = model.initial_value;
+  row->model_value = model.final_value;
+  row->achieved = fresh.final_value;
+  row->satisfied = fresh.satisfied;
 }
 
 }  // namespace
@@ -82,6 +93,7 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
     row["aggregate"] = c.aggregate;
     row["target"] = std::move(target);
     row["initial"] = Number(c.initial_value);
+    row["model"] = Number(c.model_value);
     row["achieved"] = Number(c.achieved);
     row["satisfied"] = c.satisfied;
     constraints.push_back(std::move(row));
@@ -130,6 +142,100 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
     return InvalidArgumentError(message);
   }
   return root.dump(2) + "\n";
+}
+
+StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& problem,
+                                                     const OptimizerSummary& summary,
+                                                     const FinalDesignCheck& fresh) {
+  const DesignSpace& space = problem.model->space();
+  const size_t goal_count = problem.constraints.size() + problem.grid_goals.size();
+  if (summary.initial_x.size() != space.size() || summary.final_x.size() != space.size() ||
+      summary.goals.size() != goal_count || fresh.goals.size() != goal_count ||
+      fresh.grids.size() != problem.goals.grids.size() ||
+      problem.goals.constraints.size() != problem.constraints.size() ||
+      problem.goals.grid_goals.size() != problem.grid_goals.size())
+    return InvalidArgumentError(
+        "BuildOptimizationReport: the summary or the fresh solve is not of this problem");
+  OptimizationReport report;
+  for (size_t v = 0; v < space.variables().size(); ++v) {
+    const int i = static_cast<int>(v);
+    report.variables.push_back({VariableTargetName(space, i), ToString(space.variables()[v].kind),
+                                VariableValue(space, summary.initial_x.data(), i),
+                                VariableValue(space, summary.final_x.data(), i)});
+  }
+  report.initial_objective = summary.initial_objective;
+  report.final_objective = summary.final_objective;
+  for (const TermOutcome& t : summary.terms)
+    report.terms.push_back({t.name, t.initial_value, t.final_value});
+  for (size_t k = 0; k < goal_count; ++k) {
+    const GoalOutcome& model = summary.goals[k];
+    const GoalOutcome& truth = fresh.goals[k];
+    if (!model.grid) {
+      const ConstraintSpec& spec = problem.constraints[model.index]->spec();
+      ReportConstraint row;
+      row.surfaces = problem.goals.constraints[model.index].surface_names;
+      row.quantity = ToString(spec.quantity);
+      row.aggregate = ToString(spec.aggregate);
+      row.equal = spec.equal;
+      row.min = spec.min;
+      row.max = spec.max;
+      SetGoalValues(model, truth, &row);
+      report.constraints.push_back(std::move(row));
+    } else {
+      const GridGoalSpec& spec = problem.grid_goals[model.index]->spec();
+      const GridResult& grid = fresh.grids[problem.goals.grid_goals[model.index].grid];
+      ReportGridGoal row;
+      row.grid = spec.grid;
+      row.quantity = ToString(spec.quantity);
+      row.min = spec.min;
+      row.max = spec.max;
+      row.maintenance_factor = spec.maintenance_factor;
+      SetGoalValues(model, truth, &row);
+      row.mean_lux = grid.statistics.mean_lux;
+      row.min_lux = grid.statistics.min_lux;
+      row.u0 = grid.statistics.u0;
+      report.grid_goals.push_back(std::move(row));
+    }
+  }
+  if (problem.power_density)
+    report.power_density_w_per_m2 = {
+        problem.power_density->Of(space.Apply(summary.initial_x.data())),
+        problem.power_density->Of(fresh.design)};
+  report.iterations = summary.iterations;
+  report.termination = std::string(ToString(summary.outcome)) + ": " + summary.termination;
+  report.time_s = summary.time_s;
+  report.evaluations = summary.counters.evaluations;
+  report.radiosity_solves = summary.counters.radiosity_solves;
+  report.influence_solves = summary.counters.influence_solves;
+  report.unconverged_radiosity_solves = summary.counters.unconverged_radiosity_solves;
+  report.unconverged_influence_solves = summary.counters.unconverged_influence_solves;
+  return report;
+}
+
+std::vector<std::string> ReportWarnings(const OptimizationReport& report) {
+  std::vector<std::string> warnings;
+  auto check = [&](const std::string& goal, double model, double fresh) {
+    char line[320];
+    if (!std::isfinite(model) || !std::isfinite(fresh)) {
+      std::snprintf(line, sizeof line, "%s: no value (model %.4g, fresh solve %.4g)", goal.c_str(), model,
+                    fresh);
+      warnings.push_back(line);
+    } else if (std::abs(model - fresh) > kModelFreshDisagreement * std::abs(fresh)) {
+      std::snprintf(line, sizeof line,
+                    "%s: the optimiser's model gives %.4g but a fresh solve of the final design %.4g "
+                    "(%+.1f %%); achieved and satisfied are the fresh solve's",
+                    goal.c_str(), model, fresh, 100.0 * (model - fresh) / std::abs(fresh));
+      warnings.push_back(line);
+    }
+  };
+  for (const ReportConstraint& c : report.constraints) {
+    std::string surfaces;
+    for (const std::string& s : c.surfaces) surfaces += (surfaces.empty() ? "" : " + ") + s;
+    check("goal " + surfaces + " " + c.quantity + " " + c.aggregate, c.model_value, c.achieved);
+  }
+  for (const ReportGridGoal& g : report.grid_goals)
+    check("goal grid " + g.grid + " " + g.quantity, g.model_value, g.achieved);
+  return warnings;
 }
 
 Status WriteReportJson(const std::string& path, const OptimizationReport& report) {

@@ -12,7 +12,8 @@
 //                  "terms": {"energy": {"initial": 1.44, "final": 0.9}, ...}},
 //    "constraints": [{"surfaces": ["DeskTop"], "quantity": "illuminance",
 //                     "aggregate": "mean", "target": {"min": 150},
-//                     "initial": 480, "achieved": 151.2, "satisfied": true}],
+//                     "initial": 480, "model": 150.4, "achieved": 151.2,
+//                     "satisfied": true}],
 //    "grid_goals": [{"grid": "Task", "quantity": "uniformity",
 //                    "target": {"min": 0.6}, "maintenance_factor": 1,
 //                    "initial": 0.41, "model": 0.63, "achieved": 0.62,
@@ -30,13 +31,15 @@
 // * objective: the weighted total Σ W_t f_t and each weighted term, at the
 //   initial and the final point, terms in the order given.
 // * constraints: `target` holds the goal's "equal", or "min" and/or "max"
-//   (lux for illuminance, lm/m² for radiosity); `initial` and `achieved` are
-//   the group's aggregate value before and after; `satisfied` whether the
-//   goal holds at the end (within the tolerance the caller applied).
+//   (lux for illuminance, lm/m² for radiosity); `initial` and `model` are
+//   the group's aggregate value in the optimiser's model at the start and
+//   the end; `achieved` and `satisfied` (GoalSatisfied, optimize/optimizer.h)
+//   come from a fresh solve of the final design on a newly refined
+//   hierarchy, the numbers radiopt_solve would give for optimized.gltf.
 // * grid_goals: `initial` and `model` are the true value (MF Ē or U0) in
 //   the optimiser's model at the start and the end; `achieved`, the
-//   statistics and `satisfied` come from a fresh solve of the final design
-//   (a newly refined hierarchy); present only when goals.json has grid goals.
+//   statistics and `satisfied` come from the same fresh solve; present
+//   only when goals.json has grid goals.
 // * power_density_w_per_m2: the installed W/m² at the start and the end,
 //   present only with a power_density goal.
 // * counters: BFGS iterations, Ceres' termination message, wall time,
@@ -45,9 +48,10 @@
 // (a counter that was never filled) is written as null.
 //
 // Example:
-//   OptimizationReport report;
-//   report.variables.push_back({"Spot1", "flux", {1000.0}, {640.0}});
-//   Status s = WriteReportJson("out/report.json", report);
+//   Optimize(problem, options, &summary);                       // optimize/
+//   StatusOr<FinalDesignCheck> fresh = CheckFinalDesign(problem, summary.final_x, radiosity);
+//   StatusOr<OptimizationReport> report = BuildOptimizationReport(problem, summary, *fresh);
+//   Status s = WriteReportJson("out/report.json", *report);
 //
 // Thread safety: plain data and free functions; no shared state.
 #ifndef RADIOPT_OUTPUT_REPORT_JSON_H_
@@ -60,6 +64,8 @@
 #include <vector>
 
 #include "radiopt/base/status.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/optimizer.h"
 
 namespace radiopt {
 
@@ -83,9 +89,10 @@ struct ReportConstraint {
   std::string quantity;                   // "illuminance" or "radiosity".
   std::string aggregate;                  // "mean", "each", "min" or "max".
   std::optional<double> equal, min, max;  // The target: lux or lm/m².
-  double initial_value = 0.0;
-  double achieved = 0.0;
-  bool satisfied = false;
+  double initial_value = 0.0;             // Model, start.
+  double model_value = 0.0;               // Model, end.
+  double achieved = 0.0;                  // Fresh solve, end.
+  bool satisfied = false;                 // On the fresh solve.
 };
 
 struct ReportGridGoal {
@@ -120,6 +127,26 @@ struct OptimizationReport {
   int64_t unconverged_radiosity_solves = -1;
   int64_t unconverged_influence_solves = -1;
 };
+
+// The report of one optimisation: variables, objective and terms, goals
+// and counters from `summary` (Optimize on `problem`), each goal's achieved
+// value and `satisfied` from `fresh` (CheckFinalDesign at summary.final_x),
+// the power density of both designs. time_s is the optimisation's; a tool
+// may replace it with its own wall time. InvalidArgument if the summary is
+// not of this problem (sizes differ).
+StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& problem,
+                                                     const OptimizerSummary& summary,
+                                                     const FinalDesignCheck& fresh);
+
+// Where the optimiser's model and the fresh solve disagree about a goal by
+// more than kModelFreshDisagreement of the fresh value (or where a goal is
+// met in the model but not on the fresh solve): one line per goal naming it
+// and both values, for the tool's stderr and the studio's done event. The
+// model keeps the hierarchy refined for the start, so a final design that
+// lights the room very differently is described less well; re-running from
+// optimized.gltf refines for it.
+inline constexpr double kModelFreshDisagreement = 0.05;
+std::vector<std::string> ReportWarnings(const OptimizationReport& report);
 
 // The report as JSON text (2-space indented, keys in schema order).
 // InvalidArgument naming the entry for an unknown kind, a value of the wrong

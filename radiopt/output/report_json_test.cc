@@ -32,6 +32,7 @@ OptimizationReport SampleReport() {
   desk.min = 150.0;
   desk.max = 400.0;
   desk.initial_value = 480.5;
+  desk.model_value = 150.5;
   desk.achieved = 151.25;
   desk.satisfied = true;
   r.constraints.push_back(desk);
@@ -100,6 +101,7 @@ TEST(ReportJson, RoundTripsEveryFieldThroughNlohmannJson) {
   EXPECT_EQ(desk["aggregate"], "mean");
   EXPECT_EQ(desk["target"], json({{"min", 150.0}, {"max", 400.0}}));
   EXPECT_EQ(desk["initial"].get<double>(), 480.5);
+  EXPECT_EQ(desk["model"].get<double>(), 150.5);
   EXPECT_EQ(desk["achieved"].get<double>(), 151.25);
   EXPECT_EQ(desk["satisfied"], true);
   EXPECT_EQ(j["constraints"][1]["target"], json({{"equal", 20.0}}));
@@ -113,6 +115,32 @@ TEST(ReportJson, RoundTripsEveryFieldThroughNlohmannJson) {
   EXPECT_EQ(j["influence_solves"], 38);
   EXPECT_EQ(j["unconverged_radiosity_solves"], 2);
   EXPECT_EQ(j["unconverged_influence_solves"], 7);
+}
+
+TEST(ReportJson, WarnsWhereTheModelAndTheFreshSolveDisagree) {
+  OptimizationReport r = SampleReport();
+  // Desk: model 150.5, fresh 151.25 (0.5 %): quiet. Floor: 19 against 19.
+  r.constraints[1].model_value = 19.0;
+  EXPECT_TRUE(ReportWarnings(r).empty());
+  // 5 % is the limit: 20.0 vs 19 is 5.3 % off.
+  r.constraints[1].model_value = 20.0;
+  std::vector<std::string> w = ReportWarnings(r);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("Floor radiosity each"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("20"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("+5.3 %"), std::string::npos) << w[0];
+  r.constraints[1].model_value = 19.0 * 1.049;
+  EXPECT_TRUE(ReportWarnings(r).empty());
+  ReportGridGoal grid;
+  grid.grid = "Task";
+  grid.quantity = "uniformity";
+  grid.min = 0.6;
+  grid.model_value = 0.62;
+  grid.achieved = std::numeric_limits<double>::quiet_NaN();
+  r.grid_goals.push_back(grid);
+  w = ReportWarnings(r);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("grid Task uniformity: no value"), std::string::npos) << w[0];
 }
 
 TEST(ReportJson, WritesAtomicallyAndNonFiniteBecomesNull) {

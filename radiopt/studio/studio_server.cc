@@ -118,8 +118,27 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
     if (!set.ok()) return SendError(res, HttpStatusOf(set), set.message());
     json(res, R"({"ok": true})");
   });
-  http.Post("/api/run", [=](const httplib::Request&, httplib::Response& res) {
-    const Status started = session->StartRun();
+  http.Post("/api/run", [=](const httplib::Request& req, httplib::Response& res) {
+    // Optional body {"start": "scene" | "last"}; no body = "scene".
+    StudioStart start = StudioStart::kScene;
+    if (!req.body.empty()) {
+      const nlohmann::json body =
+          nlohmann::json::parse(req.body, nullptr, /*allow_exceptions=*/false);
+      if (body.is_discarded() || !body.is_object())
+        return SendError(res, 400,
+                         "POST /api/run: the body is not a JSON object ({\"start\": \"scene\"})");
+      for (const auto& [key, value] : body.items())
+        if (key != "start")
+          return SendError(res, 400, "POST /api/run: unknown key '" + key + "' (start)");
+      if (body.contains("start")) {
+        if (!body["start"].is_string())
+          return SendError(res, 400, "POST /api/run: start must be \"scene\" or \"last\"");
+        StatusOr<StudioStart> parsed = ParseStudioStart(body["start"].get<std::string>());
+        if (!parsed.ok()) return SendError(res, 400, "POST /api/run: " + parsed.status().message());
+        start = *parsed;
+      }
+    }
+    const Status started = session->StartRun(start);
     if (!started.ok()) return SendError(res, HttpStatusOf(started), started.message());
     res.status = 202;
     json(res, R"({"started": true})");
@@ -150,6 +169,22 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
     StatusOr<std::string> png = session->AfterPng();
     if (!png.ok()) return SendError(res, HttpStatusOf(png.status()), png.status().message());
     res.set_content(*png, "image/png");
+  });
+  http.Get(R"(/api/download/([^/]+))", [=](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.matches[1];
+    StatusOr<std::string> file = session->RunFile(name);
+    if (!file.ok()) return SendError(res, HttpStatusOf(file.status()), file.status().message());
+    const auto ends = [&](const char* tail) {
+      const std::string t = tail;
+      return name.size() >= t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;
+    };
+    const char* type = ends(".png")    ? "image/png"
+                       : ends(".glb")  ? "model/gltf-binary"
+                       : ends(".gltf") ? "model/gltf+json"
+                                       : kJson;
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("Content-Disposition", "attachment; filename=\"" + name + "\"");
+    res.set_content(*file, type);
   });
   http.Get("/api/events", [=](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");

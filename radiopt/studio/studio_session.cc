@@ -15,6 +15,7 @@
 #include "radiopt/output/frame_renderer.h"
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/image.h"
+#include "radiopt/output/optimization_outputs.h"
 #include "radiopt/output/rasterizer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/tone_map.h"
@@ -77,7 +78,30 @@ StatusOr<StudioLighting> LightingOf(const Eigen::MatrixX3d& radiosity_rgb_lm_per
 
 StudioSession::StudioSession(const StudioOptions& options) : options_(options) {}
 
-StudioSession::~StudioSession() { Shutdown(); }
+StudioSession::~StudioSession() {
+  Shutdown();
+  if (remove_out_dir_) {
+    std::error_code ignored;
+    std::filesystem::remove_all(out_dir_, ignored);
+  }
+}
+
+const char* ToString(StudioStart start) { return start == StudioStart::kScene ? "scene" : "last"; }
+
+StatusOr<StudioStart> ParseStudioStart(const std::string& name) {
+  if (name == "scene") return StudioStart::kScene;
+  if (name == "last") return StudioStart::kLastResult;
+  return InvalidArgumentError("start: '" + name +
+                              "' is not one of \"scene\" (the scene's design) or "
+                              "\"last\" (the last run's result)");
+}
+
+const std::vector<std::string>& StudioSession::RunFiles() {
+  static const std::vector<std::string> names = {
+      "report.json", "solution.json", "optimized.gltf",      "baked.glb",
+      "before.png",  "after.png",     "falsecolor_after.png"};
+  return names;
+}
 
 StatusOr<std::unique_ptr<StudioSession>> StudioSession::Create(const StudioOptions& options) {
   std::unique_ptr<StudioSession> session(new StudioSession(options));
@@ -88,9 +112,23 @@ StatusOr<std::unique_ptr<StudioSession>> StudioSession::Create(const StudioOptio
     session->goals_text_ = std::move(text);
     session->goals_ = std::move(goals);
   }
+  if (options.out_dir.empty()) {
+    std::string folder =
+        (std::filesystem::temp_directory_path() / "radiopt_studio_XXXXXX").string();
+    if (mkdtemp(folder.data()) == nullptr)
+      return UnavailableError("cannot make a temporary folder for the runs' files");
+    session->out_dir_ = folder;
+    session->remove_out_dir_ = true;
+  } else {
+    RADIOPT_RETURN_IF_ERROR(MakeDirectories(options.out_dir));
+    session->out_dir_ = options.out_dir;
+  }
   RadiositySummary summary;
-  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
+  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solved,
                            SolveRadiosity(session->scene_, options.problem.radiosity, &summary));
+  auto shared_solution = std::make_shared<const RadiositySolution>(std::move(solved));
+  const RadiositySolution& solution = *shared_solution;
+  session->design_solution_ = shared_solution;
   session->geometry_ = GeometryOf(solution);
   Eigen::VectorXd illuminance(solution.leaf_irradiance().rows());
   for (Eigen::Index i = 0; i < illuminance.size(); ++i)
@@ -164,7 +202,8 @@ std::string StudioSession::SceneJson() const {
                {"objective_terms", kGoalObjectiveTerms},
                {"run", lighting->run},
                {"iteration", lighting->iteration},
-               {"running", running()}})
+               {"running", running()},
+               {"has_result", has_result()}})
       .dump();
 }
 
@@ -207,19 +246,21 @@ Status StudioSession::SetGoals(const std::string& text) {
   return OkStatus();
 }
 
-Status StudioSession::StartRun() {
+Status StudioSession::StartRun(StudioStart start) {
   std::lock_guard<std::mutex> lock(mu_);
   if (shutting_down_) return FailedPreconditionError("the studio is shutting down");
   if (running_)
     return FailedPreconditionError("an optimisation is already running; POST /api/stop first");
   if (!goals_)
     return FailedPreconditionError("no goals yet: PUT /api/goals a goals.json document first");
+  if (start == StudioStart::kLastResult && last_run_dir_.empty())
+    return FailedPreconditionError("start \"last\": no run has finished yet; start from \"scene\"");
   if (run_thread_.joinable()) run_thread_.join();  // The last run has finished.
   running_ = true;
   cancel_.store(false);
   const int run = ++runs_started_;
   run_first_event_ = events_.size();
-  run_thread_ = std::thread(&StudioSession::RunOptimisation, this, run, *goals_);
+  run_thread_ = std::thread(&StudioSession::RunOptimisation, this, run, *goals_, start);
   return OkStatus();
 }
 
@@ -247,23 +288,25 @@ StatusOr<std::string> StudioSession::ReportJson() const {
 }
 
 StatusOr<std::string> StudioSession::ModelGlb() const {
-  std::shared_ptr<const Scene> design;
+  std::shared_ptr<const RadiositySolution> solution;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    design = design_scene_;
+    solution = design_solution_;
   }
-  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
-                           SolveRadiosity(*design, options_.problem.radiosity, nullptr));
-  return BakedGlb(solution, BakedGltfOptions());
+  return BakedGlb(*solution, BakedGltfOptions());
 }
 
 StatusOr<std::string> StudioSession::OptimizedGltf() const {
   std::shared_ptr<const Scene> design;
+  std::string run_dir;
   {
     std::lock_guard<std::mutex> lock(mu_);
     design = design_scene_;
+    run_dir = last_run_dir_;
   }
-  // The writer writes a file (atomically): a private folder, read back, removed.
+  if (!run_dir.empty()) return ReadFileToString(run_dir + "/optimized.gltf");
+  // Before a run: the scene's own design, written back the same way. The
+  // writer writes a file (atomically): a private folder, read back, removed.
   std::string folder = (std::filesystem::temp_directory_path() / "radiopt_studio_XXXXXX").string();
   if (mkdtemp(folder.data()) == nullptr)
     return UnavailableError("cannot make a temporary folder for optimized.gltf");
@@ -278,17 +321,37 @@ StatusOr<std::string> StudioSession::OptimizedGltf() const {
 
 StatusOr<std::string> StudioSession::AfterPng() const {
   std::shared_ptr<const Scene> design;
+  std::shared_ptr<const RadiositySolution> solution;
   {
     std::lock_guard<std::mutex> lock(mu_);
     design = design_scene_;
+    solution = design_solution_;
   }
-  RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
-                           SolveRadiosity(*design, options_.problem.radiosity, nullptr));
   RADIOPT_ASSIGN_OR_RETURN(
       FrameRenderer renderer,
-      FrameRenderer::Create(solution, ViewCamera(*design), RasterOptions(), ToneMapOptions()));
-  RADIOPT_ASSIGN_OR_RETURN(Image image, renderer.Render(solution.leaf_radiosity()));
+      FrameRenderer::Create(*solution, ViewCamera(*design), RasterOptions(), ToneMapOptions()));
+  RADIOPT_ASSIGN_OR_RETURN(Image image, renderer.Render(solution->leaf_radiosity()));
   return EncodePng(image);
+}
+
+StatusOr<std::string> StudioSession::RunFile(const std::string& name) const {
+  const std::vector<std::string>& names = RunFiles();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    return NotFoundError("no run file '" + name +
+                         "' (report.json, solution.json, optimized.gltf, "
+                         "baked.glb, before.png, after.png, falsecolor_after.png)");
+  std::string run_dir;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    run_dir = last_run_dir_;
+  }
+  if (run_dir.empty()) return NotFoundError("no run has finished yet: no " + name);
+  return ReadFileToString(run_dir + "/" + name);
+}
+
+bool StudioSession::has_result() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return !last_run_dir_.empty();
 }
 
 size_t StudioSession::FirstEventOfCurrentRun() const {
@@ -323,11 +386,11 @@ void StudioSession::Publish(const std::string& name, const std::string& json) {
   events_changed_.notify_all();
 }
 
-StatusOr<StudioLighting> StudioSession::LightingAt(DesignProblem* problem, const double* x, int run,
-                                                   int iteration) const {
+StatusOr<StudioLighting> StudioSession::LightingAt(const DesignProblem& problem, const double* x,
+                                                   int run, int iteration) const {
   RADIOPT_ASSIGN_OR_RETURN(const LightingState* state,
-                           problem->model->Evaluate(x, /*with_gradient=*/false));
-  const Eigen::VectorXd& area = problem->model->leaf_area_m2();
+                           problem.model->Evaluate(x, /*with_gradient=*/false));
+  const Eigen::VectorXd& area = problem.model->leaf_area_m2();
   RADIOPT_ASSIGN_OR_RETURN(StudioLighting lighting,
                            LightingOf(state->radiosity_rgb_lm_per_m2, state->illuminance_lux,
                                       std::vector<double>(area.data(), area.data() + area.size())));
@@ -336,7 +399,7 @@ StatusOr<StudioLighting> StudioSession::LightingAt(DesignProblem* problem, const
   return lighting;
 }
 
-void StudioSession::RunOptimisation(int run, Goals goals) {
+void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
   // The done event and the end of `running` together: a client that saw
   // the event can start the next run.
   const auto finish = [&](const Json& done) {
@@ -348,26 +411,31 @@ void StudioSession::RunOptimisation(int run, Goals goals) {
     events_changed_.notify_all();
   };
   const auto fail = [&](const Status& status) {
-    finish({{"run", run}, {"error", status.message()}});
+    finish({{"run", run}, {"start", ToString(start)}, {"error", status.message()}});
   };
-  Publish("status", Json({{"run", run}, {"phase", "building"}}).dump());
+  Publish("status", Json({{"run", run}, {"phase", "building"}, {"start", ToString(start)}}).dump());
+  std::shared_ptr<const Scene> start_scene;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    start_scene = start == StudioStart::kLastResult ? design_scene_ : nullptr;
+  }
+  // The last result has the scene's surfaces and lights (only the free
+  // variables' values differ), so the goals read for the scene apply to it.
   StatusOr<std::unique_ptr<DesignProblem>> built =
-      BuildDesignProblem(scene_, goals, options_.problem);
+      BuildDesignProblem(start_scene ? *start_scene : scene_, goals, options_.problem);
   if (!built.ok())
     return fail(Status(built.status().code(), "goals.json: " + built.status().message()));
-  DesignProblem& problem = **built;
+  const DesignProblem& problem = **built;
   const DesignSpace& space = problem.model->space();
-  const Eigen::VectorXd x0 = space.InitialPoint();
   {
     // The problem's hierarchy is the one its lighting is given on.
     std::shared_ptr<const StudioGeometry> geometry = GeometryOf(problem.model->solution());
     std::lock_guard<std::mutex> lock(mu_);
     geometry_ = std::move(geometry);
   }
-  StatusOr<StudioReportStart> start = StudioReportStart::At(&problem, x0);
-  if (!start.ok()) return fail(start.status());
   Publish("status", Json({{"run", run},
                           {"phase", "optimising"},
+                          {"start", ToString(start)},
                           {"leaves", problem.model->leaf_count()},
                           {"design_entries", space.size()}})
                         .dump());
@@ -377,7 +445,7 @@ void StudioSession::RunOptimisation(int run, Goals goals) {
   optimizer.cancel = &cancel_;
   Status callback_error;
   optimizer.callback = [&](const IterationReport& it) {
-    StatusOr<StudioLighting> lighting = LightingAt(&problem, it.x, run, it.iteration);
+    StatusOr<StudioLighting> lighting = LightingAt(problem, it.x, run, it.iteration);
     if (!lighting.ok()) {
       callback_error = lighting.status();
       return false;
@@ -397,32 +465,51 @@ void StudioSession::RunOptimisation(int run, Goals goals) {
                   {"terms", terms},
                   {"worst_violation", worst.ok() ? Number(*worst) : Json(nullptr)},
                   {"elapsed_s", it.time_s},
-                  {"goals", GoalProgressJson(&problem, it.x)},
-                  {"variables", VariableValuesJson(scene_, space, it.x)},
+                  {"goals", GoalProgressJson(problem, it.x)},
+                  {"variables", VariableValuesJson(space, it.x)},
                   {"wall_ms", EpochMilliseconds()}};
     Publish("iteration", event.dump());
     return !cancel_.load();
   };
+  // radiopt_optimize's steps, with its library calls.
   OptimizerSummary summary;
-  StatusOr<Eigen::VectorXd> best =
-      Optimize(problem.objective.get(), space, x0, optimizer, &summary);
+  const Status optimized = Optimize(problem, optimizer, &summary);
   if (!callback_error.ok()) return fail(callback_error);
-  if (!best.ok()) return fail(best.status());
-  StatusOr<OptimizationReport> report = BuildStudioReport(scene_, &problem, *start, *best, summary);
+  if (!optimized.ok()) return fail(optimized);
+  Publish("status", Json({{"run", run}, {"phase", "checking"}, {"start", ToString(start)}}).dump());
+  StatusOr<FinalDesignCheck> checked =
+      CheckFinalDesign(problem, summary.final_x, options_.problem.radiosity);
+  if (!checked.ok()) return fail(checked.status());
+  auto fresh = std::make_shared<const FinalDesignCheck>(std::move(checked).value());
+  StatusOr<OptimizationReport> report = BuildOptimizationReport(problem, summary, *fresh);
   if (!report.ok()) return fail(report.status());
+  const std::string run_dir = out_dir_ + "/run_" + std::to_string(run);
+  OptimizationOutputOptions output_options;
+  output_options.source_scene_path = options_.scene_path;
+  const Status written =
+      WriteOptimizationOutputs(run_dir, problem, *fresh, *report, output_options);
+  if (!written.ok()) return fail(written);
   StatusOr<std::string> report_json = OptimizationReportToJson(*report);
   if (!report_json.ok()) return fail(report_json.status());
-  StatusOr<StudioLighting> lighting = LightingAt(&problem, best->data(), run, summary.iterations);
+  StatusOr<StudioLighting> lighting =
+      LightingAt(problem, summary.final_x.data(), run, summary.iterations);
   if (!lighting.ok()) return fail(lighting.status());
   {
     std::lock_guard<std::mutex> lock(mu_);
     report_json_ = *report_json;
-    design_scene_ = std::make_shared<const Scene>(space.Apply(best->data()));
+    design_scene_ = std::shared_ptr<const Scene>(fresh, &fresh->design);
+    design_solution_ = std::shared_ptr<const RadiositySolution>(fresh, &fresh->solution);
+    last_run_dir_ = run_dir;
     lighting_ = std::make_shared<const StudioLighting>(std::move(lighting).value());
   }
+  Json downloads = Json::array();
+  for (const std::string& name : RunFiles()) downloads.push_back("/api/download/" + name);
   finish({{"run", run},
+          {"start", ToString(start)},
           {"outcome", ToString(summary.outcome)},
           {"iterations", summary.iterations},
+          {"downloads", downloads},
+          {"warnings", ReportWarnings(*report)},
           {"report", Json::parse(*report_json)}});
 }
 

@@ -5,10 +5,15 @@
 // Goals are validated with the same reader as radiopt_optimize
 // (optimize/goals.h ParseGoals, context "goals.json"), so the messages a
 // client sees are the tool's. A run builds the design problem for the
-// current goals (BuildDesignProblem: solve, shadow rays, influence factors),
-// starts from the scene's own initial design, and publishes after every BFGS
-// iteration an `iteration` event and a new lighting snapshot; at the end a
-// `done` event with the report (output/report_json.h). Events are text in
+// current goals (BuildDesignProblem: solve, shadow rays, influence factors)
+// on the scene's own design or on the last run's result (StudioStart), and
+// publishes after every BFGS iteration an `iteration` event and a new
+// lighting snapshot. At the end it does what radiopt_optimize does, with the
+// same library calls: Optimize, CheckFinalDesign (a fresh solve that judges
+// every goal), BuildOptimizationReport and WriteOptimizationOutputs into
+// the run's folder (report.json, optimized.gltf, baked.glb, before.png,
+// after.png, falsecolor_after.png, ...: RunFile), then a `done` event with
+// the report. Events are text in
 // Server-Sent-Events framing ("event: NAME\ndata: JSON\n\n"), kept for the
 // current run so that a client that connects mid-run sees it from its start.
 //
@@ -35,6 +40,7 @@
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/scene/scene.h"
+#include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
 
@@ -44,7 +50,17 @@ struct StudioOptions {
   DesignProblemOptions problem;
   // Overrides goals.json's solver.max_iterations when >= 0 (tests, benches).
   int max_iterations = -1;
+  // Each run's files go to out_dir/run_N; empty = a temporary folder made by
+  // Create and removed with the session.
+  std::string out_dir;
 };
+
+// Where a run starts: the scene's own design, or the last finished run's
+// result (the design in its optimized.gltf).
+enum class StudioStart { kScene, kLastResult };
+const char* ToString(StudioStart start);  // "scene", "last".
+// InvalidArgument naming the value and the choices.
+StatusOr<StudioStart> ParseStudioStart(const std::string& name);
 
 // Per-leaf geometry of the hierarchy the lighting is given on: leaves in
 // TransportOperator slot order, 9 coordinates (3 corners) each, metres.
@@ -79,8 +95,9 @@ class StudioSession {
   // the goals of the next run. InvalidArgument with the reader's messages.
   Status SetGoals(const std::string& text);
 
-  // FailedPrecondition when a run is going on (or the goals are empty).
-  Status StartRun();
+  // FailedPrecondition when a run is going on, the goals are empty, or
+  // kLastResult is asked for before any run has finished.
+  Status StartRun(StudioStart start = StudioStart::kScene);
   // Asks the run to stop after its current iteration; true if one was running.
   bool Stop();
   bool running() const;
@@ -89,13 +106,20 @@ class StudioSession {
 
   // report.json of the last finished run; NotFound before the first.
   StatusOr<std::string> ReportJson() const;
-  // baked.glb of the last finished run's design (of the initial design before).
+  // baked.glb of the last finished run's design (of the initial design
+  // before), from its fresh solve (no solve per request).
   StatusOr<std::string> ModelGlb() const;
   // The same design as radiopt_optimize's optimized.gltf (the scene file
   // with the design written back, self-contained) and as after.png (the
   // scene's first camera, display-mapped).
   StatusOr<std::string> OptimizedGltf() const;
   StatusOr<std::string> AfterPng() const;
+  // One file of the last finished run's folder, by name (kRunFiles; no
+  // path): NotFound for another name or before the first run.
+  StatusOr<std::string> RunFile(const std::string& name) const;
+  static const std::vector<std::string>& RunFiles();
+  // Whether a run has finished (and kLastResult can start from it).
+  bool has_result() const;
 
   // Server-Sent Events: the index of the current run's first event, and a
   // wait for events from *next on (advancing it). Returns false once the
@@ -108,9 +132,9 @@ class StudioSession {
 
  private:
   explicit StudioSession(const StudioOptions& options);
-  void RunOptimisation(int run, Goals goals);
+  void RunOptimisation(int run, Goals goals, StudioStart start);
   void Publish(const std::string& name, const std::string& json);
-  StatusOr<StudioLighting> LightingAt(DesignProblem* problem, const double* x, int run,
+  StatusOr<StudioLighting> LightingAt(const DesignProblem& problem, const double* x, int run,
                                       int iteration) const;
 
   StudioOptions options_;
@@ -123,6 +147,11 @@ class StudioSession {
   std::optional<Goals> goals_;
   std::shared_ptr<const StudioLighting> lighting_;
   std::shared_ptr<const Scene> design_scene_;  // The last finished design.
+  // Its solution: the initial solve, then each run's fresh solve.
+  std::shared_ptr<const RadiositySolution> design_solution_;
+  std::string out_dir_;
+  bool remove_out_dir_ = false;
+  std::string last_run_dir_;  // Empty before the first finished run.
   std::optional<std::string> report_json_;
   std::vector<std::string> events_;
   size_t run_first_event_ = 0;

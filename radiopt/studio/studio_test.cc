@@ -249,6 +249,9 @@ TEST_F(StudioApi, RunStreamsIterationsThenTheReport) {
   // 500 lx for the least energy: the goal ends met, at its bound.
   EXPECT_TRUE(report["constraints"][0]["satisfied"].get<bool>()) << report.dump(2);
   EXPECT_NEAR(report["constraints"][0]["achieved"].get<double>(), 500.0, 25.0) << report.dump(2);
+  // radiopt_optimize's report: the fresh solve's value, the model's beside it.
+  EXPECT_NEAR(report["constraints"][0]["model"].get<double>(), 500.0, 25.0) << report.dump(2);
+  EXPECT_EQ(events.back().data["start"], "scene");
   EXPECT_EQ(report["iterations"].get<int>() + 1, iterations) << "iteration 0 is the start";
 
   const httplib::Result saved = client.Get("/api/report");
@@ -272,6 +275,68 @@ TEST_F(StudioApi, RunStreamsIterationsThenTheReport) {
   const httplib::Result png = client.Get("/api/after.png");
   ASSERT_EQ(png->status, 200) << png->body;
   EXPECT_EQ(png->body.substr(1, 3), "PNG");
+}
+
+// What radiopt_optimize writes, offered for download; then a run from the
+// last result starts at its final design.
+TEST_F(StudioApi, RunFilesDownloadAndARunCanStartFromTheLastResult) {
+  httplib::Client client = Client();
+  ASSERT_EQ(client.Put("/api/goals", kEmissionGoals, "application/json")->status, 200);
+  ASSERT_EQ(client.Post("/api/run", R"({"start": "scene"})", "application/json")->status, 202);
+  httplib::Client events_client = Client();
+  std::vector<Event> events = ReadEvents(
+      events_client, [](const std::vector<Event>& e) { return e.back().name == "done"; });
+  ASSERT_EQ(events.back().name, "done");
+  const Json first = events.back().data["report"];
+  ASSERT_EQ(events.back().data["downloads"].size(), StudioSession::RunFiles().size());
+
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"report.json", "{"},
+      {"solution.json", "{"},
+      {"optimized.gltf", "{"},
+      {"baked.glb", "glTF"},
+      {"before.png", "\x89PNG"},
+      {"after.png", "\x89PNG"},
+      {"falsecolor_after.png", "\x89PNG"}};
+  for (const auto& [name, magic] : files) {
+    const httplib::Result r = client.Get("/api/download/" + name);
+    ASSERT_EQ(r->status, 200) << name << ": " << r->body;
+    EXPECT_EQ(r->body.substr(0, magic.size()), magic) << name;
+    EXPECT_NE(r->get_header_value("Content-Disposition").find(name), std::string::npos) << name;
+  }
+  EXPECT_EQ(Json::parse(client.Get("/api/download/report.json")->body), first);
+  for (const char* bad :
+       {"/api/download/secret.txt", "/api/download/..%2Fsecret.txt", "/api/download/"}) {
+    const httplib::Result r = client.Get(bad);
+    EXPECT_EQ(r->status, 404) << bad;
+    EXPECT_TRUE(Body(r).contains("error")) << bad;
+  }
+  // Bad run requests: not JSON, an unknown key, an unknown start.
+  for (const char* body :
+       {"{not json", R"({"begin": "scene"})", R"({"start": "middle"})", R"({"start": 1})"}) {
+    const httplib::Result r = client.Post("/api/run", body, "application/json");
+    EXPECT_EQ(r->status, 400) << body;
+    EXPECT_TRUE(Body(r).contains("error")) << body;
+  }
+  EXPECT_FALSE(session_->running());
+
+  ASSERT_EQ(client.Post("/api/run", R"({"start": "last"})", "application/json")->status, 202);
+  events = ReadEvents(events_client,
+                      [](const std::vector<Event>& e) { return e.back().name == "done"; });
+  ASSERT_EQ(events.back().name, "done") << events.back().data.dump();
+  EXPECT_EQ(events.back().data["start"], "last");
+  const Json& second = events.back().data["report"];
+  ASSERT_EQ(second["variables"].size(), first["variables"].size());
+  for (size_t v = 0; v < first["variables"].size(); ++v) {
+    const double was = first["variables"][v]["final"].get<double>();
+    EXPECT_NEAR(second["variables"][v]["initial"].get<double>(), was, 1e-9 * std::abs(was) + 1e-9)
+        << first["variables"][v]["target"];
+  }
+  // The second run's problem is solved on the hierarchy the first run's
+  // fresh solve refined for the same design, so the desk starts at what
+  // that solve achieved.
+  const double achieved = first["constraints"][0]["achieved"].get<double>();
+  EXPECT_NEAR(second["constraints"][0]["initial"].get<double>(), achieved, 1e-3 * achieved);
 }
 
 TEST_F(StudioApi, SecondRunIsRefusedAndStopEndsARunMidWay) {
@@ -338,6 +403,25 @@ TEST_F(StudioApi, StaticFilesComeFromTheAppFolderOnly) {
   const httplib::Result unknown = client.Get("/api/nothing");
   ASSERT_EQ(unknown->status, 404);
   EXPECT_NE(Body(unknown)["error"].get<std::string>().find("/api/nothing"), std::string::npos);
+}
+
+TEST(StudioSession, TheLastResultIsRefusedBeforeAnyRunAndStartNamesAreChecked) {
+  StudioOptions options;
+  options.scene_path = kScene;
+  options.goals_path = RADIOPT_TESTDATA_DIR "/goals/emission_only.json";
+  options.problem.radiosity.refinement.bf_threshold_relative = 3e-3;
+  options.problem.radiosity.refinement.min_element_area_m2 = 0.05;
+  StatusOr<std::unique_ptr<StudioSession>> session = StudioSession::Create(options);
+  ASSERT_TRUE(session.ok()) << session.status();
+  EXPECT_FALSE((*session)->has_result());
+  const Status last = (*session)->StartRun(StudioStart::kLastResult);
+  EXPECT_EQ(last.code(), StatusCode::kFailedPrecondition) << last;
+  EXPECT_FALSE((*session)->running());
+  EXPECT_EQ((*session)->RunFile("report.json").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ((*session)->RunFile("../goals.json").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(ParseStudioStart("scene").value(), StudioStart::kScene);
+  EXPECT_EQ(ParseStudioStart("last").value(), StudioStart::kLastResult);
+  EXPECT_FALSE(ParseStudioStart("Scene").ok());
 }
 
 TEST(ResolveStaticPath, RefusesEveryWayOut) {

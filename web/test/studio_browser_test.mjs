@@ -4,8 +4,12 @@
 // (its centre projected with the page's own camera), adds a "≥ 300 lx"
 // goal on it, runs, waits for ≥ 3 iterations in the plot, stops, and checks
 // that the page shows the goal's achieved value and that the canvas pixels
-// changed between the first and the last iteration shown. Screenshots and
-// the measured latencies go to ARTEFACT_DIR.
+// changed between the first and the last iteration shown; then that the
+// run's files download (report.json with model and fresh values, the
+// images, baked.glb), that a run from "the last result" starts where the
+// first ended, and that the weight sliders and the variables' bounds and
+// ticks edit goals.json. Screenshots and the measured latencies go to
+// ARTEFACT_DIR.
 //
 //   node web/test/studio_browser_test.mjs build/release/tools/radiopt_studio ARTEFACT_DIR
 //
@@ -160,6 +164,80 @@ try {
   const falseColour = await canvasPixels(page);
   check(falseColour.some((v, i) => Math.abs(v - displayMapped[i]) > 10), 'false colour looks like the display-mapped view');
   await page.screenshot({path: join(artefactDir, 'false_colour.png')});
+
+  // The run's files, offered once it has ended, as radiopt_optimize writes them.
+  check(await page.$eval('#downloads', (e) => !e.hidden), 'the downloads are not shown after the run');
+  const files = await page.evaluate(async () => {
+    const out = {};
+    for (const a of document.querySelectorAll('#downloads a')) {
+      const r = await fetch(a.getAttribute('href'));
+      const b = new Uint8Array(await r.arrayBuffer());
+      out[a.getAttribute('download')] = {status: r.status, head: String.fromCharCode(...b.slice(0, 4)), size: b.length};
+    }
+    return out;
+  });
+  for (const name of ['report.json', 'optimized.gltf', 'baked.glb', 'after.png', 'falsecolor_after.png', 'before.png', 'solution.json'])
+    check(files[name] && files[name].status === 200 && files[name].size > 0, `download ${name}: ${JSON.stringify(files[name])}`);
+  check(files['after.png'].head.slice(1) === 'PNG' && files['falsecolor_after.png'].head.slice(1) === 'PNG' &&
+        files['before.png'].head.slice(1) === 'PNG', `the images are not PNG: ${JSON.stringify(files)}`);
+  check(files['baked.glb'].head === 'glTF', `baked.glb is not binary glTF: ${files['baked.glb'].head}`);
+  const downloaded = await page.evaluate(async () => (await fetch('/api/download/report.json')).json());
+  check(downloaded.constraints.length > 0 && downloaded.constraints.every((c) => 'model' in c && 'achieved' in c && 'satisfied' in c),
+        `report.json lacks model/achieved/satisfied: ${JSON.stringify(downloaded.constraints)}`);
+  await page.screenshot({path: join(artefactDir, 'report_and_downloads.png')});
+
+  // A second run from the last result: it starts where the first ended.
+  check(await page.$eval('#start option[value="last"]', (e) => !e.disabled), '"the last result" cannot be chosen after a run');
+  const previous = await page.evaluate(() => window.studio.state.report);
+  const reportsBefore = await page.evaluate(() => window.studio.state.reports.length);
+  await page.select('#start', 'last');
+  await page.click('#run');
+  await page.waitForFunction(() => /from the last result/.test(document.getElementById('status').textContent), {timeout: 60000, polling: 20});
+  await page.waitForFunction(() => window.studio.state.history.length >= 2, {timeout: 60000, polling: 20});
+  await page.click('#stop').catch(() => {});
+  await page.waitForFunction((n) => window.studio.state.reports.length > n, {timeout: 60000}, reportsBefore);
+  const resumed = await page.evaluate(() => window.studio.state.report);
+  check(/started from the last result/.test(await page.$eval('#report', (e) => e.textContent)), 'the report does not say where the run started');
+  check(resumed.variables.length === previous.variables.length, 'the resumed run has other variables');
+  resumed.variables.forEach((v, i) => {
+    const a = [].concat(v.initial), b = [].concat(previous.variables[i].final);
+    a.forEach((x, k) => check(Math.abs(x - b[k]) <= 1e-6 * Math.abs(b[k]) + 1e-9,
+                              `${v.target} ${v.kind} starts at ${x}, the last result was ${b[k]}`));
+  });
+  await page.select('#start', 'scene');
+
+  // A slider for every objective term, and bounds and ticks for the free variables.
+  const terms = await page.$$eval('#weights label', (l) => l.map((e) => e.dataset.term));
+  check(JSON.stringify(terms) === JSON.stringify(['energy', 'brightness', 'non_uniform', 'peripheral', 'clear', 'pleasant', 'private']),
+        `weight sliders: ${terms}`);
+  await page.$eval('#weights label[data-term="brightness"] input', (e) => { e.value = '0'; e.dispatchEvent(new Event('change')); });
+  await page.waitForFunction(() => (window.studio.state.goals.objective || {}).brightness === 1, {timeout: 10000});
+  const spotFlux = await page.evaluate(() => {
+    const label = [...document.querySelectorAll('#variables label')].find((l) => l.textContent.trim().startsWith('Spot1 flux'));
+    if (!label) return null;
+    const [tick, , max] = label.querySelectorAll('input');
+    max.value = '4000';
+    max.dispatchEvent(new Event('change'));
+    return tick.checked;
+  });
+  check(spotFlux === true, `Spot1 flux is not listed as free: ${spotFlux}`);
+  await page.waitForFunction(() => {
+    const v = (window.studio.state.goals.variables || []).find((e) => e.light === 'Spot1');
+    return v && v.flux && v.flux.max === 4000;
+  }, {timeout: 10000});
+  const untick = await page.evaluate(() => {
+    const label = [...document.querySelectorAll('#variables label')].find((l) => l.textContent.trim().startsWith('Spot2 exponent'));
+    if (!label) return false;
+    const tick = label.querySelector('input');
+    tick.checked = false;
+    tick.dispatchEvent(new Event('change'));
+    return true;
+  });
+  check(untick, 'Spot2 exponent has no tick');
+  await page.waitForFunction(() => {
+    const v = (window.studio.state.goals.variables || []).find((e) => e.light === 'Spot2');
+    return v && v.exponent === undefined && v.flux;
+  }, {timeout: 10000});
 
   check(foreign.length === 0, `the page fetched from elsewhere: ${foreign.join(', ')}`);
   check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
