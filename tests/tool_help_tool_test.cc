@@ -40,7 +40,7 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
        {"Inputs:", "Accuracy:", "Outputs:", "Machine:"},
        {"--photons (int64, default 4000000)", "--compare (string, default \"\")"}},
       {"radiopt_studio",
-       {"Inputs:", "Server:", "Optimiser:", "Machine:"},
+       {"Inputs:", "Server:", "Optimiser and accuracy:", "Outputs:", "Machine:"},
        {"--port (int32, default 8080)", "--host (string, default \"127.0.0.1\")"}},
       {"radiopt_batch",
        {"Plan:", "Run:", "Merge:", "Cluster scripts:"},
