@@ -48,7 +48,9 @@ if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
 if [ "$mode" = test ]; then packages+=(chromium); fi
 # The test mode's single-node Slurm cluster (tests/slurm/slurm_cluster_test.sh)
 # runs a batch through these daemons.
-cluster_test_packages=(slurm-wlm munge)
+# The Kubernetes job test (tests/k8s/k8s_job_test.py) parses the YAML with
+# these (Debian's Python, /usr/bin/python3).
+cluster_test_packages=(slurm-wlm munge python3-yaml python3-kubernetes)
 if [ "$mode" = test ]; then
   packages+=("${cluster_test_packages[@]}")
 fi

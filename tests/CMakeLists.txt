@@ -35,3 +35,8 @@ endif()
 add_test(NAME slurm_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
   $<TARGET_FILE_DIR:tool_radiopt_batch> ${PROJECT_SOURCE_DIR}/testdata)
 set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The Kubernetes Indexed Job radiopt_batch k8s writes: parsed with PyYAML and
+# round-tripped through the Kubernetes API's Python models (Debian's
+# python3-yaml, python3-kubernetes; no cluster).
+add_test(NAME batch_k8s_job COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/k8s/k8s_job_test.py
+  $<TARGET_FILE_DIR:tool_radiopt_batch> ${PROJECT_SOURCE_DIR}/testdata)

@@ -165,6 +165,15 @@ int Merge(const std::string& dir, const std::vector<radiopt::BatchTask>& tasks) 
   std::cout << "wrote " << dir << "/summary.json, summary.csv: " << counts["done"] << " done, "
             << counts["failed"] << " failed, " << counts["missing"] << " missing of "
             << counts["tasks"] << "\n";
+  for (const auto& axis : (*summary)["products"]) {
+    const auto& best = axis["best"];
+    std::cout << "photometry '" << axis["selector"].get<std::string>() << "': best product "
+              << (best.is_null() ? std::string("none (no task met its goals)")
+                                 : best["file"].get<std::string>() + " (task " +
+                                       best["index"].dump() + ", objective " +
+                                       best["objective"].dump() + ")")
+              << "\n";
+  }
   if (!gp.empty() && FLAGS_plot) {
     if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
       std::cout << "gnuplot not found: no pareto.png (pareto.gp and pareto.dat are written)\n";

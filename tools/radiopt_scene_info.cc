@@ -71,7 +71,8 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
                   Vec(l.direction).c_str(), Vec(l.photometry_c0).c_str(),
                   l.photometry_file.c_str(), t.format.c_str(), t.luminaire.c_str(),
                   radiopt::ToString(t.symmetry), t.flux_lm, t.input_power_w,
-                  l.rated_flux_lm / t.flux_lm);
+                  radiopt::PhotometricMultiplier(l));
+      if (!t.tilt.empty()) std::printf(", tilt factor %.4g at this aim", l.photometry_tilt_factor);
     }
     std::printf(", flux %.3f lm, on-axis %.3f cd", l.flux_lm, l.OnAxisIntensityCd());
     if (l.luminous_efficacy_lm_per_w) {

@@ -11,7 +11,10 @@
 #include "radiopt/batch/cluster_scripts.h"
 #include "radiopt/batch/manifest.h"
 #include "radiopt/batch/merge.h"
+#include "radiopt/batch/product_scene.h"
 #include "radiopt/batch/task_run.h"
+#include "radiopt/photometry/photometry_reader.h"
+#include "radiopt/scene/gltf_reader.h"
 
 namespace radiopt {
 namespace {
@@ -27,6 +30,21 @@ std::string TempDir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+// A manifest text and a part of the one error it must give.
+struct ManifestErrorCase {
+  std::string text, expected;
+};
+
+void ExpectManifestErrors(const std::vector<ManifestErrorCase>& cases) {
+  for (const ManifestErrorCase& c : cases) {
+    StatusOr<std::vector<BatchTask>> tasks = ExpandManifest(c.text, "batch.json", kBatchData);
+    ASSERT_FALSE(tasks.ok()) << c.text;
+    EXPECT_EQ(tasks.status().code(), StatusCode::kInvalidArgument) << c.text;
+    EXPECT_NE(tasks.status().message().find(c.expected), std::string::npos)
+        << c.text << "\n got: " << tasks.status().message();
+  }
 }
 
 TEST(Manifest, MinimalFormExpandsToTheProductInStableOrder) {
@@ -61,6 +79,133 @@ TEST(Manifest, MinimalFormExpandsToTheProductInStableOrder) {
   EXPECT_EQ(doc["constraints"][0]["min"].get<double>(), 50);
 }
 
+// The minimal form exactly as written, in a folder holding room.gltf and
+// goals.json (the lamp box and its goals under those names).
+TEST(Manifest, MinimalFormWorksAsWrittenBesideItsFiles) {
+  const std::string dir = TempDir("minimal");
+  fs::copy_file(RADIOPT_TESTDATA_DIR "/analytic/lamp_box.gltf", dir + "/room.gltf");
+  fs::copy_file(kBatchData + "/lamp_goals.json", dir + "/goals.json");
+  std::ofstream(dir + "/batch.json")
+      << R"({"scenes": ["room.gltf"], "goals": ["goals.json"], "sweep": {"objective.energy": [1e-5, 1e-4, 1e-3], "objective.clear": [0, 1]}})";
+  StatusOr<std::vector<BatchTask>> tasks = PlanBatch(dir + "/batch.json");
+  ASSERT_TRUE(tasks.ok()) << tasks.status();
+  ASSERT_EQ(tasks->size(), 6u);
+  EXPECT_EQ((*tasks)[5].scene_path, dir + "/room.gltf");
+  EXPECT_EQ((*tasks)[5].goals_path, dir + "/goals.json");
+  EXPECT_EQ((*tasks)[5].settings[0].second.get<double>(), 1e-3);
+  EXPECT_EQ((*tasks)[5].settings[1].second.get<int>(), 1);
+  fs::remove_all(dir);
+}
+
+const std::string kPhotometryData = RADIOPT_TESTDATA_DIR "/photometry";
+
+// Products multiply after the goals and before the sweep; each task names
+// its product by absolute path, and the choice survives tasks.jsonl.
+TEST(Manifest, PhotometryListsAreAxesOfProducts) {
+  const std::string text =
+      R"({"scenes": ["../photometry/conference_room_deko.gltf"], "goals": ["../photometry/deko_goals.json"],
+          "photometry": {"Downlight1,Downlight3": ["../photometry/DekoLight_acrux_565315.ldt", "../photometry/RAB_7.ies"],
+                         "Downlight2": ["../photometry/LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt"]},
+          "sweep": {"objective.energy": [1e-4, 1e-3]}})";
+  StatusOr<std::vector<BatchTask>> tasks = ExpandManifest(text, "batch.json", kBatchData);
+  ASSERT_TRUE(tasks.ok()) << tasks.status();
+  ASSERT_EQ(tasks->size(), 4u);
+  const char* first[] = {"DekoLight_acrux_565315.ldt", "DekoLight_acrux_565315.ldt", "RAB_7.ies",
+                         "RAB_7.ies"};
+  for (int i = 0; i < 4; ++i) {
+    const BatchTask& t = (*tasks)[i];
+    ASSERT_EQ(t.products.size(), 2u);
+    EXPECT_EQ(t.products[0].first, "Downlight1,Downlight3");
+    EXPECT_EQ(t.products[0].second, kPhotometryData + "/" + first[i]) << i;
+    EXPECT_EQ(t.products[1].second,
+              kPhotometryData + "/LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt");
+    EXPECT_EQ(t.settings[0].second.get<double>(), i % 2 == 0 ? 1e-4 : 1e-3) << i;
+  }
+  const std::string dir = TempDir("products_jsonl");
+  ASSERT_TRUE(WriteTasksJsonl(dir + "/tasks.jsonl", *tasks).ok());
+  StatusOr<std::vector<BatchTask>> read = ReadTasksJsonl(dir + "/tasks.jsonl");
+  ASSERT_TRUE(read.ok()) << read.status();
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_EQ(TaskToJson((*read)[i]).dump(), TaskToJson((*tasks)[i]).dump());
+  EXPECT_EQ(TaskToJson((*tasks)[2])["products"]["Downlight1,Downlight3"],
+            kPhotometryData + "/RAB_7.ies");
+  // The committed example: three products for the three downlights.
+  StatusOr<std::vector<BatchTask>> example = PlanBatch(kBatchData + "/deko_products.json");
+  ASSERT_TRUE(example.ok()) << example.status();
+  EXPECT_EQ(example->size(), 3u);
+  fs::remove_all(dir);
+}
+
+TEST(Manifest, PhotometryErrorsNameTheManifestTheKeyAndTheLight) {
+  const std::string deko = R"("scenes": ["../photometry/conference_room_deko.gltf"], "goals": ["../photometry/deko_goals.json"], )";
+  const std::vector<ManifestErrorCase> cases = {
+      {"{" + deko + R"("photometry": ["a.ies"]})", "batch.json: photometry: must be an object"},
+      {"{" + deko + R"("photometry": {"Downlight*": []}})",
+       "batch.json: photometry.Downlight*: must be a non-empty list"},
+      {"{" + deko + R"("photometry": {"Downlight*": ["../photometry/nope.ies"]}})",
+       "batch.json: photometry.Downlight*[0]: "},
+      {"{" + deko + R"("photometry": {"Downlight*": ["../photometry/bad/negative_candela.ies"]}})",
+       "batch.json: photometry.Downlight*[0]: "},
+      {"{" + deko + R"("photometry": {"Downlight*": ["lamp_goals.json"]}})",
+       "batch.json: photometry.Downlight*[0]: "},
+      {"{" + deko + R"("photometry": {"Spot*": ["../photometry/RAB_7.ies"]}})",
+       "batch.json: photometry.Spot*: " + kPhotometryData +
+           "/conference_room_deko.gltf: 'Spot*' names no light of the scene (its photometric "
+           "lights: 'Downlight1', 'Downlight2', 'Downlight3')"},
+      {"{" + deko + R"("photometry": {"Downlight*": ["../photometry/RAB_7.ies"], "Downlight2": ["../photometry/RAB_5.ies"]}})",
+       "batch.json: photometry.Downlight2: " + kPhotometryData +
+           "/conference_room_deko.gltf: light 'Downlight2' is also named by 'Downlight*'"},
+      {R"({"scenes": ["../default/conference_room.gltf"], "goals": ["../goals/clear.json"], "photometry": {"Spot1": ["../photometry/RAB_7.ies"]}})",
+       "batch.json: photometry.Spot1: " RADIOPT_TESTDATA_DIR
+       "/default/conference_room.gltf: light 'Spot1' is a spot light, not a photometric "
+       "luminaire"},
+      {R"({"scenes": ["../blender/office.glb"], "goals": ["lamp_goals.json"], "photometry": {"*": ["../photometry/RAB_7.ies"]}})",
+       "is a binary glTF (.glb); product choice rewrites .gltf"},
+  };
+  ExpectManifestErrors(cases);
+}
+
+// The task's scene: a copy in the task folder where the chosen lights use
+// the product (with its tilt file), the others keep theirs, and the input
+// is untouched; the real glTF reader reads it.
+TEST(ProductScene, TheCopyUsesTheProductAndReadsBack) {
+  const std::string text =
+      R"({"scenes": ["../photometry/conference_room_deko.gltf"], "goals": ["../photometry/deko_goals.json"],
+          "photometry": {"Downlight1,Downlight3": ["../photometry/RAB_7_tilt_file.ies"]}})";
+  StatusOr<std::vector<BatchTask>> tasks = ExpandManifest(text, "batch.json", kBatchData);
+  ASSERT_TRUE(tasks.ok()) << tasks.status();
+  const std::string input = kPhotometryData + "/conference_room_deko.gltf";
+  const std::string before = *ReadFileToString(input);
+  const std::string dir = TempDir("product_scene");
+  StatusOr<std::string> written = WriteProductScene((*tasks)[0], dir);
+  ASSERT_TRUE(written.ok()) << written.status();
+  EXPECT_EQ(*written, dir + "/scene.gltf");
+  EXPECT_EQ(*ReadFileToString(input), before);
+  EXPECT_TRUE(fs::exists(dir + "/products/0/RAB_7_tilt_file.ies"));
+  EXPECT_TRUE(fs::exists(dir + "/products/0/RAB_7_tilt.tlt"));
+  EXPECT_TRUE(fs::exists(dir + "/DekoLight_acrux_565315.ldt"));  // Downlight2's, copied.
+  StatusOr<Scene> original = ReadGltfScene(input);
+  StatusOr<Scene> scene = ReadGltfScene(*written);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<PhotometricTable> rab = ReadPhotometryFile(kPhotometryData + "/RAB_7_tilt_file.ies");
+  ASSERT_TRUE(rab.ok()) << rab.status();
+  for (const char* name : {"Downlight1", "Downlight2", "Downlight3"}) {
+    const Light& l = scene->lights[scene->FindLight(name)];
+    const Light& o = original->lights[original->FindLight(name)];
+    EXPECT_EQ(l.direction, o.direction) << name;
+    EXPECT_EQ(l.position_m, o.position_m) << name;
+    if (std::string(name) == "Downlight2") {
+      EXPECT_EQ(l.photometry_file, "DekoLight_acrux_565315.ldt");
+      EXPECT_EQ(l.flux_lm, o.flux_lm);
+    } else {
+      EXPECT_EQ(l.photometry_file, "products/0/RAB_7_tilt_file.ies") << name;
+      EXPECT_NEAR(l.rated_flux_lm, l.photometry_tilt_factor * rab->flux_lm, 1e-9) << name;
+      EXPECT_NEAR(l.rated_power_w, rab->input_power_w, 1e-12) << name;
+    }
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Manifest, RoomsMultiplyAndTasksRoundTripThroughJsonl) {
   StatusOr<std::vector<BatchTask>> tasks = PlanBatch(kBatchData + "/lamp_rooms.json");
   ASSERT_TRUE(tasks.ok()) << tasks.status();
@@ -80,10 +225,7 @@ TEST(Manifest, RoomsMultiplyAndTasksRoundTripThroughJsonl) {
 }
 
 TEST(Manifest, ErrorsNameTheFileAndTheKey) {
-  struct Case {
-    std::string text, expected;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<ManifestErrorCase> cases = {
       {R"({"goals": ["lamp_goals.json"]})", "batch.json: scenes: is required"},
       {R"({"scenes": ["nope.gltf"], "goals": ["lamp_goals.json"]})",
        "batch.json: scenes[0]: no file"},
@@ -107,13 +249,7 @@ TEST(Manifest, ErrorsNameTheFileAndTheKey) {
       {R"({"scenes": [1e400], "goals": ["lamp_goals.json"]})",
        "batch.json: not valid JSON: [json.exception.out_of_range.406] number overflow"},
   };
-  for (const Case& c : cases) {
-    StatusOr<std::vector<BatchTask>> tasks = ExpandManifest(c.text, "batch.json", kBatchData);
-    ASSERT_FALSE(tasks.ok()) << c.text;
-    EXPECT_EQ(tasks.status().code(), StatusCode::kInvalidArgument) << c.text;
-    EXPECT_NE(tasks.status().message().find(c.expected), std::string::npos)
-        << c.text << "\n got: " << tasks.status().message();
-  }
+  ExpectManifestErrors(cases);
   EXPECT_EQ(PlanBatch(kBatchData + "/missing.json").status().code(), StatusCode::kNotFound);
 }
 
@@ -240,6 +376,62 @@ TEST(TaskRun, ACroppedTaskPassesTheBoxAndNotesWhatIsIgnored) {
   ASSERT_EQ(report["batch"]["notes"].size(), 1u);
   EXPECT_NE(report["batch"]["notes"][0].get<std::string>().find("light that crosses the box"),
             std::string::npos);
+  fs::remove_all(dir);
+}
+
+// A product task runs radiopt_optimize on its own scene copy, says so in its
+// report, and merge names the best product among the tasks that met their
+// goals.
+TEST(TaskRun, ProductTasksRunOnTheirSceneAndMergeNamesTheBestProduct) {
+  const std::string dir = TempDir("products_run");
+  StatusOr<std::vector<BatchTask>> tasks = PlanBatch(kBatchData + "/deko_products.json");
+  ASSERT_TRUE(tasks.ok()) << tasks.status();
+  ASSERT_EQ(tasks->size(), 3u);
+  const TaskRunOptions options{FakeOptimizer(dir), 1};
+  for (const BatchTask& t : *tasks) ASSERT_EQ(*RunBatchTask(t, dir, options), TaskOutcome::kDone);
+  const std::string log = *ReadFileToString(TaskFolder(dir, 1) + "/log.txt");
+  EXPECT_NE(log.find("/scene.gltf --goals="), std::string::npos) << log;
+  StatusOr<Scene> scene = ReadGltfScene(TaskFolder(dir, 1) + "/scene.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  EXPECT_EQ(scene->lights[scene->FindLight("Downlight3")].photometry_file,
+            "products/0/RAB_7.ies");
+  const json report = json::parse(*ReadFileToString(TaskFolder(dir, 1) + "/report.json"));
+  ASSERT_EQ(report["batch"]["notes"].size(), 1u);
+  EXPECT_NE(report["batch"]["notes"][0].get<std::string>().find("product: the lights "
+                                                                "'Downlight*' use " +
+                                                                kPhotometryData + "/RAB_7.ies"),
+            std::string::npos)
+      << report["batch"].dump();
+  // The fake's designs miss their goal: no best product yet.
+  StatusOr<json> summary = MergeBatch(dir, *tasks);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  ASSERT_EQ((*summary)["products"].size(), 1u);
+  EXPECT_TRUE((*summary)["products"][0]["best"].is_null());
+  // Tasks 1 and 2 meet it, task 2 at the lower objective, task 0 lower still
+  // but missing it: product 2 is best.
+  const double objectives[] = {0.5, 3.0, 2.0};
+  for (int i = 0; i < 3; ++i) {
+    json r = json::parse(*ReadFileToString(TaskFolder(dir, i) + "/report.json"));
+    r["objective"]["final"] = objectives[i];
+    r["constraints"][0]["satisfied"] = i > 0;
+    ASSERT_TRUE(WriteFileAtomically(TaskFolder(dir, i) + "/report.json", r.dump()).ok());
+  }
+  summary = MergeBatch(dir, *tasks);
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  const json& axis = (*summary)["products"][0];
+  EXPECT_EQ(axis["selector"], "Downlight*");
+  ASSERT_EQ(axis["products"].size(), 3u);
+  EXPECT_EQ(axis["products"][0]["goals_met"], 0);
+  EXPECT_TRUE(axis["products"][0]["best_index"].is_null());
+  EXPECT_EQ(axis["products"][1]["best_index"], 1);
+  EXPECT_EQ(axis["best"]["index"], 2);
+  EXPECT_EQ(axis["best"]["file"], (*tasks)[2].products[0].second);
+  EXPECT_EQ(axis["best"]["objective"].get<double>(), 2.0);
+  const std::string csv = SummaryCsv(*summary);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).find("index,status,scene,goals,room,photometry Downlight*,"),
+            0u)
+      << csv;
+  EXPECT_NE(csv.find(",RAB_7.ies,"), std::string::npos) << csv;
   fs::remove_all(dir);
 }
 

@@ -73,6 +73,15 @@ std::string KubernetesIndexedJob(const ClusterJobOptions& o) {
        (o.optimizer_path.empty() ? std::string()
                                  : ", " + YamlQuote("--optimizer=" + o.optimizer_path)) +
        "]\n";
+  // Kubernetes sets JOB_COMPLETION_INDEX itself from 1.22 on; naming it
+  // here (from the pod's completion-index annotation, which the Job
+  // controller leaves alone when the variable exists) makes the index
+  // explicit and works on clusters that only annotate.
+  y += "        env:\n";
+  y += "        - name: JOB_COMPLETION_INDEX\n";
+  y += "          valueFrom:\n";
+  y += "            fieldRef: {fieldPath: \"metadata.annotations['batch.kubernetes.io/"
+       "job-completion-index']\"}\n";
   y += "        resources:\n";
   y += "          requests: {cpu: " + YamlQuote(cpus) + "}\n";
   y += "          limits: {cpu: " + YamlQuote(cpus) + "}\n";

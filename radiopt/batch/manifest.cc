@@ -9,7 +9,9 @@
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
 #include "radiopt/optimize/goals.h"
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/scene/luminaire_choice.h"
 
 namespace radiopt {
 namespace {
@@ -21,6 +23,21 @@ std::string Resolve(const std::string& folder, const std::string& path) {
   fs::path p(path);
   if (p.is_relative()) p = fs::path(folder) / p;
   return p.lexically_normal().string();
+}
+
+// The existing file a list entry names, resolved, or nullopt (with an error).
+std::optional<std::string> ExistingFile(const json& entry, const std::string& where,
+                                        const std::string& folder, ErrorList* errors) {
+  if (!entry.is_string() || entry.get<std::string>().empty()) {
+    errors->Add(where, "must be a file name");
+    return std::nullopt;
+  }
+  const std::string path = Resolve(folder, entry.get<std::string>());
+  if (!fs::is_regular_file(path)) {
+    errors->Add(where, "no file '" + path + "'");
+    return std::nullopt;
+  }
+  return path;
 }
 
 // A list of existing files under `key`.
@@ -38,16 +55,8 @@ std::vector<std::string> ReadPathList(const json& doc, const char* key, const st
   }
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string where = std::string(key) + "[" + std::to_string(i) + "]";
-    if (!list[i].is_string() || list[i].get<std::string>().empty()) {
-      errors->Add(where, "must be a file name");
-      continue;
-    }
-    const std::string path = Resolve(folder, list[i].get<std::string>());
-    if (!fs::is_regular_file(path)) {
-      errors->Add(where, "no file '" + path + "'");
-      continue;
-    }
-    paths.push_back(path);
+    if (std::optional<std::string> path = ExistingFile(list[i], where, folder, errors))
+      paths.push_back(*path);
   }
   return paths;
 }
@@ -114,6 +123,97 @@ std::vector<BatchRoom> ReadRooms(const json& doc, ErrorList* errors) {
     }
   }
   return rooms;
+}
+
+// One "photometry" key: a light selector and the product files to try.
+struct ProductAxis {
+  std::string selector;
+  std::vector<std::string> files;  // Absolute.
+};
+
+using TableCache = std::map<std::string, std::shared_ptr<const PhotometricTable>>;
+
+// "photometry": {selector: [files]}, every file read once into `tables`.
+std::vector<ProductAxis> ReadProducts(const json& doc, const std::string& folder,
+                                      TableCache* tables, ErrorList* errors) {
+  std::vector<ProductAxis> axes;
+  if (!doc.contains("photometry")) return axes;
+  const json& products = doc["photometry"];
+  if (!products.is_object() || products.empty()) {
+    errors->Add("photometry",
+                "must be an object of {\"light selector\": [\"product.ies\", \"product.ldt\"]}");
+    return axes;
+  }
+  for (const auto& [selector, files] : products.items()) {
+    const std::string where = "photometry." + selector;
+    if (selector.empty()) {
+      errors->Add("photometry", "a key is empty (expected light names or prefixes ending in '*')");
+      continue;
+    }
+    if (!files.is_array() || files.empty()) {
+      errors->Add(where, "must be a non-empty list of .ies / .ldt files");
+      continue;
+    }
+    ProductAxis axis{selector, {}};
+    for (size_t i = 0; i < files.size(); ++i) {
+      const std::string at = where + "[" + std::to_string(i) + "]";
+      const std::optional<std::string> existing = ExistingFile(files[i], at, folder, errors);
+      if (!existing) continue;
+      const std::string& path = *existing;
+      if (!tables->count(path)) {
+        StatusOr<PhotometricTable> table = ReadPhotometryFile(path);
+        if (!table.ok()) {
+          errors->Add(at, table.status().message());
+          continue;
+        }
+        if (!(table->flux_lm > 0.0)) {
+          errors->Add(at, "'" + path + "' has no light (integrated flux 0 lm)");
+          continue;
+        }
+        tables->emplace(path, std::make_shared<const PhotometricTable>(*std::move(table)));
+      }
+      axis.files.push_back(path);
+    }
+    axes.push_back(std::move(axis));
+  }
+  return axes;
+}
+
+// The product axes against one scene: a .gltf (not .glb: its copy is
+// rewritten as JSON), every selector naming photometric lights, no light
+// named twice, no efficacy in the glTF beside a product that gives power.
+void CheckProductsAgainstScene(const Scene& scene, const std::string& scene_path,
+                               const std::vector<ProductAxis>& axes, const TableCache& tables,
+                               ErrorList* errors) {
+  StatusOr<std::string> text = ReadFileToString(scene_path);
+  if (text.ok() && text->compare(0, 4, "glTF") == 0)
+    errors->Add("photometry", scene_path +
+                                  " is a binary glTF (.glb); product choice rewrites .gltf "
+                                  "(JSON) scenes only: export it as .gltf");
+  std::map<int, std::string> claimed;
+  for (const ProductAxis& axis : axes) {
+    const std::string where = "photometry." + axis.selector;
+    StatusOr<std::vector<int>> lights = MatchLights(scene, axis.selector, scene_path);
+    if (!lights.ok()) {
+      errors->Add(where, lights.status().message());
+      continue;
+    }
+    for (int light : *lights) {
+      const Light& l = scene.lights[light];
+      auto [it, fresh] = claimed.emplace(light, axis.selector);
+      if (!fresh)
+        errors->Add(where, scene_path + ": light '" + l.name + "' is also named by '" +
+                               it->second + "' (a light takes one product)");
+      const bool efficacy_from_gltf = l.luminous_efficacy_lm_per_w && l.photometry &&
+                                      !(l.photometry->input_power_w > 0.0);
+      for (const std::string& file : axis.files)
+        if (efficacy_from_gltf && tables.at(file)->input_power_w > 0.0)
+          errors->Add(where, scene_path + ": light '" + l.name +
+                                 "' sets extras.radiopt.luminous_efficacy_lm_per_w, which "
+                                 "excludes a product that gives its input power ('" +
+                                 file + "')");
+    }
+  }
 }
 
 std::vector<std::pair<std::string, json>> ReadSweep(const json& doc, ErrorList* errors) {
@@ -204,16 +304,18 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
     errors.AddFileLevel("must be a JSON object with \"scenes\" and \"goals\"");
     return errors.ToStatus();
   }
-  static const std::set<std::string> kKeys = {"description", "scenes",         "goals", "rooms",
-                                              "sweep",       "max_iterations", "images"};
+  static const std::set<std::string> kKeys = {
+      "description", "scenes", "goals", "rooms", "photometry", "sweep", "max_iterations", "images"};
   for (const auto& [key, value] : doc.items())
     if (!kKeys.count(key))
       errors.Add(key,
-                 "unknown key (expected description, scenes, goals, rooms, sweep, "
+                 "unknown key (expected description, scenes, goals, rooms, photometry, sweep, "
                  "max_iterations, images)");
   const std::vector<std::string> scenes = ReadPathList(doc, "scenes", folder, &errors);
   const std::vector<std::string> goals = ReadPathList(doc, "goals", folder, &errors);
   const std::vector<BatchRoom> rooms = ReadRooms(doc, &errors);
+  TableCache tables;
+  const std::vector<ProductAxis> products = ReadProducts(doc, folder, &tables, &errors);
   const std::vector<std::pair<std::string, json>> sweep = ReadSweep(doc, &errors);
   int max_iterations = -1;
   if (doc.contains("max_iterations")) {
@@ -252,8 +354,12 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
 
   std::vector<BatchTask> tasks;
   const size_t room_count = rooms.empty() ? 1 : rooms.size();
+  // The photometry lists, then the sweep lists: the last varies fastest.
+  std::vector<size_t> axis_sizes;
+  for (const ProductAxis& axis : products) axis_sizes.push_back(axis.files.size());
+  for (const auto& axis : sweep) axis_sizes.push_back(axis.second.size());
   size_t combinations = 1;
-  for (const auto& axis : sweep) combinations *= axis.second.size();
+  for (size_t size : axis_sizes) combinations *= size;
   constexpr size_t kMaxTasks = 100000;
   if (scenes.size() * room_count * goals.size() * combinations > kMaxTasks) {
     errors.AddFileLevel("the product of the lists is more than " + std::to_string(kMaxTasks) +
@@ -270,13 +376,15 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
           task.goals_path = goal;
           if (!rooms.empty()) task.room = rooms[r];
           size_t rest = c;
-          std::vector<size_t> pick(sweep.size());
-          for (size_t a = sweep.size(); a-- > 0;) {  // Last key fastest.
-            pick[a] = rest % sweep[a].second.size();
-            rest /= sweep[a].second.size();
+          std::vector<size_t> pick(axis_sizes.size());
+          for (size_t a = axis_sizes.size(); a-- > 0;) {  // Last key fastest.
+            pick[a] = rest % axis_sizes[a];
+            rest /= axis_sizes[a];
           }
+          for (size_t a = 0; a < products.size(); ++a)
+            task.products.emplace_back(products[a].selector, products[a].files[pick[a]]);
           for (size_t a = 0; a < sweep.size(); ++a)
-            task.settings.emplace_back(sweep[a].first, sweep[a].second[pick[a]]);
+            task.settings.emplace_back(sweep[a].first, sweep[a].second[pick[products.size() + a]]);
           task.max_iterations = max_iterations;
           task.images = images;
           tasks.push_back(std::move(task));
@@ -286,9 +394,19 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
   }
   if (!check_goals) return tasks;
 
-  // Every task's goals through the goals reader, against its (cropped) scene;
-  // each scene is read once.
+  // The product axes against each scene, once.
   std::map<std::string, StatusOr<Scene>> scene_cache;
+  if (!products.empty()) {
+    for (const std::string& scene_path : scenes) {
+      auto found = scene_cache.emplace(scene_path, ReadGltfScene(scene_path)).first;
+      if (found->second.ok())
+        CheckProductsAgainstScene(*found->second, scene_path, products, tables, &errors);
+    }
+    if (!errors.empty()) return errors.ToStatus();
+  }
+
+  // Every task's goals through the goals reader, against its (re-producted,
+  // cropped) scene; each scene is read once.
   for (const BatchTask& task : tasks) {
     const std::string where = "task " + std::to_string(task.index);
     auto found = scene_cache.find(task.scene_path);
@@ -299,8 +417,14 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
       continue;
     }
     StatusOr<Scene> scene = *found->second;
+    for (const auto& [selector, file] : task.products) {
+      StatusOr<std::vector<int>> lights = MatchLights(*scene, selector, task.scene_path);
+      Status replaced = lights.ok() ? ReplaceLightPhotometry(&*scene, *lights, tables.at(file), file)
+                                    : lights.status();
+      if (!replaced.ok()) AddEachLine(&errors, where, replaced.message());
+    }
     if (task.room) {
-      scene = CropScene(*found->second, task.room->box,
+      scene = CropScene(*scene, task.room->box,
                         task.scene_path + " room '" + task.room->name + "'");
       if (!scene.ok()) {
         AddEachLine(&errors, where, scene.status().message());
@@ -313,6 +437,8 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
       continue;
     }
     std::string goals_context = task.goals_path;
+    for (const auto& [selector, file] : task.products)
+      goals_context += " photometry." + selector + "=" + fs::path(file).filename().string();
     for (const auto& [key, value] : task.settings) goals_context += " " + key + "=" + value.dump();
     StatusOr<Goals> parsed = ParseGoals(*text, goals_context, *scene);
     if (!parsed.ok()) AddEachLine(&errors, where, parsed.status().message());
@@ -353,6 +479,10 @@ json TaskToJson(const BatchTask& task) {
     j["room"] = {{"name", task.room->name},
                  {"min", {lo.x(), lo.y(), lo.z()}},
                  {"max", {hi.x(), hi.y(), hi.z()}}};
+  }
+  if (!task.products.empty()) {
+    j["products"] = json::object();
+    for (const auto& [selector, file] : task.products) j["products"][selector] = file;
   }
   j["settings"] = json::object();
   for (const auto& [key, value] : task.settings) j["settings"][key] = value;
@@ -399,6 +529,9 @@ StatusOr<std::vector<BatchTask>> ReadTasksJsonl(const std::string& path) {
         }
         task.room = r;
       }
+      if (j.contains("products"))
+        for (const auto& [selector, file] : j["products"].items())
+          task.products.emplace_back(selector, file.get<std::string>());
       for (const auto& [key, value] : j.at("settings").items())
         task.settings.emplace_back(key, value);
       task.max_iterations = j.at("max_iterations").get<int>();

@@ -9,14 +9,21 @@
 //    "scenes": ["room.gltf"],                                 REQUIRED, >= 1
 //    "goals": ["goals.json"],                                 REQUIRED, >= 1
 //    "rooms": [{"name": "A", "min": [0, 0, -4], "max": [4, 3, 0]}],   crop boxes, m
+//    "photometry": {"Downlight*": ["a.ldt", "b.ies"]},        products per luminaire group
 //    "sweep": {"objective.energy": [1e-5, 1e-4, 1e-3],        dotted goals.json keys
 //              "objective.clear": [0, 1]},
 //    "max_iterations": 50,                                    radiopt_optimize's flag
 //    "images": true}                                          radiopt_optimize's flag
 //
-// The task set is the product scenes × rooms × goals × each sweep list, in
-// that order with the last sweep key varying fastest; without "rooms" every
-// task uses the whole scene. A task's index (0 .. N-1) is its place in that
+// The task set is the product scenes × rooms × goals × each photometry list
+// × each sweep list, in that order with the last key varying fastest;
+// without "rooms" every task uses the whole scene.
+// A photometry key is a light selector (luminaire_choice.h: names, or
+// prefixes ending in '*', comma-separated) naming photometric lights of
+// every scene; its list holds the products (.ies / .ldt files) to try for
+// them, one task each: the task's scene is a copy of the glTF in which those
+// lights use that file (product_scene.h). Each file is read and checked at
+// plan time; two keys may not name the same light. A task's index (0 .. N-1) is its place in that
 // product, so the same manifest always gives the same numbering.
 // A sweep key is a path into goals.json, dot-separated: an object member
 // (created if missing, so "objective.clear" adds a weight the file did not
@@ -54,6 +61,8 @@ struct BatchTask {
   std::string scene_path;
   std::string goals_path;
   std::optional<BatchRoom> room;
+  // Products in manifest order: {"Downlight*", "/abs/path/b.ies"}, ...
+  std::vector<std::pair<std::string, std::string>> products;
   // Sweep values in manifest order: {"objective.energy", 1e-4}, ...
   std::vector<std::pair<std::string, nlohmann::ordered_json>> settings;
   int max_iterations = -1;  // -1 = goals.json's own.
@@ -81,7 +90,8 @@ Status SetDottedKey(nlohmann::ordered_json* goals, const std::string& key,
 StatusOr<std::string> TaskGoalsText(const BatchTask& task);
 
 // tasks.jsonl: one JSON object per line, {"index", "scene", "goals",
-// "room": {"name", "min", "max"} (if any), "settings": {key: value},
+// "room": {"name", "min", "max"} (if any), "products": {selector: file}
+// (if any), "settings": {key: value},
 // "max_iterations", "images"}, in index order.
 nlohmann::ordered_json TaskToJson(const BatchTask& task);
 Status WriteTasksJsonl(const std::string& path, const std::vector<BatchTask>& tasks);

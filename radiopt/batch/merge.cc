@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -63,6 +64,52 @@ std::string CsvField(const json& value) {
     return quoted + "\"";
   }
   return text;
+}
+
+// Per photometry selector, how each product did (see the header).
+json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
+  std::vector<std::string> selectors;
+  for (const BatchTask& task : tasks)
+    for (const auto& [selector, file] : task.products)
+      if (std::find(selectors.begin(), selectors.end(), selector) == selectors.end())
+        selectors.push_back(selector);
+  json out = json::array();
+  for (const std::string& selector : selectors) {
+    std::vector<std::string> files;
+    std::map<std::string, json> by_file;
+    for (size_t t = 0; t < tasks.size(); ++t) {
+      for (const auto& [s, file] : tasks[t].products) {
+        if (s != selector) continue;
+        if (!by_file.count(file)) {
+          files.push_back(file);
+          by_file[file] = {{"file", file}, {"tasks", 0}, {"done", 0}, {"goals_met", 0},
+                           {"best_index", json()}, {"best_objective", json()}};
+        }
+        json& entry = by_file[file];
+        entry["tasks"] = entry["tasks"].get<int>() + 1;
+        const json& row = rows[t];
+        if (row.value("status", "") != "done") continue;
+        entry["done"] = entry["done"].get<int>() + 1;
+        if (!row.value("goals_met", false) || !row["objective"].is_number()) continue;
+        entry["goals_met"] = entry["goals_met"].get<int>() + 1;
+        const double objective = row["objective"].get<double>();
+        if (entry["best_objective"].is_null() || objective < entry["best_objective"].get<double>()) {
+          entry["best_objective"] = objective;
+          entry["best_index"] = row["index"];
+        }
+      }
+    }
+    json list = json::array(), best;
+    for (const std::string& file : files) {
+      const json& entry = by_file[file];
+      list.push_back(entry);
+      if (entry["best_objective"].is_number() &&
+          (best.is_null() || entry["best_objective"].get<double>() < best["objective"].get<double>()))
+        best = {{"file", file}, {"index", entry["best_index"]}, {"objective", entry["best_objective"]}};
+    }
+    out.push_back({{"selector", selector}, {"products", list}, {"best", best}});
+  }
+  return out;
 }
 
 }  // namespace
@@ -180,13 +227,17 @@ StatusOr<json> MergeBatch(const std::string& batch_dir, const std::vector<BatchT
     fronts.push_back({{"criterion", criterion}, {"points", points}, {"designs", all}});
   }
   summary["pareto"] = fronts;
+  summary["products"] = ProductSummary(tasks, rows);
   return summary;
 }
 
 std::string SummaryCsv(const json& summary) {
-  std::vector<std::string> setting_keys, term_names;
-  std::set<std::string> seen_settings, seen_terms;
+  std::vector<std::string> setting_keys, term_names, selectors;
+  std::set<std::string> seen_settings, seen_terms, seen_selectors;
   for (const json& row : summary["tasks"]) {
+    const json products = row["inputs"].value("products", json::object());
+    for (const auto& [selector, file] : products.items())
+      if (seen_selectors.insert(selector).second) selectors.push_back(selector);
     const json settings = row["inputs"].value("settings", json::object());
     for (const auto& [key, value] : settings.items())
       if (seen_settings.insert(key).second) setting_keys.push_back(key);
@@ -195,6 +246,7 @@ std::string SummaryCsv(const json& summary) {
       if (seen_terms.insert(name).second) term_names.push_back(name);
   }
   std::string csv = "index,status,scene,goals,room";
+  for (const std::string& selector : selectors) csv += "," + CsvField("photometry " + selector);
   for (const std::string& key : setting_keys) csv += "," + CsvField(key);
   csv += ",objective,goals_met,worst_goal_violation,emitted_flux_lm,time_s";
   for (const std::string& name : term_names) csv += "," + CsvField("term " + name);
@@ -204,6 +256,13 @@ std::string SummaryCsv(const json& summary) {
     csv += row["index"].dump() + "," + CsvField(row["status"]) + "," + CsvField(inputs["scene"]) +
            "," + CsvField(inputs["goals"]) + "," +
            (inputs.contains("room") ? CsvField(inputs["room"]["name"]) : std::string());
+    const json products = inputs.value("products", json::object());
+    for (const std::string& selector : selectors)
+      csv += "," + (products.contains(selector)
+                        ? CsvField(std::filesystem::path(products[selector].get<std::string>())
+                                       .filename()
+                                       .string())
+                        : std::string());
     const json settings = inputs.value("settings", json::object());
     for (const std::string& key : setting_keys) csv += "," + CsvField(settings.value(key, json()));
     for (const char* key :

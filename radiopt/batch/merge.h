@@ -8,7 +8,10 @@
 //               "goals_met", "worst_goal_violation", "emitted_flux_lm",
 //               "time_s", "optimize_time_s", "error"}],
 //    "missing": [indices], "failed": [indices],
-//    "pareto": [{"criterion", "points": [{"index", "emitted_flux_lm", "value"}]}]}
+//    "pareto": [{"criterion", "points": [{"index", "emitted_flux_lm", "value"}]}],
+//    "products": [{"selector", "products": [{"file", "tasks", "done",
+//                  "goals_met", "best_index", "best_objective"}],
+//                  "best": {"file", "index", "objective"} | null}]}
 // A done task's numbers come from its report.json and solution.json;
 // objective is the weighted total minimised, terms its weighted parts,
 // goals_met whether every constraint held, worst_goal_violation the largest
@@ -16,6 +19,13 @@
 // all hold, |achieved - target| / target for "equal"), emitted_flux_lm the
 // final design's output (solution.json), time_s the task's wall time
 // including the process start, optimize_time_s radiopt_optimize's own.
+//
+// Products (manifest "photometry" axes): per selector, each product file's
+// tasks, how many finished and met every goal, and its best task (lowest
+// objective among those that met their goals); "best" is the product whose
+// best task is lowest (null when no task with that selector met its goals).
+// Objectives compare across products because every task of a batch
+// minimises the same terms (with the products' own watts in the energy term).
 //
 // Pareto fronts: energy (emitted_flux_lm, lower is better) against each
 // impression or pattern term the tasks minimise (the term's unweighted
@@ -50,7 +60,7 @@ StatusOr<nlohmann::ordered_json> MergeBatch(const std::string& batch_dir,
                                             const std::vector<BatchTask>& tasks);
 
 // One CSV row per task: index, status, scene, goals, room, one column per
-// setting key, objective, goals_met, worst_goal_violation, emitted_flux_lm,
+// photometry selector (the product's file name), one column per setting key, objective, goals_met, worst_goal_violation, emitted_flux_lm,
 // time_s, then one column per term name seen in any task.
 std::string SummaryCsv(const nlohmann::ordered_json& summary);
 

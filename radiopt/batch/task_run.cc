@@ -16,6 +16,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/timing.h"
+#include "radiopt/batch/product_scene.h"
 
 extern char** environ;
 
@@ -169,12 +170,27 @@ StatusOr<TaskOutcome> RunBatchTask(const BatchTask& task, const std::string& bat
   StatusOr<std::string> goals_text = TaskGoalsText(task);
   Status written = goals_text.ok() ? WriteFileAtomically(attempt + "/goals.json", *goals_text)
                                    : goals_text.status();
+  // With products, the task runs on its own copy of the scene.
+  std::string scene_path = task.scene_path;
+  if (written.ok() && !task.products.empty()) {
+    StatusOr<std::string> product_scene = WriteProductScene(task, attempt);
+    if (product_scene.ok()) {
+      scene_path = *product_scene;
+      for (const auto& [selector, file] : task.products)
+        notes.push_back("product: the lights '" + selector + "' use " + file +
+                        " (scene.gltf is the task's scene with that photometry)");
+    } else {
+      written = product_scene.status();
+    }
+  }
+  std::string setup_error;
   if (!written.ok()) {
-    WriteFileAtomically(log, "radiopt_batch: " + written.message() + "\n").IgnoreError();
+    setup_error = written.message();
+    WriteFileAtomically(log, "radiopt_batch: " + setup_error + "\n").IgnoreError();
     exit_code = -1;
   } else {
     std::vector<std::string> argv = {options.optimizer_path,
-                                     "--scene=" + task.scene_path,
+                                     "--scene=" + scene_path,
                                      "--goals=" + attempt + "/goals.json",
                                      "--out=" + attempt,
                                      "--quiet",
@@ -210,6 +226,7 @@ StatusOr<TaskOutcome> RunBatchTask(const BatchTask& task, const std::string& bat
   record["exit_code"] = exit_code;
   record["time_s"] = time_s;
   record["host"] = HostName();
+  if (!setup_error.empty()) record["error"] = setup_error;
   if (exit_code == 0) {
     // The report says which task it belongs to and what the batch changed.
     StatusOr<std::string> report_text = ReadFileToString(attempt + "/report.json");

@@ -9,12 +9,8 @@
 namespace radiopt {
 namespace {
 
-using photometry_internal::FormatNumber;
-using photometry_internal::ParseNumber;
-using photometry_internal::Quote;
-using photometry_internal::SplitLines;
-using photometry_internal::ToUtf8;
-using photometry_internal::Trim;
+// The text helpers both readers share (internal/photometry_text.h).
+using namespace photometry_internal;  // NOLINT(google-build-using-namespace)
 
 // Fixed header lines (1-based, EULUMDAT field numbers).
 constexpr int kIsymLine = 3, kMcLine = 4, kNgLine = 6, kLuminaireLine = 9;

@@ -10,12 +10,8 @@
 namespace radiopt {
 namespace {
 
-using photometry_internal::FormatNumber;
-using photometry_internal::ParseNumber;
-using photometry_internal::Quote;
-using photometry_internal::SplitLines;
-using photometry_internal::ToUtf8;
-using photometry_internal::Trim;
+// The text helpers both readers share (internal/photometry_text.h).
+using namespace photometry_internal;  // NOLINT(google-build-using-namespace)
 
 std::string LineLabel(int line) { return "line " + std::to_string(line); }
 

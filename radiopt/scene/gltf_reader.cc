@@ -1393,30 +1393,21 @@ class Reader {
     }
     const PhotometricTable& table = *cached->second;
     const double multiplier = gl.intensity;  // tinygltf: 1 when absent.
-    l->type = LightType::kPhotometric;
-    l->photometry = cached->second;
-    l->photometry_file = file;
     l->direction = nadir.normalized();
     Vec3 c90;
     PhotometricFrame(l->direction, c0.normalized(), &l->photometry_c0, &c90);
-    l->exponent = 0.0;
-    l->rated_flux_lm = multiplier * table.flux_lm;
     const double dimming = extras.dimming.value_or(1.0);
     if (!(dimming >= 0.0 && dimming <= 1.0)) {
       problems_->Add(l->source, "extras.radiopt.dimming " + Num(dimming) + " must be within [0, 1]");
       return false;
     }
-    l->flux_lm = dimming * l->rated_flux_lm;
-    l->rated_power_w = multiplier * table.input_power_w;
-    if (table.input_power_w > 0.0) {
-      if (extras.efficacy_lm_per_w) {
-        problems_->Add(l->source, std::string("extras.radiopt.") + kKeyEfficacy + " and " + where +
-                                      " '" + file + "' (which gives the input power) exclude "
-                                      "each other");
-        return false;
-      }
-      l->luminous_efficacy_lm_per_w = table.flux_lm / table.input_power_w;
+    if (table.input_power_w > 0.0 && extras.efficacy_lm_per_w) {
+      problems_->Add(l->source, std::string("extras.radiopt.") + kKeyEfficacy + " and " + where +
+                                    " '" + file + "' (which gives the input power) exclude "
+                                    "each other");
+      return false;
     }
+    SetLightPhotometry(l, cached->second, file, multiplier, dimming);
     return true;
   }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -112,6 +113,58 @@ TEST(PhotometricGltf, IntensityIsAMultiplierAndFrameFollowsTheNode) {
   EXPECT_NEAR(l.rated_power_w, 0.5 * 6.9, 1e-12);
   EXPECT_NEAR((l.direction - Vec3(0, -1, 0)).norm(), 0.0, 1e-9);
   EXPECT_NEAR((l.photometry_c0 - Vec3(0, 0, -1)).norm(), 0.0, 1e-9);
+}
+
+// An IES tilt table (RAB_7 with the made-up table of make_tilt_files.py:
+// 0/30/60/90° -> 1/0.9/0.75/0.6) scales the luminaire by its factor at the
+// aim's angle from straight down, whether the table is in the file
+// (TILT=INCLUDE) or in a tilt file beside it; the glTF multiplier stays
+// what the node says.
+TEST(PhotometricGltf, TiltTableScalesByTheAimsAngleFromDown) {
+  const std::shared_ptr<const PhotometricTable> untilted = [] {
+    StatusOr<PhotometricTable> t = ReadPhotometryFile(kDir + "RAB_7.ies");
+    EXPECT_TRUE(t.ok()) << t.status();
+    return std::make_shared<const PhotometricTable>(*t);
+  }();
+  struct Case {
+    double tilt_deg;
+    double factor;
+  };
+  for (const char* file : {"RAB_7_tilt_include.ies", "RAB_7_tilt_file.ies"}) {
+    for (const Case& c : {Case{0.0, 1.0}, Case{45.0, 0.825}, Case{70.0, 0.7}, Case{120.0, 0.6}}) {
+      Variant v(std::string("tilt_") + std::to_string(static_cast<int>(c.tilt_deg)));
+      for (const char* f : {"RAB_7_tilt_include.ies", "RAB_7_tilt_file.ies", "RAB_7_tilt.tlt"})
+        fs::copy_file(kDir + f, fs::path(v.dir()) / f);
+      v.gltf()["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 0.5;
+      json& node = v.light_node();
+      node["extras"]["radiopt"]["photometry"] = file;
+      // Rx(θ − 90°) turns the node's −Z to θ from straight down (the parent
+      // turns about Y only, which keeps that angle).
+      const Eigen::Quaterniond q(
+          Eigen::AngleAxisd((c.tilt_deg - 90.0) * kPi / 180.0, Vec3::UnitX()));
+      node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+      StatusOr<Scene> scene = v.Read();
+      ASSERT_TRUE(scene.ok()) << file << ": " << scene.status();
+      const Light& l = scene->lights[scene->FindLight("Downlight1")];
+      ASSERT_TRUE(l.photometry);
+      ASSERT_FALSE(l.photometry->tilt.empty()) << file;
+      EXPECT_NEAR(std::acos(-l.direction.y()) * 180.0 / kPi, c.tilt_deg, 1e-9);
+      EXPECT_NEAR(l.photometry_tilt_factor, c.factor, 1e-12) << file << " at " << c.tilt_deg;
+      // The candela values are RAB_7's, so the table's flux is the same and
+      // only the factor changes the light.
+      EXPECT_NEAR(l.photometry->flux_lm, untilted->flux_lm, 1e-9);
+      EXPECT_NEAR(l.rated_flux_lm, 0.5 * c.factor * untilted->flux_lm, 1e-9);
+      EXPECT_NEAR(l.flux_lm, l.rated_flux_lm, 1e-12);
+      EXPECT_NEAR(l.IntensityTowardCd(l.direction), 0.5 * c.factor * untilted->IntensityCd(0, 0),
+                  1e-9);
+      EXPECT_NEAR(PhotometricMultiplier(l), 0.5, 1e-12);
+      // Power does not follow the tilt (the lamp draws the same), efficacy does.
+      EXPECT_NEAR(l.rated_power_w, 0.5 * untilted->input_power_w, 1e-12);
+      ASSERT_TRUE(l.luminous_efficacy_lm_per_w);
+      EXPECT_NEAR(*l.luminous_efficacy_lm_per_w,
+                  c.factor * untilted->flux_lm / untilted->input_power_w, 1e-9);
+    }
+  }
 }
 
 // Each broken variant: one problem, naming the glTF, the node and the cause.

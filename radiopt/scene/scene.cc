@@ -60,6 +60,32 @@ void PhotometricFrame(const Vec3& nadir, const Vec3& c0_reference, Vec3* c0, Vec
   *c90 = c0->cross(nadir);
 }
 
+double PhotometricTiltFactor(const PhotometricTable& table, const Vec3& nadir) {
+  if (table.tilt.empty()) return 1.0;
+  const double tilt_deg = std::acos(std::clamp(-nadir.y(), -1.0, 1.0)) * 180.0 / kPi;
+  return table.tilt.Factor(tilt_deg);
+}
+
+void SetLightPhotometry(Light* light, std::shared_ptr<const PhotometricTable> table,
+                        const std::string& file, double multiplier, double dimming) {
+  light->type = LightType::kPhotometric;
+  light->exponent = 0.0;
+  light->photometry_tilt_factor = PhotometricTiltFactor(*table, light->direction);
+  light->rated_flux_lm = multiplier * light->photometry_tilt_factor * table->flux_lm;
+  light->rated_power_w = multiplier * table->input_power_w;
+  light->flux_lm = dimming * light->rated_flux_lm;
+  if (table->input_power_w > 0.0)
+    light->luminous_efficacy_lm_per_w =
+        light->photometry_tilt_factor * table->flux_lm / table->input_power_w;
+  light->photometry_file = file;
+  light->photometry = std::move(table);
+}
+
+double PhotometricMultiplier(const Light& light) {
+  if (!light.photometry || !(light.photometry->flux_lm > 0.0)) return 0.0;
+  return light.rated_flux_lm / (light.photometry_tilt_factor * light.photometry->flux_lm);
+}
+
 double PhotometricIntensityAndAxisGradient(const Light& light, const Vec3& raw_axis,
                                            const Vec3& toward, Vec3* d_intensity_d_axis) {
   *d_intensity_d_axis = Vec3::Zero();
@@ -412,18 +438,12 @@ int SceneBuilder::AddPhotometricLight(const std::string& name, const Vec3& posit
                                       double multiplier) {
   Light l;
   l.name = name;
-  l.type = LightType::kPhotometric;
   l.position_m = position_m;
   l.direction = nadir.normalized();
   Vec3 c90;
   PhotometricFrame(l.direction, c0.normalized(), &l.photometry_c0, &c90);
-  l.exponent = 0.0;
-  l.flux_lm = l.rated_flux_lm = multiplier * table->flux_lm;
-  l.rated_power_w = multiplier * table->input_power_w;
-  if (table->input_power_w > 0.0)
-    l.luminous_efficacy_lm_per_w = table->flux_lm / table->input_power_w;
-  l.photometry_file = table->source;
-  l.photometry = std::move(table);
+  const std::string file = table->source;
+  SetLightPhotometry(&l, std::move(table), file, multiplier, /*dimming=*/1.0);
   scene_.lights.push_back(l);
   return static_cast<int>(scene_.lights.size()) - 1;
 }

@@ -123,14 +123,18 @@ struct Light {
   // the file as the glTF names it, the world direction the C = 0 half-plane
   // points to when the luminaire is aimed along its file `direction` (the
   // node's +X; for another aim the frame follows, see PhotometricFrame), and
-  // the rated flux Φ_rated = glTF `intensity` multiplier × Φ_T (lm) and rated
-  // input power (W; 0 when the file gives none). Dimming scales flux_lm
-  // within [0, rated_flux_lm]; power follows linearly (efficacy is fixed).
+  // the rated flux Φ_rated = glTF `intensity` multiplier × tilt factor × Φ_T
+  // (lm) and rated input power (W; 0 when the file gives none). Dimming
+  // scales flux_lm within [0, rated_flux_lm]; power follows linearly
+  // (efficacy is fixed: P = flux_lm / efficacy). The tilt factor is the IES
+  // tilt multiplier at the aim the light was given (PhotometricTiltFactor);
+  // it is held there when the aim is a design variable.
   std::shared_ptr<const PhotometricTable> photometry;
   std::string photometry_file;
   Vec3 photometry_c0 = Vec3(1, 0, 0);
   double rated_flux_lm = 0.0;
   double rated_power_w = 0.0;
+  double photometry_tilt_factor = 1.0;
 
   // Luminous intensity in candela in a direction at angle θ from the axis,
   // given cos θ (spot), or in any direction (point); for photometric lights
@@ -150,6 +154,26 @@ struct Light {
 // coordinates (w·c0, w·c90, −w·nadir) (photometric_table.h). If the reference
 // is parallel to the nadir, world +X (or +Z) stands in for it.
 void PhotometricFrame(const Vec3& nadir, const Vec3& c0_reference, Vec3* c0, Vec3* c90);
+
+// The IES tilt multiplier (LM-63 TILT=INCLUDE or a tilt file) of `table` for
+// a luminaire aimed along unit `nadir`: its tilt angle is the angle between
+// the nadir and straight down (world −Y), 0–180°, interpolated in the tilt
+// table and clamped to its ends; 1 for a table without tilt data. The three
+// lamp-to-luminaire geometries are not told apart (the plane of the tilt is
+// not used).
+double PhotometricTiltFactor(const PhotometricTable& table, const Vec3& nadir);
+
+// Makes `light` (its position and unit `direction` already set) a
+// photometric luminaire with `table`, read from `file` (as the scene names
+// it): rated flux = multiplier × tilt factor at `direction` × Φ_T, rated power
+// = multiplier × the file's input power, flux = dimming × rated flux, and,
+// when the file gives the power, efficacy = rated flux / rated power. The C0
+// reference is kept (light->photometry_c0).
+void SetLightPhotometry(Light* light, std::shared_ptr<const PhotometricTable> table,
+                        const std::string& file, double multiplier, double dimming);
+
+// The glTF `intensity` of a photometric light: rated flux / (tilt × Φ_T).
+double PhotometricMultiplier(const Light& light);
 
 // Intensity of photometric light `light` (cd) towards unit world direction
 // `toward` when aimed along raw = the (not necessarily unit) axis vector V,
