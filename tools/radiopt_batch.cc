@@ -171,8 +171,13 @@ int Merge(const std::string& dir, const std::vector<radiopt::BatchTask>& tasks) 
               << (best.is_null() ? std::string("none (no task met its goals)")
                                  : best["file"].get<std::string>() + " (task " +
                                        best["index"].dump() + ", objective " +
-                                       best["objective"].dump() + ")")
-              << "\n";
+                                       best["objective"].dump() + ")");
+    const auto& lowest = axis["lowest_objective"];
+    if (best.is_null() && !lowest.is_null())
+      std::cout << "; lowest objective " << lowest["objective"].dump() << " with "
+                << lowest["file"].get<std::string>() << " (task " << lowest["index"].dump()
+                << ", goals not met)";
+    std::cout << "\n";
   }
   if (!gp.empty() && FLAGS_plot) {
     if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {

@@ -407,6 +407,7 @@ TEST(TaskRun, ProductTasksRunOnTheirSceneAndMergeNamesTheBestProduct) {
   ASSERT_TRUE(summary.ok()) << summary.status();
   ASSERT_EQ((*summary)["products"].size(), 1u);
   EXPECT_TRUE((*summary)["products"][0]["best"].is_null());
+  EXPECT_EQ((*summary)["products"][0]["lowest_objective"]["index"], 0);  // All 1.5: the first.
   // Tasks 1 and 2 meet it, task 2 at the lower objective, task 0 lower still
   // but missing it: product 2 is best.
   const double objectives[] = {0.5, 3.0, 2.0};
@@ -427,6 +428,8 @@ TEST(TaskRun, ProductTasksRunOnTheirSceneAndMergeNamesTheBestProduct) {
   EXPECT_EQ(axis["best"]["index"], 2);
   EXPECT_EQ(axis["best"]["file"], (*tasks)[2].products[0].second);
   EXPECT_EQ(axis["best"]["objective"].get<double>(), 2.0);
+  EXPECT_EQ(axis["lowest_objective"]["index"], 0);  // Lower, but its goal failed.
+  EXPECT_EQ(axis["products"][0]["lowest_objective"].get<double>(), 0.5);
   const std::string csv = SummaryCsv(*summary);
   EXPECT_EQ(csv.substr(0, csv.find('\n')).find("index,status,scene,goals,room,photometry Downlight*,"),
             0u)

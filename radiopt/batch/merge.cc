@@ -82,15 +82,23 @@ json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
         if (s != selector) continue;
         if (!by_file.count(file)) {
           files.push_back(file);
-          by_file[file] = {{"file", file}, {"tasks", 0}, {"done", 0}, {"goals_met", 0},
-                           {"best_index", json()}, {"best_objective", json()}};
+          by_file[file] = {{"file", file},           {"tasks", 0},
+                           {"done", 0},              {"goals_met", 0},
+                           {"best_index", json()},   {"best_objective", json()},
+                           {"lowest_index", json()}, {"lowest_objective", json()}};
         }
         json& entry = by_file[file];
         entry["tasks"] = entry["tasks"].get<int>() + 1;
         const json& row = rows[t];
         if (row.value("status", "") != "done") continue;
         entry["done"] = entry["done"].get<int>() + 1;
-        if (!row.value("goals_met", false) || !row["objective"].is_number()) continue;
+        if (!row["objective"].is_number()) continue;
+        const double value = row["objective"].get<double>();
+        if (entry["lowest_objective"].is_null() || value < entry["lowest_objective"].get<double>()) {
+          entry["lowest_objective"] = value;
+          entry["lowest_index"] = row["index"];
+        }
+        if (!row.value("goals_met", false)) continue;
         entry["goals_met"] = entry["goals_met"].get<int>() + 1;
         const double objective = row["objective"].get<double>();
         if (entry["best_objective"].is_null() || objective < entry["best_objective"].get<double>()) {
@@ -99,15 +107,22 @@ json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
         }
       }
     }
-    json list = json::array(), best;
+    json list = json::array(), best, lowest;
     for (const std::string& file : files) {
       const json& entry = by_file[file];
       list.push_back(entry);
+      if (entry["lowest_objective"].is_number() &&
+          (lowest.is_null() ||
+           entry["lowest_objective"].get<double>() < lowest["objective"].get<double>()))
+        lowest = {{"file", file},
+                  {"index", entry["lowest_index"]},
+                  {"objective", entry["lowest_objective"]}};
       if (entry["best_objective"].is_number() &&
           (best.is_null() || entry["best_objective"].get<double>() < best["objective"].get<double>()))
         best = {{"file", file}, {"index", entry["best_index"]}, {"objective", entry["best_objective"]}};
     }
-    out.push_back({{"selector", selector}, {"products", list}, {"best", best}});
+    out.push_back(
+        {{"selector", selector}, {"products", list}, {"best", best}, {"lowest_objective", lowest}});
   }
   return out;
 }

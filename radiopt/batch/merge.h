@@ -10,8 +10,10 @@
 //    "missing": [indices], "failed": [indices],
 //    "pareto": [{"criterion", "points": [{"index", "emitted_flux_lm", "value"}]}],
 //    "products": [{"selector", "products": [{"file", "tasks", "done",
-//                  "goals_met", "best_index", "best_objective"}],
-//                  "best": {"file", "index", "objective"} | null}]}
+//                  "goals_met", "best_index", "best_objective", "lowest_index",
+//                  "lowest_objective"}],
+//                  "best": {"file", "index", "objective"} | null,
+//                  "lowest_objective": {"file", "index", "objective"} | null}]}
 // A done task's numbers come from its report.json and solution.json;
 // objective is the weighted total minimised, terms its weighted parts,
 // goals_met whether every constraint held, worst_goal_violation the largest
@@ -23,7 +25,9 @@
 // Products (manifest "photometry" axes): per selector, each product file's
 // tasks, how many finished and met every goal, and its best task (lowest
 // objective among those that met their goals); "best" is the product whose
-// best task is lowest (null when no task with that selector met its goals).
+// best task is lowest (null when no task with that selector met its goals);
+// "lowest_objective" the same over every finished task, goals met or not
+// (what a designer looks at when no product meets the goals).
 // Objectives compare across products because every task of a batch
 // minimises the same terms (with the products' own watts in the energy term).
 //
