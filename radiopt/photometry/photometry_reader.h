@@ -9,7 +9,8 @@
 //     continues the previous keyword. Text may be Latin-1 (converted to UTF-8).
 //   * "TILT=NONE", "TILT=INCLUDE" (tilt data follows in the file) or
 //     "TILT=<file>" (tilt data in a file beside the .ies; read through the
-//     options' callback, else a clear error).
+//     options' callback, else a clear error). The factors are kept in
+//     PhotometricTable::tilt; scene/ applies them at a light's aim.
 //   * Then, free-format numbers separated by blanks, commas or line ends:
 //     lamps, lumens per lamp (-1 = absolute photometry), candela multiplier,
 //     vertical and horizontal angle counts, photometric type (only 1 = type C
