@@ -6,6 +6,7 @@
 // planes, and a tilted, spun luminaire.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -118,6 +119,18 @@ INSTANTIATE_TEST_SUITE_P(
       return name;
     });
 
+// The solution's direct illuminance at `points` equals `expected` to 1e-9.
+void ExpectPointIlluminance(const RadiositySolution& solution,
+                            const std::vector<CalculationPoint>& points,
+                            const std::vector<double>& expected) {
+  StatusOr<std::vector<PointIlluminance>> lux =
+      ComputePointIlluminance(solution, points, CalculationPointOptions());
+  ASSERT_TRUE(lux.ok()) << lux.status();
+  for (size_t i = 0; i < points.size(); ++i)
+    EXPECT_NEAR((*lux)[i].illuminance_lux(), expected[i], 1e-9 * std::max(expected[i], 1e-9))
+        << "point " << points[i].position_m.transpose();
+}
+
 // A luminaire tilted 35° from the nadir and spun 50° about its own axis: the
 // expected (C, γ) come from the explicit rotation M = Rz(35°) Ry(50°) Rx(−90°)
 // (local → world; local nadir −Z, C0 +X), not from the library's frame.
@@ -145,12 +158,7 @@ TEST(PhotometricPoints, RotatedLuminaireFollowsItsFrame) {
     const double d2 = (p - luminaire).squaredNorm();
     expected.push_back(table->IntensityCd(c_deg, gamma_deg) * (-toward.y()) / d2);
   }
-  StatusOr<std::vector<PointIlluminance>> lux =
-      ComputePointIlluminance(*solution, points, CalculationPointOptions());
-  ASSERT_TRUE(lux.ok()) << lux.status();
-  for (size_t i = 0; i < points.size(); ++i)
-    EXPECT_NEAR((*lux)[i].illuminance_lux(), expected[i], 1e-9 * std::max(expected[i], 1e-9))
-        << "point " << points[i].position_m.transpose();
+  ExpectPointIlluminance(*solution, points, expected);
 }
 
 // The hierarchical solve's direct light on the floor (light links) adds up to
@@ -184,6 +192,31 @@ TEST(PhotometricFloor, FloorFluxMatchesIntegratedTable) {
     std::cout << "[ numbers  ] " << file << ": floor_flux_lm=" << solver_lm
               << " reference_lm=" << reference_lm << "\n";
   }
+}
+
+// An IES tilt table (RAB_7 with make_tilt_files.py's table: 0/30/60/90° ->
+// 1/0.9/0.75/0.6) at calculation points: a luminaire aimed 40° from straight
+// down gives the closed form times the factor at 40°, 0.85.
+TEST(PhotometricPoints, TiltTableScalesTheDirectLight) {
+  std::shared_ptr<const PhotometricTable> table = Table("RAB_7_tilt_include.ies");
+  ASSERT_FALSE(table->tilt.empty());
+  const Vec3 nadir = Vec3(std::sin(40 * kDeg), -std::cos(40 * kDeg), 0);
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(FloorWith(table, nadir, Vec3(0, 0, 1), 1.0), RadiosityOptions(), &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const Vec3 luminaire(0.3, 2.5, 0.2);
+  std::vector<CalculationPoint> points;
+  std::vector<double> expected;
+  for (const Vec3 offset : {Vec3(0, 0, 0), Vec3(2.1, 0, 0), Vec3(1, 0, -1.5)}) {
+    const Vec3 p = Vec3(luminaire.x(), 0, luminaire.z()) + offset;
+    points.push_back({"p", p, Vec3(0, 1, 0)});
+    const Vec3 toward = (p - luminaire).normalized();
+    const double gamma_deg = std::acos(std::clamp(toward.dot(nadir), -1.0, 1.0)) / kDeg;
+    expected.push_back(0.85 * table->IntensityCd(0.0, gamma_deg) * (-toward.y()) /
+                       (p - luminaire).squaredNorm());
+  }
+  ExpectPointIlluminance(*solution, points, expected);
 }
 
 }  // namespace
