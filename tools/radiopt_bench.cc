@@ -21,7 +21,8 @@
 #include "tools/tool_help.h"
 
 DEFINE_string(suite, "analytic,default,splash2,large,optimizer,gradient",
-              "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient.");
+              "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient, "
+              "truth (radiopt against the reference light tracer; not in the default list).");
 DEFINE_string(out, "bench/results", "Output folder (created if missing).");
 DEFINE_string(thresholds, "3e-3,1e-3,3e-4,1e-4,3e-5",
               "Comma-separated BF thresholds (fractions of the radiated flux), each in (0, 1).");
@@ -97,6 +98,14 @@ DEFINE_int32(gradient_repeat, 3,
              "Timed gradient evaluations per tolerance and point (the minimum is reported); "
              "1..100.");
 
+DEFINE_int64(truth_photons, 4000000,
+             "Photons of the reference light tracer per scene of the truth suite; >= 1000.");
+DEFINE_int64(truth_paths_per_point, 16384,
+             "Reference paths per calculation point of the truth suite; >= 1000.");
+DEFINE_string(truth_goals, "default,clear,private",
+              "Comma-separated goals files whose optimised designs the truth suite checks (names "
+              "or paths, as --optimizer_goals); empty: none.");
+
 // --help (tools/tool_help.h).
 const radiopt_tools::ToolHelp kHelp{
     "radiopt_bench",
@@ -118,6 +127,7 @@ const radiopt_tools::ToolHelp kHelp{
      {"Gradient suite",
       {"gradient_goals", "gradient_tolerances", "gradient_reference_tolerance", "gradient_step",
        "gradient_repeat"}},
+     {"Truth suite", {"truth_photons", "truth_paths_per_point", "truth_goals"}},
      {"Machine", {"threads"}}},
     {"radiopt_bench --suite=analytic,default,splash2 --out=bench/results",
      "radiopt_bench --suite=optimizer --out=bench/results/optimizer"}};
@@ -167,6 +177,9 @@ int main(int argc, char** argv) {
   RADIOPT_BENCH_OPTION(gradient_reference_tolerance);
   RADIOPT_BENCH_OPTION(gradient_step);
   RADIOPT_BENCH_OPTION(gradient_repeat);
+  RADIOPT_BENCH_OPTION(truth_photons);
+  RADIOPT_BENCH_OPTION(truth_paths_per_point);
+  RADIOPT_BENCH_OPTION(truth_goals);
 #undef RADIOPT_BENCH_OPTION
   radiopt::StatusOr<radiopt::BenchPlan> plan = radiopt::MakeBenchPlan(o);
   if (!plan.ok()) {

@@ -21,6 +21,7 @@ std::vector<std::unique_ptr<Suite>> MakeSuites(const BenchPlan& plan) {
     suites.push_back(bench_internal::MakeAccuracySuite());
   if (plan.Wants("optimizer")) suites.push_back(bench_internal::MakeOptimizerSuite());
   if (plan.Wants("gradient")) suites.push_back(bench_internal::MakeGradientSuite());
+  if (plan.Wants("truth")) suites.push_back(bench_internal::MakeTruthSuite());
   return suites;
 }
 
@@ -55,7 +56,10 @@ json FlagsJson(const BenchPlan& plan) {
           {"gradient_tolerances", plan.gradient_tolerances},
           {"gradient_reference_tolerance", o.gradient_reference_tolerance},
           {"gradient_step", o.gradient_step},
-          {"gradient_repeat", o.gradient_repeat}};
+          {"gradient_repeat", o.gradient_repeat},
+          {"truth_photons", o.truth_photons},
+          {"truth_paths_per_point", o.truth_paths_per_point},
+          {"truth_goals", o.truth_goals}};
 }
 
 }  // namespace

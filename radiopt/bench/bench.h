@@ -13,7 +13,10 @@
 //
 // Suites (Suite below): "accuracy" covers the analytic, default, splash2 and
 // large scene sets (one table, one loop); "optimizer" and "gradient" the
-// optimiser. Each configuration runs in a forked child (child_process.h).
+// optimiser; "truth" compares radiopt with the reference light tracer
+// (reference/) on the default and SPLASH-2 rooms, the optimised designs and
+// the EN 12464-1 office's grid points. Each accuracy and optimiser
+// configuration runs in a forked child (child_process.h).
 // The error metrics are in metrics.h, the targets in targets.h
 // (bench/targets.json), the gnuplot scripts in bench/plots/.
 //
@@ -22,6 +25,7 @@
 #ifndef RADIOPT_BENCH_BENCH_H_
 #define RADIOPT_BENCH_BENCH_H_
 
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -70,6 +74,9 @@ struct BenchOptions {
   double gradient_reference_tolerance = 1e-12;
   double gradient_step = 1e-5;
   int gradient_repeat = 3;
+  int64_t truth_photons = 4'000'000;
+  int64_t truth_paths_per_point = 16'384;
+  std::string truth_goals = "default,clear,private";
 };
 
 // One swept setting: its values, coarsest first, and its self-converged
@@ -95,6 +102,7 @@ struct BenchPlan {
   std::vector<std::string> optimizer_goals;  // Paths.
   std::string gradient_goals;                // Path.
   std::vector<double> gradient_tolerances;   // Loosest first.
+  std::vector<std::string> truth_goals;      // Paths.
   int optimizer_threads = 1;                 // Resolved (0 -> hardware threads).
 
   bool Wants(const std::string& suite) const;

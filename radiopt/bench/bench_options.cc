@@ -50,14 +50,14 @@ Status ParseList(const char* flag, const std::string& text, const char* rule,
 StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
   BenchPlan plan;
   plan.options = o;
-  static const std::vector<std::string> kSuites = {"analytic", "default",   "splash2",
-                                                   "large",    "optimizer", "gradient"};
+  static const std::vector<std::string> kSuites = {"analytic",  "default",  "splash2", "large",
+                                                   "optimizer", "gradient", "truth"};
   plan.suites = Split(o.suite, ',');
   if (plan.suites.empty()) return InvalidArgumentError("--suite must list at least one suite");
   for (const std::string& s : plan.suites) {
     if (std::find(kSuites.begin(), kSuites.end(), s) == kSuites.end())
       return InvalidArgumentError("--suite: unknown suite '" + s +
-                                  "'; use analytic, default, splash2, large, optimizer, gradient");
+                                  "'; use analytic, default, splash2, large, optimizer, gradient, truth");
   }
   if (o.out.empty()) return InvalidArgumentError("--out must name a folder");
   if (o.testdata_dir.empty()) return InvalidArgumentError("--testdata_dir must name a folder");
@@ -179,6 +179,13 @@ StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
         " must be -1 or in 0..100000");
   RADIOPT_RETURN_IF_ERROR(CheckRange("optimizer_threads", o.optimizer_threads, 0, 1024));
   RADIOPT_RETURN_IF_ERROR(CheckRange("optimizer_repeat", o.optimizer_repeat, 1, 20));
+  if (o.truth_photons < 1000 || o.truth_photons > int64_t{1} << 40)
+    return InvalidArgumentError("--truth_photons=" + std::to_string(o.truth_photons) +
+                                " must be in 1000..2^40");
+  if (o.truth_paths_per_point < 1000 || o.truth_paths_per_point > int64_t{1} << 32)
+    return InvalidArgumentError("--truth_paths_per_point=" +
+                                std::to_string(o.truth_paths_per_point) + " must be in 1000..2^32");
+  for (const std::string& g : Split(o.truth_goals, ',')) plan.truth_goals.push_back(goals_path(g));
   plan.optimizer_threads = o.optimizer_threads == 0 ? HardwareThreads() : o.optimizer_threads;
   return plan;
 }

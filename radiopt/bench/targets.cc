@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "radiopt/base/file_util.h"
 
@@ -11,12 +13,13 @@ namespace {
 
 using nlohmann::json;
 
-// Every key of `object` in `allowed`, and each of them present.
+// Every key of `object` in `allowed` or `optional`, and each of `allowed`
+// present.
 Status CheckKeys(const json& object, const std::set<std::string>& allowed,
-                 const std::string& where) {
+                 const std::string& where, const std::set<std::string>& optional = {}) {
   if (!object.is_object()) return InvalidArgumentError(where + ": must be an object");
   for (auto it = object.begin(); it != object.end(); ++it) {
-    if (!allowed.count(it.key()))
+    if (!allowed.count(it.key()) && !optional.count(it.key()))
       return InvalidArgumentError(where + ": unknown key '" + it.key() + "'");
   }
   for (const std::string& key : allowed) {
@@ -30,8 +33,26 @@ Status CheckKeys(const json& object, const std::set<std::string>& allowed,
 StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
   const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return InvalidArgumentError(source + ": not valid JSON");
-  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source));
+  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth"}));
   BenchTargets targets;
+  if (doc.contains("truth")) {
+    const json& truth = doc["truth"];
+    const std::vector<std::pair<std::string, double*>> keys = {
+        {"max_l1_relative", &targets.truth.max_l1_relative},
+        {"max_surface_relative", &targets.truth.max_surface_relative},
+        {"max_energy_difference", &targets.truth.max_energy_difference},
+        {"max_point_rms_relative", &targets.truth.max_point_rms_relative},
+        {"max_point_abs_relative", &targets.truth.max_point_abs_relative}};
+    std::set<std::string> names;
+    for (const auto& [name, value] : keys) names.insert(name);
+    RADIOPT_RETURN_IF_ERROR(CheckKeys(truth, names, source + ": truth"));
+    for (const auto& [name, value] : keys) {
+      const json& v = truth[name];
+      if (!v.is_number() || !(v.get<double>() > 0 && v.get<double>() < 1))
+        return InvalidArgumentError(source + ": truth." + name + " must be a number in (0, 1)");
+      *value = v.get<double>();
+    }
+  }
   const json& accuracy = doc["accuracy"];
   RADIOPT_RETURN_IF_ERROR(CheckKeys(accuracy, {"max_relative_error"}, source + ": accuracy"));
   const json& max_error = accuracy["max_relative_error"];

@@ -7,7 +7,10 @@
 //     "optimizer": {
 //       "targets": [{"name": "emission-only converges in < 1 s", "design": "linear",
 //                    "min_variables": 0, "limit_s": 1.0}, ...],
-//       "none": "none (mixed with fewer than 8 variables)"}
+//       "none": "none (mixed with fewer than 8 variables)"},
+//     "truth": {"max_l1_relative": 0.01, "max_surface_relative": 0.05,
+//               "max_energy_difference": 0.003, "max_point_rms_relative": 0.01,
+//               "max_point_abs_relative": 0.03}
 //   }
 //
 // accuracy.max_relative_error (in (0, 1)) is the error a sweep's
@@ -17,8 +20,14 @@
 // target, `none` names the verdict when none does. A target holds when Ceres
 // reported convergence and the time is below limit_s (seconds, > 0).
 //
-// Every key is required and an unknown key is an error naming the file and
-// the key. Values; thread-safe.
+// truth (optional; these defaults without it) is what the truth suite holds
+// radiopt to against the reference tracer: the area-weighted L1 error, the
+// largest error of a surface with >= 1 % of the area, |absorbed/emitted of
+// radiopt − of the reference|, and the calculation points' RMS and largest
+// relative error; all in (0, 1).
+//
+// Every other key is required and an unknown key is an error naming the
+// file and the key. Values; thread-safe.
 #ifndef RADIOPT_BENCH_TARGETS_H_
 #define RADIOPT_BENCH_TARGETS_H_
 
@@ -36,8 +45,17 @@ struct OptimizerSpeedTarget {
   double limit_s = 0.0;   // > 0.
 };
 
+struct TruthTargets {
+  double max_l1_relative = 0.01;
+  double max_surface_relative = 0.05;
+  double max_energy_difference = 0.003;
+  double max_point_rms_relative = 0.01;
+  double max_point_abs_relative = 0.03;
+};
+
 struct BenchTargets {
   double max_relative_error = 0.01;
+  TruthTargets truth;
   std::vector<OptimizerSpeedTarget> optimizer;
   std::string no_optimizer_target;
 };

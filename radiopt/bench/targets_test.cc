@@ -27,6 +27,26 @@ TEST(Targets, ReadsTheRepositorysFile) {
   EXPECT_FALSE(targets->optimizer[1].linear);
   EXPECT_EQ(targets->optimizer[1].min_variables, 8);
   EXPECT_EQ(targets->optimizer[1].limit_s, 10.0);
+  EXPECT_EQ(targets->truth.max_l1_relative, 0.01);
+  EXPECT_EQ(targets->truth.max_point_abs_relative, 0.03);
+}
+
+TEST(Targets, TruthTargetsAreOptionalButCheckedWhenGiven) {
+  std::string text = kTargets;
+  text.insert(text.rfind('}'), R"(, "truth": {"max_l1_relative": 0.02, "max_surface_relative": 0.1,
+    "max_energy_difference": 0.004, "max_point_rms_relative": 0.03, "max_point_abs_relative": 0.3})");
+  StatusOr<BenchTargets> targets = ParseTargets(text, "t.json");
+  ASSERT_TRUE(targets.ok()) << targets.status().ToString();
+  EXPECT_EQ(targets->truth.max_l1_relative, 0.02);
+  EXPECT_EQ(targets->truth.max_energy_difference, 0.004);
+  EXPECT_EQ(targets->truth.max_point_abs_relative, 0.3);
+  const std::string bad_value =
+      text.substr(0, text.find("0.004")) + "4" + text.substr(text.find("0.004") + 5);
+  EXPECT_NE(ParseTargets(bad_value, "t.json").status().message().find("truth.max_energy_difference"),
+            std::string::npos);
+  const std::string missing = text.substr(0, text.find(", \"max_point_abs_relative\"")) + "}\n}";
+  EXPECT_NE(ParseTargets(missing, "t.json").status().message().find("max_point_abs_relative"),
+            std::string::npos);
 }
 
 TEST(Targets, JudgesEachRunByTheFirstTargetThatApplies) {

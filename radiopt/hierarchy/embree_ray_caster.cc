@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "radiopt/base/status.h"
+#include "radiopt/hierarchy/embree_triangles.h"
 #include "radiopt/hierarchy/visibility.h"
 
 namespace radiopt {
@@ -138,24 +139,7 @@ class EmbreeRayCaster final : public RayCaster {
       std::unique_ptr<RTCGeometryTy, void (*)(RTCGeometry)> geometry_ref(geometry,
                                                                          &rtcReleaseGeometry);
       rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
-      const size_t n = triangles.size();
-      // Embree reads vertex buffers with 16-byte loads, so the buffer it
-      // allocates is padded for us.
-      auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
-      auto* indices = static_cast<unsigned int*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned int), n));
-      if (vertices == nullptr || indices == nullptr) return DeviceError("rtcSetNewGeometryBuffer");
-      for (size_t t = 0; t < n; ++t) {
-        for (int k = 0; k < 3; ++k) {
-          const Vec3& p = triangles[t].vertex(k);
-          float* v = vertices + 3 * (3 * t + k);
-          v[0] = static_cast<float>(p.x());
-          v[1] = static_cast<float>(p.y());
-          v[2] = static_cast<float>(p.z());
-          indices[3 * t + k] = static_cast<unsigned int>(3 * t + k);
-        }
-      }
+      if (!SetEmbreeTriangleBuffers(geometry, triangles)) return DeviceError("rtcSetNewGeometryBuffer");
       rtcSetGeometryOccludedFilterFunction(geometry, &IgnoreOwnTriangles);
       rtcSetGeometryIntersectFilterFunction(geometry, &IgnoreOwnTriangles);
       rtcCommitGeometry(geometry);

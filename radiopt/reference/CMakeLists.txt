@@ -1,1 +1,1 @@
-radiopt_add_stage(reference DEPS radiopt_scene PRIVATE_DEPS embree nlohmann_json::nlohmann_json)
+radiopt_add_stage(reference DEPS radiopt_scene PRIVATE_DEPS radiopt_hierarchy embree nlohmann_json::nlohmann_json)

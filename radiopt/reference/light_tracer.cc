@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/embree_triangles.h"
 
 namespace radiopt {
 namespace {
@@ -144,6 +145,26 @@ class Tracer {
     return tallies;
   }
 
+  // The noiseless part of a point's illuminance: every point-like light
+  // with one shadow ray (RGB lux).
+  Rgb DirectAtPoint(const ReferencePoint& point) const {
+    return LightsAt(point.position_m, point.normal, point.position_m + offset_m_ * point.normal);
+  }
+
+  // The mean over `paths` paths of the rest of a point's illuminance:
+  // emitting and reflecting surfaces (Y, lux), seeded by (seed, batch, point).
+  double TracePointBatch(const ReferencePoint& point, int point_index, int batch,
+                         int64_t paths) const {
+    std::seed_seq seq{static_cast<uint64_t>(options_.seed), static_cast<uint64_t>(batch),
+                      static_cast<uint64_t>(point_index), uint64_t{0x901}};
+    std::mt19937_64 rng(seq);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    auto u01 = [&] { return uniform(rng); };
+    double sum_y = 0.0;
+    for (int64_t k = 0; k < paths; ++k) sum_y += Luminance(TracePointPath(point, u01));
+    return sum_y / static_cast<double>(paths);
+  }
+
  private:
   Status CollectSources() {
     for (size_t l = 0; l < scene_.lights.size(); ++l) {
@@ -163,6 +184,7 @@ class Tracer {
             light.flux_lm / light.photometry->flux_lm * light.photometry->MaxIntensityCd();
       }
       source.light = static_cast<int>(l);
+      point_lights_.push_back(static_cast<int>(l));
       source.flux_rgb_lm = light.flux_lm * light.color;
       sources_.push_back(source);
     }
@@ -174,6 +196,12 @@ class Tracer {
       source.triangle = static_cast<int>(t);
       source.flux_rgb_lm = material.EmittedExitanceLmPerM2() * triangles_[t].AreaM2();
       sources_.push_back(source);
+      const double flux_y = Luminance(source.flux_rgb_lm);
+      if (flux_y > 0.0) {
+        emitter_flux_y_ += flux_y;
+        emitter_triangles_.push_back(static_cast<int>(t));
+        emitter_cdf_.push_back(emitter_flux_y_);
+      }
     }
     total_flux_y_ = 0.0;
     for (const Source& source : sources_) {
@@ -197,24 +225,9 @@ class Tracer {
     if (!triangles_.empty()) {
       RTCGeometry geometry = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
       if (geometry == nullptr) return UnavailableError("TraceReference: rtcNewGeometry failed");
-      const size_t n = triangles_.size();
-      auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
-      auto* indices = static_cast<unsigned int*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned int), n));
-      if (vertices == nullptr || indices == nullptr) {
+      if (!SetEmbreeTriangleBuffers(geometry, triangles_)) {
         rtcReleaseGeometry(geometry);
         return UnavailableError("TraceReference: rtcSetNewGeometryBuffer failed");
-      }
-      for (size_t t = 0; t < n; ++t) {
-        for (int k = 0; k < 3; ++k) {
-          const Vec3& p = triangles_[t].vertex(k);
-          float* v = vertices + 3 * (3 * t + k);
-          v[0] = static_cast<float>(p.x());
-          v[1] = static_cast<float>(p.y());
-          v[2] = static_cast<float>(p.z());
-          indices[3 * t + k] = static_cast<unsigned int>(3 * t + k);
-        }
       }
       rtcCommitGeometry(geometry);
       rtcAttachGeometry(scene_handle_.get(), geometry);
@@ -224,6 +237,158 @@ class Tracer {
     if (rtcGetDeviceError(device_.get()) != RTC_ERROR_NONE)
       return UnavailableError("TraceReference: Embree could not build the scene");
     return OkStatus();
+  }
+
+  // Closest hit along the ray; false if it escapes.
+  bool Intersect(const Vec3& origin, const Vec3& direction, int* tri, double* distance_m) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rayhit;
+    rayhit.ray.org_x = static_cast<float>(origin.x());
+    rayhit.ray.org_y = static_cast<float>(origin.y());
+    rayhit.ray.org_z = static_cast<float>(origin.z());
+    rayhit.ray.dir_x = static_cast<float>(direction.x());
+    rayhit.ray.dir_y = static_cast<float>(direction.y());
+    rayhit.ray.dir_z = static_cast<float>(direction.z());
+    rayhit.ray.tnear = 0.0f;
+    rayhit.ray.tfar = std::numeric_limits<float>::infinity();
+    rayhit.ray.time = 0.0f;
+    rayhit.ray.mask = 0xFFFFFFFFu;
+    rayhit.ray.id = 0;
+    rayhit.ray.flags = 0;
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_handle_.get(), &context, &rayhit);
+    if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    *tri = static_cast<int>(rayhit.hit.primID);
+    *distance_m = static_cast<double>(rayhit.ray.tfar);
+    return true;
+  }
+
+  // Whether anything lies on the segment from `from` to `to`.
+  bool Blocked(const Vec3& from, const Vec3& to) const {
+    const Vec3 d = to - from;
+    const double length = d.norm();
+    if (!(length > 0.0)) return false;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay ray;
+    ray.org_x = static_cast<float>(from.x());
+    ray.org_y = static_cast<float>(from.y());
+    ray.org_z = static_cast<float>(from.z());
+    ray.dir_x = static_cast<float>(d.x() / length);
+    ray.dir_y = static_cast<float>(d.y() / length);
+    ray.dir_z = static_cast<float>(d.z() / length);
+    ray.tnear = 0.0f;
+    ray.tfar = static_cast<float>(length);
+    ray.time = 0.0f;
+    ray.mask = 0xFFFFFFFFu;
+    ray.id = 0;
+    ray.flags = 0;
+    rtcOccluded1(scene_handle_.get(), &context, &ray);
+    return ray.tfar < 0.0f;  // Embree's mark of an occluded ray.
+  }
+
+  // The triangle whose front a ray along `direction` meets at `tri`: `tri`
+  // itself, the coincident opposite copy when it meets a back (one sheet),
+  // or -1 for the back of a one-sided surface (opaque and black).
+  int FrontFacing(int tri, const Vec3& direction) const {
+    if (triangles_[tri].Normal().dot(direction) < 0.0) return tri;
+    return opposite_[tri];
+  }
+
+  // Illuminance at x on the side of n from every point-like light (RGB lux),
+  // shadow rays from `ray_origin` (x lifted off its surface).
+  Rgb LightsAt(const Vec3& x, const Vec3& n, const Vec3& ray_origin) const {
+    Rgb lux = Rgb::Zero();
+    for (int l : point_lights_) {
+      const Light& light = scene_.lights[l];
+      const Vec3 d = light.position_m - x;
+      const double r2 = d.squaredNorm();
+      if (!(r2 > 0.0)) continue;
+      const double r = std::sqrt(r2);
+      const double cos_x = n.dot(d) / r;
+      if (!(cos_x > 0.0) || Blocked(ray_origin, light.position_m)) continue;
+      lux += light.color * (light.IntensityTowardCd(-d / r) * cos_x / r2);
+    }
+    return lux;
+  }
+
+  // Density per unit area with which EmitterLight picks a point on `tri`.
+  double EmitterAreaPdf(int tri) const {
+    const Material& m = scene_.materials[scene_.surfaces[surface_of_[tri]].material];
+    return Luminance(m.EmittedExitanceLmPerM2()) / emitter_flux_y_;
+  }
+
+  // Next-event estimation of the emitting surfaces at x (normal n), weighted
+  // against hitting them by cosine sampling (power heuristic): radiance
+  // × cos × cos / (r² p_area) × w, i.e. an estimate of ∫ L_e cos dω (RGB).
+  template <typename Uniform>
+  Rgb EmittersAt(const Vec3& x, const Vec3& n, Uniform& u01) const {
+    if (emitter_triangles_.empty()) return Rgb::Zero();
+    const double pick = u01() * emitter_flux_y_;
+    const int tri = emitter_triangles_[std::min(
+        emitter_triangles_.size() - 1,
+        static_cast<size_t>(std::upper_bound(emitter_cdf_.begin(), emitter_cdf_.end(), pick) -
+                            emitter_cdf_.begin()))];
+    const Triangle& t = triangles_[tri];
+    const double r1 = std::sqrt(u01()), u2 = u01();
+    const Vec3 y = (1.0 - r1) * t.p0 + r1 * (1.0 - u2) * t.p1 + r1 * u2 * t.p2;
+    const Vec3 ny = t.Normal();
+    const Vec3 d = y - x;
+    const double r2 = d.squaredNorm();
+    if (!(r2 > 0.0)) return Rgb::Zero();
+    const Vec3 w = d / std::sqrt(r2);
+    const double cos_x = n.dot(w), cos_y = -ny.dot(w);
+    if (!(cos_x > 0.0) || !(cos_y > 0.0)) return Rgb::Zero();
+    if (Blocked(x, y + offset_m_ * ny)) return Rgb::Zero();
+    const double pdf_area = EmitterAreaPdf(tri);
+    const double pdf_light = pdf_area * r2 / cos_y;  // Per unit solid angle.
+    const double pdf_cosine = cos_x / kPi;
+    const double weight = pdf_light * pdf_light / (pdf_light * pdf_light + pdf_cosine * pdf_cosine);
+    const Material& m = scene_.materials[scene_.surfaces[surface_of_[tri]].material];
+    return m.emission_luminance_cd_per_m2 * (cos_x / pdf_light * weight);
+  }
+
+  // One path's estimate of the illuminance at a point from surfaces (RGB
+  // lux): each vertex adds f/π × (lights + emitters) and passes β f on,
+  // f = π at the point (E = π L for cosine sampling) and ρ at a surface.
+  template <typename Uniform>
+  Rgb TracePointPath(const ReferencePoint& point, Uniform& u01) const {
+    Rgb estimate = Rgb::Zero();
+    Vec3 n = point.normal;
+    Vec3 x = point.position_m + offset_m_ * n;
+    Rgb beta = Rgb::Ones();  // Throughput up to x.
+    Rgb f = Rgb::Constant(kPi);
+    estimate += beta * f / kPi * EmittersAt(x, n, u01);
+    for (int bounce = 0; bounce < options_.max_bounces; ++bounce) {
+      const Vec3 direction = SampleCosinePower(n, 1.0, u01(), u01());
+      const double cos_x = n.dot(direction);
+      beta *= f;
+      int tri = -1;
+      double distance_m = 0.0;
+      if (!Intersect(x, direction, &tri, &distance_m)) break;
+      tri = FrontFacing(tri, direction);
+      if (tri < 0) break;  // The black back of a one-sided surface.
+      const Triangle& t = triangles_[tri];
+      const Material& m = scene_.materials[scene_.surfaces[surface_of_[tri]].material];
+      if (m.IsEmitter()) {
+        const double pdf_light = EmitterAreaPdf(tri) * distance_m * distance_m /
+                                 std::max(1e-12, -t.Normal().dot(direction));
+        const double pdf_cosine = cos_x / kPi;
+        estimate += beta * m.emission_luminance_cd_per_m2 *
+                    (pdf_cosine * pdf_cosine / (pdf_cosine * pdf_cosine + pdf_light * pdf_light));
+      }
+      const Rgb& rho = m.reflectance;
+      const double survive = std::min(1.0, rho.maxCoeff());
+      if (!(survive > 0.0)) break;
+      n = t.Normal();
+      x = x + distance_m * direction + offset_m_ * n;
+      estimate += beta * rho / kPi * (LightsAt(x, n, x) + EmittersAt(x, n, u01));
+      if (u01() >= survive) break;
+      f = rho / survive;
+    }
+    return estimate;
   }
 
   template <typename Uniform>
@@ -262,42 +427,21 @@ class Tracer {
         ++tallies->dropped;
         return;
       }
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      RTCRayHit rayhit;
-      rayhit.ray.org_x = static_cast<float>(origin.x());
-      rayhit.ray.org_y = static_cast<float>(origin.y());
-      rayhit.ray.org_z = static_cast<float>(origin.z());
-      rayhit.ray.dir_x = static_cast<float>(direction.x());
-      rayhit.ray.dir_y = static_cast<float>(direction.y());
-      rayhit.ray.dir_z = static_cast<float>(direction.z());
-      rayhit.ray.tnear = 0.0f;
-      rayhit.ray.tfar = std::numeric_limits<float>::infinity();
-      rayhit.ray.time = 0.0f;
-      rayhit.ray.mask = 0xFFFFFFFFu;
-      rayhit.ray.id = 0;
-      rayhit.ray.flags = 0;
-      rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene_handle_.get(), &context, &rayhit);
-      if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+      int tri = -1;
+      double distance_m = 0.0;
+      if (!Intersect(origin, direction, &tri, &distance_m)) {
         tallies->escaped_y += Luminance(power);
         return;
       }
       ++tallies->bounces;
-      int tri = static_cast<int>(rayhit.hit.primID);
-      Vec3 n = triangles_[tri].Normal();
-      const Vec3 hit = origin + static_cast<double>(rayhit.ray.tfar) * direction;
-      if (n.dot(direction) >= 0.0) {
-        // The back of a triangle: the front of its coincident opposite copy
-        // if it has one (one sheet), else absorbed on the back.
-        if (opposite_[tri] < 0) {
-          tallies->absorbed_back_y[surface_of_[tri]] += Luminance(power);
-          return;
-        }
-        tri = opposite_[tri];
-        n = triangles_[tri].Normal();
+      const Vec3 hit = origin + distance_m * direction;
+      const int front = FrontFacing(tri, direction);
+      if (front < 0) {
+        tallies->absorbed_back_y[surface_of_[tri]] += Luminance(power);
+        return;
       }
+      tri = front;
+      const Vec3 n = triangles_[tri].Normal();
       const int s = surface_of_[tri];
       const Rgb& rho = scene_.materials[scene_.surfaces[s].material].reflectance;
       tallies->incident_y[s] += Luminance(power);
@@ -318,6 +462,10 @@ class Tracer {
   std::vector<Source> sources_;
   std::vector<double> cdf_;
   double total_flux_y_ = 0.0;
+  std::vector<int> point_lights_;        // Lights with flux > 0.
+  std::vector<int> emitter_triangles_;   // Emitting triangles, for next-event estimation,
+  std::vector<double> emitter_cdf_;      // their cumulative luminous flux
+  double emitter_flux_y_ = 0.0;          // and its total (lm).
   double offset_m_ = 1e-6;
   std::unique_ptr<RTCDeviceTy, DeviceDeleter> device_;
   std::unique_ptr<RTCSceneTy, SceneDeleter> scene_handle_;
@@ -336,7 +484,8 @@ std::pair<double, double> MeanAndError(const std::vector<double>& values,
 
 }  // namespace
 
-StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOptions& options) {
+StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOptions& options,
+                                         const std::vector<ReferencePoint>& points) {
   if (options.batches < 2 || options.batches > 1024)
     return InvalidArgumentError("LightTracerOptions.batches is " + std::to_string(options.batches) +
                                 "; must be in 2..1024");
@@ -349,6 +498,17 @@ StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOp
   if (options.max_bounces < 1)
     return InvalidArgumentError("LightTracerOptions.max_bounces is " +
                                 std::to_string(options.max_bounces) + "; must be >= 1");
+  if (!points.empty() && options.paths_per_point < options.batches)
+    return InvalidArgumentError("LightTracerOptions.paths_per_point is " +
+                                std::to_string(options.paths_per_point) + "; must be >= batches (" +
+                                std::to_string(options.batches) + ")");
+  for (size_t i = 0; i < points.size(); ++i) {
+    const ReferencePoint& p = points[i];
+    if (!p.position_m.allFinite() || !p.normal.allFinite() ||
+        std::abs(p.normal.norm() - 1.0) > 1e-6)
+      return InvalidArgumentError("TraceReference: point " + std::to_string(i) + " '" + p.name +
+                                  "': position must be finite and normal a finite unit vector");
+  }
   const auto start = std::chrono::steady_clock::now();
   Tracer tracer(scene, options);
   RADIOPT_RETURN_IF_ERROR(tracer.Build());
@@ -402,6 +562,37 @@ StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOp
     result.bounces += t.bounces;
     result.dropped_photons += t.dropped;
   }
+  // Calculation points: one task per (point, batch), each with its own seed.
+  const size_t point_count = points.size();
+  if (point_count > 0) {
+    std::vector<int64_t> batch_paths(batches, options.paths_per_point / batches);
+    for (int b = 0; b < options.paths_per_point % batches; ++b) ++batch_paths[b];
+    std::vector<double> point_batch_lux(point_count * batches, 0.0);
+    ParallelFor(
+        static_cast<int>(point_count * batches), threads,
+        [&](int begin, int end) {
+          for (int task = begin; task < end; ++task) {
+            const int p = task / batches, b = task % batches;
+            point_batch_lux[task] = tracer.TracePointBatch(points[p], p, b, batch_paths[b]);
+          }
+        },
+        /*min_chunk=*/1);
+    std::vector<double> path_weights(batches);
+    for (int b = 0; b < batches; ++b)
+      path_weights[b] =
+          static_cast<double>(batch_paths[b]) / static_cast<double>(options.paths_per_point);
+    for (size_t p = 0; p < point_count; ++p) {
+      for (int b = 0; b < batches; ++b) per_batch[b] = point_batch_lux[p * batches + b];
+      const auto [indirect_lux, error_lux] = MeanAndError(per_batch, path_weights);
+      PointReference point;
+      point.name = points[p].name;
+      point.direct_illuminance_lux = Luminance(tracer.DirectAtPoint(points[p]));
+      point.illuminance_lux = point.direct_illuminance_lux + indirect_lux;
+      point.standard_error_lux = error_lux;
+      result.points.push_back(point);
+    }
+    result.point_paths = options.paths_per_point * static_cast<int64_t>(point_count);
+  }
   result.time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
@@ -427,6 +618,36 @@ StatusOr<ReferenceComparison> CompareWithReference(const ReferenceResult& refere
   if (!(truth > 0.0))
     return FailedPreconditionError("CompareWithReference: the reference receives no light");
   return ReferenceComparison{l1 / truth, signed_sum / truth, noise / truth};
+}
+
+StatusOr<PointComparison> ComparePointsWithReference(const ReferenceResult& reference,
+                                                     const std::vector<double>& engine_lux) {
+  if (engine_lux.size() != reference.points.size())
+    return InvalidArgumentError("ComparePointsWithReference: " + std::to_string(engine_lux.size()) +
+                                " engine values for " + std::to_string(reference.points.size()) +
+                                " points");
+  PointComparison comparison;
+  double squares = 0.0, noise_squares = 0.0;
+  for (size_t p = 0; p < engine_lux.size(); ++p) {
+    const PointReference& r = reference.points[p];
+    if (!std::isfinite(engine_lux[p]))
+      return InvalidArgumentError("ComparePointsWithReference: the engine's value for '" + r.name +
+                                  "' is not finite");
+    if (!(r.illuminance_lux > 0.0)) continue;
+    const double error = engine_lux[p] / r.illuminance_lux - 1.0;
+    squares += error * error;
+    noise_squares += (r.standard_error_lux / r.illuminance_lux) * (r.standard_error_lux / r.illuminance_lux);
+    if (std::abs(error) >= comparison.max_abs_relative) {
+      comparison.max_abs_relative = std::abs(error);
+      comparison.max_point = r.name;
+    }
+    ++comparison.compared;
+  }
+  if (comparison.compared == 0)
+    return FailedPreconditionError("ComparePointsWithReference: no point receives light");
+  comparison.rms_relative = std::sqrt(squares / comparison.compared);
+  comparison.reference_standard_error_rms_relative = std::sqrt(noise_squares / comparison.compared);
+  return comparison;
 }
 
 }  // namespace radiopt

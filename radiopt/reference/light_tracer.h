@@ -24,6 +24,19 @@
 // tally is the spread of the batch means / sqrt(batches). Results depend
 // only on the options (seed, photons, batches), not on the thread count.
 //
+// Calculation points (optional) are estimated by a backward path tracer on
+// the same Embree scene, independent of the photons: from each point,
+// paths leave cosine-distributed over its front hemisphere; at every vertex
+// (the point itself included) the light of each point, spot and photometric
+// light is added exactly with one shadow ray, and emitting surfaces by
+// next-event estimation (a point on an emitter chosen by flux) combined with
+// the emitters the path hits by the power heuristic (Veach 1997, ch. 9), so
+// that neither a small panel nor a nearby wall makes the variance large.
+// A surface vertex reflects with Russian roulette on ρ as above. The
+// estimator of E(x) = ∫ L cos θ dω is unbiased; the direct part from the
+// point-like lights at the point itself has no noise (a binary shadow ray)
+// and is reported separately, as radiopt_solve reports it.
+//
 // Coincident opposite triangles (the two sides of a double-sided sheet, or
 // a model that has both sides of a thin wall) are one opaque sheet: a hit on
 // the back of one of them is the front of the other.
@@ -57,6 +70,8 @@ struct LightTracerOptions {
   uint64_t seed = 1;
   // Worker threads; 0 = all hardware threads.
   int threads = 0;
+  // Paths per calculation point over all batches; >= batches.
+  int64_t paths_per_point = 65'536;
   // A photon still alive after this many bounces is dropped and counted
   // (`lost_flux_lm`); with reflectances < 1 this is never reached in practice.
   int max_bounces = 10'000;
@@ -74,8 +89,24 @@ struct SurfaceReference {
   double absorbed_back_lm = 0.0;
 };
 
+// A calculation point: illuminance on the side its unit normal faces.
+struct ReferencePoint {
+  std::string name;
+  Vec3 position_m = Vec3::Zero();
+  Vec3 normal = Vec3(0, 1, 0);
+};
+
+struct PointReference {
+  std::string name;
+  double illuminance_lux = 0.0;  // Y of direct + indirect.
+  double standard_error_lux = 0.0;
+  // From the point, spot and photometric lights, no noise (shadow rays).
+  double direct_illuminance_lux = 0.0;
+};
+
 struct ReferenceResult {
   std::vector<SurfaceReference> surfaces;  // Parallel to Scene::surfaces.
+  std::vector<PointReference> points;      // Parallel to the points traced.
   double emitted_flux_lm = 0.0;            // Scene::EmittedFluxLm().
   double absorbed_front_lm = 0.0;
   double absorbed_back_lm = 0.0;
@@ -86,13 +117,30 @@ struct ReferenceResult {
   int64_t photons = 0;
   int64_t bounces = 0;   // Surface interactions traced.
   int64_t dropped_photons = 0;
+  int64_t point_paths = 0;  // Paths traced from calculation points.
   double time_s = 0.0;
 };
 
-// Validates the options (InvalidArgument naming the field), builds the
-// Embree scene and traces. Unavailable if Embree cannot start;
-// FailedPrecondition if the scene emits nothing.
-StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOptions& options);
+// Validates the options and points (InvalidArgument naming the field or the
+// point), builds the Embree scene and traces the photons and then the
+// points' paths. Unavailable if Embree cannot start; FailedPrecondition if
+// the scene emits nothing.
+StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOptions& options,
+                                         const std::vector<ReferencePoint>& points = {});
+
+// Engine point values against the reference's: root mean square and largest
+// relative error |r − t| / t over the points with t > 0, and the RMS of the
+// reference's own relative standard error. `engine_lux` is parallel to
+// reference.points.
+struct PointComparison {
+  double rms_relative = 0.0;
+  double max_abs_relative = 0.0;
+  std::string max_point;  // Name of the point with the largest error.
+  double reference_standard_error_rms_relative = 0.0;
+  int compared = 0;
+};
+StatusOr<PointComparison> ComparePointsWithReference(const ReferenceResult& reference,
+                                                     const std::vector<double>& engine_lux);
 
 // radiopt's per-surface mean illuminance against the reference, weighted by
 // area: Σ A |r − t| / Σ A t (the "area-weighted relative L1 error") and the

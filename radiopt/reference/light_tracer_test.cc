@@ -44,7 +44,9 @@ double FloorFluxByQuadrature(const Vec3& position, double half, int n, Intensity
 }
 
 // Every face of a closed box emits E and reflects ρ: H = E/(1 − ρ) on every
-// face, and all emitted flux is absorbed.
+// face, and all emitted flux is absorbed. The radiance is E/(π(1 − ρ))
+// everywhere, so calculation points facing any way, in the middle as near a
+// corner, receive H too.
 TEST(LightTracer, FurnaceMatchesTheClosedForm) {
   const double luminance = 100.0, rho = 0.5;
   SceneBuilder b;
@@ -52,9 +54,24 @@ TEST(LightTracer, FurnaceMatchesTheClosedForm) {
   b.AddBox("Box", m, Vec3(0, 0, 0), Vec3(2, 1, 3), /*inward=*/true);
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
-  StatusOr<ReferenceResult> r = TraceReference(*scene, Options(400'000));
+  const std::vector<ReferencePoint> points = {
+      {"centre up", Vec3(1, 0.5, 1.5), Vec3(0, 1, 0)},
+      {"centre tilted", Vec3(1, 0.5, 1.5), Vec3(1, -1, 2).normalized()},
+      {"corner", Vec3(0.05, 0.95, 0.05), Vec3(1, 0, 0)},
+      {"on the floor", Vec3(1.2, 0.0, 0.7), Vec3(0, 1, 0)}};
+  LightTracerOptions options = Options(400'000);
+  options.paths_per_point = 64'000;
+  StatusOr<ReferenceResult> r = TraceReference(*scene, options, points);
   ASSERT_TRUE(r.ok()) << r.status();
   const double expected = kPi * luminance / (1.0 - rho);
+  ASSERT_EQ(r->points.size(), points.size());
+  for (const PointReference& p : r->points) {
+    EXPECT_NEAR(p.illuminance_lux, expected, kSigmas * p.standard_error_lux) << p.name;
+    EXPECT_NEAR(p.illuminance_lux, expected, 0.02 * expected) << p.name;
+    EXPECT_GT(p.standard_error_lux, 0.0) << p.name;
+    EXPECT_EQ(p.direct_illuminance_lux, 0.0) << p.name;  // No point-like lights.
+  }
+  EXPECT_EQ(r->point_paths, 4 * 64'000);
   for (const SurfaceReference& s : r->surfaces) {
     EXPECT_NEAR(s.mean_illuminance_lux, expected, kSigmas * s.standard_error_lux) << s.name;
     EXPECT_NEAR(s.mean_illuminance_lux, expected, 0.02 * expected) << s.name;
@@ -238,10 +255,15 @@ TEST(LightTracer, SameSeedRepeatsExactlyOnAnyThreadCount) {
   LightTracerOptions one = Options(20'000), two = Options(20'000);
   one.threads = 1;
   two.threads = 2;
-  StatusOr<ReferenceResult> a = TraceReference(*scene, one), c = TraceReference(*scene, two);
+  one.paths_per_point = two.paths_per_point = 3'200;
+  const std::vector<ReferencePoint> points = {{"A", Vec3(1, 0.8, 2), Vec3(0, 1, 0)}};
+  StatusOr<ReferenceResult> a = TraceReference(*scene, one, points),
+                            c = TraceReference(*scene, two, points);
   ASSERT_TRUE(a.ok() && c.ok());
   for (size_t s = 0; s < a->surfaces.size(); ++s)
     EXPECT_EQ(a->surfaces[s].mean_illuminance_lux, c->surfaces[s].mean_illuminance_lux);
+  EXPECT_EQ(a->points[0].illuminance_lux, c->points[0].illuminance_lux);
+  EXPECT_GT(a->points[0].standard_error_lux, 0.0);
   LightTracerOptions other = one;
   other.seed = 2;
   StatusOr<ReferenceResult> d = TraceReference(*scene, other);
@@ -263,6 +285,16 @@ TEST(LightTracer, BadOptionsAndDarkScenesAreErrors) {
   EXPECT_NE(TraceReference(*scene, options).status().message().find("photons"), std::string::npos);
   EXPECT_EQ(TraceReference(*scene, LightTracerOptions()).status().code(),
             StatusCode::kFailedPrecondition);
+  // A point with a non-unit normal is named; too few paths per point.
+  std::vector<ReferencePoint> points = {{"A", Vec3(0.5, 0.5, 0.5), Vec3(0, 2, 0)}};
+  const Status bad_point = TraceReference(*scene, LightTracerOptions(), points).status();
+  EXPECT_EQ(bad_point.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_point.message().find("'A'"), std::string::npos) << bad_point.message();
+  points[0].normal = Vec3(0, 1, 0);
+  options = LightTracerOptions();
+  options.paths_per_point = 3;
+  EXPECT_NE(TraceReference(*scene, options, points).status().message().find("paths_per_point"),
+            std::string::npos);
 }
 
 TEST(LightTracer, ComparisonIsTheAreaWeightedRelativeL1Error) {

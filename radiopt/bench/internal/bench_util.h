@@ -50,6 +50,7 @@ StatusOr<Scene> ReadSceneFlag(const std::string& path);
 std::unique_ptr<Suite> MakeAccuracySuite();
 std::unique_ptr<Suite> MakeOptimizerSuite();
 std::unique_ptr<Suite> MakeGradientSuite();
+std::unique_ptr<Suite> MakeTruthSuite();
 
 }  // namespace bench_internal
 }  // namespace radiopt

@@ -1,0 +1,293 @@
+// The truth suite: radiopt at its default settings against the unbiased
+// reference light tracer (reference/light_tracer.h) on the default room, the
+// SPLASH-2 room (its covering surfaces lifted 1 mm off the plane they lie
+// in, so that both tools see the same geometry; scene/coplanar_overlap.h),
+// the final designs of the optimiser experiments (optimised here, then
+// solved afresh) and the EN 12464-1 office's calculation grids. Per scene:
+// the area-weighted L1 error and its signed part, the reference's own
+// standard error, every surface with >= 1 % of the area, absorbed/emitted
+// of both, and (office) the grid points' RMS and largest error; each
+// against the targets in bench/targets.json ("truth").
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "radiopt/base/file_util.h"
+#include "radiopt/bench/format.h"
+#include "radiopt/bench/internal/bench_util.h"
+#include "radiopt/optimize/design_problem.h"
+#include "radiopt/optimize/goals.h"
+#include "radiopt/optimize/optimizer.h"
+#include "radiopt/reference/light_tracer.h"
+#include "radiopt/scene/coplanar_overlap.h"
+#include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/energy_balance.h"
+#include "radiopt/solve/grids.h"
+#include "radiopt/solve/grids_file.h"
+#include "radiopt/solve/surface_statistics.h"
+
+namespace radiopt {
+namespace bench_internal {
+namespace {
+
+using nlohmann::json;
+
+// A surface takes part in the per-surface verdict with this share of the
+// scene's area (the issue of small parts: their noise and their weight).
+constexpr double kMinAreaShare = 0.01;
+// How far the cover of a coplanar overlap is moved off the plane.
+constexpr double kLiftM = 1e-3;
+
+struct TruthCase {
+  std::string name;
+  std::string source;  // File, or "optimised <goals>".
+  Scene scene;
+  std::vector<ReferencePoint> points;  // Grid points (office).
+  std::vector<Grid> grids;
+  std::string note;
+};
+
+// Moves every cover of a coplanar overlap kLiftM along its normal.
+std::string LiftCoplanarCovers(Scene* scene) {
+  std::ostringstream note;
+  for (const CoplanarOverlap& o : FindCoplanarOverlaps(*scene)) {
+    for (Triangle& t : scene->surfaces[o.cover].triangles) {
+      t.p0 += kLiftM * o.normal;
+      t.p1 += kLiftM * o.normal;
+      t.p2 += kLiftM * o.normal;
+    }
+    note << (note.tellp() > 0 ? "; " : "") << Describe(*scene, o) << ": lifted 1 mm";
+  }
+  return note.str();
+}
+
+class TruthSuite final : public Suite {
+ public:
+  std::string name() const override { return "truth"; }
+
+  Status Load(const BenchContext& context) override {
+    const BenchPlan& plan = *context.plan;
+    const std::string dir = plan.options.testdata_dir;
+    auto add_file = [&](const std::string& name, const std::string& relative) -> Status {
+      TruthCase c;
+      c.name = name;
+      c.source = dir + "/" + relative;
+      RADIOPT_ASSIGN_OR_RETURN(c.scene, ReadGltfScene(c.source));
+      cases_.push_back(std::move(c));
+      return OkStatus();
+    };
+    RADIOPT_RETURN_IF_ERROR(add_file("default room", "default/conference_room.gltf"));
+    RADIOPT_RETURN_IF_ERROR(add_file("SPLASH-2 room", "peers/splash2_room.gltf"));
+    cases_.back().note = LiftCoplanarCovers(&cases_.back().scene);
+    RADIOPT_ASSIGN_OR_RETURN(optimizer_scene_, ReadSceneFlag(plan.options.optimizer_scene));
+    for (const std::string& path : plan.truth_goals) {
+      StatusOr<Goals> goals = ReadGoalsFile(path, optimizer_scene_);
+      if (!goals.ok()) return goals.status();
+      goals_.push_back({path, std::move(goals).value()});
+    }
+    RADIOPT_RETURN_IF_ERROR(add_file("EN 12464-1 office", "office/en12464_office.gltf"));
+    RADIOPT_ASSIGN_OR_RETURN(const std::vector<GridDefinition> definitions,
+                             ReadGridsFile(dir + "/office/en12464_office_grids.json"));
+    TruthCase& office = cases_.back();
+    RADIOPT_ASSIGN_OR_RETURN(office.grids, LayOutGrids(office.scene, definitions));
+    for (const Grid& grid : office.grids)
+      for (const CalculationPoint& p : grid.points)
+        office.points.push_back(ReferencePoint{p.name, p.position_m, p.normal});
+    return OkStatus();
+  }
+
+  Status Run(const BenchContext& context, json* doc) override {
+    std::ostream& log = *context.log;
+    const BenchPlan& plan = *context.plan;
+    // The optimised designs, inserted after the two rooms.
+    std::vector<TruthCase> designs;
+    for (const auto& [path, goals] : goals_) {
+      TruthCase c;
+      c.name = "optimised " + Stem(path);
+      c.source = path;
+      StatusOr<Scene> design = Optimised(goals, plan);
+      if (!design.ok()) {
+        log << "truth: " << c.name << ": " << design.status().message() << "\n";
+        (*doc)["truth"]["failed"].push_back({{"case", c.name}, {"message", design.status().message()}});
+        continue;
+      }
+      c.scene = std::move(design).value();
+      designs.push_back(std::move(c));
+    }
+    cases_.insert(cases_.begin() + 2, std::make_move_iterator(designs.begin()),
+                  std::make_move_iterator(designs.end()));
+
+    const TruthTargets& targets = context.targets.truth;
+    log << "\ntruth: radiopt (default settings) against the reference light tracer ("
+        << plan.options.truth_photons << " photons"
+        << ", " << plan.options.truth_paths_per_point << " paths per point)\n";
+    log << std::left << std::setw(34) << "scene" << std::right << std::setw(9) << "L1 %"
+        << std::setw(10) << "signed %" << std::setw(9) << "ref σ %" << std::setw(11)
+        << "worst surf" << std::setw(12) << "abs/em r" << std::setw(12) << "abs/em t"
+        << std::setw(9) << "solve s" << std::setw(9) << "trace s" << "\n";
+    json rows = json::array();
+    for (const TruthCase& c : cases_) {
+      json row = Measure(c, plan, targets);
+      log << std::left << std::setw(34) << c.name << std::right;
+      if (!row.value("ok", false)) {
+        log << "  failed: " << row.value("message", std::string()) << "\n";
+        rows.push_back(std::move(row));
+        continue;
+      }
+      log << std::setw(9) << FormatNumber(100 * row["l1_relative"].get<double>(), 3)
+          << std::setw(10) << FormatNumber(100 * row["signed_relative"].get<double>(), 3)
+          << std::setw(9)
+          << FormatNumber(100 * row["reference_standard_error_relative"].get<double>(), 2)
+          << std::setw(11) << FormatNumber(100 * row["worst_surface_relative"].get<double>(), 3)
+          << std::setw(12) << FormatNumber(row["engine_absorbed_fraction"].get<double>(), 4)
+          << std::setw(12) << FormatNumber(row["reference_absorbed_fraction"].get<double>(), 4)
+          << std::setw(9) << FormatNumber(row["solve_s"].get<double>(), 3) << std::setw(9)
+          << FormatNumber(row["reference_s"].get<double>(), 3) << "\n";
+      for (const json& s : row["surfaces"])
+        log << "    " << std::left << std::setw(30) << s["name"].get<std::string>() << std::right
+            << std::setw(8) << FormatNumber(100 * s["area_share"].get<double>(), 2) << " % area"
+            << std::setw(10) << FormatNumber(s["reference_lux"].get<double>(), 4) << " lx"
+            << std::setw(10) << FormatNumber(100 * s["relative_error"].get<double>(), 3)
+            << " %\n";
+      if (row.contains("points"))
+        log << "    points: " << row["points"]["compared"] << ", RMS "
+            << FormatNumber(100 * row["points"]["rms_relative"].get<double>(), 3) << " %, max "
+            << FormatNumber(100 * row["points"]["max_abs_relative"].get<double>(), 3) << " % at "
+            << row["points"]["max_point"].get<std::string>() << " (reference σ "
+            << FormatNumber(100 * row["points"]["reference_standard_error_rms_relative"].get<double>(), 2)
+            << " % RMS)\n";
+      if (!c.note.empty()) log << "    note: " << c.note << "\n";
+      log << "    targets: " << row["verdict"].dump() << "\n";
+      rows.push_back(std::move(row));
+    }
+    (*doc)["truth"]["targets"] = {{"max_l1_relative", targets.max_l1_relative},
+                                  {"max_surface_relative", targets.max_surface_relative},
+                                  {"max_energy_difference", targets.max_energy_difference},
+                                  {"max_point_rms_relative", targets.max_point_rms_relative},
+                                  {"max_point_abs_relative", targets.max_point_abs_relative}};
+    (*doc)["truth"]["scenes"] = std::move(rows);
+    return OkStatus();
+  }
+
+ private:
+  // The goals' optimised design of the optimizer scene: BuildDesignProblem,
+  // Optimize (the goals' own iteration limit), DesignSpace::Apply.
+  StatusOr<Scene> Optimised(const Goals& goals, const BenchPlan& plan) const {
+    DesignProblemOptions options;
+    options.radiosity.threads = plan.optimizer_threads;
+    RADIOPT_ASSIGN_OR_RETURN(std::unique_ptr<DesignProblem> problem,
+                             BuildDesignProblem(optimizer_scene_, goals, options));
+    const DesignSpace& space = problem->model->space();
+    OptimizerSummary summary;
+    RADIOPT_ASSIGN_OR_RETURN(const Eigen::VectorXd best,
+                             Optimize(problem->objective.get(), space, space.InitialPoint(),
+                                      goals.optimizer, &summary));
+    return space.Apply(best.data());
+  }
+
+  json Measure(const TruthCase& c, const BenchPlan& plan, const TruthTargets& targets) const {
+    RadiosityOptions options;
+    options.threads = plan.optimizer_threads;
+    RadiositySummary summary;
+    const auto solve_start = std::chrono::steady_clock::now();
+    StatusOr<RadiositySolution> solution = SolveRadiosity(c.scene, options, &summary);
+    const double solve_s = SecondsSince(solve_start);
+    if (!solution.ok()) return {{"case", c.name}, {"ok", false}, {"message", solution.status().message()}};
+    const std::vector<SurfaceStatistics> stats = ComputeSurfaceStatistics(*solution);
+    const EnergyBalance energy = ComputeEnergyBalance(*solution);
+
+    LightTracerOptions tracer;
+    tracer.photons = plan.options.truth_photons;
+    tracer.paths_per_point = plan.options.truth_paths_per_point;
+    tracer.threads = plan.optimizer_threads;
+    StatusOr<ReferenceResult> truth = TraceReference(c.scene, tracer, c.points);
+    if (!truth.ok()) return {{"case", c.name}, {"ok", false}, {"message", truth.status().message()}};
+    std::vector<double> engine_lux;
+    for (const SurfaceStatistics& s : stats) engine_lux.push_back(s.mean_illuminance_lux);
+    StatusOr<ReferenceComparison> comparison = CompareWithReference(*truth, engine_lux);
+    if (!comparison.ok())
+      return {{"case", c.name}, {"ok", false}, {"message", comparison.status().message()}};
+
+    json row = {{"case", c.name},
+                {"source", c.source},
+                {"ok", true},
+                {"leaves", summary.leaves},
+                {"columns_balanced", summary.columns_balanced},
+                {"solve_s", solve_s},
+                {"reference_s", truth->time_s},
+                {"photons", truth->photons},
+                {"l1_relative", comparison->l1_relative},
+                {"signed_relative", comparison->signed_relative},
+                {"reference_standard_error_relative",
+                 comparison->reference_standard_error_relative}};
+    const double emitted = std::max(1e-300, truth->emitted_flux_lm);
+    row["engine_absorbed_fraction"] = energy.absorbed_front_lm / std::max(1e-300, energy.emitted_lm);
+    row["engine_back_fraction"] = energy.BackFraction();
+    row["reference_absorbed_fraction"] = truth->absorbed_front_lm / emitted;
+    row["reference_back_fraction"] = truth->absorbed_back_lm / emitted;
+    row["reference_absorbed_fraction_standard_error"] = truth->absorbed_fraction_standard_error;
+    double total_area = 0.0;
+    for (const SurfaceReference& s : truth->surfaces) total_area += s.area_m2;
+    json surfaces = json::array();
+    double worst = 0.0;
+    for (size_t s = 0; s < truth->surfaces.size(); ++s) {
+      const SurfaceReference& r = truth->surfaces[s];
+      const double share = r.area_m2 / total_area;
+      if (share < kMinAreaShare || !(r.mean_illuminance_lux > 0.0)) continue;
+      const double error = engine_lux[s] / r.mean_illuminance_lux - 1.0;
+      worst = std::max(worst, std::abs(error));
+      surfaces.push_back({{"name", r.name},
+                          {"area_share", share},
+                          {"reference_lux", r.mean_illuminance_lux},
+                          {"reference_standard_error_lux", r.standard_error_lux},
+                          {"engine_lux", engine_lux[s]},
+                          {"relative_error", error}});
+    }
+    std::sort(surfaces.begin(), surfaces.end(), [](const json& a, const json& b) {
+      return std::abs(a["relative_error"].get<double>()) > std::abs(b["relative_error"].get<double>());
+    });
+    row["worst_surface_relative"] = worst;
+    row["surfaces"] = std::move(surfaces);
+    const double energy_difference = std::abs(row["engine_absorbed_fraction"].get<double>() -
+                                              row["reference_absorbed_fraction"].get<double>());
+    row["energy_difference"] = energy_difference;
+    json verdict = {{"l1", comparison->l1_relative <= targets.max_l1_relative},
+                    {"surfaces", worst <= targets.max_surface_relative},
+                    {"energy", energy_difference <= targets.max_energy_difference}};
+
+    if (!c.points.empty()) {
+      CalculationPointOptions point_options;
+      point_options.threads = options.threads;
+      StatusOr<std::vector<GridResult>> grids = EvaluateGrids(*solution, c.grids, point_options);
+      if (!grids.ok()) return {{"case", c.name}, {"ok", false}, {"message", grids.status().message()}};
+      std::vector<double> engine_points;
+      for (const GridResult& g : *grids)
+        engine_points.insert(engine_points.end(), g.illuminance_lux.begin(), g.illuminance_lux.end());
+      StatusOr<PointComparison> points = ComparePointsWithReference(*truth, engine_points);
+      if (!points.ok()) return {{"case", c.name}, {"ok", false}, {"message", points.status().message()}};
+      row["points"] = {{"compared", points->compared},
+                       {"rms_relative", points->rms_relative},
+                       {"max_abs_relative", points->max_abs_relative},
+                       {"max_point", points->max_point},
+                       {"reference_standard_error_rms_relative",
+                        points->reference_standard_error_rms_relative}};
+      verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
+      verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
+    }
+    row["verdict"] = std::move(verdict);
+    if (!c.note.empty()) row["note"] = c.note;
+    return row;
+  }
+
+  std::vector<TruthCase> cases_;
+  Scene optimizer_scene_;
+  std::vector<std::pair<std::string, Goals>> goals_;
+};
+
+}  // namespace
+
+std::unique_ptr<Suite> MakeTruthSuite() { return std::make_unique<TruthSuite>(); }
+
+}  // namespace bench_internal
+}  // namespace radiopt

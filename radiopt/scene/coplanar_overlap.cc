@@ -1,0 +1,138 @@
+#include "radiopt/scene/coplanar_overlap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <utility>
+
+namespace radiopt {
+namespace {
+
+using Polygon2 = std::vector<Eigen::Vector2d>;
+
+double SignedArea(const Polygon2& p) {
+  double twice = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& a = p[i];
+    const Eigen::Vector2d& b = p[(i + 1) % p.size()];
+    twice += a.x() * b.y() - a.y() * b.x();
+  }
+  return 0.5 * twice;
+}
+
+// Sutherland–Hodgman: `subject` clipped by the convex, counter-clockwise
+// polygon `clip`.
+Polygon2 Clip(Polygon2 subject, const Polygon2& clip) {
+  for (size_t e = 0; e < clip.size() && !subject.empty(); ++e) {
+    const Eigen::Vector2d a = clip[e], b = clip[(e + 1) % clip.size()];
+    const Eigen::Vector2d edge = b - a;
+    auto inside = [&](const Eigen::Vector2d& p) {
+      return edge.x() * (p.y() - a.y()) - edge.y() * (p.x() - a.x()) >= 0.0;
+    };
+    Polygon2 out;
+    for (size_t i = 0; i < subject.size(); ++i) {
+      const Eigen::Vector2d& p = subject[i];
+      const Eigen::Vector2d& q = subject[(i + 1) % subject.size()];
+      const bool p_in = inside(p), q_in = inside(q);
+      if (p_in) out.push_back(p);
+      if (p_in != q_in) {
+        const Eigen::Vector2d d = q - p;
+        const double denom = edge.x() * d.y() - edge.y() * d.x();
+        if (denom != 0.0) {
+          const double t = (edge.y() * (p.x() - a.x()) - edge.x() * (p.y() - a.y())) / denom;
+          out.push_back(p + std::clamp(t, 0.0, 1.0) * d);
+        }
+      }
+    }
+    subject = std::move(out);
+  }
+  return subject;
+}
+
+}  // namespace
+
+double CoplanarOverlapAreaM2(const Triangle& a, const Triangle& b,
+                             const CoplanarOverlapOptions& options) {
+  const Vec3 na = a.ScaledNormal(), nb = b.ScaledNormal();
+  const double la = na.norm(), lb = nb.norm();
+  if (!(la > 0.0) || !(lb > 0.0)) return 0.0;
+  const Vec3 ua = na / la, ub = nb / lb;
+  if (ua.dot(ub) < std::cos(options.max_angle_rad)) return 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(ua.dot(b.vertex(k) - a.p0)) > options.plane_tolerance_m) return 0.0;
+    if (std::abs(ub.dot(a.vertex(k) - b.p0)) > options.plane_tolerance_m) return 0.0;
+  }
+  // Both into a's plane, in a frame where a's front is counter-clockwise.
+  const Vec3 t = (a.p1 - a.p0).normalized();
+  const Vec3 s = ua.cross(t);
+  auto project = [&](const Vec3& p) { return Eigen::Vector2d((p - a.p0).dot(t), (p - a.p0).dot(s)); };
+  const Polygon2 pa = {project(a.p0), project(a.p1), project(a.p2)};
+  Polygon2 pb = {project(b.p0), project(b.p1), project(b.p2)};
+  if (SignedArea(pb) < 0.0) std::reverse(pb.begin(), pb.end());
+  const Polygon2 common = Clip(pb, pa);
+  return common.size() < 3 ? 0.0 : std::abs(SignedArea(common));
+}
+
+std::vector<CoplanarOverlap> FindCoplanarOverlaps(const Scene& scene,
+                                                  const CoplanarOverlapOptions& options) {
+  // Buckets by the plane's offset n·p, quantised well above the tolerance;
+  // a bucket is searched with the next one, so that two planes within the
+  // tolerance on either side of a step are still paired. The normals are
+  // compared per pair (cheap), so no plane is missed for rounding.
+  const double offset_step = std::max(1e-2, 10.0 * options.plane_tolerance_m);
+  struct Entry {
+    int surface, triangle;
+  };
+  std::map<long, std::vector<Entry>> buckets;
+  for (size_t s = 0; s < scene.surfaces.size(); ++s) {
+    const std::vector<Triangle>& tris = scene.surfaces[s].triangles;
+    for (size_t t = 0; t < tris.size(); ++t) {
+      if (!(tris[t].AreaM2() > 0.0)) continue;
+      const long key = std::lround(tris[t].Normal().dot(tris[t].p0) / offset_step);
+      buckets[key].push_back({static_cast<int>(s), static_cast<int>(t)});
+    }
+  }
+  std::map<std::pair<int, int>, CoplanarOverlap> pairs;
+  auto visit = [&](const Entry& a, const Entry& b) {
+    if (a.surface == b.surface) return;
+    const Triangle& ta = scene.surfaces[a.surface].triangles[a.triangle];
+    const Triangle& tb = scene.surfaces[b.surface].triangles[b.triangle];
+    const double area = CoplanarOverlapAreaM2(ta, tb, options);
+    if (!(area > 0.0)) return;
+    CoplanarOverlap& o = pairs[{std::min(a.surface, b.surface), std::max(a.surface, b.surface)}];
+    o.area_m2 += area;
+    o.normal = ta.Normal();
+  };
+  for (const auto& [key, entries] : buckets) {
+    for (size_t i = 0; i < entries.size(); ++i)
+      for (size_t j = i + 1; j < entries.size(); ++j) visit(entries[i], entries[j]);
+    const auto next = buckets.find(key + 1);
+    if (next == buckets.end()) continue;
+    for (const Entry& a : entries)
+      for (const Entry& b : next->second) visit(a, b);
+  }
+  std::vector<CoplanarOverlap> overlaps;
+  for (auto& [key, o] : pairs) {
+    if (o.area_m2 < options.min_area_m2) continue;
+    const bool first_smaller =
+        scene.surfaces[key.first].AreaM2() <= scene.surfaces[key.second].AreaM2();
+    o.cover = first_smaller ? key.first : key.second;
+    o.covered = first_smaller ? key.second : key.first;
+    overlaps.push_back(o);
+  }
+  std::sort(overlaps.begin(), overlaps.end(),
+            [](const CoplanarOverlap& x, const CoplanarOverlap& y) { return x.area_m2 > y.area_m2; });
+  return overlaps;
+}
+
+std::string Describe(const Scene& scene, const CoplanarOverlap& overlap) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "'" << scene.surfaces[overlap.cover].name << "' lies in the plane of '"
+     << scene.surfaces[overlap.covered].name << "' and covers " << overlap.area_m2
+     << " m² of it";
+  return os.str();
+}
+
+}  // namespace radiopt

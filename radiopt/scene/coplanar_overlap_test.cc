@@ -1,0 +1,65 @@
+// Coplanar overlaps: a poster on a wall and a rug on a floor are found with
+// their exact overlap areas; a poster 1 cm off the wall, a sheet's two sides
+// and two walls meeting at a corner are not overlaps.
+#include "radiopt/scene/coplanar_overlap.h"
+
+#include <gtest/gtest.h>
+
+namespace radiopt {
+namespace {
+
+TEST(CoplanarOverlap, TriangleOverlapAreaIsExact) {
+  const Triangle a{Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0, 2, 0)};  // Faces +z, area 2.
+  EXPECT_NEAR(CoplanarOverlapAreaM2(a, a), 2.0, 1e-12);
+  // The unit square's lower triangle lies inside a: area 0.5.
+  const Triangle b{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0)};
+  EXPECT_NEAR(CoplanarOverlapAreaM2(a, b), 0.5, 1e-12);
+  EXPECT_NEAR(CoplanarOverlapAreaM2(b, a), 0.5, 1e-12);
+  // Half of a shifted copy: the common part of two right triangles.
+  const Triangle c{Vec3(1, 0, 0), Vec3(3, 0, 0), Vec3(1, 2, 0)};
+  EXPECT_NEAR(CoplanarOverlapAreaM2(a, c), 0.5, 1e-12);
+  // Reversed (the other side of a sheet), lifted 1 cm, tilted: none.
+  const Triangle reversed{a.p0, a.p2, a.p1};
+  EXPECT_EQ(CoplanarOverlapAreaM2(a, reversed), 0.0);
+  const Triangle lifted{Vec3(0, 0, 0.01), Vec3(1, 0, 0.01), Vec3(1, 1, 0.01)};
+  EXPECT_EQ(CoplanarOverlapAreaM2(a, lifted), 0.0);
+  const Triangle tilted{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0.1)};
+  EXPECT_EQ(CoplanarOverlapAreaM2(a, tilted), 0.0);
+  // Touching along an edge only: no area.
+  const Triangle beside{Vec3(0, 0, 0), Vec3(0, 2, 0), Vec3(-1, 0, 0)};
+  EXPECT_NEAR(CoplanarOverlapAreaM2(a, beside), 0.0, 1e-12);
+}
+
+TEST(CoplanarOverlap, PosterAndRugInARoomAreFound) {
+  SceneBuilder b;
+  const int white = b.AddMaterial("white", Rgb::Constant(0.7));
+  const int red = b.AddMaterial("red", Rgb(0.6, 0.1, 0.1));
+  b.AddBox("Room", white, Vec3(0, 0, 0), Vec3(4, 3, 5), /*inward=*/true);
+  // A 1 × 0.5 m poster on the wall x = 0 (front +x, like the wall), a
+  // 2 × 1.5 m rug on the floor (front +y), a poster 1 cm off the wall z = 0.
+  b.AddQuad("Poster", red, Vec3(0, 1, 2), Vec3(0, 0.5, 0), Vec3(0, 0, 1));
+  b.AddQuad("Rug", red, Vec3(1, 0, 1), Vec3(0, 0, 1.5), Vec3(2, 0, 0));
+  b.AddQuad("Hanging", red, Vec3(1, 1, 0.01), Vec3(1, 0, 0), Vec3(0, 1, 0));
+  b.AddPointLight("Lamp", Vec3(2, 2.5, 2.5), 1000.0);
+  StatusOr<Scene> scene = std::move(b).Build();
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  const int poster = scene->FindSurface("Poster"), rug = scene->FindSurface("Rug");
+  ASSERT_GT(scene->surfaces[poster].triangles[0].Normal().x(), 0.99);
+  ASSERT_GT(scene->surfaces[rug].triangles[0].Normal().y(), 0.99);
+  ASSERT_GT(scene->surfaces[scene->FindSurface("Hanging")].triangles[0].Normal().z(), 0.99);
+
+  const std::vector<CoplanarOverlap> overlaps = FindCoplanarOverlaps(*scene);
+  ASSERT_EQ(overlaps.size(), 2u);
+  EXPECT_EQ(overlaps[0].cover, rug);
+  EXPECT_EQ(overlaps[0].covered, scene->FindSurface("Room_floor"));
+  EXPECT_NEAR(overlaps[0].area_m2, 3.0, 1e-9);
+  EXPECT_EQ(overlaps[1].cover, poster);
+  EXPECT_EQ(overlaps[1].covered, scene->FindSurface("Room_wall_x0"));
+  EXPECT_NEAR(overlaps[1].area_m2, 0.5, 1e-9);
+  EXPECT_NE(Describe(*scene, overlaps[1]).find("'Poster' lies in the plane of 'Room_wall_x0'"),
+            std::string::npos)
+      << Describe(*scene, overlaps[1]);
+}
+
+}  // namespace
+}  // namespace radiopt
