@@ -178,12 +178,9 @@ class TruthSuite final : public Suite {
     options.radiosity.threads = plan.optimizer_threads;
     RADIOPT_ASSIGN_OR_RETURN(std::unique_ptr<DesignProblem> problem,
                              BuildDesignProblem(optimizer_scene_, goals, options));
-    const DesignSpace& space = problem->model->space();
     OptimizerSummary summary;
-    RADIOPT_ASSIGN_OR_RETURN(const Eigen::VectorXd best,
-                             Optimize(problem->objective.get(), space, space.InitialPoint(),
-                                      goals.optimizer, &summary));
-    return space.Apply(best.data());
+    RADIOPT_RETURN_IF_ERROR(Optimize(*problem, goals.optimizer, &summary));
+    return problem->model->space().Apply(summary.final_x.data());
   }
 
   json Measure(const TruthCase& c, const BenchPlan& plan, const TruthTargets& targets) const {
