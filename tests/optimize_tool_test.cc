@@ -132,8 +132,10 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   ASSERT_TRUE(constraints.is_array());
   ASSERT_EQ(constraints.size(), 1u);
   const json& c = constraints[0];
-  ExpectExactKeys(c, {"surfaces", "quantity", "aggregate", "target", "initial", "achieved", "satisfied"},
-                  "constraints[0]");
+  ExpectExactKeys(
+      c,
+      {"surfaces", "quantity", "aggregate", "target", "initial", "model", "achieved", "satisfied"},
+      "constraints[0]");
   EXPECT_EQ(c["surfaces"], json::array({"DeskTop"}));
   EXPECT_EQ(c["quantity"], "illuminance");
   EXPECT_EQ(c["aggregate"], "mean");
@@ -174,6 +176,18 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   ASSERT_FALSE(solution.is_discarded()) << "solution.json is not JSON";
   ASSERT_TRUE(solution.contains("surfaces")) << Keys(solution);
   EXPECT_EQ(solution["surfaces"].size(), 21u);
+  // The report's achieved value is the fresh solve's (the one in
+  // solution.json), with the optimiser's model value beside it.
+  ASSERT_TRUE(c["model"].is_number());
+  bool desk_found = false;
+  for (const json& surface : solution["surfaces"]) {
+    if (surface["name"] != "DeskTop") continue;
+    desk_found = true;
+    const double fresh = surface["mean_illuminance_lux"].get<double>();
+    EXPECT_NEAR(c["achieved"].get<double>(), fresh, 1e-9 * fresh) << c.dump();
+    EXPECT_NEAR(c["model"].get<double>(), fresh, 0.05 * fresh) << c.dump();
+  }
+  EXPECT_TRUE(desk_found);
 
   // The before/after pictures and the baked mesh.
   for (const char* png : {"/before.png", "/after.png", "/falsecolor_after.png"}) {

@@ -260,11 +260,12 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_optimize: " << optimized_ok << "\n";
     return 1;
   }
-  if (summary.counters.unconverged_radiosity_solves +
-          summary.counters.unconverged_influence_solves >
+  if (summary.model_counters.unconverged_radiosity_solves +
+          summary.model_counters.unconverged_influence_solves >
       0)
-    std::cerr << "radiopt_optimize: warning: " << summary.counters.unconverged_radiosity_solves
-              << " radiosity and " << summary.counters.unconverged_influence_solves
+    std::cerr << "radiopt_optimize: warning: "
+              << summary.model_counters.unconverged_radiosity_solves << " radiosity and "
+              << summary.model_counters.unconverged_influence_solves
               << " influence solves stopped above their tolerance (max_solver_iterations); "
                  "the optimiser's values and gradients are less accurate than asked for "
                  "(report.json unconverged_*)\n";

@@ -512,6 +512,7 @@ Status Optimize(const DesignProblem& problem, const Eigen::VectorXd& x0,
   for (size_t g = 0; g < summary->goals.size(); ++g)
     summary->goals[g].initial_value = (*initial)[g].final_value;
   summary->counters = CountersSince(problem.model->counters(), before);
+  summary->model_counters = problem.model->counters();
   return OkStatus();
 }
 

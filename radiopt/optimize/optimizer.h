@@ -144,8 +144,10 @@ struct OptimizerSummary {
   std::vector<TermOutcome> terms;
   // With a DesignProblem: surface goals, then grid goals.
   std::vector<GoalOutcome> goals;
-  // With a DesignProblem: the model's counters of this optimisation only.
+  // With a DesignProblem: the model's counters of this optimisation only,
+  // and the model's totals at its end (its set-up included: report.json's).
   LightingCounters counters;
+  LightingCounters model_counters;
   std::string BriefReport() const;
   std::string FullReport() const;
 };

@@ -140,7 +140,10 @@ TEST(OptimizationReport, GoalsAreJudgedOnTheFreshSolveWithTheModelBeside) {
   EXPECT_EQ(g.model_value, run.summary.goals[1].final_value);
   EXPECT_EQ(g.satisfied, GoalSatisfied(std::max(0.0, (250.0 - g.achieved) / 250.0)));
   EXPECT_EQ(report->iterations, run.summary.iterations);
-  EXPECT_EQ(report->evaluations, run.summary.counters.evaluations);
+  EXPECT_EQ(report->evaluations, run.summary.model_counters.evaluations);
+  EXPECT_EQ(report->radiosity_solves, run.summary.model_counters.radiosity_solves);
+  EXPECT_GT(report->radiosity_solves, run.summary.counters.radiosity_solves)
+      << "the set-up is counted";
   ASSERT_EQ(report->variables.size(), 2u);
   EXPECT_EQ(report->variables[0].target, "CeilingLight1");
   EXPECT_EQ(report->variables[0].kind, "emission");

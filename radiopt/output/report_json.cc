@@ -204,11 +204,13 @@ StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& proble
   report.iterations = summary.iterations;
   report.termination = std::string(ToString(summary.outcome)) + ": " + summary.termination;
   report.time_s = summary.time_s;
-  report.evaluations = summary.counters.evaluations;
-  report.radiosity_solves = summary.counters.radiosity_solves;
-  report.influence_solves = summary.counters.influence_solves;
-  report.unconverged_radiosity_solves = summary.counters.unconverged_radiosity_solves;
-  report.unconverged_influence_solves = summary.counters.unconverged_influence_solves;
+  // The model's totals, set-up included (what the optimisation cost in all).
+  const LightingCounters& counters = summary.model_counters;
+  report.evaluations = counters.evaluations;
+  report.radiosity_solves = counters.radiosity_solves;
+  report.influence_solves = counters.influence_solves;
+  report.unconverged_radiosity_solves = counters.unconverged_radiosity_solves;
+  report.unconverged_influence_solves = counters.unconverged_influence_solves;
   return report;
 }
 

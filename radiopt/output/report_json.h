@@ -131,7 +131,8 @@ struct OptimizationReport {
 // The report of one optimisation: variables, objective and terms, goals
 // and counters from `summary` (Optimize on `problem`), each goal's achieved
 // value and `satisfied` from `fresh` (CheckFinalDesign at summary.final_x),
-// the power density of both designs. time_s is the optimisation's; a tool
+// the power density of both designs, the model's counters (set-up
+// included). time_s is the optimisation's; a tool
 // may replace it with its own wall time. InvalidArgument if the summary is
 // not of this problem (sizes differ).
 StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& problem,
