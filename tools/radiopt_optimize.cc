@@ -218,26 +218,7 @@ int main(int argc, char** argv) {
       frame_time_s += radiopt::SecondsSince(frame_start);
     }
     if (FLAGS_quiet) return true;
-    char head[64];
-    std::snprintf(head, sizeof head, "objective %.6g", it.objective);
-    std::string detail = head;
-    for (size_t t = 0; t < it.term_names.size(); ++t) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "  %s=%.5g", it.term_names[t].c_str(), it.term_values[t]);
-      detail += buf;
-    }
-    char tail[96];
-    const radiopt::StatusOr<double> worst = problem.WorstViolation(it.x);
-    if (worst.ok()) {
-      std::snprintf(tail, sizeof tail, "  worst_violation %.3g  %.2f s", *worst, it.time_s);
-    } else {
-      std::snprintf(tail, sizeof tail, "  worst_violation n/a (evaluation failed)  %.2f s", it.time_s);
-    }
-    detail += tail;
-    const radiopt::LightingCounters& counters = problem.model->counters();
-    if (counters.unconverged_radiosity_solves + counters.unconverged_influence_solves > 0)
-      detail += "  unconverged solves " + std::to_string(counters.unconverged_radiosity_solves) + "+" +
-                std::to_string(counters.unconverged_influence_solves);
+    const std::string detail = problem.ProgressLine(it);
     printer.Update({"BFGS iteration", it.iteration, optimizer.max_iterations, detail, false});
     return true;
   };
@@ -312,7 +293,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << summary.BriefReport() << "\n";
-  for (const std::string& w : radiopt::ReportWarnings(report))
+  for (const std::string& w : report.warnings)
     std::cerr << "radiopt_optimize: warning: " << w << "\n";
   // Never silent: inside-out meshes, light that escapes, no convergence.
   for (const std::string& w : radiopt::SolveWarnings(

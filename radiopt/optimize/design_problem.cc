@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace radiopt {
 namespace {
@@ -116,6 +117,31 @@ StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const 
     add(GridGoalLabel(problem, g), true, g, value, term.ViolationOf(value));
   }
   return check;
+}
+
+std::string DesignProblem::ProgressLine(const IterationReport& it) const {
+  char head[64];
+  std::snprintf(head, sizeof head, "objective %.6g", it.objective);
+  std::string detail = head;
+  for (size_t t = 0; t < it.term_names.size(); ++t) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "  %s=%.5g", it.term_names[t].c_str(), it.term_values[t]);
+    detail += buf;
+  }
+  char tail[96];
+  const StatusOr<double> worst = WorstViolation(it.x);
+  if (worst.ok()) {
+    std::snprintf(tail, sizeof tail, "  worst_violation %.3g  %.2f s", *worst, it.time_s);
+  } else {
+    std::snprintf(tail, sizeof tail, "  worst_violation n/a (evaluation failed)  %.2f s",
+                  it.time_s);
+  }
+  detail += tail;
+  const LightingCounters& counters = model->counters();
+  if (counters.unconverged_radiosity_solves + counters.unconverged_influence_solves > 0)
+    detail += "  unconverged solves " + std::to_string(counters.unconverged_radiosity_solves) +
+              "+" + std::to_string(counters.unconverged_influence_solves);
+  return detail;
 }
 
 std::vector<double> VariableValue(const DesignSpace& space, const double* x, int v) {

@@ -62,6 +62,10 @@ struct DesignProblem {
   [[nodiscard]] StatusOr<std::vector<GoalOutcome>> GoalsAt(const double* x) const;
   // The term input at x (evaluating the lighting without gradient).
   StatusOr<TermInput> InputAt(const double* x) const;
+  // One progress line for an iteration of Optimize on this problem:
+  // "objective 1.23  energy=0.9 ...  worst_violation 0.01  2.50 s", plus
+  // "unconverged solves R+I" when the model has counted any.
+  std::string ProgressLine(const IterationReport& it) const;
 };
 
 // The design at x solved afresh on a hierarchy refined for it (not the

@@ -44,6 +44,7 @@ struct OptimisedRun {
   std::vector<GoalOutcome> goals_before;
   std::vector<double> weights_before;
   double objective_before = 0.0;
+  std::vector<std::string> progress_lines;
 };
 
 void Optimise(OptimisedRun* run) {
@@ -64,7 +65,12 @@ void Optimise(OptimisedRun* run) {
   for (const SumFunction::WeightedTerm& t : problem.objective->terms())
     run->weights_before.push_back(t.weight);
   ASSERT_TRUE(problem.objective->Evaluate(x0.data(), &run->objective_before, nullptr));
-  const Status optimized = Optimize(problem, problem.goals.optimizer, &run->summary);
+  OptimizerOptions options = problem.goals.optimizer;
+  options.callback = [&](const IterationReport& it) {
+    run->progress_lines.push_back(problem.ProgressLine(it));
+    return true;
+  };
+  const Status optimized = Optimize(problem, options, &run->summary);
   ASSERT_TRUE(optimized.ok()) << optimized;
 }
 
@@ -98,6 +104,14 @@ TEST(OptimizationReport, OptimizeLeavesTheProblemAsItWasAndSummarisesEveryGoal) 
     EXPECT_EQ(s.goals[g].satisfied, GoalSatisfied(s.goals[g].final_violation)) << g;
   }
   EXPECT_GT(s.counters.evaluations, 0);
+  // One progress line per iteration, iteration 0 included, naming every term.
+  ASSERT_EQ(run.progress_lines.size(), static_cast<size_t>(s.iterations) + 1);
+  for (const std::string& line : run.progress_lines) {
+    EXPECT_EQ(line.rfind("objective ", 0), 0u) << line;
+    for (const TermOutcome& t : s.terms)
+      EXPECT_NE(line.find("  " + t.name + "="), std::string::npos) << line;
+    EXPECT_NE(line.find("  worst_violation "), std::string::npos) << line;
+  }
   EXPECT_EQ(s.counters.setup_radiosity_solves, 0) << "the set-up happened before Optimize";
 }
 
@@ -148,6 +162,8 @@ TEST(OptimizationReport, GoalsAreJudgedOnTheFreshSolveWithTheModelBeside) {
   EXPECT_EQ(report->variables[0].target, "CeilingLight1");
   EXPECT_EQ(report->variables[0].kind, "emission");
 
+  EXPECT_EQ(c.model_satisfied, run.summary.goals[0].satisfied);
+  EXPECT_EQ(report->warnings, ReportWarnings(*report));
   // A summary of another problem is refused, not misread.
   OptimizerSummary other = run.summary;
   other.goals.pop_back();

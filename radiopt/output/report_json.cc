@@ -30,6 +30,7 @@ void SetGoalValues(const GoalOutcome& model, const GoalOutcome& fresh, Row* row)
   row->model_value = model.final_value;
   row->achieved = fresh.final_value;
   row->satisfied = fresh.satisfied;
+  row->model_satisfied = model.satisfied;
 }
 
 }  // namespace
@@ -135,6 +136,7 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
   root["influence_solves"] = report.influence_solves;
   root["unconverged_radiosity_solves"] = report.unconverged_radiosity_solves;
   root["unconverged_influence_solves"] = report.unconverged_influence_solves;
+  if (!report.warnings.empty()) root["warnings"] = report.warnings;
 
   if (!problems.empty()) {
     std::string message;
@@ -211,32 +213,42 @@ StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& proble
   report.influence_solves = counters.influence_solves;
   report.unconverged_radiosity_solves = counters.unconverged_radiosity_solves;
   report.unconverged_influence_solves = counters.unconverged_influence_solves;
+  report.warnings = ReportWarnings(report);
   return report;
 }
 
 std::vector<std::string> ReportWarnings(const OptimizationReport& report) {
   std::vector<std::string> warnings;
-  auto check = [&](const std::string& goal, double model, double fresh) {
-    char line[320];
+  auto check = [&](const std::string& goal, double model, double fresh, bool model_met, bool met) {
+    char line[400];
     if (!std::isfinite(model) || !std::isfinite(fresh)) {
-      std::snprintf(line, sizeof line, "%s: no value (model %.4g, fresh solve %.4g)", goal.c_str(), model,
-                    fresh);
-      warnings.push_back(line);
+      std::snprintf(line, sizeof line, "%s: no value (model %.4g, fresh solve %.4g)", goal.c_str(),
+                    model, fresh);
+    } else if (model_met && !met) {
+      std::snprintf(line, sizeof line,
+                    "%s: met in the optimiser's model (%.4g) but not on a fresh solve of the final "
+                    "design (%.4g, %+.1f %%); run again from optimized.gltf to optimise on a "
+                    "hierarchy refined for it",
+                    goal.c_str(), model, fresh, 100.0 * (fresh - model) / std::abs(model));
     } else if (std::abs(model - fresh) > kModelFreshDisagreement * std::abs(fresh)) {
       std::snprintf(line, sizeof line,
-                    "%s: the optimiser's model gives %.4g but a fresh solve of the final design %.4g "
-                    "(%+.1f %%); achieved and satisfied are the fresh solve's",
+                    "%s: the optimiser's model gives %.4g but a fresh solve of the final design "
+                    "%.4g (%+.1f %%); achieved and satisfied are the fresh solve's",
                     goal.c_str(), model, fresh, 100.0 * (model - fresh) / std::abs(fresh));
-      warnings.push_back(line);
+    } else {
+      return;
     }
+    warnings.push_back(line);
   };
   for (const ReportConstraint& c : report.constraints) {
     std::string surfaces;
     for (const std::string& s : c.surfaces) surfaces += (surfaces.empty() ? "" : " + ") + s;
-    check("goal " + surfaces + " " + c.quantity + " " + c.aggregate, c.model_value, c.achieved);
+    check("goal " + surfaces + " " + c.quantity + " " + c.aggregate, c.model_value, c.achieved,
+          c.model_satisfied, c.satisfied);
   }
   for (const ReportGridGoal& g : report.grid_goals)
-    check("goal grid " + g.grid + " " + g.quantity, g.model_value, g.achieved);
+    check("goal grid " + g.grid + " " + g.quantity, g.model_value, g.achieved, g.model_satisfied,
+          g.satisfied);
   return warnings;
 }
 

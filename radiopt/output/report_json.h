@@ -23,7 +23,8 @@
 //    "iterations": 37, "termination": "Function tolerance reached ...",
 //    "time_s": 12.5, "evaluations": 52, "radiosity_solves": 52,
 //    "influence_solves": 38, "unconverged_radiosity_solves": 0,
-//    "unconverged_influence_solves": 0}
+//    "unconverged_influence_solves": 0,
+//    "warnings": ["goal grid Table mean: met in the optimiser's model ..."]}
 //
 // * variables: `kind` is emission (luminous exitance, lm/m²), reflectance
 //   (luminous, 1), flux (lm), direction (unit vector [x, y, z]) or exponent
@@ -44,6 +45,7 @@
 //   present only with a power_density goal.
 // * counters: BFGS iterations, Ceres' termination message, wall time,
 //   objective evaluations, radiosity solves and influence-vector solves.
+// * warnings (only when there are any): ReportWarnings below.
 // Numbers are written with full double precision; a non-finite number
 // (a counter that was never filled) is written as null.
 //
@@ -93,6 +95,7 @@ struct ReportConstraint {
   double model_value = 0.0;               // Model, end.
   double achieved = 0.0;                  // Fresh solve, end.
   bool satisfied = false;                 // On the fresh solve.
+  bool model_satisfied = false;           // In the model at the end (for warnings; not written).
 };
 
 struct ReportGridGoal {
@@ -104,6 +107,7 @@ struct ReportGridGoal {
   double model_value = 0.0;    // Model, end.
   double achieved = 0.0;       // Fresh solve, end.
   bool satisfied = false;
+  bool model_satisfied = false;                    // As for constraints.
   double mean_lux = 0.0, min_lux = 0.0, u0 = 0.0;  // Fresh solve's grid.
 };
 
@@ -126,6 +130,9 @@ struct OptimizationReport {
   // with a warning from the tool.
   int64_t unconverged_radiosity_solves = -1;
   int64_t unconverged_influence_solves = -1;
+  // ReportWarnings, filled by BuildOptimizationReport; written as
+  // "warnings" only when there are any.
+  std::vector<std::string> warnings;
 };
 
 // The report of one optimisation: variables, objective and terms, goals
@@ -139,10 +146,11 @@ StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& proble
                                                      const OptimizerSummary& summary,
                                                      const FinalDesignCheck& fresh);
 
-// Where the optimiser's model and the fresh solve disagree about a goal by
-// more than kModelFreshDisagreement of the fresh value (or where a goal is
-// met in the model but not on the fresh solve): one line per goal naming it
-// and both values, for the tool's stderr and the studio's done event. The
+// Where the optimiser's model and the fresh solve disagree about a goal: met
+// in the model but not on the fresh solve, or values more than
+// kModelFreshDisagreement of the fresh value apart (or not finite): one line
+// per goal naming it and both values, for report.json, the tool's stderr
+// and the studio. The
 // model keeps the hierarchy refined for the start, so a final design that
 // lights the room very differently is described less well; re-running from
 // optimized.gltf refines for it.

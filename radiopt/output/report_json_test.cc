@@ -141,6 +141,24 @@ TEST(ReportJson, WarnsWhereTheModelAndTheFreshSolveDisagree) {
   w = ReportWarnings(r);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("grid Task uniformity: no value"), std::string::npos) << w[0];
+  // Met in the model, not on the fresh solve: said even when close.
+  r.grid_goals[0].achieved = 0.59;
+  r.grid_goals[0].model_satisfied = true;
+  r.grid_goals[0].satisfied = false;
+  w = ReportWarnings(r);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("met in the optimiser's model (0.62) but not on a fresh solve"),
+            std::string::npos)
+      << w[0];
+  // Written to report.json only when there are any.
+  r.warnings = w;
+  StatusOr<std::string> text = OptimizationReportToJson(r);
+  ASSERT_TRUE(text.ok()) << text.status();
+  EXPECT_EQ(json::parse(*text)["warnings"], json(w));
+  r.warnings.clear();
+  text = OptimizationReportToJson(r);
+  ASSERT_TRUE(text.ok()) << text.status();
+  EXPECT_FALSE(json::parse(*text).contains("warnings"));
 }
 
 TEST(ReportJson, WritesAtomicallyAndNonFiniteBecomesNull) {

@@ -509,7 +509,7 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
           {"outcome", ToString(summary.outcome)},
           {"iterations", summary.iterations},
           {"downloads", downloads},
-          {"warnings", ReportWarnings(*report)},
+          {"warnings", report->warnings},
           {"report", Json::parse(*report_json)}});
 }
 
