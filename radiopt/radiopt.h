@@ -59,6 +59,7 @@
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/grid_picture.h"
 #include "radiopt/output/image.h"
+#include "radiopt/output/optimization_outputs.h"
 #include "radiopt/output/points_file.h"
 #include "radiopt/output/rasterizer.h"
 #include "radiopt/output/report_json.h"
