@@ -35,9 +35,8 @@
 namespace radiopt {
 namespace {
 
-// tools/radiopt_optimize.cc: a goal counts as satisfied in report.json when
-// its normalised violation is at most 1 %.
-constexpr double kSatisfiedViolation = 0.01;
+// The library's one definition of a met goal (optimizer.h), as report.json uses it.
+constexpr double kSatisfiedViolation = kGoalSatisfiedViolation;
 
 using testing_internal::MakeCoarseTestModel;
 using testing_internal::Numbers;
