@@ -10,6 +10,8 @@
 #include <optional>
 #include <sstream>
 
+#include <time.h>
+
 #include "radiopt/base/file_util.h"
 #include "radiopt/bench/format.h"
 #include "radiopt/bench/internal/bench_util.h"
@@ -24,6 +26,13 @@ namespace {
 
 using nlohmann::json;
 
+// CPU seconds used by this process, all threads.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // A value that could not be computed is NaN in the results (null in JSON).
 double ValueOrNan(const StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
 
@@ -32,6 +41,8 @@ json CountersJson(const radiopt::LightingCounters& c) {
           {"cost_only_evaluations", c.cost_only_evaluations},
           {"radiosity_solves", c.radiosity_solves},
           {"influence_solves", c.influence_solves},
+          {"radiosity_iterations", c.radiosity_iterations},
+          {"influence_iterations", c.influence_iterations},
           {"setup_radiosity_solves", c.setup_radiosity_solves},
           {"setup_influence_solves", c.setup_influence_solves}};
 }
@@ -81,10 +92,12 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
     return true;
   };
   radiopt::OptimizerSummary summary;
+  const double optimize_cpu_start = ProcessCpuSeconds();
   const auto optimize_start = std::chrono::steady_clock::now();
   radiopt::StatusOr<Eigen::VectorXd> best =
       radiopt::Optimize(problem.objective.get(), space, x0, optimizer, &summary);
   const double optimize_wall_s = SecondsSince(optimize_start);
+  const double optimize_cpu_s = ProcessCpuSeconds() - optimize_cpu_start;
   if (!best.ok()) return {{"ok", false}, {"message", best.status().message()}};
   const radiopt::LightingCounters counters = problem.model->counters();
 
@@ -134,6 +147,10 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
   result["total_s"] = setup_s + optimizer_s;
   result["iterations"] = summary.iterations;
   result["time_per_iteration_s"] = optimizer_s / std::max(1, iterations);
+  // CPU time of all threads (the harness's callbacks included): on a shared
+  // machine the wall time above inflates with the load, this does not.
+  result["optimizer_cpu_s"] = optimize_cpu_s;
+  result["cpu_per_iteration_s"] = optimize_cpu_s / std::max(1, iterations);
   result["outcome"] = radiopt::ToString(summary.outcome);
   result["termination"] = summary.termination;
   result["converged"] = summary.outcome == radiopt::OptimizerOutcome::kConverged;

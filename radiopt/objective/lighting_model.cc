@@ -35,9 +35,9 @@ struct LightingModel::Impl {
   // Warm starts: previous radiosity (leaves × channels) and influence
   // vectors (one leaves × entries block per channel).
   Eigen::MatrixXd previous_radiosity;
-  std::vector<Eigen::MatrixXd> previous_influence;
+  Eigen::MatrixXd previous_influence;  // Leaves × (channels · entries).
   // Scratch blocks reused across evaluations (same shapes every time).
-  Eigen::MatrixXd shots, d_direct, d_h;
+  Eigen::MatrixXd shots, d_direct, d_h, rho_block, h_block;
   // Affine problems: the state at x0 and its constant derivatives.
   bool linear = false;
   bool linear_ready = false;
@@ -173,8 +173,9 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
     // overwrites once the model is affine.
     state_.radiosity_rgb_lm_per_m2 = s0.radiosity_rgb_lm_per_m2;
     for (int c = 0; c < impl_->channels; ++c)
-      if (impl_->previous_influence[c].cols() == dim)
-        state_.radiosity_rgb_lm_per_m2.col(c) += impl_->previous_influence[c] * dx;
+      if (impl_->previous_influence.cols() == impl_->channels * dim)
+        state_.radiosity_rgb_lm_per_m2.col(c) +=
+            impl_->previous_influence.middleCols(c * dim, dim) * dx;
     for (int c = impl_->channels; c < 3; ++c)
       state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);
     state_.has_gradient = true;
@@ -272,14 +273,18 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     state_.d_receiver_illuminance.resize(0, 0);
   }
   if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixX3d::Zero(n, 3);
-  impl.previous_influence.resize(3);
+  // Per channel: reflectance, and the irradiance the reflectance shots need.
+  Eigen::MatrixXd& rho_block = impl.rho_block;
+  Eigen::MatrixXd& h_block = impl.h_block;
+  rho_block.resize(n, channels);
+  h_block.resize(n, channels);
 
   for (int c = 0; c < channels; ++c) {
     // A grey solve stands for all three channels: Y of a grey value is itself.
     const double y_weight = channels == 1 ? 1.0 : weights[c];
-    Eigen::VectorXd leaf_rho(n), leaf_emission(n), direct = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd leaf_emission(n), direct = Eigen::VectorXd::Zero(n);
     for (int k = 0; k < n; ++k) {
-      leaf_rho[k] = rho[leaf_surface_[k]][c];
+      rho_block(k, c) = rho[leaf_surface_[k]][c];
       leaf_emission[k] = exitance[leaf_surface_[k]][c];
     }
     for (size_t l = 0; l < lights; ++l)
@@ -287,12 +292,14 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::VectorXd b = impl.previous_radiosity.col(c), h;
     RADIOPT_ASSIGN_OR_RETURN(
         const ChannelSolveResult solved,
-        SolveChannel(transport, leaf_rho, leaf_emission, direct, options_.tolerance_relative,
-                     options_.max_solver_iterations, &b, &h));
+        SolveChannel(transport, rho_block.col(c), leaf_emission, direct,
+                     options_.tolerance_relative, options_.max_solver_iterations, &b, &h));
     ++counters_.radiosity_solves;
+    counters_.radiosity_iterations += solved.iterations;
     if (!solved.converged) ++counters_.unconverged_radiosity_solves;
     impl.previous_radiosity.col(c) = b;
     state_.radiosity_rgb_lm_per_m2.col(c) = b;
+    h_block.col(c) = h;
     radiosity_y += y_weight * b;
     illuminance_y += y_weight * h;
     if (receivers > 0) {
@@ -301,44 +308,67 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
         e += flux[l] * scene.lights[l].color[c] * at_receivers[l].lux_per_lm;
       state_.receiver_illuminance_lux += y_weight * e;
     }
-    if (!with_gradient || dim == 0) continue;
+  }
 
-    // Delta shots, one column per design entry.
+  if (with_gradient && dim > 0) {
+    // Delta shots, one column per design entry and channel (channel c's
+    // entries in columns c·dim ...), all channels solved as one block.
+    const int columns = channels * dim;
     Eigen::MatrixXd& shots = impl.shots;
-    Eigen::MatrixXd& d_direct = impl.d_direct;
-    shots.setZero(n, dim);
-    d_direct.setZero(n, dim);
-    for (size_t s = 0; s < surfaces; ++s) {
-      const int e = impl.surface_emission_entry[s];
-      const int r = impl.surface_reflectance_entry[s];
-      for (int k : impl.surface_leaves[s]) {
-        if (e >= 0) shots(k, e) = space_.EmissionChroma(s)[c] * space_.entry_scale(e);
-        if (r >= 0) shots(k, r) = space_.ReflectanceChroma(s)[c] * h[k] * space_.entry_scale(r);
+    // ∂H^lights/∂x in Y: the same for every channel's K (see below).
+    Eigen::MatrixXd& d_direct_y = impl.d_h;
+    shots.setZero(n, columns);
+    d_direct_y.setZero(n, dim);
+    std::vector<int> rho_column(columns);
+    for (int c = 0; c < channels; ++c) {
+      auto shots_c = shots.middleCols(c * dim, dim);
+      for (size_t s = 0; s < surfaces; ++s) {
+        const int e = impl.surface_emission_entry[s];
+        const int r = impl.surface_reflectance_entry[s];
+        for (int k : impl.surface_leaves[s]) {
+          if (e >= 0) shots_c(k, e) = space_.EmissionChroma(s)[c] * space_.entry_scale(e);
+          if (r >= 0)
+            shots_c(k, r) = space_.ReflectanceChroma(s)[c] * h_block(k, c) * space_.entry_scale(r);
+        }
       }
+      Eigen::MatrixXd& d_direct_c = impl.d_direct;
+      d_direct_c.setZero(n, dim);
+      direct_derivative(at_leaves, c, &d_direct_c);
+      shots_c += rho_block.col(c).asDiagonal() * d_direct_c;
+      d_direct_y += (channels == 1 ? 1.0 : weights[c]) * d_direct_c;
+      for (int j = 0; j < dim; ++j) rho_column[c * dim + j] = c;
     }
-    direct_derivative(at_leaves, c, &d_direct);
-    shots += leaf_rho.asDiagonal() * d_direct;
-    Eigen::MatrixXd& influence = impl.previous_influence[c];
-    const BlockSolveResult influence_result =
-        SolveTransportSystems(transport, leaf_rho, shots, options_.influence_tolerance_relative,
-                              options_.max_solver_iterations, &influence);
-    counters_.influence_solves += dim;
-    if (!influence_result.converged) counters_.unconverged_influence_solves += dim;
-    if (!influence.allFinite()) return InternalError("LightingModel: influence solve produced non-finite values");
+    Eigen::MatrixXd& influence = impl.previous_influence;
+    const BlockSolveResult influence_result = SolveTransportSystems(
+        transport, rho_block, rho_column, shots, options_.influence_tolerance_relative,
+        options_.max_solver_iterations, &influence, options_.threads);
+    counters_.influence_solves += columns;
+    counters_.influence_iterations += influence_result.iterations;
+    if (!influence_result.converged) counters_.unconverged_influence_solves += columns;
+    if (!influence.allFinite())
+      return InternalError("LightingModel: influence solve produced non-finite values");
     if (impl.in_setup && options_.progress)
-      options_.progress({"influence factors", c + 1, channels,
-                         std::to_string(dim) + " right-hand sides, " + std::to_string(n) + " leaves",
-                         c + 1 == channels});
-    Eigen::MatrixXd& d_h = impl.d_h;
-    transport.ApplyMulti(influence, &d_h);
-    d_h += d_direct;
-    d_radiosity_y += y_weight * influence;
-    d_illuminance_y += y_weight * d_h;
+      options_.progress({"influence factors", 1, 1,
+                         std::to_string(columns) + " right-hand sides, " + std::to_string(n) +
+                             " leaves",
+                         true});
+    // K and M are the same for every channel: combine the channels into Y
+    // first, then apply them once.
+    for (int c = 0; c < channels; ++c)
+      d_radiosity_y += (channels == 1 ? 1.0 : weights[c]) * influence.middleCols(c * dim, dim);
+    transport.ApplyMulti(d_radiosity_y, &d_illuminance_y);
+    d_illuminance_y += d_direct_y;
     if (receivers > 0) {
-      impl.d_receiver_direct.setZero(receivers, dim);
-      direct_derivative(at_receivers, c, &impl.d_receiver_direct);
-      state_.d_receiver_illuminance +=
-          y_weight * (impl.receiver_indirect * influence + impl.d_receiver_direct);
+      // Row-major, so each stored entry of M reads one contiguous row.
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d_b_rows =
+          d_radiosity_y;
+      state_.d_receiver_illuminance = impl.receiver_indirect * d_b_rows;
+      for (int c = 0; c < channels; ++c) {
+        const double y_weight = channels == 1 ? 1.0 : weights[c];
+        impl.d_receiver_direct.setZero(receivers, dim);
+        direct_derivative(at_receivers, c, &impl.d_receiver_direct);
+        state_.d_receiver_illuminance += y_weight * impl.d_receiver_direct;
+      }
     }
   }
   for (int c = channels; c < 3; ++c)

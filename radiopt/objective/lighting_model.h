@@ -97,6 +97,10 @@ struct LightingCounters {
   int64_t cost_only_evaluations = 0;   // ... of which without gradient.
   int64_t radiosity_solves = 0;        // Linear solves for B (per channel).
   int64_t influence_solves = 0;        // Influence right-hand sides solved.
+  // BiCGSTAB iterations (two transport applications each): of the
+  // radiosity solves, and lockstep iterations of the influence blocks.
+  int64_t radiosity_iterations = 0;
+  int64_t influence_iterations = 0;
   int64_t setup_radiosity_solves = 0;  // During Create (also in the above).
   int64_t setup_influence_solves = 0;
   // Solves that stopped at max_solver_iterations above their tolerance: the

@@ -3,21 +3,24 @@
 // so their BiCGSTAB iterations run in lockstep and each iteration applies K
 // to all right-hand sides in one traversal of the links
 // (TransportOperator::ApplyMulti). Each column keeps its own scalars
-// (van der Vorst 1992) and stops when its own relative residual is met.
+// (van der Vorst 1992) and its own reflectance (so the three colour
+// channels' systems share one block), and stops when its own relative
+// residual is met; converged columns leave the traversals.
 //
 // Thread safety: reentrant.
 #ifndef RADIOPT_SOLVE_BLOCK_SOLVER_H_
 #define RADIOPT_SOLVE_BLOCK_SOLVER_H_
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "radiopt/solve/transport.h"
 
 namespace radiopt {
 
 struct BlockSolveResult {
-  int iterations = 0;            // Lockstep iterations (2 traversals each).
-  int traversals = 0;            // Applications of K to the block.
+  int iterations = 0;  // Lockstep iterations (2 traversals each).
+  int traversals = 0;  // Applications of K to the block (or its active columns).
   double worst_relative_residual = 0.0;
   bool converged = false;
 };
@@ -29,6 +32,15 @@ struct BlockSolveResult {
                                                      const Eigen::MatrixXd& rhs,
                                                      double tolerance_relative, int max_iterations,
                                                      Eigen::MatrixXd* x);
+
+// The same with one reflectance vector per column: column j solves with
+// rho.col(rho_column[j]). `threads` share the per-column vector updates.
+[[nodiscard]] BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
+                                                     const Eigen::MatrixXd& rho,
+                                                     const std::vector<int>& rho_column,
+                                                     const Eigen::MatrixXd& rhs,
+                                                     double tolerance_relative, int max_iterations,
+                                                     Eigen::MatrixXd* x, int threads = 1);
 
 }  // namespace radiopt
 
