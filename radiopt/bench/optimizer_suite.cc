@@ -234,6 +234,7 @@ json TargetJson(const BenchTargets& targets, const json& run) {
   times.converged = run["converged"].get<bool>();
   times.optimizer_s = run["optimizer_s"].get<double>();
   times.total_s = run["total_s"].get<double>();
+  times.time_per_iteration_s = run["time_per_iteration_s"].get<double>();
   const TargetVerdict verdict = JudgeOptimizerRun(targets, times);
   json target = {{"name", verdict.name}};
   if (!verdict.applies) return target;
@@ -243,6 +244,11 @@ json TargetJson(const BenchTargets& targets, const json& run) {
   target["setup_plus_optimizer_s"] = times.total_s;
   target["holds_optimizer_phase"] = verdict.holds_optimizer_phase;
   target["holds_including_setup"] = verdict.holds_including_setup;
+  if (verdict.iteration_limit_s > 0.0) {
+    target["iteration_limit_s"] = verdict.iteration_limit_s;
+    target["time_per_iteration_s"] = times.time_per_iteration_s;
+    target["holds_per_iteration"] = verdict.holds_per_iteration;
+  }
   return target;
 }
 
@@ -360,6 +366,10 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
       verdict += std::string(": ") + (t["holds_optimizer_phase"].get<bool>() ? "holds" : "FAILS") +
                  " (optimiser), " + (t["holds_including_setup"].get<bool>() ? "holds" : "FAILS") +
                  " (with set-up)";
+      if (t.contains("iteration_limit_s"))
+        verdict += std::string("; ") + (t["holds_per_iteration"].get<bool>() ? "holds" : "FAILS") +
+                   " per iteration (< " +
+                   FormatSeconds(t["iteration_limit_s"].get<double>()) + ")";
     }
     log << std::left << std::setw(16) << name << std::right << std::setw(5)
         << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()

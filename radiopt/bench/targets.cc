@@ -11,12 +11,12 @@ namespace {
 
 using nlohmann::json;
 
-// Every key of `object` in `allowed`, and each of them present.
+// Every key of `object` in `allowed` or `optional`, and each of `allowed` present.
 Status CheckKeys(const json& object, const std::set<std::string>& allowed,
-                 const std::string& where) {
+                 const std::string& where, const std::set<std::string>& optional = {}) {
   if (!object.is_object()) return InvalidArgumentError(where + ": must be an object");
   for (auto it = object.begin(); it != object.end(); ++it) {
-    if (!allowed.count(it.key()))
+    if (!allowed.count(it.key()) && !optional.count(it.key()))
       return InvalidArgumentError(where + ": unknown key '" + it.key() + "'");
   }
   for (const std::string& key : allowed) {
@@ -50,7 +50,8 @@ StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& 
   for (size_t i = 0; i < optimizer["targets"].size(); ++i) {
     const json& t = optimizer["targets"][i];
     const std::string where = source + ": optimizer.targets[" + std::to_string(i) + "]";
-    RADIOPT_RETURN_IF_ERROR(CheckKeys(t, {"name", "design", "min_variables", "limit_s"}, where));
+    RADIOPT_RETURN_IF_ERROR(CheckKeys(t, {"name", "design", "min_variables", "limit_s"}, where,
+                                      {"iteration_limit_s"}));
     OptimizerSpeedTarget target;
     if (!t["name"].is_string()) return InvalidArgumentError(where + ".name must be a string");
     target.name = t["name"].get<std::string>();
@@ -64,6 +65,12 @@ StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& 
         !std::isfinite(t["limit_s"].get<double>()))
       return InvalidArgumentError(where + ".limit_s must be a number of seconds > 0");
     target.limit_s = t["limit_s"].get<double>();
+    if (t.contains("iteration_limit_s")) {
+      const json& limit = t["iteration_limit_s"];
+      if (!limit.is_number() || !(limit.get<double>() > 0) || !std::isfinite(limit.get<double>()))
+        return InvalidArgumentError(where + ".iteration_limit_s must be a number of seconds > 0");
+      target.iteration_limit_s = limit.get<double>();
+    }
     targets.optimizer.push_back(std::move(target));
   }
   return targets;
@@ -84,6 +91,9 @@ TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTime
     verdict.limit_s = t.limit_s;
     verdict.holds_optimizer_phase = run.converged && run.optimizer_s < t.limit_s;
     verdict.holds_including_setup = run.converged && run.total_s < t.limit_s;
+    verdict.iteration_limit_s = t.iteration_limit_s;
+    verdict.holds_per_iteration =
+        t.iteration_limit_s > 0.0 && run.time_per_iteration_s < t.iteration_limit_s;
     return verdict;
   }
   return verdict;

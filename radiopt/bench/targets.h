@@ -15,7 +15,9 @@
 // design space is "linear" (emissions and fluxes only) or "nonlinear" and has
 // at least min_variables variables; the first that applies is the run's
 // target, `none` names the verdict when none does. A target holds when Ceres
-// reported convergence and the time is below limit_s (seconds, > 0).
+// reported convergence and the time is below limit_s (seconds, > 0). An
+// optional iteration_limit_s (seconds, > 0) bounds the optimisation phase's
+// wall time per BFGS iteration, converged or not.
 //
 // Every key is required and an unknown key is an error naming the file and
 // the key. Values; thread-safe.
@@ -34,6 +36,7 @@ struct OptimizerSpeedTarget {
   bool linear = false;    // Applies to linear ("linear") or other ("nonlinear") designs.
   int min_variables = 0;  // >= 0.
   double limit_s = 0.0;   // > 0.
+  double iteration_limit_s = 0.0;  // > 0; 0: no per-iteration target.
 };
 
 struct BenchTargets {
@@ -53,6 +56,7 @@ struct OptimizerTimes {
   bool converged = false;
   double optimizer_s = 0.0;  // Optimisation phase, set-up excluded.
   double total_s = 0.0;      // Set-up + optimisation.
+  double time_per_iteration_s = 0.0;  // optimizer_s / iterations.
 };
 struct TargetVerdict {
   std::string name;
@@ -60,6 +64,8 @@ struct TargetVerdict {
   double limit_s = 0.0;
   bool holds_optimizer_phase = false;
   bool holds_including_setup = false;
+  double iteration_limit_s = 0.0;  // 0: the target has none.
+  bool holds_per_iteration = false;
 };
 TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTimes& run);
 

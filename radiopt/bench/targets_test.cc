@@ -27,6 +27,28 @@ TEST(Targets, ReadsTheRepositorysFile) {
   EXPECT_FALSE(targets->optimizer[1].linear);
   EXPECT_EQ(targets->optimizer[1].min_variables, 8);
   EXPECT_EQ(targets->optimizer[1].limit_s, 10.0);
+  EXPECT_EQ(targets->optimizer[0].iteration_limit_s, 0.0);
+  EXPECT_EQ(targets->optimizer[1].iteration_limit_s, 0.08);
+}
+
+TEST(Targets, JudgesTheTimePerIterationConvergedOrNot) {
+  StatusOr<BenchTargets> targets = ParseTargets(R"({
+    "accuracy": {"max_relative_error": 0.02},
+    "optimizer": {"targets": [{"name": "quick steps", "design": "nonlinear", "min_variables": 1,
+                               "limit_s": 10.0, "iteration_limit_s": 0.08}], "none": ""}})",
+                                                "t.json");
+  ASSERT_TRUE(targets.ok()) << targets.status().ToString();
+  OptimizerTimes run{false, 14, false, 52.7, 55.0, 0.263};
+  TargetVerdict v = JudgeOptimizerRun(*targets, run);
+  EXPECT_EQ(v.iteration_limit_s, 0.08);
+  EXPECT_FALSE(v.holds_per_iteration);  // 0.263 s >= 0.08 s.
+  run.time_per_iteration_s = 0.05;
+  EXPECT_TRUE(JudgeOptimizerRun(*targets, run).holds_per_iteration);  // Not converged: still judged.
+  EXPECT_FALSE(JudgeOptimizerRun(*targets, run).holds_optimizer_phase);
+  // A target without the key judges no time per iteration.
+  StatusOr<BenchTargets> plain = ParseTargets(kTargets, "t.json");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(JudgeOptimizerRun(*plain, run).holds_per_iteration);
 }
 
 TEST(Targets, JudgesEachRunByTheFirstTargetThatApplies) {
@@ -66,6 +88,10 @@ TEST(Targets, BadFilesNameTheFileAndTheKey) {
       {R"({"accuracy": {"max_relative_error": 0.01, "speed": 1},
            "optimizer": {"targets": [], "none": ""}})",
        "t.json: accuracy: unknown key 'speed'"},
+      {R"({"accuracy": {"max_relative_error": 0.01}, "optimizer": {"none": "", "targets": [
+          {"name": "a", "design": "linear", "min_variables": 0, "limit_s": 1,
+           "iteration_limit_s": 0}]}})",
+       "t.json: optimizer.targets[0].iteration_limit_s must be a number of seconds > 0"},
       {R"({"accuracy": {"max_relative_error": 0.01}, "optimizer": {"none": "", "targets": [
            {"name": "x", "design": "linear", "min_variables": 0, "limit_s": 0}]}})",
        "optimizer.targets[0].limit_s must be a number of seconds > 0"},

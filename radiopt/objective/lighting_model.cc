@@ -35,7 +35,14 @@ struct LightingModel::Impl {
   // Warm starts: previous radiosity (leaves × channels) and influence
   // vectors (one leaves × entries block per channel).
   Eigen::MatrixXd previous_radiosity;
-  Eigen::MatrixXd previous_influence;  // Leaves × (channels · entries).
+  // Leaves × (channels · solve columns): the solved block, before Tᵀ.
+  Eigen::MatrixXd previous_influence;
+  // Per entry its solve column; a direction's first entry holds -(q + 1)
+  // for its two tangent columns q, q + 1 and its other entries -1.
+  std::vector<int> solve_column;
+  int solve_columns = 0;
+  std::vector<Vec3> tangent_reference;  // Per light, for its aim's tangent basis.
+  Eigen::MatrixXd tangent_map, reduced_shots;
   // Scratch blocks reused across evaluations (same shapes every time).
   Eigen::MatrixXd shots, d_direct, d_h, rho_block, h_block;
   // Affine problems: the state at x0 and its constant derivatives.
@@ -111,6 +118,19 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
     }
   }
 
+  impl.solve_column.assign(m.space_.size(), -1);
+  impl.tangent_reference.assign(scene.lights.size(), Vec3::Zero());
+  for (int j = 0; j < m.space_.size(); ++j) {
+    const VariableSpec& spec = m.space_.variables()[m.space_.variable_of_entry(j)];
+    if (spec.kind != VariableKind::kDirection) {
+      impl.solve_column[j] = impl.solve_columns++;
+    } else if (j == m.space_.offset(m.space_.variable_of_entry(j))) {
+      impl.solve_column[j] = -impl.solve_columns - 1;
+      impl.solve_columns += 2;
+      impl.tangent_reference[spec.target] = scene.lights[spec.target].direction.unitOrthogonal();
+    }
+  }
+
   if (!receivers.empty()) {
     // The same points, offsets and rays as ComputePointIlluminance.
     CalculationPointOptions point_options;
@@ -173,6 +193,7 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
     // overwrites once the model is affine.
     state_.radiosity_rgb_lm_per_m2 = s0.radiosity_rgb_lm_per_m2;
     for (int c = 0; c < impl_->channels; ++c)
+      // (Affine designs have no directions: solve columns are entries.)
       if (impl_->previous_influence.cols() == impl_->channels * dim)
         state_.radiosity_rgb_lm_per_m2.col(c) +=
             impl_->previous_influence.middleCols(c * dim, dim) * dx;
@@ -319,7 +340,6 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::MatrixXd& d_direct_y = impl.d_h;
     shots.setZero(n, columns);
     d_direct_y.setZero(n, dim);
-    std::vector<int> rho_column(columns);
     for (int c = 0; c < channels; ++c) {
       auto shots_c = shots.middleCols(c * dim, dim);
       for (size_t s = 0; s < surfaces; ++s) {
@@ -336,26 +356,61 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       direct_derivative(at_leaves, c, &d_direct_c);
       shots_c += rho_block.col(c).asDiagonal() * d_direct_c;
       d_direct_y += (channels == 1 ? 1.0 : weights[c]) * d_direct_c;
-      for (int j = 0; j < dim; ++j) rho_column[c * dim + j] = c;
     }
+    // A spot's or luminaire's aim is a unit vector: ∂H/∂V is tangent to the
+    // sphere (its component along V vanishes), so the three columns of a
+    // direction span two dimensions. The block solves shots × T instead,
+    // where T maps entries to solve columns (the identity for scalar
+    // entries, a tangent basis B of V for a direction); as S = S T Tᵀ, the
+    // influence vectors are X Tᵀ exactly.
+    Eigen::MatrixXd& tangent = impl.tangent_map;
+    tangent.setZero(dim, impl.solve_columns);
+    for (int j = 0; j < dim; ++j)
+      if (impl.solve_column[j] >= 0) tangent(j, impl.solve_column[j]) = 1.0;
+    for (size_t l = 0; l < lights; ++l) {
+      const int d = impl.light_direction_entry[l];
+      if (d < 0) continue;
+      const Vec3 raw(x[d], x[d + 1], x[d + 2]);
+      const Vec3 axis = raw.normalized();
+      Vec3& reference = impl.tangent_reference[l];
+      // The basis follows the aim continuously (warm starts stay valid);
+      // a new reference only if the aim has turned nearly onto it.
+      if ((reference - reference.dot(axis) * axis).norm() < 0.3)
+        reference = axis.unitOrthogonal();
+      const Vec3 b1 = (reference - reference.dot(axis) * axis).normalized();
+      const Vec3 b2 = axis.cross(b1);
+      const int q = impl.solve_column[d] < 0 ? -impl.solve_column[d] - 1 : impl.solve_column[d];
+      tangent.block(d, q, 3, 1) = b1;
+      tangent.block(d, q + 1, 3, 1) = b2;
+    }
+    const int solve_columns = channels * impl.solve_columns;
+    Eigen::MatrixXd& reduced = impl.reduced_shots;
+    reduced.resize(n, solve_columns);
+    for (int c = 0; c < channels; ++c)
+      reduced.middleCols(c * impl.solve_columns, impl.solve_columns).noalias() =
+          shots.middleCols(c * dim, dim) * tangent;
+    std::vector<int> rho_column(solve_columns);
+    for (int q = 0; q < solve_columns; ++q) rho_column[q] = q / impl.solve_columns;
     Eigen::MatrixXd& influence = impl.previous_influence;
     const BlockSolveResult influence_result = SolveTransportSystems(
-        transport, rho_block, rho_column, shots, options_.influence_tolerance_relative,
+        transport, rho_block, rho_column, reduced, options_.influence_tolerance_relative,
         options_.max_solver_iterations, &influence, options_.threads);
-    counters_.influence_solves += columns;
+    counters_.influence_solves += solve_columns;
     counters_.influence_iterations += influence_result.iterations;
-    if (!influence_result.converged) counters_.unconverged_influence_solves += columns;
+    if (!influence_result.converged) counters_.unconverged_influence_solves += solve_columns;
     if (!influence.allFinite())
       return InternalError("LightingModel: influence solve produced non-finite values");
     if (impl.in_setup && options_.progress)
       options_.progress({"influence factors", 1, 1,
-                         std::to_string(columns) + " right-hand sides, " + std::to_string(n) +
-                             " leaves",
+                         std::to_string(solve_columns) + " right-hand sides, " +
+                             std::to_string(n) + " leaves",
                          true});
     // K and M are the same for every channel: combine the channels into Y
     // first, then apply them once.
     for (int c = 0; c < channels; ++c)
-      d_radiosity_y += (channels == 1 ? 1.0 : weights[c]) * influence.middleCols(c * dim, dim);
+      d_radiosity_y.noalias() += (channels == 1 ? 1.0 : weights[c]) *
+                                 influence.middleCols(c * impl.solve_columns, impl.solve_columns) *
+                                 tangent.transpose();
     transport.ApplyMulti(d_radiosity_y, &d_illuminance_y);
     d_illuminance_y += d_direct_y;
     if (receivers > 0) {

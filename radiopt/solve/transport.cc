@@ -14,7 +14,11 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
     : forest_(forest), threads_(std::max(1, threads)) {
   const int n = forest.size();
   leaf_slot_.assign(n, -1);
+  parent_.resize(n);
+  first_child_.resize(n);
   for (int e = 0; e < n; ++e) {
+    parent_[e] = forest[e].parent;
+    first_child_[e] = forest[e].first_child;
     if (forest[e].is_leaf()) {
       leaf_slot_[e] = static_cast<int>(leaves_.size());
       leaves_.push_back(e);
@@ -237,46 +241,78 @@ namespace radiopt {
 
 void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
                                    Eigen::MatrixXd* leaf_irradiance) const {
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int n = element_count();
+  const int leaves = leaf_count();
   const int m = static_cast<int>(leaf_radiosity.cols());
-  // Row-major so that one element's values for all right-hand sides are
-  // contiguous: each link then touches one cache line run. The buffers are
-  // kept per thread: solvers call this hundreds of times with the same
-  // shape, and fresh multi-megabyte allocations cost more in page faults
-  // than the gathering itself.
-  // The pool threads below must see the caller's buffers, not their own
-  // thread-local ones: bind references first and capture those.
-  thread_local RowMajor radiosity_buffer, accumulated_buffer;
-  RowMajor& radiosity = radiosity_buffer;
-  RowMajor& accumulated = accumulated_buffer;
-  radiosity.resize(n, m);
-  for (int e = n - 1; e >= 0; --e) {
-    const Element& el = forest_[e];
-    if (el.is_leaf()) {
-      radiosity.row(e) = leaf_radiosity.row(leaf_slot_[e]) * source_scale_[leaf_slot_[e]];
-    } else {
-      const int c = el.first_child;
-      radiosity.row(e) =
-          0.25 * (radiosity.row(c) + radiosity.row(c + 1) + radiosity.row(c + 2) + radiosity.row(c + 3));
+  leaf_irradiance->resize(leaves, m);
+  // Columns are taken in tiles of kTile: within a tile, an element's values
+  // are one contiguous run (a cache line), so each link reads one line, and
+  // a tile's element buffer (elements × kTile doubles, about 1 MB for the
+  // default scene) stays in cache while the links are gathered. A whole
+  // block's rows (×50 columns) did not, and the gather then waited on
+  // memory. Tiles run on the threads, each with its own buffers (kept per
+  // thread: solvers call this hundreds of times with the same shape, and
+  // fresh multi-megabyte allocations cost more in page faults than the
+  // gathering).
+  constexpr int kTile = 8;
+  constexpr int kBlock = 64;
+  const int tiles = (m + kTile - 1) / kTile;
+  const double* in = leaf_radiosity.data();
+  double* out = leaf_irradiance->data();
+  ParallelFor(tiles, threads_, [&](int tile_begin, int tile_end) {
+    thread_local std::vector<double> radiosity, accumulated;
+    radiosity.resize(static_cast<size_t>(n) * kTile);
+    accumulated.resize(static_cast<size_t>(n) * kTile);
+    for (int tile = tile_begin; tile < tile_end; ++tile) {
+      const int j0 = tile * kTile;
+      const int w = std::min(kTile, m - j0);
+      // Leaves: a transpose in blocks of leaves, reading each column's run.
+      for (int k0 = 0; k0 < leaves; k0 += kBlock) {
+        const int k1 = std::min(leaves, k0 + kBlock);
+        for (int j = 0; j < w; ++j) {
+          const double* column = in + static_cast<size_t>(j0 + j) * leaves;
+          for (int k = k0; k < k1; ++k)
+            radiosity[static_cast<size_t>(leaves_[k]) * kTile + j] = column[k] * source_scale_[k];
+        }
+      }
+      // Interior elements: the mean of their four equal-area children.
+      for (int e = n - 1; e >= 0; --e) {
+        const int first_child = first_child_[e];
+        if (first_child < 0) continue;
+        double* row = radiosity.data() + static_cast<size_t>(e) * kTile;
+        const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kTile;
+        for (int j = 0; j < w; ++j)
+          row[j] = 0.25 * (c0[j] + c0[kTile + j] + c0[2 * kTile + j] + c0[3 * kTile + j]);
+      }
+      std::fill(accumulated.begin(), accumulated.end(), 0.0);
+      const int rows = static_cast<int>(receivers_.size());
+      for (int r = 0; r < rows; ++r) {
+        double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
+        for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
+          const double coefficient = coefficients_[k];
+          const double* source = radiosity.data() + static_cast<size_t>(sources_[k]) * kTile;
+          for (int j = 0; j < kTile; ++j) sum[j] += coefficient * source[j];
+        }
+      }
+      // Push down each tree, then read the leaves.
+      for (int e = 0; e < n; ++e) {
+        const int parent = parent_[e];
+        if (parent < 0) continue;
+        double* row = accumulated.data() + static_cast<size_t>(e) * kTile;
+        const double* above = accumulated.data() + static_cast<size_t>(parent) * kTile;
+        for (int j = 0; j < kTile; ++j) row[j] += above[j];
+      }
+      for (int k0 = 0; k0 < leaves; k0 += kBlock) {
+        const int k1 = std::min(leaves, k0 + kBlock);
+        for (int j = 0; j < w; ++j) {
+          double* column = out + static_cast<size_t>(j0 + j) * leaves;
+          for (int k = k0; k < k1; ++k)
+            column[k] =
+                accumulated[static_cast<size_t>(leaves_[k]) * kTile + j] * normalization_[k];
+        }
+      }
     }
-  }
-  accumulated.setZero(n, m);
-  const int rows = static_cast<int>(receivers_.size());
-  ParallelFor(rows, threads_, [&](int begin, int end) {
-    for (int r = begin; r < end; ++r) {
-      auto out = accumulated.row(receivers_[r]);
-      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
-        out += coefficients_[k] * radiosity.row(sources_[k]);
-    }
-  }, /*min_chunk=*/256);
-  for (int e = 0; e < n; ++e) {
-    const int parent = forest_[e].parent;
-    if (parent >= 0) accumulated.row(e) += accumulated.row(parent);
-  }
-  leaf_irradiance->resize(leaf_count(), m);
-  for (int k = 0; k < leaf_count(); ++k)
-    leaf_irradiance->row(k) = accumulated.row(leaves_[k]) * normalization_[k];
+  }, /*min_chunk=*/1);
 }
 
 }  // namespace radiopt

@@ -105,6 +105,9 @@ class TransportOperator {
   int threads_;
   std::vector<int> leaves_;
   std::vector<int> leaf_slot_;
+  // The forest's parent and first child per element, packed (ApplyMulti
+  // walks them once per column tile; the Element records are 100 bytes).
+  std::vector<int> parent_, first_child_;
   // Receivers with links, and their links in compressed rows.
   std::vector<int> receivers_;
   std::vector<int> row_begin_;
