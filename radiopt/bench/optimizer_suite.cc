@@ -10,6 +10,8 @@
 #include <optional>
 #include <sstream>
 
+#include <time.h>
+
 #include "radiopt/base/file_util.h"
 #include "radiopt/bench/format.h"
 #include "radiopt/bench/internal/bench_util.h"
@@ -24,6 +26,13 @@ namespace {
 
 using nlohmann::json;
 
+// CPU seconds used by this process, all threads.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // A value that could not be computed is NaN in the results (null in JSON).
 double ValueOrNan(const StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
 
@@ -32,6 +41,8 @@ json CountersJson(const radiopt::LightingCounters& c) {
           {"cost_only_evaluations", c.cost_only_evaluations},
           {"radiosity_solves", c.radiosity_solves},
           {"influence_solves", c.influence_solves},
+          {"radiosity_iterations", c.radiosity_iterations},
+          {"influence_iterations", c.influence_iterations},
           {"setup_radiosity_solves", c.setup_radiosity_solves},
           {"setup_influence_solves", c.setup_influence_solves}};
 }
@@ -81,10 +92,12 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
     return true;
   };
   radiopt::OptimizerSummary summary;
+  const double optimize_cpu_start = ProcessCpuSeconds();
   const auto optimize_start = std::chrono::steady_clock::now();
   radiopt::StatusOr<Eigen::VectorXd> best =
       radiopt::Optimize(*problem.objective, space, x0, optimizer, &summary);
   const double optimize_wall_s = SecondsSince(optimize_start);
+  const double optimize_cpu_s = ProcessCpuSeconds() - optimize_cpu_start;
   if (!best.ok()) return {{"ok", false}, {"message", best.status().message()}};
   const radiopt::LightingCounters counters = problem.model->counters();
 
@@ -134,6 +147,10 @@ json OptimizeOnce(const Scene& scene, const Goals& goals, int threads, int max_i
   result["total_s"] = setup_s + optimizer_s;
   result["iterations"] = summary.iterations;
   result["time_per_iteration_s"] = optimizer_s / std::max(1, iterations);
+  // CPU time of all threads (the harness's callbacks included): on a shared
+  // machine the wall time above inflates with the load, this does not.
+  result["optimizer_cpu_s"] = optimize_cpu_s;
+  result["cpu_per_iteration_s"] = optimize_cpu_s / std::max(1, iterations);
   result["outcome"] = radiopt::ToString(summary.outcome);
   result["termination"] = summary.termination;
   result["converged"] = summary.outcome == radiopt::OptimizerOutcome::kConverged;
@@ -217,6 +234,7 @@ json TargetJson(const BenchTargets& targets, const json& run) {
   times.converged = run["converged"].get<bool>();
   times.optimizer_s = run["optimizer_s"].get<double>();
   times.total_s = run["total_s"].get<double>();
+  times.time_per_iteration_s = run["time_per_iteration_s"].get<double>();
   const TargetVerdict verdict = JudgeOptimizerRun(targets, times);
   json target = {{"name", verdict.name}};
   if (!verdict.applies) return target;
@@ -226,6 +244,11 @@ json TargetJson(const BenchTargets& targets, const json& run) {
   target["setup_plus_optimizer_s"] = times.total_s;
   target["holds_optimizer_phase"] = verdict.holds_optimizer_phase;
   target["holds_including_setup"] = verdict.holds_including_setup;
+  if (verdict.iteration_limit_s > 0.0) {
+    target["iteration_limit_s"] = verdict.iteration_limit_s;
+    target["time_per_iteration_s"] = times.time_per_iteration_s;
+    target["holds_per_iteration"] = verdict.holds_per_iteration;
+  }
   return target;
 }
 
@@ -343,6 +366,10 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
       verdict += std::string(": ") + (t["holds_optimizer_phase"].get<bool>() ? "holds" : "FAILS") +
                  " (optimiser), " + (t["holds_including_setup"].get<bool>() ? "holds" : "FAILS") +
                  " (with set-up)";
+      if (t.contains("iteration_limit_s"))
+        verdict += std::string("; ") + (t["holds_per_iteration"].get<bool>() ? "holds" : "FAILS") +
+                   " per iteration (< " +
+                   FormatSeconds(t["iteration_limit_s"].get<double>()) + ")";
     }
     log << std::left << std::setw(16) << name << std::right << std::setw(5)
         << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()
