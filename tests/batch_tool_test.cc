@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -23,6 +24,61 @@ std::string TempDir(const std::string& name) {
                        ("radiopt_batch_tool_test_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(dir);
   return dir.string();
+}
+
+// A product axis with the real radiopt_optimize (2 iterations each): every
+// task runs on its own scene copy, its report names the product, its
+// optimized.gltf reads back from the task folder with that product, and the
+// same product by hand (the scene copy given to radiopt_optimize) gives the
+// same design.
+TEST(BatchTool, ProductTasksRunOnTheirProductAndMatchRadioptOptimize) {
+  const std::string dir = TempDir("products");
+  fs::create_directories(dir);
+  const std::string manifest = dir + "/products.json";
+  std::ofstream(manifest) << R"({"scenes": [")" RADIOPT_TESTDATA_DIR
+                             R"(/photometry/conference_room_deko.gltf"], "goals": [")" RADIOPT_TESTDATA_DIR
+                             R"(/photometry/deko_goals.json"], "photometry": {"Downlight1,Downlight2": [")" RADIOPT_TESTDATA_DIR
+                             R"(/photometry/DekoLight_acrux_565315.ldt", ")" RADIOPT_TESTDATA_DIR
+                             R"(/photometry/RAB_7_tilt_file.ies"]}, "max_iterations": 2, "images": false})";
+  const std::string batch = ToolPath("radiopt_batch");
+  const std::string out = dir + "/batch";
+  ToolRun plan = RunTool(batch, {"plan", "--manifest=" + manifest, "--out=" + out});
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  ToolRun run = RunTool(batch, {"run", "--out=" + out, "--jobs=2", "--threads=1"});
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+  const char* products[] = {"DekoLight_acrux_565315.ldt", "RAB_7_tilt_file.ies"};
+  for (int i = 0; i < 2; ++i) {
+    const std::string task = out + "/tasks/" + std::to_string(i);
+    const json report = json::parse(Slurp(task + "/report.json"));
+    ASSERT_EQ(report["batch"]["notes"].size(), 1u);
+    EXPECT_NE(report["batch"]["notes"][0].get<std::string>().find(products[i]), std::string::npos);
+    ToolRun info = RunTool(ToolPath("radiopt_scene_info"), {"--scene=" + task + "/optimized.gltf"});
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_NE(info.out.find(std::string("file products/0/") + products[i]), std::string::npos)
+        << info.out;
+    EXPECT_NE(info.out.find("file DekoLight_acrux_565315.ldt"), std::string::npos)  // Downlight3.
+        << info.out;
+  }
+  EXPECT_NE(Slurp(out + "/tasks/1/optimized.gltf").find("products/0/RAB_7_tilt_file.ies"),
+            std::string::npos);
+  const std::string by_hand = dir + "/by_hand";
+  ToolRun single = RunTool(ToolPath("radiopt_optimize"),
+                           {"--scene=" + out + "/tasks/1/scene.gltf",
+                            "--goals=" + out + "/tasks/1/goals.json", "--out=" + by_hand,
+                            "--max_iterations=2", "--threads=1", "--images=false", "--quiet"});
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  const json alone = json::parse(Slurp(by_hand + "/report.json"));
+  const json report = json::parse(Slurp(out + "/tasks/1/report.json"));
+  EXPECT_EQ(alone["objective"]["final"], report["objective"]["final"]);
+  EXPECT_EQ(alone["variables"], report["variables"]);
+  ToolRun merge = RunTool(batch, {"merge", "--out=" + out, "--plot=false"});
+  ASSERT_EQ(merge.exit_code, 0) << merge.err;
+  EXPECT_NE(merge.out.find("photometry 'Downlight1,Downlight2': best product"), std::string::npos)
+      << merge.out;
+  const json summary = json::parse(Slurp(out + "/summary.json"));
+  ASSERT_EQ(summary["products"].size(), 1u);
+  EXPECT_EQ(summary["products"][0]["products"].size(), 2u);
+  fs::remove_all(dir);
 }
 
 TEST(BatchTool, CroppedRoomsRunLocallyAndMatchRadioptOptimize) {
