@@ -413,9 +413,10 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
   const OptimizationRun from_zero = OptimizeChecked(&objective, model->space(), x0);
   const OptimizationRun from_middle =
       OptimizeChecked(&objective, model->space(), Eigen::VectorXd::Constant(x0.size(), 0.5));
-  double cost_zero = 0.0, cost_middle = 0.0;
-  ASSERT_TRUE(objective.Evaluate(from_zero.x.data(), &cost_zero, nullptr));
-  ASSERT_TRUE(objective.Evaluate(from_middle.x.data(), &cost_middle, nullptr));
+  // What was minimised: the objective with the last barrier stage's weight
+  // (Optimize leaves the caller's objective at its own weight).
+  const double cost_zero = from_zero.summary.final_objective;
+  const double cost_middle = from_middle.summary.final_objective;
   const TermInput input = InputAt(model.get(), from_zero.x);
   const double violation = goal->Violation(input);
   Numbers numbers("all variables start at zero");
