@@ -1,1 +1,1 @@
-radiopt_add_stage(base DEPS Eigen3::Eigen Threads::Threads)
+radiopt_add_stage(base DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/scene/gltf_reader.h"
 
@@ -192,14 +193,9 @@ Status SetDottedKey(json* goals, const std::string& key, const json& value) {
 StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const std::string& context,
                                                 const std::string& folder, bool check_goals) {
   ErrorList errors(context);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {
-    // parse_error, and out_of_range for a number beyond double (1e400).
-    errors.AddFileLevel(std::string("not valid JSON: ") + e.what());
-    return errors.ToStatus();
-  }
+  StatusOr<json> parsed = ParseJson<json>(text, context);
+  if (!parsed.ok()) return parsed.status();
+  json doc = std::move(parsed).value();
   if (!doc.is_object()) {
     errors.AddFileLevel("must be a JSON object with \"scenes\" and \"goals\"");
     return errors.ToStatus();
@@ -241,10 +237,10 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
       continue;
     }
     goals_texts.push_back(*goals_text);
-    json goals_doc = json::parse(*goals_text, nullptr, /*allow_exceptions=*/false);
-    if (goals_doc.is_discarded()) continue;  // The goals reader says why, below.
+    StatusOr<json> goals_doc = ParseJson<json>(*goals_text, goals[g]);
+    if (!goals_doc.ok()) continue;  // The goals reader says why, below.
     for (const auto& [key, values] : sweep) {
-      Status set = SetDottedKey(&goals_doc, key, values[0]);
+      Status set = SetDottedKey(&*goals_doc, key, values[0]);
       if (!set.ok()) errors.Add("sweep." + key, goals[g] + ": " + set.message());
     }
   }
@@ -333,13 +329,13 @@ StatusOr<std::string> TaskGoalsText(const BatchTask& task) {
   StatusOr<std::string> text = ReadFileToString(task.goals_path);
   if (!text.ok()) return text.status();
   if (task.settings.empty()) return *text;  // Byte for byte what the file says.
-  json doc = json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return *text;  // Left to the goals reader's message.
+  StatusOr<json> doc = ParseJson<json>(*text, task.goals_path);
+  if (!doc.ok()) return *text;  // Left to the goals reader's message.
   for (const auto& [key, value] : task.settings) {
-    Status set = SetDottedKey(&doc, key, value);
+    Status set = SetDottedKey(&*doc, key, value);
     if (!set.ok()) return Status(set.code(), task.goals_path + ": " + set.message());
   }
-  return doc.dump(2) + "\n";
+  return doc->dump(2) + "\n";
 }
 
 json TaskToJson(const BatchTask& task) {
@@ -383,7 +379,10 @@ StatusOr<std::vector<BatchTask>> ReadTasksJsonl(const std::string& path) {
     ++line_number;
     if (line.empty()) continue;
     const std::string where = path + ":" + std::to_string(line_number) + ": ";
-    const json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
+    const StatusOr<json> parsed = ParseJson<json>(line, "");
+    if (!parsed.ok())
+      return InvalidArgumentError(where + "not a task line (" + parsed.status().message() + ")");
+    const json& j = *parsed;
     try {
       BatchTask task;
       task.index = j.at("index").get<int>();

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/batch/task_run.h"
 
 namespace radiopt {
@@ -14,10 +15,10 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-json ReadJsonFile(const std::string& path) {
-  StatusOr<std::string> text = ReadFileToString(path);
-  if (!text.ok()) return json();
-  return json::parse(*text, nullptr, /*allow_exceptions=*/false);
+// The file's JSON; null when it is missing or not JSON (a task not run yet).
+json ReadJsonOrNull(const std::string& path) {
+  StatusOr<json> doc = ReadJsonFile<json>(path);
+  return doc.ok() ? std::move(doc).value() : json();
 }
 
 double Number(const json& j, double otherwise = NAN) {
@@ -102,11 +103,11 @@ StatusOr<json> MergeBatch(const std::string& batch_dir, const std::vector<BatchT
     json row;
     row["index"] = task.index;
     const std::string folder = TaskFolder(batch_dir, task.index);
-    const json record = ReadJsonFile(folder + "/task.json");
+    const json record = ReadJsonOrNull(folder + "/task.json");
     if (record.is_object() && record.value("status", "") == "done") {
-      const json report = ReadJsonFile(folder + "/report.json");
-      const json solution = ReadJsonFile(folder + "/solution.json");
-      const json goals = ReadJsonFile(folder + "/goals.json");
+      const json report = ReadJsonOrNull(folder + "/report.json");
+      const json solution = ReadJsonOrNull(folder + "/solution.json");
+      const json goals = ReadJsonOrNull(folder + "/goals.json");
       row["status"] = "done";
       row["inputs"] = TaskToJson(task);
       const json objective =
@@ -143,10 +144,10 @@ StatusOr<json> MergeBatch(const std::string& batch_dir, const std::vector<BatchT
       }
       if (!constraints.empty()) add_point("worst_goal_violation", {task.index, flux, worst});
     } else if (record.is_object() ||
-               ReadJsonFile(FailedTaskFolder(batch_dir, task.index) + "/task.json").is_object()) {
+               ReadJsonOrNull(FailedTaskFolder(batch_dir, task.index) + "/task.json").is_object()) {
       const json failure =
           record.is_object() ? record
-                             : ReadJsonFile(FailedTaskFolder(batch_dir, task.index) + "/task.json");
+                             : ReadJsonOrNull(FailedTaskFolder(batch_dir, task.index) + "/task.json");
       row["status"] = "failed";
       row["inputs"] = TaskToJson(task);
       row["error"] =

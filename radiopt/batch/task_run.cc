@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/base/timing.h"
 
 extern char** environ;
@@ -111,8 +112,8 @@ std::string FailedTaskFolder(const std::string& batch_dir, int index) {
 bool TaskIsDone(const std::string& batch_dir, int index) {
   StatusOr<std::string> text = ReadFileToString(TaskFolder(batch_dir, index) + "/task.json");
   if (!text.ok()) return false;
-  const json j = json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  return j.is_object() && j.value("status", "") == "done";
+  const StatusOr<json> j = ParseJson<json>(*text, "");
+  return j.ok() && j->is_object() && j->value("status", "") == "done";
 }
 
 std::vector<int> UnfinishedTasks(const std::string& batch_dir, int task_count) {
@@ -213,7 +214,8 @@ StatusOr<TaskOutcome> RunBatchTask(const BatchTask& task, const std::string& bat
   if (exit_code == 0) {
     // The report says which task it belongs to and what the batch changed.
     StatusOr<std::string> report_text = ReadFileToString(attempt + "/report.json");
-    json report = report_text.ok() ? json::parse(*report_text, nullptr, false) : json();
+    StatusOr<json> parsed = report_text.ok() ? ParseJson<json>(*report_text, "") : json();
+    json report = parsed.ok() ? std::move(parsed).value() : json();
     if (!report.is_object()) {
       record["status"] = "failed";
       record["error"] = "radiopt_optimize exited 0 but wrote no readable report.json";

@@ -13,7 +13,8 @@
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/bench/metrics.h"
 #include "radiopt/scene/gltf_reader.h"
@@ -237,8 +238,9 @@ std::optional<PeerReference> ReadPeerReference(const std::string& dir, std::stri
     *message = "peer comparison skipped: " + text.status().message();
     return std::nullopt;
   }
-  json doc = json::parse(*text, nullptr, false);
-  if (doc.is_discarded() || !doc.contains("per_polygon") || !doc["per_polygon"].is_array()) {
+  StatusOr<json> parsed = ParseJson<json>(*text, path);
+  json doc = parsed.ok() ? std::move(parsed).value() : json();
+  if (!doc.contains("per_polygon") || !doc["per_polygon"].is_array()) {
     *message = "peer comparison skipped: " + path + " has no per_polygon array";
     return std::nullopt;
   }
@@ -445,9 +447,8 @@ Status AccuracySuite::Load(const BenchContext& context) {
     return OkStatus();
   };
   if (plan.Wants("analytic")) {
-    RADIOPT_ASSIGN_OR_RETURN(std::string text, ReadFileToString(testdata + "/manifest.json"));
-    const json manifest = json::parse(text, nullptr, false);
-    if (manifest.is_discarded() || !manifest.contains("scenes"))
+    RADIOPT_ASSIGN_OR_RETURN(const json manifest, ReadJsonFile<json>(testdata + "/manifest.json"));
+    if (!manifest.contains("scenes"))
       return InvalidArgumentError(testdata + "/manifest.json: not a manifest");
     for (const json& entry : manifest["scenes"]) {
       if (!entry.contains("analytic") || entry["analytic"].is_null()) continue;
@@ -508,8 +509,9 @@ AccuracyRow AccuracySuite::Measure(const BenchContext& context, const BenchScene
       RunInChild([&] { return MeasurementJson(SolveAndMeasure(s.scene, options, repeat)).dump(); },
                  context.plan->options.max_run_seconds);
   if (row.child.ok) {
-    const json parsed = json::parse(row.child.output, nullptr, /*allow_exceptions=*/false);
-    if (parsed.is_discarded() || !parsed.is_object()) {
+    const StatusOr<json> parsed_or = ParseJson<json>(row.child.output, "");
+    const json parsed = parsed_or.ok() ? *parsed_or : json();
+    if (!parsed.is_object()) {
       row.child.ok = false;
       row.child.message = "child exited with status 0 and no result";
     } else {
@@ -540,11 +542,11 @@ void AccuracySuite::PrintRow(const BenchContext& context, const AccuracyRow& r) 
   }
   const RadiositySummary& b = r.result.summary;
   log << std::setw(9) << b.leaves << std::setw(10) << b.links << std::setw(8)
-      << FormatNumber(static_cast<double>(b.links) / std::max(1.0, static_cast<double>(b.leaves)))
-      << std::setw(7) << b.sweeps << std::setw(8) << FormatSeconds(b.setup_time_s) << std::setw(8)
-      << FormatSeconds(b.light_time_s) << std::setw(8) << FormatSeconds(b.refine_time_s)
-      << std::setw(8) << FormatSeconds(b.solve_time_s) << std::setw(9)
-      << FormatSeconds(b.total_time_s) << std::setw(9)
+      << FormatNumber(static_cast<double>(b.links) / std::max(1.0, static_cast<double>(b.leaves)), 3)
+      << std::setw(7) << b.sweeps << std::setw(8) << FormatFixed(b.setup_time_s, 3) << std::setw(8)
+      << FormatFixed(b.light_time_s, 3) << std::setw(8) << FormatFixed(b.refine_time_s, 3)
+      << std::setw(8) << FormatFixed(b.solve_time_s, 3) << std::setw(9)
+      << FormatFixed(b.total_time_s, 3) << std::setw(9)
       << FormatNumber(r.child.memory.peak_rss_mib, 4) << std::setw(6)
       << FormatNumber(r.load_1min, 2) << std::setw(11) << FormatPercent(r.error.value_or(kNan))
       << std::setw(9) << FormatPercent(r.peer_error_rgb.value_or(kNan)) << "\n";
@@ -759,7 +761,7 @@ Status AccuracySuite::Run(const BenchContext& context, json* doc) {
 
   if (!scene_summaries.empty())
     log << "\nscene                   fastest run within "
-        << FormatNumber(100.0 * context.targets.max_relative_error)
+        << FormatNumber(100.0 * context.targets.max_relative_error, 3)
         << " % of its reference, per sweep\n";
   for (const json& s : scene_summaries) {
     log << std::left << std::setw(24) << s["scene"].get<std::string>() << std::right;
@@ -770,10 +772,10 @@ Status AccuracySuite::Run(const BenchContext& context, json* doc) {
       if (w["time_to_1pct_s"].is_null()) {
         log << (w["error_reference"] == "none"
                     ? std::string("no reference")
-                    : "none within " + FormatNumber(100.0 * context.targets.max_relative_error) +
+                    : "none within " + FormatNumber(100.0 * context.targets.max_relative_error, 3) +
                           " %");
       } else {
-        log << FormatNumber(w["time_to_1pct_s"].get<double>()) << " s at "
+        log << FormatNumber(w["time_to_1pct_s"].get<double>(), 3) << " s at "
             << SettingLabel(w["parameter"].get<std::string>(), w["value_to_1pct"].get<double>());
       }
     }
@@ -787,7 +789,7 @@ Status AccuracySuite::Run(const BenchContext& context, json* doc) {
   if (peer_ && !peer_->table.empty()) {
     log << "SPLASH-2 peer (its README, one thread):";
     for (const PeerTableRow& row : peer_->table)
-      log << " BF " << FormatNumber(row.bf_epsilon) << ": " << row.time_s << " s, "
+      log << " BF " << FormatNumber(row.bf_epsilon, 3) << ": " << row.time_s << " s, "
           << row.error_vs_reference << ";";
     log << "\n";
   }

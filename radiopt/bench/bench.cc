@@ -7,7 +7,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/bench/child_process.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 
 namespace radiopt {
@@ -100,7 +100,7 @@ Status RunBench(const BenchPlan& plan, std::ostream& log) {
   RADIOPT_RETURN_IF_ERROR(
       WriteFileAtomically(plan.options.out + "/bench.json", doc.dump(1) + "\n"));
   log << "wrote " << plan.options.out << "/bench.json"
-      << (doc["runs"].empty() ? "" : " and bench.csv") << " (" << FormatNumber(elapsed_s)
+      << (doc["runs"].empty() ? "" : " and bench.csv") << " (" << FormatNumber(elapsed_s, 3)
       << " s)\n";
   return OkStatus();
 }

@@ -7,7 +7,7 @@
 
 #include "radiopt/base/parallel.h"
 #include "radiopt/bench/bench.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/scene/procedural_scene.h"
 

@@ -1,3 +1,4 @@
+#include "radiopt/base/json_parse.h"
 #include "radiopt/bench/internal/bench_util.h"
 
 #include <cerrno>
@@ -8,7 +9,7 @@
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/scene/gltf_reader.h"
 
 namespace radiopt {
@@ -72,10 +73,10 @@ json ChildJson(const ChildResult& child) {
 json ChildOutputJson(const ChildResult& child) {
   json result = ChildJson(child);
   if (!child.ok) return result;
-  const json parsed = json::parse(child.output, nullptr, /*allow_exceptions=*/false);
-  if (parsed.is_discarded() || !parsed.is_object())
+  const StatusOr<json> parsed = ParseJson<json>(child.output, "");
+  if (!parsed.ok() || !parsed->is_object())
     return {{"ok", false}, {"message", "child exited with status 0 and no result"}};
-  result.update(parsed);
+  result.update(*parsed);
   return result;
 }
 

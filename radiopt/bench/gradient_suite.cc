@@ -16,7 +16,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/types.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/bench/metrics.h"
 #include "radiopt/objective/gradient_check.h"
@@ -154,7 +154,7 @@ json GradientStudy(const Scene& scene, const Goals& goals, const BenchPlan& plan
     if (!built.ok()) {
       return {{"ok", false},
               {"message",
-               "influence tolerance " + FormatNumber(tolerance) + ": " + built.status().message()}};
+               "influence tolerance " + FormatNumber(tolerance, 3) + ": " + built.status().message()}};
     }
     radiopt::DesignProblem& problem = **built;
     const radiopt::DesignSpace& space = problem.model->space();
@@ -300,7 +300,7 @@ Status WriteGradientOutputs(const BenchContext& context, const json& study) {
             << "dat1 = " << GnuplotString(dat[1]) << "\n"
             << "png = " << GnuplotString(out + "/gradient_error.png") << "\n"
             << "reference = "
-            << GnuplotString(FormatNumber(context.plan->options.gradient_reference_tolerance))
+            << GnuplotString(FormatNumber(context.plan->options.gradient_reference_tolerance, 3))
             << "\n";
   Plot(context, "gradient_error", "gradient_error.gp", variables.str());
   return OkStatus();
@@ -339,8 +339,8 @@ class GradientSuite : public Suite {
           << std::setw(13) << FormatNumber(r["influence_tolerance"].get<double>(), 2)
           << std::setw(13) << FormatNumber(r["max_relative_error_vs_tightest"].get<double>(), 3)
           << std::setw(16) << FormatNumber(Number(r, "max_relative_error_vs_fd"), 3)
-          << std::setw(13) << FormatSeconds(r["gradient_s"].get<double>()) << std::setw(13)
-          << FormatSeconds(r["cost_only_s"].get<double>()) << std::setw(18)
+          << std::setw(13) << FormatFixed(r["gradient_s"].get<double>(), 3) << std::setw(13)
+          << FormatFixed(r["cost_only_s"].get<double>(), 3) << std::setw(18)
           << r["influence_solves"].get<int64_t>() << "\n";
     }
     for (const json& p : study["points"]) {
@@ -348,7 +348,7 @@ class GradientSuite : public Suite {
           << FormatNumber(Number(p, "tight_model_vs_fd"), 3)
           << " (worst: " << p["tight_model_vs_fd_worst_entry"].get<std::string>() << "), "
           << p["finite_difference_evaluations"].get<int64_t>() << " evaluations in "
-          << FormatSeconds(p["finite_difference_s"].get<double>()) << " s\n";
+          << FormatFixed(p["finite_difference_s"].get<double>(), 3) << " s\n";
     }
     return WriteGradientOutputs(context, study);
   }

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
@@ -347,9 +347,9 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
     log << std::left << std::setw(16) << name << std::right << std::setw(5)
         << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()
         << std::setw(7) << best["iterations"].get<int>() << std::setw(9)
-        << FormatSeconds(best["setup_s"].get<double>()) << std::setw(9)
-        << FormatSeconds(best["optimizer_s"].get<double>()) << std::setw(9)
-        << FormatSeconds(best["time_per_iteration_s"].get<double>()) << std::setw(7)
+        << FormatFixed(best["setup_s"].get<double>(), 3) << std::setw(9)
+        << FormatFixed(best["optimizer_s"].get<double>(), 3) << std::setw(9)
+        << FormatFixed(best["time_per_iteration_s"].get<double>(), 3) << std::setw(7)
         << best["model_evaluations_optimizer"].get<int64_t>() << std::setw(7)
         << best["radiosity_solves_optimizer"].get<int64_t>() << std::setw(8)
         << best["influence_solves_optimizer"].get<int64_t>() << std::setw(13)

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 namespace {
@@ -28,8 +29,7 @@ Status CheckKeys(const json& object, const std::set<std::string>& allowed,
 }  // namespace
 
 StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
-  const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return InvalidArgumentError(source + ": not valid JSON");
+  RADIOPT_ASSIGN_OR_RETURN(const json doc, ParseJson<json>(text, source));
   RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source));
   BenchTargets targets;
   const json& accuracy = doc["accuracy"];

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/base/timing.h"
 #include "radiopt/hierarchy/form_factor.h"
@@ -13,12 +14,6 @@
 namespace radiopt {
 
 namespace {
-
-std::string FieldError(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "RefinementOptions." << field << " = " << value << ": " << rule;
-  return os.str();
-}
 
 // Smallest and largest angle (as cosines) between `axis` and the directions
 // from `origin` to points of triangle `t`. The largest angle is attained at
@@ -63,27 +58,16 @@ constexpr int kProbeRays = 4;
 }  // namespace
 
 Status RefinementOptions::Validate() const {
-  if (!(bf_threshold_relative > 0.0) || !std::isfinite(bf_threshold_relative))
-    return InvalidArgumentError(FieldError("bf_threshold_relative", bf_threshold_relative, "must be > 0"));
-  if (!(min_element_area_m2 > 0.0) || !std::isfinite(min_element_area_m2))
-    return InvalidArgumentError(FieldError("min_element_area_m2", min_element_area_m2, "must be > 0"));
-  if (form_factor_quadrature_points < 1 || form_factor_quadrature_points > 12)
-    return InvalidArgumentError(
-        FieldError("form_factor_quadrature_points", form_factor_quadrature_points, "must be in 1..12"));
-  if (visibility.samples < 1 || visibility.samples > 1024)
-    return InvalidArgumentError(FieldError("visibility.samples", visibility.samples, "must be in 1..1024"));
-  if (!(light_threshold_relative > 0.0) || !std::isfinite(light_threshold_relative))
-    return InvalidArgumentError(
-        FieldError("light_threshold_relative", light_threshold_relative, "must be > 0"));
-  if (!(min_light_element_area_m2 > 0.0) || !std::isfinite(min_light_element_area_m2))
-    return InvalidArgumentError(
-        FieldError("min_light_element_area_m2", min_light_element_area_m2, "must be > 0"));
-  if (light_quadrature_points < 1 || light_quadrature_points > 12)
-    return InvalidArgumentError(
-        FieldError("light_quadrature_points", light_quadrature_points, "must be in 1..12"));
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError(FieldError("threads", threads, "must be in 1..1024"));
-  return OkStatus();
+  OptionCheck check("RefinementOptions");
+  check.FiniteGreater("bf_threshold_relative", bf_threshold_relative, 0);
+  check.FiniteGreater("min_element_area_m2", min_element_area_m2, 0);
+  check.InRange("form_factor_quadrature_points", form_factor_quadrature_points, 1, 12);
+  check.InRange("visibility.samples", visibility.samples, 1, 1024);
+  check.FiniteGreater("light_threshold_relative", light_threshold_relative, 0);
+  check.FiniteGreater("min_light_element_area_m2", min_light_element_area_m2, 0);
+  check.InRange("light_quadrature_points", light_quadrature_points, 1, 12);
+  check.InRange("threads", threads, 1, 1024);
+  return check.ToStatus();
 }
 
 Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* caster,

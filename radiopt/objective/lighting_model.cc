@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/block_solver.h"
@@ -78,17 +79,13 @@ struct LightPattern {
 }  // namespace
 
 Status LightingModelOptions::Validate() const {
-  if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
-    return InvalidArgumentError("LightingModelOptions.tolerance_relative must be in (0, 1)");
-  if (!(influence_tolerance_relative > 0.0 && influence_tolerance_relative < 1.0))
-    return InvalidArgumentError("LightingModelOptions.influence_tolerance_relative must be in (0, 1)");
-  if (max_solver_iterations < 1)
-    return InvalidArgumentError("LightingModelOptions.max_solver_iterations must be >= 1");
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError("LightingModelOptions.threads must be in 1..1024");
-  if (light_quadrature_points < 1 || light_quadrature_points > 12)
-    return InvalidArgumentError("LightingModelOptions.light_quadrature_points must be in 1..12");
-  return OkStatus();
+  OptionCheck check("LightingModelOptions");
+  check.InOpenRange("tolerance_relative", tolerance_relative, 0, 1);
+  check.InOpenRange("influence_tolerance_relative", influence_tolerance_relative, 0, 1);
+  check.AtLeast("max_solver_iterations", max_solver_iterations, 1);
+  check.InRange("threads", threads, 1, 1024);
+  check.InRange("light_quadrature_points", light_quadrature_points, 1, 12);
+  return check.ToStatus();
 }
 
 struct LightingModel::Impl {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "radiopt/base/format.h"
+
 namespace radiopt {
 namespace {
 
@@ -117,12 +119,6 @@ bool EvaluatePattern(const TermInput& input, const std::vector<SurfaceClass>& cl
   if (gradient != nullptr && !AddBrightnessGradient(input, options, leaf, df_dp, gradient))
     return false;
   return std::isfinite(f);
-}
-
-std::string FormatNumber(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 // The normaliser of a target: the target itself, or 1 for a target of 0

@@ -9,6 +9,8 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/format.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/solve/grids_file.h"
 
 namespace radiopt {
@@ -22,13 +24,6 @@ constexpr size_t kMaxListedNames = 24;
 // Defaults of bounds not given in a variables entry (see the header).
 constexpr double kDefaultReflectanceMin = 0.05;
 constexpr double kDefaultReflectanceMax = 0.9;
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 
 std::string Key(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
@@ -142,16 +137,9 @@ class GoalsParser {
   }
 
   StatusOr<Goals> Parse(const std::string& text) {
-    json root;
-    try {
-      root = json::parse(text);
-    } catch (const json::exception& e) {
-      // Not only parse_error: a number too large for a double ("1e400") is
-      // an out_of_range, which escaped and terminated the tool (found by
-      // tests/fuzz/goals_fuzzer.cc).
-      errors_.AddFileLevel(std::string("invalid JSON (") + e.what() + ")");
-      return errors_.ToStatus();
-    }
+    StatusOr<json> parsed = ParseJson<json>(text, context_);
+    if (!parsed.ok()) return parsed.status();
+    json root = std::move(parsed).value();
     if (!root.is_object()) {
       errors_.AddFileLevel("the top level must be a JSON object (got " + Describe(root) + ")");
       return errors_.ToStatus();
@@ -232,7 +220,7 @@ class GoalsParser {
     }
     const double v = j.get<double>();
     if (!std::isfinite(v)) {
-      Error(path, "must be finite (got " + Num(v) + ")");
+      Error(path, "must be finite (got " + FormatNumber(v) + ")");
       return std::nullopt;
     }
     return v;
@@ -269,7 +257,7 @@ class GoalsParser {
     if (c.contains("weight")) {
       std::optional<double> w = Number(c["weight"], Key(path, "weight"));
       if (w && *w < 0.0) {
-        Error(Key(path, "weight"), Num(*w) + " must be >= 0");
+        Error(Key(path, "weight"), FormatNumber(*w) + " must be >= 0");
         w.reset();
       }
       ok &= w.has_value();
@@ -415,13 +403,13 @@ class GoalsParser {
       if (!j.contains(keys[k])) continue;
       const std::optional<double> v = Number(j[keys[k]], Key(path, keys[k]));
       if (v && !(*v >= 0.0 && *v <= 1.0))
-        Error(Key(path, keys[k]), Num(*v) + " is outside [0, 1] (a fraction of the rated flux)");
+        Error(Key(path, keys[k]), FormatNumber(*v) + " is outside [0, 1] (a fraction of the rated flux)");
       ok &= v && *v >= 0.0 && *v <= 1.0;
       if (v) bounds[k] = *v;
     }
     if (!ok) return;
     if (!(bounds[0] < bounds[1])) {
-      Error(Key(path, "min"), Num(bounds[0]) + " must be less than max " + Num(bounds[1]));
+      Error(Key(path, "min"), FormatNumber(bounds[0]) + " must be less than max " + FormatNumber(bounds[1]));
       return;
     }
     if (light < 0) return;
@@ -465,7 +453,7 @@ class GoalsParser {
     if (reflectance) {
       for (const auto& [key, v] : {std::pair<const char*, double>{"min", *lo}, {"max", *hi}}) {
         if (!(v > 0.0 && v < 1.0)) {
-          Error(Key(path, key), Num(v) +
+          Error(Key(path, key), FormatNumber(v) +
                                     " is outside (0, 1): a reflectance bound must be strictly "
                                     "between 0 and 1");
           ok = false;
@@ -475,14 +463,14 @@ class GoalsParser {
       for (const auto& [key, v] : {std::pair<const char*, double>{"min", *lo}, {"max", *hi}}) {
         if (v < 0.0) {
           Error(Key(path, key),
-                Num(v) + " must be >= 0 (" + KindName(kind) + " cannot be negative)");
+                FormatNumber(v) + " must be >= 0 (" + KindName(kind) + " cannot be negative)");
           ok = false;
         }
       }
     }
     if (!ok) return;
     if (!(*lo < *hi)) {
-      Error(Key(path, "min"), Num(*lo) + " must be less than max " + Num(*hi));
+      Error(Key(path, "min"), FormatNumber(*lo) + " must be less than max " + FormatNumber(*hi));
       return;
     }
     if (reflectance && target >= 0) {
@@ -495,10 +483,10 @@ class GoalsParser {
         if (y > 0.0) {
           const double channel_max = *hi * c.maxCoeff() / y;
           if (channel_max > 1.0) {
-            Error(Key(path, "max"), Num(*hi) + " would give surface '" + s.name +
-                                        "' a channel reflectance of " + Num(channel_max) +
+            Error(Key(path, "max"), FormatNumber(*hi) + " would give surface '" + s.name +
+                                        "' a channel reflectance of " + FormatNumber(channel_max) +
                                         " > 1 (its colour keeps its chromaticity); use max <= " +
-                                        Num(y / c.maxCoeff()));
+                                        FormatNumber(y / c.maxCoeff()));
             return;
           }
         }
@@ -666,7 +654,7 @@ class GoalsParser {
         const std::string kpath = Key(path, key);
         std::optional<double> v = Number(c[key], kpath);
         if (v && *v < 0.0) {
-          Error(kpath, Num(*v) + " " + unit + " must be >= 0");
+          Error(kpath, FormatNumber(*v) + " " + unit + " must be >= 0");
           v.reset();
         }
         if (!v) {
@@ -687,7 +675,7 @@ class GoalsParser {
         ok = false;
       } else if (goal.spec.min && goal.spec.max && *goal.spec.min > *goal.spec.max) {
         Error(Key(path, "min"),
-              Num(*goal.spec.min) + " must not exceed max " + Num(*goal.spec.max));
+              FormatNumber(*goal.spec.min) + " must not exceed max " + FormatNumber(*goal.spec.max));
         ok = false;
       }
       ok &= ParseWeightAndLabel(c, path, &goal.spec.weight, &goal.label);
@@ -706,10 +694,10 @@ class GoalsParser {
     for (const auto& [name, value] : kAggregates)
       if (value == goal.spec.aggregate) label += std::string(" ") + name;
     const ConstraintSpec& s = goal.spec;
-    if (s.equal) return label + " == " + Num(*s.equal);
-    if (s.min && s.max) return label + " in [" + Num(*s.min) + ", " + Num(*s.max) + "]";
-    if (s.min) return label + " >= " + Num(*s.min);
-    return label + " <= " + Num(*s.max);
+    if (s.equal) return label + " == " + FormatNumber(*s.equal);
+    if (s.min && s.max) return label + " in [" + FormatNumber(*s.min) + ", " + FormatNumber(*s.max) + "]";
+    if (s.min) return label + " >= " + FormatNumber(*s.min);
+    return label + " <= " + FormatNumber(*s.max);
   }
 
   // ---------------------------------------------------------------- grids.
@@ -770,7 +758,7 @@ class GoalsParser {
       const std::string kpath = Key(path, key);
       std::optional<double> v = Number(c[key], kpath);
       if (v && (*v < 0.0 || (uniformity && *v > 1.0))) {
-        Error(kpath, Num(*v) + (uniformity ? " must be in [0, 1] (U0 = Emin/mean)" : " lx must be >= 0"));
+        Error(kpath, FormatNumber(*v) + (uniformity ? " must be in [0, 1] (U0 = Emin/mean)" : " lx must be >= 0"));
         v.reset();
       }
       ok &= v.has_value();
@@ -787,7 +775,7 @@ class GoalsParser {
         Error(mpath, "does not apply to uniformity (it cancels in Emin/mean)");
         mf.reset();
       } else if (mf && !(*mf > 0.0 && *mf <= 1.0)) {
-        Error(mpath, Num(*mf) + " must be in (0, 1]");
+        Error(mpath, FormatNumber(*mf) + " must be in (0, 1]");
         mf.reset();
       }
       ok &= mf.has_value();
@@ -821,7 +809,7 @@ class GoalsParser {
     } else if (const std::optional<double> w = Number(j["weight"], Key(path, "weight")); w && *w >= 0.0) {
       goal.weight = *w;
     } else {
-      if (w) Error(Key(path, "weight"), Num(*w) + " must be >= 0");
+      if (w) Error(Key(path, "weight"), FormatNumber(*w) + " must be >= 0");
       ok = false;
     }
     if (j.contains("floor") == j.contains("area_m2")) {
@@ -838,7 +826,7 @@ class GoalsParser {
       goal.area_m2 = *a;
       goal.area_source = "area_m2";
     } else {
-      if (a) Error(Key(path, "area_m2"), Num(*a) + " must be > 0");
+      if (a) Error(Key(path, "area_m2"), FormatNumber(*a) + " must be > 0");
       ok = false;
     }
     if (!ok) return;
@@ -881,7 +869,7 @@ class GoalsParser {
       const std::string path = Key("solver", key);
       const std::optional<double> v = Number(j[key], path);
       if (v && !(*v > 0.0)) {
-        Error(path, Num(*v) + " must be > 0");
+        Error(path, FormatNumber(*v) + " must be > 0");
       } else if (v) {
         *out = *v;
       }
@@ -893,7 +881,7 @@ class GoalsParser {
     if (j.contains("barrier_weight")) {
       const std::optional<double> v = Number(j["barrier_weight"], "solver.barrier_weight");
       if (v && *v < 0.0) {
-        Error("solver.barrier_weight", Num(*v) + " must be >= 0");
+        Error("solver.barrier_weight", FormatNumber(*v) + " must be >= 0");
       } else if (v) {
         goals_.barrier_weight = *v;
       }
@@ -901,7 +889,7 @@ class GoalsParser {
     if (j.contains("barrier_final_weight")) {
       const std::optional<double> v = Number(j["barrier_final_weight"], "solver.barrier_final_weight");
       if (v && *v < 0.0) {
-        Error("solver.barrier_final_weight", Num(*v) + " must be >= 0");
+        Error("solver.barrier_final_weight", FormatNumber(*v) + " must be >= 0");
       } else if (v) {
         o.barrier_final_weight = *v;
       }
@@ -909,7 +897,7 @@ class GoalsParser {
     if (j.contains("barrier_reduction")) {
       const std::optional<double> v = Number(j["barrier_reduction"], "solver.barrier_reduction");
       if (v && !(*v > 0.0 && *v < 1.0)) {
-        Error("solver.barrier_reduction", Num(*v) + " must be in (0, 1)");
+        Error("solver.barrier_reduction", FormatNumber(*v) + " must be in (0, 1)");
       } else if (v) {
         o.barrier_reduction = *v;
       }

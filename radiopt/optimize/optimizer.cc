@@ -11,6 +11,8 @@
 #include <memory>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
+
 namespace radiopt {
 
 namespace {
@@ -297,17 +299,16 @@ std::vector<double> BarrierSchedule(double initial_weight, const OptimizerOption
 }  // namespace
 
 Status OptimizerOptions::Validate() const {
-  if (max_iterations < 0) return InvalidArgumentError("OptimizerOptions.max_iterations must be >= 0");
-  if (!(max_time_s > 0.0)) return InvalidArgumentError("OptimizerOptions.max_time_s must be > 0");
-  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
-    return InvalidArgumentError("OptimizerOptions tolerances must be >= 0");
-  if (!(barrier_final_weight >= 0.0))
-    return InvalidArgumentError("OptimizerOptions.barrier_final_weight must be >= 0");
-  if (!(barrier_reduction > 0.0 && barrier_reduction < 1.0))
-    return InvalidArgumentError("OptimizerOptions.barrier_reduction must be in (0, 1)");
-  if (!(stage_function_tolerance > 0.0))
-    return InvalidArgumentError("OptimizerOptions.stage_function_tolerance must be > 0");
-  return OkStatus();
+  OptionCheck check("OptimizerOptions");
+  check.AtLeast("max_iterations", max_iterations, 0);
+  check.Greater("max_time_s", max_time_s, 0);
+  check.AtLeast("function_tolerance", function_tolerance, 0);
+  check.AtLeast("gradient_tolerance", gradient_tolerance, 0);
+  check.AtLeast("parameter_tolerance", parameter_tolerance, 0);
+  check.AtLeast("barrier_final_weight", barrier_final_weight, 0);
+  check.InOpenRange("barrier_reduction", barrier_reduction, 0, 1);
+  check.Greater("stage_function_tolerance", stage_function_tolerance, 0);
+  return check.ToStatus();
 }
 
 const char* ToString(OptimizerOutcome outcome) {

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <limits>
 
+#include "radiopt/base/format.h"
+#include "radiopt/base/option_check.h"
+
 namespace radiopt {
 namespace {
 
@@ -76,19 +79,16 @@ StatusOr<FalseColourScale> ParseFalseColourScale(const std::string& text) {
 }
 
 Status FalseColourOptions::Validate() const {
-  auto bad = [](const std::string& field, double v, const std::string& rule) {
-    return InvalidArgumentError("FalseColourOptions." + field + " = " + std::to_string(v) +
-                                ": must be " + rule);
-  };
+  OptionCheck check("FalseColourOptions");
   const bool fixed = min_lux != 0.0 || max_lux != 0.0;
-  if (fixed && !(std::isfinite(min_lux) && std::isfinite(max_lux) && min_lux > 0.0 &&
-                 max_lux > min_lux))
-    return bad("min_lux", min_lux, "0 together with max_lux = 0 (data range), or finite, > 0 and "
-               "< max_lux = " + std::to_string(max_lux));
-  if (tick_count < 2 || tick_count > 20) return bad("tick_count", tick_count, "in [2, 20]");
-  if (!(log_max_decades >= 0.5 && log_max_decades <= 12.0))
-    return bad("log_max_decades", log_max_decades, "in [0.5, 12]");
-  return OkStatus();
+  check.Require(!fixed || (std::isfinite(min_lux) && std::isfinite(max_lux) && min_lux > 0.0 &&
+                           max_lux > min_lux),
+                "min_lux", min_lux,
+                "0 together with max_lux = 0 (data range), or finite, > 0 and < max_lux = " +
+                    FormatNumber(max_lux));
+  check.InRange("tick_count", tick_count, 2, 20);
+  check.InRange("log_max_decades", log_max_decades, 0.5, 12);
+  return check.ToStatus();
 }
 
 std::vector<double> FalseColourTicks(double min_lux, double max_lux, FalseColourScale scale,
@@ -107,15 +107,9 @@ std::vector<double> FalseColourTicks(double min_lux, double max_lux, FalseColour
 }
 
 std::string FormatLux(double lux) {
-  char buffer[64];
-  if (!(lux > 0.0) || !std::isfinite(lux)) {
-    std::snprintf(buffer, sizeof(buffer), "0 lx");
-  } else {
-    const int decimals =
-        std::clamp(2 - static_cast<int>(std::floor(std::log10(lux))), 0, 8);
-    std::snprintf(buffer, sizeof(buffer), "%.*f lx", decimals, lux);
-  }
-  return buffer;
+  if (!(lux > 0.0) || !std::isfinite(lux)) return "0 lx";
+  const int decimals = std::clamp(2 - static_cast<int>(std::floor(std::log10(lux))), 0, 8);
+  return FormatFixed(lux, decimals) + " lx";
 }
 
 Rgb8 FalseColourRamp(double fraction) {

@@ -10,6 +10,8 @@
 #include <tuple>
 #include <utility>
 
+#include "radiopt/base/format.h"
+#include "radiopt/base/option_check.h"
 #include "radiopt/output/false_colour.h"
 
 namespace radiopt {
@@ -41,19 +43,10 @@ void DrawText(const std::string& text, int x, int y, const Rgb8& colour, Image* 
   }
 }
 
-std::string Format(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
-
 }  // namespace
 
 Status GridPictureOptions::Validate() const {
-  if (plan_size_px < 64 || plan_size_px > 4096)
-    return InvalidArgumentError("GridPictureOptions.plan_size_px = " +
-                                std::to_string(plan_size_px) + " must be in [64, 4096]");
-  return OkStatus();
+  return OptionCheck("GridPictureOptions").InRange("plan_size_px", plan_size_px, 64, 4096).ToStatus();
 }
 
 double IsoluxStepLux(double min_lux, double max_lux) {
@@ -87,11 +80,11 @@ StatusOr<Image> RenderGridPicture(const GridResult& result, const GridPictureOpt
   const double bottom = std::floor(s.min_lux / step) * step;
   const double top = std::max(std::ceil(s.max_lux / step) * step, bottom + step);
   const std::vector<std::string> lines = {
-      grid.name + "  Em " + Format("%.0f", s.mean_lux) + " lx  Emin " + Format("%.0f", s.min_lux) +
-          " lx  Emax " + Format("%.0f", s.max_lux) + " lx  U0 " + Format("%.2f", s.u0) + "  Ud " +
-          Format("%.2f", s.ud),
+      grid.name + "  Em " + FormatFixed(s.mean_lux, 0) + " lx  Emin " + FormatFixed(s.min_lux, 0) +
+          " lx  Emax " + FormatFixed(s.max_lux, 0) + " lx  U0 " + FormatFixed(s.u0, 2) + "  Ud " +
+          FormatFixed(s.ud, 2),
       std::to_string(s.points) + " points (" + std::to_string(nx) + " x " + std::to_string(nz) +
-          "), spacing " + Format("%.2f", grid.spacing_m()) + " m, isolux every " + FormatLux(step),
+          "), spacing " + FormatFixed(grid.spacing_m(), 2) + " m, isolux every " + FormatLux(step),
       "colour " + FormatLux(bottom) + " (blue) to " + FormatLux(top) +
           " (red); as installed, no maintenance factor"};
   int text_w = 0;

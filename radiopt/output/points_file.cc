@@ -5,6 +5,7 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 
@@ -26,9 +27,10 @@ bool ReadVec3(const json& j, Vec3* out) {
 StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
                                                     const std::string& context) {
   ErrorList errors(context);
-  json root = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (root.is_discarded()) errors.AddFileLevel("not valid JSON");
-  if (!root.is_discarded() && !root.is_object()) errors.AddFileLevel("top level must be an object");
+  StatusOr<json> parsed = ParseJson<json>(text, context);
+  if (!parsed.ok()) return parsed.status();
+  json root = std::move(parsed).value();
+  if (!root.is_object()) errors.AddFileLevel("top level must be an object");
   if (!errors.empty()) return errors.ToStatus();
   for (auto it = root.begin(); it != root.end(); ++it) {
     if (it.key() != "points")

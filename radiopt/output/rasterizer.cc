@@ -10,6 +10,8 @@
 
 #include <Eigen/Geometry>
 
+#include "radiopt/base/option_check.h"
+
 namespace radiopt {
 namespace {
 
@@ -76,15 +78,11 @@ struct ClipVertex {
 }  // namespace
 
 Status RasterOptions::Validate() const {
-  auto bad = [](const std::string& field, double v, const std::string& rule) {
-    return InvalidArgumentError("RasterOptions." + field + " = " + std::to_string(v) + ": must be " +
-                                rule);
-  };
-  if (width_px < 1 || width_px > 16384) return bad("width_px", width_px, "in [1, 16384]");
-  if (height_px < 1 || height_px > 16384) return bad("height_px", height_px, "in [1, 16384]");
-  if (!(near_plane_m > 0.0) || !std::isfinite(near_plane_m))
-    return bad("near_plane_m", near_plane_m, "finite and > 0");
-  return OkStatus();
+  OptionCheck check("RasterOptions");
+  check.InRange("width_px", width_px, 1, 16384);
+  check.InRange("height_px", height_px, 1, 16384);
+  check.FiniteGreater("near_plane_m", near_plane_m, 0);
+  return check.ToStatus();
 }
 
 int RasterImage::CoveredPixelCount() const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/perception/brightness.h"
 
 namespace radiopt {
@@ -27,20 +28,15 @@ StatusOr<ToneMapMode> ParseToneMapMode(const std::string& text) {
 }
 
 Status ToneMapOptions::Validate() const {
-  auto bad = [](const std::string& field, double v, const std::string& rule) {
-    return InvalidArgumentError("ToneMapOptions." + field + " = " + std::to_string(v) +
-                                ": must be " + rule);
-  };
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(display_adaptation_cd_per_m2))
-    return bad("display_adaptation_cd_per_m2", display_adaptation_cd_per_m2, "finite and > 0");
-  if (!positive(max_display_luminance_cd_per_m2) ||
-      max_display_luminance_cd_per_m2 < display_adaptation_cd_per_m2 / 100.0)
-    return bad("max_display_luminance_cd_per_m2", max_display_luminance_cd_per_m2,
-               "finite, > 0 and >= display_adaptation_cd_per_m2 / 100");
-  if (!positive(exposure_per_cd_per_m2))
-    return bad("exposure_per_cd_per_m2", exposure_per_cd_per_m2, "finite and > 0");
-  return OkStatus();
+  OptionCheck check("ToneMapOptions");
+  check.FiniteGreater("display_adaptation_cd_per_m2", display_adaptation_cd_per_m2, 0);
+  check.Require(std::isfinite(max_display_luminance_cd_per_m2) &&
+                    max_display_luminance_cd_per_m2 > 0.0 &&
+                    max_display_luminance_cd_per_m2 >= display_adaptation_cd_per_m2 / 100.0,
+                "max_display_luminance_cd_per_m2", max_display_luminance_cd_per_m2,
+                "finite, > 0 and >= display_adaptation_cd_per_m2 / 100");
+  check.FiniteGreater("exposure_per_cd_per_m2", exposure_per_cd_per_m2, 0);
+  return check.ToStatus();
 }
 
 double SrgbEncode(double linear) {

@@ -4,17 +4,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "radiopt/base/format.h"
+
 namespace radiopt {
 namespace {
 
 constexpr double kLn10 = 2.30258509299404568402;
-
-std::string Num(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
 
 // "Floored" is decided on the unfloored luminance so that B = 0, negative
 // round-off and (defensively) NaN all take the zero-derivative branch.
@@ -59,10 +54,10 @@ StatusOr<AdaptationState> AccumulateAdaptation(
     const double area = area_m2[i];
     if (!std::isfinite(b)) {
       return InvalidArgumentError("perception: radiosity_lm_per_m2[" + std::to_string(i) +
-                                  "] = " + Num(b) + " is not finite");
+                                  "] = " + FormatNumber(b) + " is not finite");
     }
     if (!std::isfinite(area) || area < 0.0) {
-      return InvalidArgumentError("perception: area_m2[" + std::to_string(i) + "] = " + Num(area) +
+      return InvalidArgumentError("perception: area_m2[" + std::to_string(i) + "] = " + FormatNumber(area) +
                                   " must be finite and >= 0");
     }
     const double log10_luminance = Log10FlooredLuminance(b, floor_lambert);
@@ -72,7 +67,7 @@ StatusOr<AdaptationState> AccumulateAdaptation(
   }
   if (!(total_area_m2 > 0.0) || !std::isfinite(total_area_m2)) {
     return InvalidArgumentError("perception: total area of the " + std::to_string(n) +
-                                " elements is " + Num(total_area_m2) +
+                                " elements is " + FormatNumber(total_area_m2) +
                                 " m²; it must be finite and > 0");
   }
   const double a = weighted_log10_sum / total_area_m2;
@@ -88,7 +83,7 @@ StatusOr<AdaptationState> AccumulateAdaptation(
 Status ValidateBrightnessOptions(const BrightnessOptions& options) {
   if (!std::isfinite(options.min_luminance_lambert) || !(options.min_luminance_lambert > 0.0)) {
     return InvalidArgumentError("perception: BrightnessOptions::min_luminance_lambert = " +
-                                Num(options.min_luminance_lambert) +
+                                FormatNumber(options.min_luminance_lambert) +
                                 " must be finite and > 0 (it is the floor before log10)");
   }
   return OkStatus();

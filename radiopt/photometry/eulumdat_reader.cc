@@ -3,13 +3,13 @@
 #include <cmath>
 
 #include "radiopt/base/error_list.h"
+#include "radiopt/base/format.h"
 #include "radiopt/photometry/internal/photometry_text.h"
 #include "radiopt/photometry/photometry_reader.h"
 
 namespace radiopt {
 namespace {
 
-using photometry_internal::FormatNumber;
 using photometry_internal::ParseNumber;
 using photometry_internal::Quote;
 using photometry_internal::SplitLines;

@@ -98,12 +98,6 @@ bool ParseNumber(std::string_view token, bool decimal_comma, double* value) {
   return true;
 }
 
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
 std::string Quote(std::string_view token) {
   if (token.size() > 40) return "'" + std::string(token.substr(0, 40)) + "...'";
   return "'" + std::string(token) + "'";

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 
@@ -51,9 +52,8 @@ std::string ReferenceToJson(const ReferenceResult& reference, const LightTracerO
 
 StatusOr<std::vector<double>> ReadSolutionSurfaceLux(const std::string& path,
                                                      const ReferenceResult& reference) {
-  RADIOPT_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
-  const nlohmann::json root = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (root.is_discarded() || !root.is_object() || !root.contains("surfaces") ||
+  RADIOPT_ASSIGN_OR_RETURN(const nlohmann::json root, ReadJsonFile(path));
+  if (!root.is_object() || !root.contains("surfaces") ||
       !root["surfaces"].is_array())
     return InvalidArgumentError(path + ": not a solution.json (no 'surfaces' array)");
   std::map<std::string, double> lux;

@@ -24,6 +24,8 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/format.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/internal/gltf_file_system.h"
 
@@ -69,13 +71,6 @@ bool IsOneOf(const std::string& ext, const char* const* list, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (ext == list[i]) return true;
   return false;
-}
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
 }
 
 // "node 4 'Desk'" or "node 4" when the element has no name.
@@ -231,10 +226,10 @@ std::set<std::string> CompressionExtensions(const std::vector<unsigned char>& by
     begin = 20;
     length = std::min<size_t>(ReadU32(bytes, 12), bytes.size() - 20);
   }
-  const nlohmann::json doc = nlohmann::json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(begin),
-                                                   bytes.begin() + static_cast<std::ptrdiff_t>(begin + length),
-                                                   nullptr, /*allow_exceptions=*/false);
-  if (!doc.is_object()) return found;
+  const StatusOr<nlohmann::json> parsed = ParseJson(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()) + begin, length), "");
+  if (!parsed.ok() || !parsed->is_object()) return found;
+  const nlohmann::json& doc = *parsed;
   for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
     const auto it = doc.find(key);
     if (it == doc.end() || !it->is_array()) continue;
@@ -304,7 +299,7 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
       problems->AddFileLevel("external buffer file '" + uri + "' not found (looked in '" +
                              (file_system.base_dir().empty() ? "." : file_system.base_dir()) + "')");
     } else if (line.find("json.exception.parse_error") != std::string::npos) {
-      problems->AddFileLevel("invalid JSON (" + line + ")");
+      problems->AddFileLevel("not valid JSON: " + line);
     } else {
       problems->AddFileLevel((ok ? "" : "cannot load: ") + line);
     }
@@ -858,7 +853,7 @@ class Reader {
           strength = v.GetNumberAsDouble();
           if (!(strength >= 0.0) || !std::isfinite(strength)) {
             problems_->Add(m.source,
-                           "emissive strength " + Num(strength) + " must be finite and >= 0");
+                           "emissive strength " + FormatNumber(strength) + " must be finite and >= 0");
             strength = 0.0;
           }
         }
@@ -1313,7 +1308,7 @@ class Reader {
         const Rgb c(gl.color[0], gl.color[1], gl.color[2]);
         const double y = Luminance(c);
         if (!(y > 0.0) || !c.allFinite()) {
-          problems_->Add(l.source, "colour (" + Num(c[0]) + " " + Num(c[1]) + " " + Num(c[2]) +
+          problems_->Add(l.source, "colour (" + FormatNumber(c[0]) + " " + FormatNumber(c[1]) + " " + FormatNumber(c[2]) +
                                        ") has zero luminance; a light needs Y > 0");
           ok = false;
         } else {
@@ -1323,7 +1318,7 @@ class Reader {
     }
     const double intensity_cd = gl.intensity;
     if (!(intensity_cd >= 0.0) || !std::isfinite(intensity_cd)) {
-      problems_->Add(l.source, "intensity " + Num(intensity_cd) + " cd must be finite and >= 0");
+      problems_->Add(l.source, "intensity " + FormatNumber(intensity_cd) + " cd must be finite and >= 0");
       ok = false;
     }
     if (l.type == LightType::kPoint) {
@@ -1333,14 +1328,14 @@ class Reader {
       l.exponent = *extras.exponent;
       if (!(l.exponent >= 0.0) || !std::isfinite(l.exponent)) {
         problems_->Add(l.source,
-                       "extras.radiopt.exponent " + Num(l.exponent) + " must be finite and >= 0");
+                       "extras.radiopt.exponent " + FormatNumber(l.exponent) + " must be finite and >= 0");
         ok = false;
       }
       l.flux_lm = 2.0 * kPi * intensity_cd / (l.exponent + 1.0);
     } else {
       const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
       if (!(inner >= 0.0 && inner < outer && outer <= kPi / 2)) {
-        problems_->Add(l.source, "cone angles inner " + Num(inner) + " and outer " + Num(outer) +
+        problems_->Add(l.source, "cone angles inner " + FormatNumber(inner) + " and outer " + FormatNumber(outer) +
                                      " rad must satisfy 0 <= inner < outer <= pi/2");
         ok = false;
       } else {
@@ -1403,7 +1398,7 @@ class Reader {
     l->rated_flux_lm = multiplier * table.flux_lm;
     const double dimming = extras.dimming.value_or(1.0);
     if (!(dimming >= 0.0 && dimming <= 1.0)) {
-      problems_->Add(l->source, "extras.radiopt.dimming " + Num(dimming) + " must be within [0, 1]");
+      problems_->Add(l->source, "extras.radiopt.dimming " + FormatNumber(dimming) + " must be within [0, 1]");
       return false;
     }
     l->flux_lm = dimming * l->rated_flux_lm;

@@ -83,10 +83,10 @@ constexpr StatusCode kInvalid = StatusCode::kInvalidArgument;
 
 TEST(GltfBadCorpus, TruncatedJson) {
   ExpectRejected("truncated_json.gltf", kInvalid,
-                 {"truncated_json.gltf: invalid JSON", "unexpected end of input"});
+                 {"truncated_json.gltf: not valid JSON", "unexpected end of input"});
 }
 TEST(GltfBadCorpus, NotJson) {
-  ExpectRejected("not_json.gltf", kInvalid, {"not_json.gltf: invalid JSON", "invalid literal"});
+  ExpectRejected("not_json.gltf", kInvalid, {"not_json.gltf: not valid JSON", "invalid literal"});
 }
 TEST(GltfBadCorpus, MissingExternalBuffer) {
   ExpectRejected("missing_buffer.gltf", StatusCode::kNotFound,

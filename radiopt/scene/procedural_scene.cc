@@ -7,6 +7,9 @@
 #include <utility>
 #include <vector>
 
+#include "radiopt/base/format.h"
+#include "radiopt/base/option_check.h"
+
 namespace radiopt {
 namespace {
 
@@ -225,12 +228,9 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
 }  // namespace
 
 Status ProceduralFloorOptions::Validate() const {
-  std::ostringstream error;
+  OptionCheck check("ProceduralFloorOptions");
   auto range = [&](const char* field, double value, double lo, double hi) {
-    if (!(value >= lo && value <= hi)) {
-      error << "ProceduralFloorOptions." << field << " = " << value << " must be in [" << lo << ", "
-            << hi << "]; ";
-    }
+    check.InRange(field, value, lo, hi);
   };
   range("rooms_x", rooms_x, 1, 64);
   range("rooms_z", rooms_z, 1, 64);
@@ -244,23 +244,20 @@ Status ProceduralFloorOptions::Validate() const {
   range("panel_luminance_cd_per_m2", panel_luminance_cd_per_m2, 1e-9, 1e9);
   range("spot_flux_lm", spot_flux_lm, 0.0, 1e9);
   range("spot_exponent", spot_exponent, 0.0, 1e6);
-  if (error.tellp() == 0) {
+  if (check.ok()) {
     const double rooms = static_cast<double>(rooms_x) * rooms_z;
     const double interior =
         static_cast<double>(rooms_x - 1) * rooms_z + static_cast<double>(rooms_x) * (rooms_z - 1);
     const double boxes = 6 + 2 * chairs_per_room;
     const double quads = rooms * (6 + 6 * boxes + 4) + 4 * interior;  // At most 4 panels.
     const double triangles = 2.0 * subdivision * subdivision * quads;
-    if (triangles > kMaxTriangles) {
-      error << "ProceduralFloorOptions: rooms_x × rooms_z = " << rooms_x << " × " << rooms_z
-            << " with subdivision " << subdivision << " gives up to " << triangles
-            << " triangles, more than the limit " << kMaxTriangles << "; ";
-    }
+    check.Require(triangles <= kMaxTriangles, "subdivision", subdivision,
+                  "small enough for at most " + FormatNumber(kMaxTriangles) +
+                      " triangles (rooms_x × rooms_z = " + FormatNumber(rooms_x) + " × " +
+                      FormatNumber(rooms_z) + " gives up to " + FormatNumber(triangles) +
+                      " triangles)");
   }
-  std::string message = error.str();
-  if (message.empty()) return OkStatus();
-  message.resize(message.size() - 2);
-  return InvalidArgumentError(message);
+  return check.ToStatus();
 }
 
 StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options) {

@@ -3,21 +3,19 @@
 #include <cmath>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
 
 namespace radiopt {
 
 Status CalculationPointOptions::Validate() const {
-  if (!(threshold_relative > 0.0) || !std::isfinite(threshold_relative))
-    return InvalidArgumentError("CalculationPointOptions.threshold_relative must be > 0");
-  if (visibility_samples < 1 || visibility_samples > 1024)
-    return InvalidArgumentError("CalculationPointOptions.visibility_samples must be in 1..1024");
-  if (!(surface_offset_m >= 0.0) || !std::isfinite(surface_offset_m))
-    return InvalidArgumentError("CalculationPointOptions.surface_offset_m must be >= 0");
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError("CalculationPointOptions.threads must be in 1..1024");
-  return OkStatus();
+  OptionCheck check("CalculationPointOptions");
+  check.FiniteGreater("threshold_relative", threshold_relative, 0);
+  check.InRange("visibility_samples", visibility_samples, 1, 1024);
+  check.FiniteAtLeast("surface_offset_m", surface_offset_m, 0);
+  check.InRange("threads", threads, 1, 1024);
+  return check.ToStatus();
 }
 
 namespace {

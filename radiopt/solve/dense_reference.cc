@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/base/timing.h"
 #include "radiopt/hierarchy/element_tree.h"
@@ -15,12 +16,6 @@
 
 namespace radiopt {
 namespace {
-
-std::string OptionError(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "DenseReferenceOptions." << field << " = " << value << ": " << rule;
-  return os.str();
-}
 
 // `t` split uniformly `levels` times at edge midpoints (ElementForest's split).
 std::vector<Triangle> UniformSplit(const Triangle& t, int levels) {
@@ -46,23 +41,14 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 }  // namespace
 
 Status DenseReferenceOptions::Validate() const {
-  if (subdivision_levels < 0 || subdivision_levels > 10)
-    return InvalidArgumentError(
-        OptionError("subdivision_levels", subdivision_levels, "must be in 0..10"));
-  if (quadrature_points < 1 || quadrature_points > 12)
-    return InvalidArgumentError(
-        OptionError("quadrature_points", quadrature_points, "must be in 1..12"));
-  if (light_sublevels < 0 || light_sublevels > 6)
-    return InvalidArgumentError(OptionError("light_sublevels", light_sublevels, "must be in 0..6"));
-  if (visibility.samples < 1)
-    return InvalidArgumentError(
-        OptionError("visibility.samples", visibility.samples, "must be >= 1"));
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError(OptionError("threads", threads, "must be in 1..1024"));
-  if (max_leaves < 1)
-    return InvalidArgumentError(
-        OptionError("max_leaves", static_cast<double>(max_leaves), "must be >= 1"));
-  return OkStatus();
+  OptionCheck check("DenseReferenceOptions");
+  check.InRange("subdivision_levels", subdivision_levels, 0, 10);
+  check.InRange("quadrature_points", quadrature_points, 1, 12);
+  check.InRange("light_sublevels", light_sublevels, 0, 6);
+  check.AtLeast("visibility.samples", visibility.samples, 1);
+  check.InRange("threads", threads, 1, 1024);
+  check.AtLeast("max_leaves", static_cast<double>(max_leaves), 1);
+  return check.ToStatus();
 }
 
 std::string DenseReferenceSummary::BriefReport() const {

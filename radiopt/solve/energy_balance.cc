@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include "radiopt/base/format.h"
+
 namespace radiopt {
 namespace {
 
@@ -31,17 +33,9 @@ Vec3 AroundAxis(const Vec3& axis, double cos_theta, double phi) {
   return cos_theta * axis + sin_theta * (std::cos(phi) * t + std::sin(phi) * b);
 }
 
-std::string Percent(double fraction) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f %%", 100.0 * fraction);
-  return buf;
-}
+std::string Percent(double fraction) { return FormatFixed(100.0 * fraction, 1) + " %"; }
 
-std::string Lumens(double lm) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.4g lm", lm);
-  return buf;
-}
+std::string Lumens(double lm) { return FormatNumber(lm, 4) + " lm"; }
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 namespace {
@@ -46,15 +47,10 @@ void CheckKeys(const json& object, const std::string& where,
 StatusOr<std::vector<GridDefinition>> ParseGrids(const std::string& text,
                                                  const std::string& context) {
   ErrorList errors(context);
-  // allow_exceptions=false still throws on numbers out of double range.
-  json root;
-  try {
-    root = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  } catch (const json::exception&) {
-    root = json(json::value_t::discarded);
-  }
-  if (root.is_discarded()) errors.AddFileLevel("not valid JSON");
-  if (!root.is_discarded() && !root.is_object()) errors.AddFileLevel("top level must be an object");
+  StatusOr<json> parsed = ParseJson<json>(text, context);
+  if (!parsed.ok()) return parsed.status();
+  json root = std::move(parsed).value();
+  if (!root.is_object()) errors.AddFileLevel("top level must be an object");
   if (!errors.empty()) return errors.ToStatus();
   for (auto it = root.begin(); it != root.end(); ++it)
     if (it.key() != "grids")

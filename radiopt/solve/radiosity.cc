@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/timing.h"
 
 namespace radiopt {
@@ -88,28 +89,14 @@ struct generic_product_impl<radiopt::TransportSystem, Rhs, SparseShape, DenseSha
 
 namespace radiopt {
 
-namespace {
-
-std::string OptionError(const char* field, double value, const char* rule) {
-  std::ostringstream os;
-  os << "RadiosityOptions." << field << " = " << value << ": " << rule;
-  return os.str();
-}
-
-}  // namespace
-
 Status RadiosityOptions::Validate() const {
   RADIOPT_RETURN_IF_ERROR(refinement.Validate());
-  if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
-    return InvalidArgumentError(OptionError("tolerance_relative", tolerance_relative, "must be in (0, 1)"));
-  if (max_solver_iterations < 1)
-    return InvalidArgumentError(OptionError("max_solver_iterations", max_solver_iterations, "must be >= 1"));
-  if (max_refinement_passes < 0 || max_refinement_passes > 100)
-    return InvalidArgumentError(
-        OptionError("max_refinement_passes", max_refinement_passes, "must be in 0..100"));
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError(OptionError("threads", threads, "must be in 1..1024"));
-  return OkStatus();
+  OptionCheck check("RadiosityOptions");
+  check.InOpenRange("tolerance_relative", tolerance_relative, 0, 1);
+  check.AtLeast("max_solver_iterations", max_solver_iterations, 1);
+  check.InRange("max_refinement_passes", max_refinement_passes, 0, 100);
+  check.InRange("threads", threads, 1, 1024);
+  return check.ToStatus();
 }
 
 const char* ToString(SolveOutcome outcome) {

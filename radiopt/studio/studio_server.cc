@@ -1,9 +1,5 @@
 #include "radiopt/studio/studio_server.h"
 
-// After Eigen (through studio_server.h): httplib pulls in <resolv.h>, whose
-// _res macro breaks Eigen's headers.
-#include <httplib.h>
-
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -12,6 +8,10 @@
 #include <vector>
 
 #include "radiopt/base/file_util.h"
+
+// Last, after Eigen (through studio_server.h): httplib pulls in <resolv.h>,
+// whose _res macro breaks Eigen's headers (.clang-format keeps it last).
+#include <httplib.h>
 
 namespace radiopt {
 namespace {

@@ -194,7 +194,7 @@ TEST_F(StudioApi, GoalsRoundTripAndBadDocumentsAreRefusedWithTheReadersMessage) 
   const httplib::Result bad_json =
       client.Put("/api/goals", "{\"variables\": [", "application/json");
   ASSERT_EQ(bad_json->status, 400);
-  EXPECT_NE(Body(bad_json)["error"].get<std::string>().find("goals.json: invalid JSON"),
+  EXPECT_NE(Body(bad_json)["error"].get<std::string>().find("goals.json: not valid JSON"),
             std::string::npos)
       << bad_json->body;
 

@@ -120,10 +120,10 @@ def make_files():
 
     text = dumps(base_scene())
     add("truncated_json.gltf", text[: len(text) // 2], "INVALID_ARGUMENT",
-        ["truncated_json.gltf: invalid JSON", "unexpected end of input"])
+        ["truncated_json.gltf: not valid JSON", "unexpected end of input"])
 
     add("not_json.gltf", "This is a text file, not a glTF scene.\n", "INVALID_ARGUMENT",
-        ["not_json.gltf: invalid JSON", "invalid literal"])
+        ["not_json.gltf: not valid JSON", "invalid literal"])
 
     g = base_scene()
     g["buffers"][0]["uri"] = "missing_buffer.bin"

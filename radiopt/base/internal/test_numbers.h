@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include "radiopt/base/format.h"
+
 namespace radiopt {
 namespace testing_internal {
 
@@ -21,11 +23,9 @@ class Numbers {
   explicit Numbers(std::string label) : label_(std::move(label)) {}
   ~Numbers() { std::cout << "[ numbers  ] " << label_ << ":" << line_.str() << "\n"; }
   void Add(const std::string& key, double value) {
-    std::ostringstream v;
-    v.precision(6);
-    v << value;
-    ::testing::Test::RecordProperty(key, v.str());
-    line_ << " " << key << "=" << v.str();
+    const std::string v = FormatNumber(value, 6);
+    ::testing::Test::RecordProperty(key, v);
+    line_ << " " << key << "=" << v;
   }
 
  private:

@@ -25,9 +25,6 @@ std::string ToUtf8(std::string_view text);
 // "+2"); with `decimal_comma`, "12,5" is 12.5. False for anything else.
 bool ParseNumber(std::string_view token, bool decimal_comma, double* value);
 
-// `v` as a message shows it ("12.5", "-1", "1e+20"; 6 significant digits).
-std::string FormatNumber(double v);
-
 // `token` quoted for a message, cut to 40 characters.
 std::string Quote(std::string_view token);
 

@@ -1,0 +1,57 @@
+// The one parse convention of radiopt's JSON readers (goals.json, grids.json,
+// points.json, batch manifests and task lists, bench targets, the
+// solution.json the reference tool compares with, the studio's goals):
+//
+//   StatusOr<nlohmann::json> root = ParseJson(text, "goals.json");
+//   // InvalidArgument "goals.json: not valid JSON: [json.exception.parse_error.101] parse
+//   //                  error at line 3, column 1: syntax error ..."
+//   StatusOr<nlohmann::json> doc = ReadJsonFile("out/solution.json");  // NotFound, or as above.
+//
+// Every nlohmann::json::exception is caught, not only parse_error: a number
+// beyond double range ("1e400") is an out_of_range, which once escaped a
+// reader and terminated the tool. After parsing, a reader reports a problem
+// of a key as "FILE: WHERE: WHAT" with WHERE the JSON path
+// ("grids.json: grids[0].spacing_m: must be a number > 0"), all problems of
+// one file at once (base/error_list.h). nlohmann's own text is kept, with
+// control characters escaped, so the message says where the JSON broke.
+//
+// Works with nlohmann::json and nlohmann::ordered_json (the readers that
+// write their input back keep its key order). Thread-safe.
+#ifndef RADIOPT_BASE_JSON_PARSE_H_
+#define RADIOPT_BASE_JSON_PARSE_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "radiopt/base/error_list.h"
+#include "radiopt/base/file_util.h"
+#include "radiopt/base/status.h"
+
+namespace radiopt {
+
+// `text` parsed, or InvalidArgument "context: not valid JSON: <nlohmann's
+// message>" (one line, starting with `context` unless it is empty).
+template <typename Json = nlohmann::json>
+StatusOr<Json> ParseJson(std::string_view text, const std::string& context) {
+  try {
+    return Json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    ErrorList errors(context);
+    errors.AddFileLevel(std::string("not valid JSON: ") + e.what());
+    return errors.ToStatus();
+  }
+}
+
+// The file at `path` read (NotFound and the other errors of
+// ReadFileToString) and parsed with ParseJson(text, path).
+template <typename Json = nlohmann::json>
+StatusOr<Json> ReadJsonFile(const std::string& path) {
+  StatusOr<std::string> text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  return ParseJson<Json>(*text, path);
+}
+
+}  // namespace radiopt
+
+#endif  // RADIOPT_BASE_JSON_PARSE_H_
