@@ -46,6 +46,9 @@ fi
 # Debian's Chromium (puppeteer-core drives it and downloads nothing).
 if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
 if [ "$mode" = test ]; then packages+=(chromium); fi
+# The test command checks formatting (ctest house_rules_format) with
+# Debian 12's clang-format, version 14: another version formats differently.
+if [ "$mode" = test ]; then packages+=(clang-format); fi
 # The test mode's single-node Slurm cluster (tests/slurm/slurm_cluster_test.sh)
 # runs a batch through these daemons.
 cluster_test_packages=(slurm-wlm munge)

@@ -18,6 +18,12 @@ add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_
   ${PROJECT_SOURCE_DIR})
 add_test(NAME house_rules_reports_violations
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)
+# Formatting (clang-format 14 against .clang-format) over the files of
+# house_rules/format_scope.txt, and proof that it reports a planted file.
+add_test(NAME house_rules_format
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_format.sh --root ${PROJECT_SOURCE_DIR})
+add_test(NAME house_rules_format_reports_violations
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_format_violations.sh)
 
 # The studio in headless Chromium (web/test/studio_browser_test.mjs): exit 77
 # = skipped where Chromium or web/node_modules is missing, never under CI.
