@@ -52,6 +52,31 @@ StatusOr<Json> ReadJsonFile(const std::string& path) {
   return ParseJson<Json>(*text, path);
 }
 
+// For files that hold one list ({"grids": [...]}, {"points": [...]}):
+// ParseJson, then the top level must be an object whose only key is `key`,
+// an array, which is returned. Otherwise InvalidArgument with one line per
+// problem: "context: top level must be an object", "context: unknown key
+// 'x' (expected 'KEY')", "context: 'KEY' must be an array".
+template <typename Json = nlohmann::json>
+StatusOr<Json> ParseJsonList(std::string_view text, const std::string& context,
+                             const std::string& key) {
+  StatusOr<Json> parsed = ParseJson<Json>(text, context);
+  if (!parsed.ok()) return parsed.status();
+  Json& root = *parsed;
+  ErrorList errors(context);
+  if (!root.is_object()) {
+    errors.AddFileLevel("top level must be an object");
+    return errors.ToStatus();
+  }
+  for (auto it = root.begin(); it != root.end(); ++it)
+    if (it.key() != key)
+      errors.AddFileLevel("unknown key '" + it.key() + "' (expected '" + key + "')");
+  if (!root.contains(key) || !root[key].is_array())
+    errors.AddFileLevel("'" + key + "' must be an array");
+  if (!errors.empty()) return errors.ToStatus();
+  return std::move(root[key]);
+}
+
 }  // namespace radiopt
 
 #endif  // RADIOPT_BASE_JSON_PARSE_H_

@@ -73,5 +73,27 @@ TEST(ReadJsonFile, MissingFileIsNotFoundAndBadFileNamesThePath) {
   EXPECT_EQ(good->size(), 2u);
 }
 
+TEST(ParseJsonList, ReturnsTheListOrSaysWhatIsWrong) {
+  StatusOr<nlohmann::json> list = ParseJsonList(R"({"points": [1, 2, 3]})", "p.json", "points");
+  ASSERT_TRUE(list.ok()) << list.status();
+  EXPECT_EQ(list->size(), 3u);
+
+  StatusOr<nlohmann::json> not_object = ParseJsonList("[1]", "p.json", "points");
+  EXPECT_EQ(not_object.status().message(), "p.json: top level must be an object");
+
+  StatusOr<nlohmann::json> both =
+      ParseJsonList(R"({"point": [], "points": 4})", "p.json", "points");
+  EXPECT_EQ(both.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(both.status().message(),
+            "p.json: unknown key 'point' (expected 'points')\n"
+            "p.json: 'points' must be an array");
+
+  StatusOr<nlohmann::json> missing = ParseJsonList("{}", "p.json", "points");
+  EXPECT_EQ(missing.status().message(), "p.json: 'points' must be an array");
+
+  StatusOr<nlohmann::json> bad = ParseJsonList("{", "p.json", "points");
+  EXPECT_EQ(std::string(bad.status().message()).rfind("p.json: not valid JSON: ", 0), 0u);
+}
+
 }  // namespace
 }  // namespace radiopt

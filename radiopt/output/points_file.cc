@@ -27,20 +27,8 @@ bool ReadVec3(const json& j, Vec3* out) {
 StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
                                                     const std::string& context) {
   ErrorList errors(context);
-  StatusOr<json> parsed = ParseJson<json>(text, context);
-  if (!parsed.ok()) return parsed.status();
-  json root = std::move(parsed).value();
-  if (!root.is_object()) errors.AddFileLevel("top level must be an object");
-  if (!errors.empty()) return errors.ToStatus();
-  for (auto it = root.begin(); it != root.end(); ++it) {
-    if (it.key() != "points")
-      errors.AddFileLevel("unknown key '" + it.key() + "' (expected 'points')");
-  }
-  if (!root.contains("points") || !root["points"].is_array())
-    errors.AddFileLevel("'points' must be an array");
-  if (!errors.empty()) return errors.ToStatus();
+  RADIOPT_ASSIGN_OR_RETURN(const json list, ParseJsonList<json>(text, context, "points"));
   std::vector<CalculationPoint> points;
-  const json& list = root["points"];
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string where = "points[" + std::to_string(i) + "]";
     const json& p = list[i];

@@ -8,18 +8,12 @@
 #include <vector>
 
 #include "radiopt/solve/internal/test_box.h"
+#include "radiopt/solve/internal/test_surface_stats.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
 namespace {
-
-const SurfaceStatistics& Stats(const std::vector<SurfaceStatistics>& all, const std::string& name) {
-  for (const SurfaceStatistics& s : all)
-    if (s.name == name) return s;
-  ADD_FAILURE() << "no surface " << name;
-  return all.front();
-}
 
 std::vector<Triangle> Quad(const Vec3& o, const Vec3& u, const Vec3& v) {
   return {Triangle{o, o + u, o + u + v}, Triangle{o, o + u + v, o + v}};

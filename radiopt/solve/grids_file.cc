@@ -47,20 +47,9 @@ void CheckKeys(const json& object, const std::string& where,
 StatusOr<std::vector<GridDefinition>> ParseGrids(const std::string& text,
                                                  const std::string& context) {
   ErrorList errors(context);
-  StatusOr<json> parsed = ParseJson<json>(text, context);
-  if (!parsed.ok()) return parsed.status();
-  json root = std::move(parsed).value();
-  if (!root.is_object()) errors.AddFileLevel("top level must be an object");
-  if (!errors.empty()) return errors.ToStatus();
-  for (auto it = root.begin(); it != root.end(); ++it)
-    if (it.key() != "grids")
-      errors.AddFileLevel("unknown key '" + it.key() + "' (expected 'grids')");
-  if (!root.contains("grids") || !root["grids"].is_array())
-    errors.AddFileLevel("'grids' must be an array");
-  if (!errors.empty()) return errors.ToStatus();
+  RADIOPT_ASSIGN_OR_RETURN(const json list, ParseJsonList<json>(text, context, "grids"));
   std::vector<GridDefinition> grids;
   std::set<std::string> names;
-  const json& list = root["grids"];
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string where = "grids[" + std::to_string(i) + "]";
     const json& g = list[i];

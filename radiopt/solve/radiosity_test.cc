@@ -1,4 +1,5 @@
 // Analytic answers for the hierarchical radiosity solver.
+#include "radiopt/solve/internal/test_surface_stats.h"
 #include "radiopt/solve/radiosity.h"
 
 #include <gtest/gtest.h>
@@ -12,13 +13,6 @@
 
 namespace radiopt {
 namespace {
-
-const SurfaceStatistics& Stats(const std::vector<SurfaceStatistics>& all, const std::string& name) {
-  for (const SurfaceStatistics& s : all)
-    if (s.name == name) return s;
-  ADD_FAILURE() << "no surface " << name;
-  return all.front();
-}
 
 RadiosityOptions FineOptions() {
   RadiosityOptions options;

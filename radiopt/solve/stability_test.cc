@@ -24,6 +24,7 @@
 #include "radiopt/hierarchy/form_factor.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/internal/test_box.h"
+#include "radiopt/solve/internal/test_surface_stats.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
@@ -39,13 +40,6 @@ constexpr double kDefaultAccuracy = 0.02;
 
 double RelativeError(double value, double expected) {
   return std::abs(value - expected) / std::abs(expected);
-}
-
-const SurfaceStatistics& Stats(const std::vector<SurfaceStatistics>& all, const std::string& name) {
-  for (const SurfaceStatistics& s : all)
-    if (s.name == name) return s;
-  ADD_FAILURE() << "no surface " << name;
-  return all.front();
 }
 
 // Every per-leaf output of a solution is finite and no radiosity or
