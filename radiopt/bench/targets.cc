@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 namespace {
@@ -31,8 +32,7 @@ Status CheckKeys(const json& object, const std::set<std::string>& allowed,
 }  // namespace
 
 StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
-  const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return InvalidArgumentError(source + ": not valid JSON");
+  RADIOPT_ASSIGN_OR_RETURN(const json doc, ParseJson<json>(text, source));
   RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth"}));
   BenchTargets targets;
   if (doc.contains("truth")) {

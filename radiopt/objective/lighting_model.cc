@@ -3,21 +3,19 @@
 #include <cmath>
 #include <sstream>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/solve/block_solver.h"
 #include "radiopt/solve/calculation_points.h"
 
 namespace radiopt {
 
 Status LightingModelOptions::Validate() const {
-  if (!(tolerance_relative > 0.0 && tolerance_relative < 1.0))
-    return InvalidArgumentError("LightingModelOptions.tolerance_relative must be in (0, 1)");
-  if (!(influence_tolerance_relative > 0.0 && influence_tolerance_relative < 1.0))
-    return InvalidArgumentError("LightingModelOptions.influence_tolerance_relative must be in (0, 1)");
-  if (max_solver_iterations < 1)
-    return InvalidArgumentError("LightingModelOptions.max_solver_iterations must be >= 1");
-  if (threads < 1 || threads > 1024)
-    return InvalidArgumentError("LightingModelOptions.threads must be in 1..1024");
-  return OkStatus();
+  OptionCheck check("LightingModelOptions");
+  check.InOpenRange("tolerance_relative", tolerance_relative, 0, 1);
+  check.InOpenRange("influence_tolerance_relative", influence_tolerance_relative, 0, 1);
+  check.AtLeast("max_solver_iterations", max_solver_iterations, 1);
+  check.InRange("threads", threads, 1, 1024);
+  return check.ToStatus();
 }
 
 struct LightingModel::Impl {

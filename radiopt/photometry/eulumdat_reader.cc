@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "radiopt/base/error_list.h"
+#include "radiopt/base/format.h"
 #include "radiopt/photometry/internal/photometry_text.h"
 #include "radiopt/photometry/photometry_reader.h"
 

@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "radiopt/base/error_list.h"
+#include "radiopt/base/format.h"
 #include "radiopt/photometry/internal/photometry_text.h"
 #include "radiopt/photometry/photometry_reader.h"
 

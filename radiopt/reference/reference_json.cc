@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 namespace radiopt {
 
@@ -80,10 +81,9 @@ std::string ReferenceToJson(const ReferenceResult& reference, const LightTracerO
 namespace {
 
 StatusOr<nlohmann::json> ReadSolution(const std::string& path) {
-  RADIOPT_ASSIGN_OR_RETURN(const std::string text, ReadFileToString(path));
-  nlohmann::json root = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (root.is_discarded() || !root.is_object())
-    return InvalidArgumentError(path + ": not valid JSON (a solution.json of radiopt_solve?)");
+  RADIOPT_ASSIGN_OR_RETURN(nlohmann::json root, ReadJsonFile(path));
+  if (!root.is_object())
+    return InvalidArgumentError(path + ": not a JSON object (a solution.json of radiopt_solve?)");
   return root;
 }
 
