@@ -79,9 +79,11 @@ struct LightingModelOptions {
   // Relative residual of the radiosity solves, in (0, 1). Tight, because
   // line searches compare costs of nearby points.
   double tolerance_relative = 1e-8;
-  // Relative residual of the influence solves, in (0, 1): a gradient good
-  // to ~1e-6 serves BFGS as well as an exact one.
-  double influence_tolerance_relative = 1e-8;
+  // Relative residual of the influence solves, in (0, 1). 1e-7 keeps the
+  // gradient within central differences' own resolution on the default
+  // problem (radiopt_bench --suite=gradient: 3.7e-5 against 2.2e-5 for an
+  // exact one; 1e-6 gives 4.4e-4) with about 12 % fewer iterations than 1e-8.
+  double influence_tolerance_relative = 1e-7;
   int max_solver_iterations = 1000;
   int threads = 1;
   // Called by Create during set-up: phase "influence factors" once per
