@@ -1,7 +1,8 @@
 // The truth suite: radiopt at its default settings against the unbiased
 // reference light tracer (reference/light_tracer.h) on the default room, the
-// SPLASH-2 room (its covering surfaces lifted 1 mm off the plane they lie
-// in, so that both tools see the same geometry; scene/coplanar_overlap.h),
+// SPLASH-2 room (as the reader gives it: the board that lies inside its back
+// wall is clipped out of the wall, scene/coplanar_overlap.h, so that both
+// tools see one unambiguous geometry),
 // the final designs of the optimiser experiments (optimised here, then
 // solved afresh) and the EN 12464-1 office's calculation grids. Per scene:
 // the area-weighted L1 error and its signed part, the reference's own
@@ -20,7 +21,6 @@
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/reference/light_tracer.h"
-#include "radiopt/scene/coplanar_overlap.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/energy_balance.h"
 #include "radiopt/solve/grids.h"
@@ -36,8 +36,6 @@ using nlohmann::json;
 // A surface takes part in the per-surface verdict with this share of the
 // scene's area (the issue of small parts: their noise and their weight).
 constexpr double kMinAreaShare = 0.01;
-// How far the cover of a coplanar overlap is moved off the plane.
-constexpr double kLiftM = 1e-3;
 
 struct TruthCase {
   std::string name;
@@ -48,18 +46,12 @@ struct TruthCase {
   std::string note;
 };
 
-// Moves every cover of a coplanar overlap kLiftM along its normal.
-std::string LiftCoplanarCovers(Scene* scene) {
-  std::ostringstream note;
-  for (const CoplanarOverlap& o : FindCoplanarOverlaps(*scene)) {
-    for (Triangle& t : scene->surfaces[o.cover].triangles) {
-      t.p0 += kLiftM * o.normal;
-      t.p1 += kLiftM * o.normal;
-      t.p2 += kLiftM * o.normal;
-    }
-    note << (note.tellp() > 0 ? "; " : "") << Describe(*scene, o) << ": lifted 1 mm";
-  }
-  return note.str();
+// The reader's notes on coplanar overlaps it clipped (or could not).
+std::string CoplanarNotes(const Scene& scene) {
+  std::string notes;
+  for (const std::string& w : scene.warnings)
+    if (w.rfind("coplanar overlap: ", 0) == 0) notes += (notes.empty() ? "" : "; ") + w;
+  return notes;
 }
 
 class TruthSuite final : public Suite {
@@ -74,12 +66,12 @@ class TruthSuite final : public Suite {
       c.name = name;
       c.source = dir + "/" + relative;
       RADIOPT_ASSIGN_OR_RETURN(c.scene, ReadGltfScene(c.source));
+      c.note = CoplanarNotes(c.scene);
       cases_.push_back(std::move(c));
       return OkStatus();
     };
     RADIOPT_RETURN_IF_ERROR(add_file("default room", "default/conference_room.gltf"));
     RADIOPT_RETURN_IF_ERROR(add_file("SPLASH-2 room", "peers/splash2_room.gltf"));
-    cases_.back().note = LiftCoplanarCovers(&cases_.back().scene);
     RADIOPT_ASSIGN_OR_RETURN(optimizer_scene_, ReadSceneFlag(plan.options.optimizer_scene));
     for (const std::string& path : plan.truth_goals) {
       StatusOr<Goals> goals = ReadGoalsFile(path, optimizer_scene_);

@@ -50,6 +50,38 @@ Polygon2 Clip(Polygon2 subject, const Polygon2& clip) {
   return subject;
 }
 
+// The pieces of convex `p` outside the convex counter-clockwise `cut`:
+// p ∩ outside(e0), p ∩ inside(e0) ∩ outside(e1), ... (disjoint, exact).
+std::vector<Polygon2> Subtract(const Polygon2& p, const Polygon2& cut) {
+  std::vector<Polygon2> pieces;
+  Polygon2 rest = p;
+  for (size_t e = 0; e < cut.size() && rest.size() >= 3; ++e) {
+    const Eigen::Vector2d a = cut[e], b = cut[(e + 1) % cut.size()];
+    // Split `rest` by the line through a→b: `in` on its left (inside the
+    // cut), `out` on its right.
+    Polygon2 out, in;
+    const Eigen::Vector2d edge = b - a;
+    auto side = [&](const Eigen::Vector2d& q) {
+      return edge.x() * (q.y() - a.y()) - edge.y() * (q.x() - a.x());
+    };
+    for (size_t i = 0; i < rest.size(); ++i) {
+      const Eigen::Vector2d& q = rest[i];
+      const Eigen::Vector2d& r = rest[(i + 1) % rest.size()];
+      const double sq = side(q), sr = side(r);
+      if (sq >= 0.0) in.push_back(q);
+      if (sq <= 0.0) out.push_back(q);
+      if ((sq > 0.0 && sr < 0.0) || (sq < 0.0 && sr > 0.0)) {
+        const Eigen::Vector2d x = q + (sq / (sq - sr)) * (r - q);
+        in.push_back(x);
+        out.push_back(x);
+      }
+    }
+    if (out.size() >= 3 && std::abs(SignedArea(out)) > 0.0) pieces.push_back(std::move(out));
+    rest = std::move(in);
+  }
+  return pieces;
+}
+
 }  // namespace
 
 double CoplanarOverlapAreaM2(const Triangle& a, const Triangle& b,
@@ -124,6 +156,60 @@ std::vector<CoplanarOverlap> FindCoplanarOverlaps(const Scene& scene,
   std::sort(overlaps.begin(), overlaps.end(),
             [](const CoplanarOverlap& x, const CoplanarOverlap& y) { return x.area_m2 > y.area_m2; });
   return overlaps;
+}
+
+std::vector<std::string> ClipCoplanarOverlaps(Scene* scene, const CoplanarOverlapOptions& options) {
+  std::vector<std::string> notes;
+  for (const CoplanarOverlap& o : FindCoplanarOverlaps(*scene, options)) {
+    const std::string what = Describe(*scene, o);
+    Surface& covered = scene->surfaces[o.covered];
+    const Surface& cover = scene->surfaces[o.cover];
+    if (covered.twin >= 0) {
+      notes.push_back(what + "; not clipped ('" + covered.name + "' is double-sided), so the "
+                      "light reflected there is counted twice");
+      continue;
+    }
+    std::vector<Triangle> kept;
+    for (const Triangle& t : covered.triangles) {
+      const Vec3 n = t.Normal();
+      const Vec3 u = (t.p1 - t.p0).normalized();
+      const Vec3 v = n.cross(u);
+      auto to_plane = [&](const Vec3& p) {
+        return Eigen::Vector2d((p - t.p0).dot(u), (p - t.p0).dot(v));
+      };
+      std::vector<Polygon2> pieces = {{to_plane(t.p0), to_plane(t.p1), to_plane(t.p2)}};
+      bool cut = false;
+      for (const Triangle& k : cover.triangles) {
+        if (!(CoplanarOverlapAreaM2(t, k, options) > 0.0)) continue;
+        Polygon2 hole = {to_plane(k.p0), to_plane(k.p1), to_plane(k.p2)};
+        if (SignedArea(hole) < 0.0) std::reverse(hole.begin(), hole.end());
+        std::vector<Polygon2> next;
+        for (const Polygon2& piece : pieces)
+          for (Polygon2& rest : Subtract(piece, hole)) next.push_back(std::move(rest));
+        pieces = std::move(next);
+        cut = true;
+      }
+      if (!cut) {
+        kept.push_back(t);
+        continue;
+      }
+      for (const Polygon2& piece : pieces) {
+        for (size_t i = 1; i + 1 < piece.size(); ++i) {
+          auto to_world = [&](const Eigen::Vector2d& q) { return Vec3(t.p0 + q.x() * u + q.y() * v); };
+          const Triangle fan{to_world(piece[0]), to_world(piece[i]), to_world(piece[i + 1])};
+          if (fan.AreaM2() > 1e-12) kept.push_back(fan);
+        }
+      }
+    }
+    if (kept.empty()) {
+      notes.push_back(what + "; not clipped (nothing of '" + covered.name + "' would remain)");
+      continue;
+    }
+    covered.triangles = std::move(kept);
+    notes.push_back(what + "; that part of '" + covered.name +
+                    "' is removed (it neither receives nor reflects)");
+  }
+  return notes;
 }
 
 std::string Describe(const Scene& scene, const CoplanarOverlap& overlap) {

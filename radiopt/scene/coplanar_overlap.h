@@ -34,8 +34,11 @@ struct CoplanarOverlapOptions {
   double plane_tolerance_m = 1e-4;
   // Largest angle between the normals, radians.
   double max_angle_rad = 1e-3;
-  // Overlaps smaller than this are ignored, m² (numerical slivers).
-  double min_area_m2 = 1e-6;
+  // Overlaps smaller than this are ignored, m²: their double count is
+  // negligible, and the contact faces of furniture are of this size (a desk
+  // leg's 19 cm² cap on the floor, which a double-sided export turns into a
+  // same-facing pair).
+  double min_area_m2 = 1e-2;
 };
 
 struct CoplanarOverlap {
@@ -53,6 +56,17 @@ std::vector<CoplanarOverlap> FindCoplanarOverlaps(const Scene& scene,
 // the same way within the tolerances).
 double CoplanarOverlapAreaM2(const Triangle& a, const Triangle& b,
                              const CoplanarOverlapOptions& options = {});
+
+// Removes from each covered surface the part its cover lies on, so that
+// that part neither receives nor reflects (the cover does both): every
+// covered triangle is cut into convex pieces outside the cover's
+// triangles, each fanned into triangles again (same plane, same facing).
+// Not clipped, and said so in the returned note: a covered surface that is
+// double-sided (its back side's triangles mirror the front's one for one)
+// or that the covers would hide completely. Returns one line per overlap
+// (Describe, then what was done), in the order FindCoplanarOverlaps gives.
+std::vector<std::string> ClipCoplanarOverlaps(Scene* scene,
+                                              const CoplanarOverlapOptions& options = {});
 
 // A one-line description for warnings: "'Poster' lies in the plane of 'Wall'
 // and covers 2 m² of it".

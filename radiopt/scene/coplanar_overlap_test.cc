@@ -61,5 +61,52 @@ TEST(CoplanarOverlap, PosterAndRugInARoomAreFound) {
       << Describe(*scene, overlaps[1]);
 }
 
+// After clipping the floor and the wall keep exactly their uncovered area,
+// still facing the room, and nothing overlaps any more; a double-sided
+// covered surface is left whole and said so.
+TEST(CoplanarOverlap, ClippingRemovesExactlyTheCoveredPart) {
+  SceneBuilder b;
+  const int white = b.AddMaterial("white", Rgb::Constant(0.7));
+  const int red = b.AddMaterial("red", Rgb(0.6, 0.1, 0.1));
+  b.AddBox("Room", white, Vec3(0, 0, 0), Vec3(4, 3, 5), /*inward=*/true);
+  b.AddQuad("Poster", red, Vec3(0, 1, 2), Vec3(0, 0.5, 0), Vec3(0, 0, 1));
+  b.AddQuad("Rug", red, Vec3(1, 0, 1), Vec3(0, 0, 1.5), Vec3(2, 0, 0));
+  // 1 m², a quarter of a square metre of it on the rug.
+  b.AddQuad("Mat", red, Vec3(2.5, 0, 2), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  b.AddDoubleSidedSurface("Sheet", white,
+                          {Triangle{Vec3(1, 1, 4.9), Vec3(3, 1, 4.9), Vec3(1, 2, 4.9)}});
+  b.AddQuad("Label", red, Vec3(1.2, 1.1, 4.9), Vec3(0.2, 0, 0), Vec3(0, 0.2, 0));
+  b.AddPointLight("Lamp", Vec3(2, 2.5, 2.5), 1000.0);
+  StatusOr<Scene> built = std::move(b).Build();
+  ASSERT_TRUE(built.ok()) << built.status();
+  Scene scene = *built;
+  const int floor = scene.FindSurface("Room_floor"), wall = scene.FindSurface("Room_wall_x0");
+  const int rug = scene.FindSurface("Rug");
+  const int label = scene.FindSurface("Label");
+  ASSERT_GT(scene.surfaces[label].triangles[0].Normal().dot(
+                scene.surfaces[scene.FindSurface("Sheet")].triangles[0].Normal()),
+            0.99);
+
+  const std::vector<std::string> notes = ClipCoplanarOverlaps(&scene);
+  // Rug/floor, mat/floor, poster/wall, mat/rug, label/sheet.
+  ASSERT_EQ(notes.size(), 5u);
+  // The floor loses the union of rug and mat, the rug the mat's quarter.
+  EXPECT_NEAR(scene.surfaces[floor].AreaM2(), 20.0 - (3.0 + 1.0 - 0.25), 1e-9);
+  EXPECT_NEAR(scene.surfaces[rug].AreaM2(), 3.0 - 0.25, 1e-9);
+  EXPECT_NEAR(scene.surfaces[wall].AreaM2(), 15.0 - 0.5, 1e-9);
+  for (const int s : {floor, wall, rug}) {
+    const Vec3 n = s == wall ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    for (const Triangle& t : scene.surfaces[s].triangles)
+      EXPECT_GT(t.Normal().dot(n), 1.0 - 1e-9) << scene.surfaces[s].name;
+  }
+  // Only the double-sided sheet and its label still overlap.
+  const std::vector<CoplanarOverlap> left = FindCoplanarOverlaps(scene);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0].cover, label);
+  bool said = false;
+  for (const std::string& note : notes) said |= note.find("not clipped ('Sheet' is double-sided)") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 }  // namespace
 }  // namespace radiopt

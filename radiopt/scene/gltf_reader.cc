@@ -25,6 +25,7 @@
 #include "radiopt/base/error_list.h"
 #include "radiopt/base/file_util.h"
 #include "radiopt/photometry/photometry_reader.h"
+#include "radiopt/scene/coplanar_overlap.h"
 #include "radiopt/scene/internal/gltf_file_system.h"
 
 namespace radiopt {
@@ -1497,6 +1498,10 @@ StatusOr<Scene> ReadGltfScene(const std::string& path, const GltfReadOptions& op
   // vertices, positive areas, ...) join the reader's own into one error.
   problems.AddLinesOf(ValidateScene(scene, path));
   RADIOPT_RETURN_IF_ERROR(problems.ToStatus());
+  if (options.clip_coplanar_overlaps) {
+    for (const std::string& note : ClipCoplanarOverlaps(&scene))
+      scene.warnings.push_back("coplanar overlap: " + note);
+  }
   return scene;
 }
 

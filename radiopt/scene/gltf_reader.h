@@ -107,6 +107,12 @@ struct GltfReadOptions {
   // occlusion, metallic-roughness) is an error, for users who want constant
   // factors only. By default colour textures count by their mean.
   bool reject_textures = false;
+  // When true, a surface lying in the plane of another and overlapping it
+  // (a poster on a wall, a rug on a floor) has the covered part removed
+  // from the surface below (scene/coplanar_overlap.h), each noted in
+  // Scene::warnings; otherwise both would be lit and the light reflected
+  // there counted twice.
+  bool clip_coplanar_overlaps = true;
 };
 
 // Reads a glTF 2.0 file (.gltf or .glb; the format is taken from the file's

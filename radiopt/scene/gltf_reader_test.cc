@@ -286,7 +286,11 @@ TEST(GltfReader, RoundTripsEveryManifestScene) {
       continue;
     }
     SCOPED_TRACE(file);
-    const StatusOr<Scene> result = ReadGltfScene(path);
+    // The manifest describes the files as written: no coplanar clipping
+    // (the SPLASH-2 room's board lies inside its back wall).
+    GltfReadOptions as_written;
+    as_written.clip_coplanar_overlaps = false;
+    const StatusOr<Scene> result = ReadGltfScene(path, as_written);
     ASSERT_TRUE(result.ok()) << result.status();
     const Scene& scene = *result;
     ++read;
