@@ -30,17 +30,24 @@ TEST(CoplanarOverlap, TriangleOverlapAreaIsExact) {
   EXPECT_NEAR(CoplanarOverlapAreaM2(a, beside), 0.0, 1e-12);
 }
 
-TEST(CoplanarOverlap, PosterAndRugInARoomAreFound) {
+// A 4 × 3 × 5 m room (inward, materials 0 white and 1 red) with a 1 × 0.5 m
+// poster on the wall x = 0 (front +x, like the wall) and a 2 × 1.5 m rug on
+// the floor (front +y).
+SceneBuilder RoomWithPosterAndRug() {
   SceneBuilder b;
   const int white = b.AddMaterial("white", Rgb::Constant(0.7));
   const int red = b.AddMaterial("red", Rgb(0.6, 0.1, 0.1));
   b.AddBox("Room", white, Vec3(0, 0, 0), Vec3(4, 3, 5), /*inward=*/true);
-  // A 1 × 0.5 m poster on the wall x = 0 (front +x, like the wall), a
-  // 2 × 1.5 m rug on the floor (front +y), a poster 1 cm off the wall z = 0.
   b.AddQuad("Poster", red, Vec3(0, 1, 2), Vec3(0, 0.5, 0), Vec3(0, 0, 1));
   b.AddQuad("Rug", red, Vec3(1, 0, 1), Vec3(0, 0, 1.5), Vec3(2, 0, 0));
-  b.AddQuad("Hanging", red, Vec3(1, 1, 0.01), Vec3(1, 0, 0), Vec3(0, 1, 0));
   b.AddPointLight("Lamp", Vec3(2, 2.5, 2.5), 1000.0);
+  return b;
+}
+
+TEST(CoplanarOverlap, PosterAndRugInARoomAreFound) {
+  SceneBuilder b = RoomWithPosterAndRug();
+  // A poster 1 cm off the wall z = 0: not an overlap.
+  b.AddQuad("Hanging", 1, Vec3(1, 1, 0.01), Vec3(1, 0, 0), Vec3(0, 1, 0));
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   const int poster = scene->FindSurface("Poster"), rug = scene->FindSurface("Rug");
@@ -65,18 +72,13 @@ TEST(CoplanarOverlap, PosterAndRugInARoomAreFound) {
 // still facing the room, and nothing overlaps any more; a double-sided
 // covered surface is left whole and said so.
 TEST(CoplanarOverlap, ClippingRemovesExactlyTheCoveredPart) {
-  SceneBuilder b;
-  const int white = b.AddMaterial("white", Rgb::Constant(0.7));
-  const int red = b.AddMaterial("red", Rgb(0.6, 0.1, 0.1));
-  b.AddBox("Room", white, Vec3(0, 0, 0), Vec3(4, 3, 5), /*inward=*/true);
-  b.AddQuad("Poster", red, Vec3(0, 1, 2), Vec3(0, 0.5, 0), Vec3(0, 0, 1));
-  b.AddQuad("Rug", red, Vec3(1, 0, 1), Vec3(0, 0, 1.5), Vec3(2, 0, 0));
+  SceneBuilder b = RoomWithPosterAndRug();
+  const int white = 0, red = 1;
   // 1 m², a quarter of a square metre of it on the rug.
   b.AddQuad("Mat", red, Vec3(2.5, 0, 2), Vec3(0, 0, 1), Vec3(1, 0, 0));
   b.AddDoubleSidedSurface("Sheet", white,
                           {Triangle{Vec3(1, 1, 4.9), Vec3(3, 1, 4.9), Vec3(1, 2, 4.9)}});
   b.AddQuad("Label", red, Vec3(1.2, 1.1, 4.9), Vec3(0.2, 0, 0), Vec3(0, 0.2, 0));
-  b.AddPointLight("Lamp", Vec3(2, 2.5, 2.5), 1000.0);
   StatusOr<Scene> built = std::move(b).Build();
   ASSERT_TRUE(built.ok()) << built.status();
   Scene scene = *built;
