@@ -58,6 +58,52 @@ TEST(ReferenceTool, TracesAndComparesWithTheEngine) {
   }
 }
 
+// Points from a points.json: traced, written, compared by name with the
+// solution's points; a solution without them is refused naming the point.
+TEST(ReferenceTool, TracesCalculationPointsAndComparesThem) {
+  const std::string out = TempDir("points");
+  fs::create_directories(out);
+  const std::string scene = kTestdata + "/analytic/lamp_box.gltf";
+  const std::string points = out + "/points.json";
+  std::ofstream(points) << R"({"points": [
+    {"name": "floor middle", "position": [0.0, 0.0, 0.0], "normal": [0, 1, 0]},
+    {"name": "wall", "position": [-1.0, 1.0, 0.3], "normal": [1, 0, 0]}]})";
+  const ToolRun solve = RunTool(ToolPath("radiopt_solve"),
+                                {"--scene=" + scene, "--points=" + points,
+                                 "--out=" + out + "/solve", "--images=false", "--quiet"});
+  ASSERT_EQ(solve.exit_code, 0) << solve.err;
+  const ToolRun run = RunTool(ToolPath("radiopt_reference"),
+                              {"--scene=" + scene, "--points=" + points,
+                               "--compare=" + out + "/solve/solution.json", "--out=" + out,
+                               "--photons=1000", "--paths_per_point=64000", "--threads=2"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("radiopt points vs reference: RMS"), std::string::npos) << run.out;
+  std::ifstream in(out + "/reference.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["points"].size(), 2u);
+  EXPECT_EQ(j["points"][0]["name"], "floor middle");
+  EXPECT_EQ(j["point_comparison"]["compared"], 2);
+  for (const auto& p : j["points"]) {
+    const double t = p["illuminance_lux"].get<double>(), e = p["engine_lux"].get<double>();
+    const double sigma = p["standard_error_lux"].get<double>();
+    EXPECT_GT(sigma, 0.0);
+    // The lamp box is one of radiopt's exact cases (surfaces to ~1e-7).
+    EXPECT_NEAR(e, t, 4.0 * sigma + 0.02 * t) << p.dump();
+  }
+
+  const ToolRun no_points = RunTool(ToolPath("radiopt_solve"),
+                                    {"--scene=" + scene, "--out=" + out + "/bare",
+                                     "--images=false", "--quiet"});
+  ASSERT_EQ(no_points.exit_code, 0) << no_points.err;
+  const ToolRun refused = RunTool(ToolPath("radiopt_reference"),
+                                  {"--scene=" + scene, "--points=" + points,
+                                   "--compare=" + out + "/bare/solution.json",
+                                   "--out=" + out + "/refused", "--photons=1000",
+                                   "--paths_per_point=1000"});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("no point named 'floor middle'"), std::string::npos) << refused.err;
+}
+
 TEST(ReferenceTool, ASolutionOfAnotherSceneIsRefusedNamingTheSurface) {
   const std::string out = TempDir("mismatch");
   const ToolRun solve = RunTool(ToolPath("radiopt_solve"),
@@ -74,7 +120,8 @@ TEST(ReferenceTool, ASolutionOfAnotherSceneIsRefusedNamingTheSurface) {
 }
 
 TEST(ReferenceTool, BadFlagsExitTwo) {
-  for (const std::string& flag : {"--batches=1", "--photons=3", "--threads=-1", "--out="}) {
+  for (const std::string& flag :
+       {"--batches=1", "--photons=3", "--threads=-1", "--out=", "--paths_per_point=3"}) {
     const ToolRun run = RunTool(ToolPath("radiopt_reference"), {flag});
     EXPECT_EQ(run.exit_code, 2) << flag << ": " << run.err;
     EXPECT_EQ(run.err.rfind("radiopt_reference: ", 0), 0u) << run.err;
