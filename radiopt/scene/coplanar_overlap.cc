@@ -91,6 +91,12 @@ double CoplanarOverlapAreaM2(const Triangle& a, const Triangle& b,
   if (!(la > 0.0) || !(lb > 0.0)) return 0.0;
   const Vec3 ua = na / la, ub = nb / lb;
   if (ua.dot(ub) < std::cos(options.max_angle_rad)) return 0.0;
+  // Bounding boxes apart (beyond the tolerance): no overlap, no clipping.
+  const Vec3 lo_a = a.p0.cwiseMin(a.p1).cwiseMin(a.p2), hi_a = a.p0.cwiseMax(a.p1).cwiseMax(a.p2);
+  const Vec3 lo_b = b.p0.cwiseMin(b.p1).cwiseMin(b.p2), hi_b = b.p0.cwiseMax(b.p1).cwiseMax(b.p2);
+  if ((lo_a.array() > hi_b.array() + options.plane_tolerance_m).any() ||
+      (lo_b.array() > hi_a.array() + options.plane_tolerance_m).any())
+    return 0.0;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(ua.dot(b.vertex(k) - a.p0)) > options.plane_tolerance_m) return 0.0;
     if (std::abs(ub.dot(a.vertex(k) - b.p0)) > options.plane_tolerance_m) return 0.0;
