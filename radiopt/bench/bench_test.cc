@@ -42,6 +42,21 @@ TEST(MakeBenchPlan, DefaultsMakeTheSweepsAndReferences) {
   EXPECT_EQ(plan->floors[3].subdivision, 2);
 }
 
+// The truth suite is asked for by name only (it takes minutes), with the
+// three experiments' goals by default.
+TEST(MakeBenchPlan, TruthSuiteIsNamedExplicitly) {
+  BenchOptions o = TestOptions();
+  EXPECT_FALSE(MakeBenchPlan(o)->Wants("truth"));
+  o.suite = "truth";
+  StatusOr<BenchPlan> plan = MakeBenchPlan(o);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  EXPECT_TRUE(plan->Wants("truth"));
+  ASSERT_EQ(plan->truth_goals.size(), 3u);
+  EXPECT_EQ(plan->truth_goals[2], RADIOPT_TESTDATA_DIR "/goals/private.json");
+  ASSERT_EQ(MakeSuites(*plan).size(), 1u);
+  EXPECT_EQ(MakeSuites(*plan)[0]->name(), "truth");
+}
+
 TEST(MakeBenchPlan, BadOptionsNameTheFlagAndValue) {
   struct Case {
     std::function<void(BenchOptions*)> change;
@@ -62,6 +77,9 @@ TEST(MakeBenchPlan, BadOptionsNameTheFlagAndValue) {
       {[](BenchOptions* o) { o->optimizer_max_iterations = -2; },
        "--optimizer_max_iterations=-2 must be -1 or in 0..100000"},
       {[](BenchOptions* o) { o->gradient_step = 0.5; }, "--gradient_step=0.5 must be in (0, 0.25]"},
+      {[](BenchOptions* o) { o->truth_photons = 10; }, "--truth_photons=10 must be in 1000.."},
+      {[](BenchOptions* o) { o->truth_paths_per_point = 0; },
+       "--truth_paths_per_point=0 must be in 1000.."},
   };
   for (const Case& c : cases) {
     BenchOptions o = TestOptions();
