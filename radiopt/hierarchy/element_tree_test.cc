@@ -100,6 +100,52 @@ TEST(RefinementOptions, ValidateNamesTheField) {
   options = RefinementOptions();
   options.bf_threshold_relative = 0.0;
   EXPECT_NE(options.Validate().message().find("bf_threshold_relative"), std::string::npos);
+  options = RefinementOptions();
+  options.partial_visibility_bf_factor = 0.0;
+  EXPECT_NE(options.Validate().message().find("partial_visibility_bf_factor"), std::string::npos);
+}
+
+// A luminous ceiling over a floor with a table-sized blocker between: links
+// the blocker half hides are split further with partial_visibility_bf_factor
+// < 1, so fewer partly occluded links carry a large transfer; unoccluded
+// links are refined exactly as before.
+TEST(Refiner, PartlyOccludedLinksAreSplitFurther) {
+  SceneBuilder b;
+  const int grey = b.AddMaterial("grey", Rgb::Constant(0.5));
+  const int lamp = b.AddMaterial("lamp", Rgb::Constant(0.5), Rgb::Constant(100.0));
+  b.AddQuad("Floor", grey, Vec3(0, 0, 0), Vec3(0, 0, 4), Vec3(4, 0, 0));
+  b.AddQuad("Ceiling", lamp, Vec3(0, 3, 0), Vec3(4, 0, 0), Vec3(0, 0, 4));
+  b.AddQuad("Table", grey, Vec3(1.5, 0.75, 1.5), Vec3(1, 0, 0), Vec3(0, 0, 1));  // Faces down.
+  Scene scene = *std::move(b).Build();
+  StatusOr<std::unique_ptr<RayCaster>> caster = MakeEmbreeRayCaster(FlattenTriangles(scene));
+  ASSERT_TRUE(caster.ok());
+  auto partial_transfer_lm = [&](double factor, size_t* links) {
+    ElementForest forest(scene);
+    RefinementOptions options;
+    options.partial_visibility_bf_factor = factor;
+    Refiner refiner(scene, &forest, caster->get(), options);
+    // Radiosity estimate per root: the ceiling's exitance, nothing elsewhere.
+    std::vector<double> radiosity(forest.root_count(), 0.0);
+    for (int r = 0; r < forest.root_count(); ++r)
+      if (forest[r].triangle.Normal().y() < -0.5 && forest[r].triangle.p0.y() > 2.9)
+        radiosity[r] = kPi * 100.0;
+    refiner.LinkElements(radiosity);
+    double largest = 0.0;
+    for (const Link& link : refiner.links()) {
+      if (!(link.visibility < 1.0f)) continue;
+      int source = link.source;
+      while (source >= forest.root_count()) source = forest[source].parent;
+      largest = std::max(largest, radiosity[source] * link.form_factor * forest[link.receiver].area_m2);
+    }
+    *links = refiner.links().size();
+    return largest;
+  };
+  size_t links_off = 0, links_on = 0;
+  const double off = partial_transfer_lm(1.0, &links_off);
+  const double on = partial_transfer_lm(0.1, &links_on);
+  EXPECT_GT(off, 0.0) << "the table must half-hide some links";
+  EXPECT_LT(on, 0.5 * off) << "partly occluded links were not split further";
+  EXPECT_GT(links_on, links_off);
 }
 
 }  // namespace

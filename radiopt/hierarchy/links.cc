@@ -70,6 +70,9 @@ Status RefinementOptions::Validate() const {
   if (form_factor_quadrature_points < 1 || form_factor_quadrature_points > 12)
     return InvalidArgumentError(
         FieldError("form_factor_quadrature_points", form_factor_quadrature_points, "must be in 1..12"));
+  if (!(partial_visibility_bf_factor > 0.0 && partial_visibility_bf_factor <= 1.0))
+    return InvalidArgumentError(FieldError("partial_visibility_bf_factor",
+                                           partial_visibility_bf_factor, "must be in (0, 1]"));
   if (visibility.samples < 1 || visibility.samples > 1024)
     return InvalidArgumentError(FieldError("visibility.samples", visibility.samples, "must be in 1..1024"));
   if (!(light_threshold_relative > 0.0) || !std::isfinite(light_threshold_relative))
@@ -363,8 +366,30 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     summary_.visibility_time_s += SecondsSince(vis_start);
     // Fully occluded links carry nothing; solve/'s row normalisation sums
     // over the same (visible) sources on both sides, so it needs them not.
-    for (const Link& link : accepted)
-      if (link.visibility > 0.0f) links_.push_back(link);
+    // A partly occluded link whose transfer is within a factor of the
+    // threshold is split further, so that the shadow edge is resolved by
+    // the elements rather than averaged into one visibility fraction that a
+    // receiver's children would inherit (light leaking behind a set 3 cm
+    // from a wall; energy lost where visibility is not reciprocal).
+    for (const Link& link : accepted) {
+      if (!(link.visibility > 0.0f)) continue;
+      const double ra = (*forest_)[link.receiver].area_m2, sa = (*forest_)[link.source].area_m2;
+      const double bf = estimate(link.source) * link.form_factor * ra;
+      const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
+      const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
+      if (link.visibility < 1.0f && bf > options_.partial_visibility_bf_factor * threshold_lm_ &&
+          (split_receiver || split_source)) {
+        if (split_receiver) {
+          const int first = forest_->Subdivide(link.receiver);
+          for (int c = 0; c < 4; ++c) next.push_back({first + c, link.source});
+        } else {
+          const int first = forest_->Subdivide(link.source);
+          for (int c = 0; c < 4; ++c) next.push_back({link.receiver, first + c});
+        }
+        continue;
+      }
+      links_.push_back(link);
+    }
     pending = std::move(next);
   }
 }
