@@ -43,12 +43,14 @@ struct RefinementOptions {
   // dense reference (area-weighted surface means), 1e-5 to about 0.1 %.
   double bf_threshold_relative = 1e-4;
   // A partly occluded link (0 < V < 1) is split while its BF exceeds this
-  // fraction of the threshold, in (0, 1]; 1 treats it like any other link.
-  // Measured against the reference light tracer (radiopt_bench
+  // fraction of the threshold, in (0, 1]; 1 (the default) treats it like any
+  // other link. Measured against the reference light tracer (radiopt_bench
   // --suite=truth): 0.1 takes the privacy design from 5.8 % to 2.0 % error
   // and its absorbed/emitted from 0.940 to 0.996 (true 0.997), the default
-  // room from 1.89 % to 1.81 % (Television +39 % -> +24 %), in 1.1x the time.
-  double partial_visibility_bf_factor = 0.1;
+  // room from 1.89 % to 1.81 % (Television +39 % -> +24 %), but the SPLASH-2
+  // room from 1.38 % to 1.79 %, and it costs the default room 1.7x the links
+  // and about 2x the time on one thread (over the 1.5x budget), hence off.
+  double partial_visibility_bf_factor = 1.0;
   // Elements smaller than this are not split, > 0.
   double min_element_area_m2 = 1e-3;
   // Quadrature points on the receiver for element form factors (1..12).
