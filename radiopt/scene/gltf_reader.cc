@@ -27,6 +27,7 @@
 #include "radiopt/base/format.h"
 #include "radiopt/base/json_parse.h"
 #include "radiopt/photometry/photometry_reader.h"
+#include "radiopt/scene/coplanar_overlap.h"
 #include "radiopt/scene/internal/gltf_file_system.h"
 
 namespace radiopt {
@@ -1483,6 +1484,10 @@ StatusOr<Scene> ReadGltfScene(const std::string& path, const GltfReadOptions& op
   // vertices, positive areas, ...) join the reader's own into one error.
   problems.AddLinesOf(ValidateScene(scene, path));
   RADIOPT_RETURN_IF_ERROR(problems.ToStatus());
+  if (options.clip_coplanar_overlaps) {
+    for (const std::string& note : ClipCoplanarOverlaps(&scene))
+      scene.warnings.push_back("coplanar overlap: " + note);
+  }
   return scene;
 }
 
