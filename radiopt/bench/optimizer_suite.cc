@@ -369,7 +369,7 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
       if (t.contains("iteration_limit_s"))
         verdict += std::string("; ") + (t["holds_per_iteration"].get<bool>() ? "holds" : "FAILS") +
                    " per iteration (< " +
-                   FormatSeconds(t["iteration_limit_s"].get<double>()) + ")";
+                   FormatFixed(t["iteration_limit_s"].get<double>(), 3) + ")";
     }
     log << std::left << std::setw(16) << name << std::right << std::setw(5)
         << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()

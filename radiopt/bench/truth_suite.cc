@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/bench/format.h"
+#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
