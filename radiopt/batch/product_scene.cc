@@ -5,6 +5,7 @@
 #include <set>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/scene/luminaire_choice.h"
 
@@ -59,7 +60,9 @@ StatusOr<std::string> WriteProductScene(const BatchTask& task, const std::string
   if (text->compare(0, 4, "glTF") == 0)
     return InvalidArgumentError(scene_path +
                                 ": a binary glTF (.glb); product choice rewrites .gltf scenes");
-  json gltf = json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  StatusOr<json> parsed = ParseJson<json>(*text, scene_path);
+  if (!parsed.ok()) return parsed.status();
+  json gltf = *std::move(parsed);
   if (!gltf.is_object()) return InvalidArgumentError(scene_path + ": not a glTF JSON document");
   StatusOr<Scene> scene = ReadGltfScene(scene_path);
   if (!scene.ok()) return scene.status();

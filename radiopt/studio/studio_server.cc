@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/json_parse.h"
 
 // Last, after Eigen (through studio_server.h): httplib pulls in <resolv.h>,
 // whose _res macro breaks Eigen's headers (.clang-format keeps it last).
@@ -122,11 +123,11 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
     // Optional body {"start": "scene" | "last"}; no body = "scene".
     StudioStart start = StudioStart::kScene;
     if (!req.body.empty()) {
-      const nlohmann::json body =
-          nlohmann::json::parse(req.body, nullptr, /*allow_exceptions=*/false);
-      if (body.is_discarded() || !body.is_object())
+      const StatusOr<nlohmann::json> parsed = ParseJson(req.body, "POST /api/run");
+      if (!parsed.ok() || !parsed->is_object())
         return SendError(res, 400,
                          "POST /api/run: the body is not a JSON object ({\"start\": \"scene\"})");
+      const nlohmann::json& body = *parsed;
       for (const auto& [key, value] : body.items())
         if (key != "start")
           return SendError(res, 400, "POST /api/run: unknown key '" + key + "' (start)");
