@@ -35,11 +35,12 @@ TEST(BatchTool, ProductTasksRunOnTheirProductAndMatchRadioptOptimize) {
   const std::string dir = TempDir("products");
   fs::create_directories(dir);
   const std::string manifest = dir + "/products.json";
-  std::ofstream(manifest) << R"({"scenes": [")" RADIOPT_TESTDATA_DIR
-                             R"(/photometry/conference_room_deko.gltf"], "goals": [")" RADIOPT_TESTDATA_DIR
-                             R"(/photometry/deko_goals.json"], "photometry": {"Downlight1,Downlight2": [")" RADIOPT_TESTDATA_DIR
-                             R"(/photometry/DekoLight_acrux_565315.ldt", ")" RADIOPT_TESTDATA_DIR
-                             R"(/photometry/RAB_7_tilt_file.ies"]}, "max_iterations": 2, "images": false})";
+  std::ofstream(manifest)
+      << R"({"scenes": [")" RADIOPT_TESTDATA_DIR
+         R"(/photometry/conference_room_deko.gltf"], "goals": [")" RADIOPT_TESTDATA_DIR
+         R"(/photometry/deko_goals.json"], "photometry": {"Downlight1,Downlight2": [")" RADIOPT_TESTDATA_DIR
+         R"(/photometry/DekoLight_acrux_565315.ldt", ")" RADIOPT_TESTDATA_DIR
+         R"(/photometry/RAB_7_tilt_file.ies"]}, "max_iterations": 2, "images": false})";
   const std::string batch = ToolPath("radiopt_batch");
   const std::string out = dir + "/batch";
   ToolRun plan = RunTool(batch, {"plan", "--manifest=" + manifest, "--out=" + out});
@@ -62,10 +63,10 @@ TEST(BatchTool, ProductTasksRunOnTheirProductAndMatchRadioptOptimize) {
   EXPECT_NE(Slurp(out + "/tasks/1/optimized.gltf").find("products/0/RAB_7_tilt_file.ies"),
             std::string::npos);
   const std::string by_hand = dir + "/by_hand";
-  ToolRun single = RunTool(ToolPath("radiopt_optimize"),
-                           {"--scene=" + out + "/tasks/1/scene.gltf",
-                            "--goals=" + out + "/tasks/1/goals.json", "--out=" + by_hand,
-                            "--max_iterations=2", "--threads=1", "--images=false", "--quiet"});
+  ToolRun single = RunTool(
+      ToolPath("radiopt_optimize"),
+      {"--scene=" + out + "/tasks/1/scene.gltf", "--goals=" + out + "/tasks/1/goals.json",
+       "--out=" + by_hand, "--max_iterations=2", "--threads=1", "--images=false", "--quiet"});
   ASSERT_EQ(single.exit_code, 0) << single.err;
   const json alone = json::parse(Slurp(by_hand + "/report.json"));
   const json report = json::parse(Slurp(out + "/tasks/1/report.json"));

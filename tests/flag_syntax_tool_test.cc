@@ -35,7 +35,9 @@ TEST(FlagSyntax, EveryToolExitsTwoNamingTheFlag) {
       {"radiopt_optimize", {"--goal=x.json"}, "--goal", "unknown flag"},
       {"radiopt_scene_info", {"--scene"}, "--scene", "needs a value"},
       {"radiopt_scene_info", {"--verbose"}, "--verbose", "unknown flag"},
-      {"radiopt_bench", {"--reference_visibility_samples=many"}, "--reference_visibility_samples",
+      {"radiopt_bench",
+       {"--reference_visibility_samples=many"},
+       "--reference_visibility_samples",
        "not a valid int32"},
       {"radiopt_bench", {"--suites=default"}, "--suites", "unknown flag"},
   };

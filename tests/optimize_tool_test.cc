@@ -2,6 +2,7 @@
 // of the default scene (every report.json key, the baked glTF re-read), every
 // broken goals file, bad flags and a missing goals file.
 #include <gtest/gtest.h>
+#include <stb/stb_image.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,8 +13,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <stb/stb_image.h>
 
 #include "radiopt/base/types.h"
 #include "radiopt/scene/gltf_reader.h"
@@ -50,7 +49,8 @@ std::string Keys(const json& j) {
 }
 
 // Expects `j` to be an object with exactly the keys `expected`.
-void ExpectExactKeys(const json& j, const std::set<std::string>& expected, const std::string& where) {
+void ExpectExactKeys(const json& j, const std::set<std::string>& expected,
+                     const std::string& where) {
   ASSERT_TRUE(j.is_object()) << where << " is not an object: " << j.dump();
   std::set<std::string> got;
   for (auto it = j.begin(); it != j.end(); ++it) got.insert(it.key());
@@ -68,8 +68,10 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   const ToolRun run = RunTool(kTool, {"--goals=" + kGoals, "--max_iterations=5", "--out=" + out});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find(out + "/report.json"), std::string::npos) << run.out;
-  EXPECT_NE(run.err.find("BFGS iteration 0/5  "), std::string::npos) << "no progress lines:\n" << run.err;
-  EXPECT_NE(run.err.find("influence factors "), std::string::npos) << "no set-up progress:\n" << run.err;
+  EXPECT_NE(run.err.find("BFGS iteration 0/5  "), std::string::npos) << "no progress lines:\n"
+                                                                     << run.err;
+  EXPECT_NE(run.err.find("influence factors "), std::string::npos) << "no set-up progress:\n"
+                                                                   << run.err;
 
   // report.json: every key of the schema (radiopt/output/report_json.h).
   std::ifstream in(out + "/report.json");
@@ -146,8 +148,7 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
   EXPECT_GT(c["achieved"].get<double>(), 0.0);
   ASSERT_TRUE(c["satisfied"].is_boolean());
   // `satisfied` means within 1 % of the goal (radiopt_optimize.cc).
-  EXPECT_EQ(c["satisfied"].get<bool>(), c["achieved"].get<double>() >= 0.99 * 500.0)
-      << c.dump();
+  EXPECT_EQ(c["satisfied"].get<bool>(), c["achieved"].get<double>() >= 0.99 * 500.0) << c.dump();
 
   ASSERT_TRUE(report["iterations"].is_number_integer());
   EXPECT_GE(report["iterations"].get<int>(), 1);
@@ -209,14 +210,17 @@ TEST(OptimizeTool, EmissionOnlyGoalsWriteEveryOutputAndLeaveInputsAlone) {
     const int s = baked->FindSurface(name);
     ASSERT_GE(s, 0) << name;
     const double exitance =
-        radiopt::kPi * radiopt::Luminance(baked->materials[baked->surfaces[s].material].emission_luminance_cd_per_m2);
+        radiopt::kPi *
+        radiopt::Luminance(
+            baked->materials[baked->surfaces[s].material].emission_luminance_cd_per_m2);
     EXPECT_NEAR(exitance, final_value[name], 1e-4 * std::max(1.0, final_value[name]))
         << name << " in optimized.gltf";
   }
   for (const std::string& name : {"Spot1", "Spot3"}) {
     const int l = baked->FindLight(name);
     ASSERT_GE(l, 0) << name;
-    EXPECT_NEAR(baked->lights[l].flux_lm, final_value[name], 1e-4 * std::max(1.0, final_value[name]))
+    EXPECT_NEAR(baked->lights[l].flux_lm, final_value[name],
+                1e-4 * std::max(1.0, final_value[name]))
         << name << " in optimized.gltf";
   }
 
@@ -235,9 +239,9 @@ Decoded DecodePng(const std::string& path) {
   const std::string bytes = Slurp(path);
   Decoded d;
   int channels = 0;
-  unsigned char* pixels = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                static_cast<int>(bytes.size()), &d.width, &d.height,
-                                                &channels, 3);
+  unsigned char* pixels =
+      stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                            static_cast<int>(bytes.size()), &d.width, &d.height, &channels, 3);
   if (pixels == nullptr) return Decoded();
   d.rgb.assign(pixels, pixels + static_cast<size_t>(d.width) * d.height * 3);
   stbi_image_free(pixels);
@@ -270,10 +274,10 @@ TEST(OptimizeTool, FramesAreOnePngPerIterationStartingWithTheInitialDesign) {
   std::ofstream(goals) << kLampBoxGoals;
   const std::string frames = out + "/frames";
   constexpr int kIterations = 3;
-  const ToolRun run = RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
-                                      "--frames=" + frames, "--image_width=160",
-                                      "--image_height=120",
-                                      "--max_iterations=" + std::to_string(kIterations)});
+  const ToolRun run =
+      RunTool(kTool, {"--scene=" + kLampBox, "--goals=" + goals, "--out=" + out,
+                      "--frames=" + frames, "--image_width=160", "--image_height=120",
+                      "--max_iterations=" + std::to_string(kIterations)});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   std::ifstream in(out + "/report.json");
   const json report = json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -345,7 +349,8 @@ TEST(OptimizeTool, QuietPrintsNoProgress) {
                                       "--max_iterations=2", "--quiet", "--noimages"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (const char* phase : {"refinement", "influence factors", "BFGS iteration", "variables"})
-    EXPECT_EQ(run.err.find(phase), std::string::npos) << phase << " printed with --quiet:\n" << run.err;
+    EXPECT_EQ(run.err.find(phase), std::string::npos) << phase << " printed with --quiet:\n"
+                                                      << run.err;
   fs::remove_all(out);
 }
 
@@ -356,7 +361,8 @@ TEST(OptimizeTool, RejectsEveryBadGoalsFileNamingIt) {
   const std::string table = Slurp(bad_dir + "/README.md");
   std::map<std::string, std::string> scene_of;
   const std::regex row(R"(\| `([^`]+\.json)` \| `([^`]+)` \|)");
-  for (auto it = std::sregex_iterator(table.begin(), table.end(), row); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(table.begin(), table.end(), row);
+       it != std::sregex_iterator(); ++it)
     scene_of[(*it)[1]] = (*it)[2];
   ASSERT_FALSE(scene_of.empty()) << "no table rows in " << bad_dir << "/README.md";
   int files = 0;
@@ -370,7 +376,8 @@ TEST(OptimizeTool, RejectsEveryBadGoalsFileNamingIt) {
                                         "--goals=" + entry.path().string(), "--out=" + out});
     EXPECT_EQ(run.exit_code, 1) << name << " (-1 means it crashed)\nstderr: " << run.err;
     EXPECT_NE(run.err.find(name + ": "), std::string::npos)
-        << name << ": stderr does not name the file:\n" << run.err;
+        << name << ": stderr does not name the file:\n"
+        << run.err;
     EXPECT_FALSE(fs::exists(out + "/report.json")) << name << ": wrote a report";
   }
   EXPECT_EQ(files, static_cast<int>(scene_of.size())) << "README rows and files differ";
@@ -380,7 +387,8 @@ TEST(OptimizeTool, RejectsEveryBadGoalsFileNamingIt) {
 
 TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
   const std::string out = TempDir("bad_flags");
-  for (const std::string& flag : {std::string("--max_iterations=-5"), std::string("--bf_threshold=0")}) {
+  for (const std::string& flag :
+       {std::string("--max_iterations=-5"), std::string("--bf_threshold=0")}) {
     const ToolRun run = RunTool(kTool, {flag, "--goals=" + kGoals, "--out=" + out});
     EXPECT_EQ(run.exit_code, 2) << flag << "\nstderr: " << run.err;
     const std::string name = flag.substr(0, flag.find('='));
@@ -418,9 +426,9 @@ TEST(OptimizeTool, OptimizesABlenderExport) {
                      "min": 150, "weight": 10}],
     "solver": {"max_iterations": 2, "max_time_s": 60, "barrier_weight": 0.0001,
                "adaptation": "fixed"}})";
-  const ToolRun run = RunTool(kTool, {"--scene=" + kTestdata + "/blender/office_inward.glb",
-                                      "--goals=" + goals, "--out=" + out + "/run", "--quiet",
-                                      "--images=false"});
+  const ToolRun run =
+      RunTool(kTool, {"--scene=" + kTestdata + "/blender/office_inward.glb", "--goals=" + goals,
+                      "--out=" + out + "/run", "--quiet", "--images=false"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.err.find("does not match"), std::string::npos) << run.err;
   EXPECT_TRUE(fs::exists(out + "/run/optimized.gltf"));
@@ -430,4 +438,3 @@ TEST(OptimizeTool, OptimizesABlenderExport) {
 }
 
 }  // namespace
-

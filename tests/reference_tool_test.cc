@@ -68,14 +68,14 @@ TEST(ReferenceTool, TracesCalculationPointsAndComparesThem) {
   std::ofstream(points) << R"({"points": [
     {"name": "floor middle", "position": [0.0, 0.0, 0.0], "normal": [0, 1, 0]},
     {"name": "wall", "position": [-1.0, 1.0, 0.3], "normal": [1, 0, 0]}]})";
-  const ToolRun solve = RunTool(ToolPath("radiopt_solve"),
-                                {"--scene=" + scene, "--points=" + points,
-                                 "--out=" + out + "/solve", "--images=false", "--quiet"});
+  const ToolRun solve =
+      RunTool(ToolPath("radiopt_solve"), {"--scene=" + scene, "--points=" + points,
+                                          "--out=" + out + "/solve", "--images=false", "--quiet"});
   ASSERT_EQ(solve.exit_code, 0) << solve.err;
-  const ToolRun run = RunTool(ToolPath("radiopt_reference"),
-                              {"--scene=" + scene, "--points=" + points,
-                               "--compare=" + out + "/solve/solution.json", "--out=" + out,
-                               "--photons=1000", "--paths_per_point=64000", "--threads=2"});
+  const ToolRun run = RunTool(
+      ToolPath("radiopt_reference"),
+      {"--scene=" + scene, "--points=" + points, "--compare=" + out + "/solve/solution.json",
+       "--out=" + out, "--photons=1000", "--paths_per_point=64000", "--threads=2"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("radiopt points vs reference: RMS"), std::string::npos) << run.out;
   std::ifstream in(out + "/reference.json");
@@ -91,29 +91,28 @@ TEST(ReferenceTool, TracesCalculationPointsAndComparesThem) {
     EXPECT_NEAR(e, t, 4.0 * sigma + 0.02 * t) << p.dump();
   }
 
-  const ToolRun no_points = RunTool(ToolPath("radiopt_solve"),
-                                    {"--scene=" + scene, "--out=" + out + "/bare",
-                                     "--images=false", "--quiet"});
+  const ToolRun no_points =
+      RunTool(ToolPath("radiopt_solve"),
+              {"--scene=" + scene, "--out=" + out + "/bare", "--images=false", "--quiet"});
   ASSERT_EQ(no_points.exit_code, 0) << no_points.err;
-  const ToolRun refused = RunTool(ToolPath("radiopt_reference"),
-                                  {"--scene=" + scene, "--points=" + points,
-                                   "--compare=" + out + "/bare/solution.json",
-                                   "--out=" + out + "/refused", "--photons=1000",
-                                   "--paths_per_point=1000"});
+  const ToolRun refused =
+      RunTool(ToolPath("radiopt_reference"),
+              {"--scene=" + scene, "--points=" + points, "--compare=" + out + "/bare/solution.json",
+               "--out=" + out + "/refused", "--photons=1000", "--paths_per_point=1000"});
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("no point named 'floor middle'"), std::string::npos) << refused.err;
 }
 
 TEST(ReferenceTool, ASolutionOfAnotherSceneIsRefusedNamingTheSurface) {
   const std::string out = TempDir("mismatch");
-  const ToolRun solve = RunTool(ToolPath("radiopt_solve"),
-                                {"--scene=" + kTestdata + "/analytic/furnace_box.gltf",
-                                 "--out=" + out + "/solve", "--images=false", "--quiet"});
+  const ToolRun solve =
+      RunTool(ToolPath("radiopt_solve"), {"--scene=" + kTestdata + "/analytic/furnace_box.gltf",
+                                          "--out=" + out + "/solve", "--images=false", "--quiet"});
   ASSERT_EQ(solve.exit_code, 0) << solve.err;
-  const ToolRun run = RunTool(ToolPath("radiopt_reference"),
-                              {"--scene=" + kTestdata + "/analytic/lamp_box.gltf",
-                               "--compare=" + out + "/solve/solution.json", "--out=" + out,
-                               "--photons=1000"});
+  const ToolRun run =
+      RunTool(ToolPath("radiopt_reference"),
+              {"--scene=" + kTestdata + "/analytic/lamp_box.gltf",
+               "--compare=" + out + "/solve/solution.json", "--out=" + out, "--photons=1000"});
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("solution.json: no surface named"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(out + "/reference.json")) << "nothing is written on failure";

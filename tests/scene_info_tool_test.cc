@@ -1,8 +1,6 @@
 // Runs the radiopt_scene_info binary as a user would: on the default scene,
 // on every file of the bad-input corpus, and with bad command lines.
 #include <gtest/gtest.h>
-
-#include "tests/tool_runner.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +10,8 @@
 #include <iterator>
 #include <string>
 #include <vector>
+
+#include "tests/tool_runner.h"
 
 namespace {
 

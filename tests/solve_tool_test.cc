@@ -18,15 +18,13 @@ const std::string kTool = radiopt_testing::ToolPath("radiopt_solve");
 const std::string kTestdata = RADIOPT_TESTDATA_DIR;
 
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("radiopt_solve_tool_" + name + "_" +
-                                                    std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("radiopt_solve_tool_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir.string();
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 TEST(SolveTool, WritesSolutionForTheDefaultSceneWithPoints) {
   const std::string out = TempDir("default");
@@ -44,8 +42,10 @@ TEST(SolveTool, WritesSolutionForTheDefaultSceneWithPoints) {
   bool found_desk = false;
   for (const auto& s : j["surfaces"]) {
     EXPECT_GT(s["area_m2"].get<double>(), 0.0);
-    EXPECT_LE(s["min_illuminance_lux"].get<double>(), s["mean_illuminance_lux"].get<double>() + 1e-9);
-    EXPECT_GE(s["max_illuminance_lux"].get<double>(), s["mean_illuminance_lux"].get<double>() - 1e-9);
+    EXPECT_LE(s["min_illuminance_lux"].get<double>(),
+              s["mean_illuminance_lux"].get<double>() + 1e-9);
+    EXPECT_GE(s["max_illuminance_lux"].get<double>(),
+              s["mean_illuminance_lux"].get<double>() - 1e-9);
     if (s["name"] == "DeskTop") {
       found_desk = true;
       // Four 3000 lm panels and a 1000 lm spot over a 6 x 4 m room: some
@@ -88,7 +88,8 @@ TEST(SolveTool, ProgressIsPlainLinesInALogAndQuietSilencesIt) {
   EXPECT_EQ(run.err.find('\r'), std::string::npos) << "carriage return in a log";
   EXPECT_EQ(run.err.find('\x1b'), std::string::npos) << "escape sequence in a log";
 
-  const ToolRun quiet = RunTool(kTool, {"--scene=" + scene, "--out=" + out, "--noimages", "--quiet"});
+  const ToolRun quiet =
+      RunTool(kTool, {"--scene=" + scene, "--out=" + out, "--noimages", "--quiet"});
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_EQ(quiet.err.find("refinement"), std::string::npos) << quiet.err;
   EXPECT_EQ(quiet.err.find("solve "), std::string::npos) << quiet.err;
@@ -153,7 +154,8 @@ TEST(SolveTool, ExporterFixturesSolveOrFailClearly) {
   const std::vector<std::pair<std::string, std::string>> refused = {
       {"blender/draco_required.gltf", "export it again without compression"},
       {"exporters/meshopt_required.gltf", "export it again without compression"},
-      {"exporters/unknown_required_extension.gltf", "requires extension KHR_materials_transmission"},
+      {"exporters/unknown_required_extension.gltf",
+       "requires extension KHR_materials_transmission"},
       {"exporters/buffer_outside_folder.gltf", "is outside the glTF's folder"},
       {"exporters/huge_scale.gltf", "node 0 'Floor'"},
       {"exporters/emissive_strength_1e300.gltf", "material 1 'Blinding'"}};

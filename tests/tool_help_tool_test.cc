@@ -26,8 +26,9 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
       {"radiopt_scene_info", {"Input:"}, {"--scene (string, default"}},
       {"radiopt_solve",
        {"Inputs:", "Accuracy:", "Outputs:", "Machine:"},
-       {"--bf_threshold (double, default 0.0001)", "--tolerance (double, default 1e-07)", "--visibility_samples (int32, default 16)",
-        "--images (bool, default true)", "--threads (int32, default 0)"}},
+       {"--bf_threshold (double, default 0.0001)", "--tolerance (double, default 1e-07)",
+        "--visibility_samples (int32, default 16)", "--images (bool, default true)",
+        "--threads (int32, default 0)"}},
       {"radiopt_optimize",
        {"Inputs:", "Optimiser and accuracy:", "Outputs:", "Machine:"},
        {"--goals (string, default", "--max_iterations (int32, default -1)",
@@ -44,7 +45,8 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
        {"--port (int32, default 8080)", "--host (string, default \"127.0.0.1\")"}},
       {"radiopt_batch",
        {"Plan:", "Run:", "Merge:", "Cluster scripts:"},
-       {"--manifest (string, default", "--task (int32, default -1)", "--max_parallel (int32, default 0)"},
+       {"--manifest (string, default", "--task (int32, default -1)",
+        "--max_parallel (int32, default 0)"},
        " plan --"},
   };
   for (const HelpCase& c : cases) {
@@ -53,7 +55,7 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
       const std::string what = c.tool + " " + flag;
       EXPECT_EQ(run.exit_code, 0) << what << "\nstderr: " << run.err;
       EXPECT_EQ(run.out.rfind(c.tool + ": ", 0), 0u) << what << ": first line names the tool:\n"
-                                                    << run.out;
+                                                     << run.out;
       EXPECT_NE(run.out.find("\nUsage: " + c.tool), std::string::npos) << what << run.out;
       size_t previous = 0;
       for (const std::string& group : c.groups) {
@@ -67,7 +69,8 @@ TEST(ToolHelp, OwnFlagsGroupedWithDefaultsAndAnExample) {
                                                           << run.out;
       EXPECT_NE(run.out.find("\nExample"), std::string::npos) << what;
       const std::string example_start = c.example_start.empty() ? " --" : c.example_start;
-      EXPECT_NE(run.out.find("  " + c.tool + example_start), std::string::npos) << what << ": example";
+      EXPECT_NE(run.out.find("  " + c.tool + example_start), std::string::npos)
+          << what << ": example";
       // Library flags are not in the short help, and nothing flags "not defined".
       EXPECT_EQ(run.out.find("log_dir"), std::string::npos) << what;
       EXPECT_EQ(run.out.find("logbufsecs"), std::string::npos) << what;

@@ -35,10 +35,10 @@ inline ToolRun RunTool(const std::string& tool, const std::vector<std::string>& 
   static int counter = 0;
   // ctest runs each test in its own process, possibly in parallel: the pid
   // keeps their files apart.
-  const std::string stem = (fs::temp_directory_path() /
-                            ("radiopt_tool_test_" + std::to_string(::getpid()) + "_" +
-                             std::to_string(counter++)))
-                               .string();
+  const std::string stem =
+      (fs::temp_directory_path() /
+       ("radiopt_tool_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++)))
+          .string();
   const fs::path out = stem + ".out", err = stem + ".err";
   std::string command = "'" + tool + "'";
   for (const std::string& a : args) command += " '" + a + "'";

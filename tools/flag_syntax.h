@@ -53,8 +53,8 @@ inline bool CheckFlagSyntax(const char* tool, int argc, char** argv) {
     // Parse on a saved copy of the flags: gflags' own parser, no change left.
     gflags::FlagSaver saver;
     if (gflags::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
-      std::cerr << tool << ": flag --" << name << ": '" << value << "' is not a valid "
-                << info.type << "\n";
+      std::cerr << tool << ": flag --" << name << ": '" << value << "' is not a valid " << info.type
+                << "\n";
       return false;
     }
   }

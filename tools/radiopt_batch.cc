@@ -168,10 +168,10 @@ int Merge(const std::string& dir, const std::vector<radiopt::BatchTask>& tasks) 
   for (const auto& axis : (*summary)["products"]) {
     const auto& best = axis["best"];
     std::cout << "photometry '" << axis["selector"].get<std::string>() << "': best product "
-              << (best.is_null() ? std::string("none (no task met its goals)")
-                                 : best["file"].get<std::string>() + " (task " +
-                                       best["index"].dump() + ", objective " +
-                                       best["objective"].dump() + ")");
+              << (best.is_null()
+                      ? std::string("none (no task met its goals)")
+                      : best["file"].get<std::string>() + " (task " + best["index"].dump() +
+                            ", objective " + best["objective"].dump() + ")");
     const auto& lowest = axis["lowest_objective"];
     if (best.is_null() && !lowest.is_null())
       std::cout << "; lowest objective " << lowest["objective"].dump() << " with "

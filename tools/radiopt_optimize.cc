@@ -50,13 +50,16 @@
 
 DEFINE_string(scene, RADIOPT_TESTDATA_DIR "/default/conference_room.gltf",
               "glTF 2.0 scene (.gltf or .glb).");
-DEFINE_string(goals, RADIOPT_TESTDATA_DIR "/goals/default.json", "goals.json with the design goals.");
+DEFINE_string(goals, RADIOPT_TESTDATA_DIR "/goals/default.json",
+              "goals.json with the design goals.");
 DEFINE_string(crop_box, "",
               "Optimise only the part of the scene inside the box x0,y0,z0,x1,y1,z1 (m; one room "
               "of a building, scene/crop.h); empty = the whole scene.");
 DEFINE_string(out, "out/optimize", "Output folder (created if missing).");
-DEFINE_int32(max_iterations, -1, "BFGS iterations; -1 = goals.json's solver.max_iterations; 0..100000.");
-DEFINE_double(bf_threshold, 1e-4, "BF refinement threshold (fraction of radiated flux); in (0, 1).");
+DEFINE_int32(max_iterations, -1,
+             "BFGS iterations; -1 = goals.json's solver.max_iterations; 0..100000.");
+DEFINE_double(bf_threshold, 1e-4,
+              "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(quiet, false, "No progress output (refinement, influence factors, iterations).");
@@ -96,7 +99,8 @@ int main(int argc, char** argv) {
   if (!radiopt_tools::CheckFlagSyntax("radiopt_optimize", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
-    std::cerr << "radiopt_optimize: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
+    std::cerr << "radiopt_optimize: unexpected argument '" << argv[1]
+              << "' (flags are --name=value)\n";
     return 2;
   }
   if (FLAGS_scene.empty() || FLAGS_goals.empty() || FLAGS_out.empty()) {
@@ -110,11 +114,13 @@ int main(int argc, char** argv) {
           &options))
     return 2;
   if (FLAGS_image_width < 16 || FLAGS_image_width > 8192) {
-    std::cerr << "radiopt_optimize: --image_width=" << FLAGS_image_width << " must be in 16..8192\n";
+    std::cerr << "radiopt_optimize: --image_width=" << FLAGS_image_width
+              << " must be in 16..8192\n";
     return 2;
   }
   if (FLAGS_image_height < 16 || FLAGS_image_height > 8192) {
-    std::cerr << "radiopt_optimize: --image_height=" << FLAGS_image_height << " must be in 16..8192\n";
+    std::cerr << "radiopt_optimize: --image_height=" << FLAGS_image_height
+              << " must be in 16..8192\n";
     return 2;
   }
   radiopt::RasterOptions raster;
@@ -133,11 +139,13 @@ int main(int argc, char** argv) {
   }
   if (!FLAGS_crop_box.empty()) {
     radiopt::AxisAlignedBox box;
-    double* c[6] = {&box.min_m.x(), &box.min_m.y(), &box.min_m.z(), &box.max_m.x(), &box.max_m.y(), &box.max_m.z()};
+    double* c[6] = {&box.min_m.x(), &box.min_m.y(), &box.min_m.z(),
+                    &box.max_m.x(), &box.max_m.y(), &box.max_m.z()};
     char tail = 0;
-    if (std::sscanf(FLAGS_crop_box.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", c[0], c[1], c[2], c[3], c[4], c[5],
-                    &tail) != 6) {
-      std::cerr << "radiopt_optimize: --crop_box='" << FLAGS_crop_box << "' must be six numbers x0,y0,z0,x1,y1,z1\n";
+    if (std::sscanf(FLAGS_crop_box.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", c[0], c[1], c[2], c[3],
+                    c[4], c[5], &tail) != 6) {
+      std::cerr << "radiopt_optimize: --crop_box='" << FLAGS_crop_box
+                << "' must be six numbers x0,y0,z0,x1,y1,z1\n";
       return 2;
     }
     radiopt::CropSummary cropped;
@@ -146,10 +154,11 @@ int main(int argc, char** argv) {
       std::cerr << scene.status().message() << "\n";
       return 1;
     }
-    std::cerr << "radiopt_optimize: cropped to " << radiopt::ToString(box) << ": " << cropped.surfaces_kept
-              << " surfaces kept (" << cropped.triangles_clipped << " triangles clipped), "
-              << cropped.surfaces_dropped << " dropped; " << cropped.lights_kept << " lights kept, "
-              << cropped.lights_dropped << " dropped; light crossing the box is ignored\n";
+    std::cerr << "radiopt_optimize: cropped to " << radiopt::ToString(box) << ": "
+              << cropped.surfaces_kept << " surfaces kept (" << cropped.triangles_clipped
+              << " triangles clipped), " << cropped.surfaces_dropped << " dropped; "
+              << cropped.lights_kept << " lights kept, " << cropped.lights_dropped
+              << " dropped; light crossing the box is ignored\n";
   }
   radiopt::StatusOr<radiopt::Goals> goals = radiopt::ReadGoalsFile(FLAGS_goals, *scene);
   if (!goals.ok()) {
@@ -172,7 +181,8 @@ int main(int argc, char** argv) {
   const radiopt::DesignSpace& space = problem.model->space();
   {
     char line[256];
-    std::snprintf(line, sizeof line, "%zu variables (%d design entries), %zu terms, %d leaves, %lld links",
+    std::snprintf(line, sizeof line,
+                  "%zu variables (%d design entries), %zu terms, %d leaves, %lld links",
                   space.variables().size(), space.size(), problem.objective->terms().size(),
                   problem.model->leaf_count(), static_cast<long long>(problem.initial_solve.links));
     printer.Message(line);

@@ -186,36 +186,39 @@ int main(int argc, char** argv) {
   radiopt::Status written = radiopt::MakeDirectories(FLAGS_out);
   if (written.ok())
     written = radiopt::WriteFileAtomically(
-        path, radiopt::ReferenceToJson(
-                  *reference, options,
-                  radiopt::EngineValues{compare ? &engine_lux : nullptr,
-                                        compare ? &comparison : nullptr,
-                                        compare_points ? &engine_point_lux : nullptr,
-                                        compare_points ? &point_comparison : nullptr}));
+        path,
+        radiopt::ReferenceToJson(
+            *reference, options,
+            radiopt::EngineValues{compare ? &engine_lux : nullptr, compare ? &comparison : nullptr,
+                                  compare_points ? &engine_point_lux : nullptr,
+                                  compare_points ? &point_comparison : nullptr}));
   if (!written.ok()) {
     std::cerr << "radiopt_reference: " << written.message() << "\n";
     return 1;
   }
   const radiopt::ReferenceResult& r = *reference;
-  std::printf("reference: %lld photons, %.2f s; emitted %.6g lm, absorbed %.6g lm front + %.6g lm "
-              "back, escaped %.6g lm (absorbed/emitted %.5f ± %.5f)\n",
-              static_cast<long long>(r.photons), r.time_s, r.emitted_flux_lm, r.absorbed_front_lm,
-              r.absorbed_back_lm, r.escaped_lm, r.absorbed_front_lm / r.emitted_flux_lm,
-              r.absorbed_fraction_standard_error);
+  std::printf(
+      "reference: %lld photons, %.2f s; emitted %.6g lm, absorbed %.6g lm front + %.6g lm "
+      "back, escaped %.6g lm (absorbed/emitted %.5f ± %.5f)\n",
+      static_cast<long long>(r.photons), r.time_s, r.emitted_flux_lm, r.absorbed_front_lm,
+      r.absorbed_back_lm, r.escaped_lm, r.absorbed_front_lm / r.emitted_flux_lm,
+      r.absorbed_fraction_standard_error);
   if (compare)
-    std::printf("radiopt vs reference: area-weighted L1 %.3f %%, signed %+.3f %% (reference's own "
-                "error %.4f %%)\n",
-                100.0 * comparison.l1_relative, 100.0 * comparison.signed_relative,
-                100.0 * comparison.reference_standard_error_relative);
+    std::printf(
+        "radiopt vs reference: area-weighted L1 %.3f %%, signed %+.3f %% (reference's own "
+        "error %.4f %%)\n",
+        100.0 * comparison.l1_relative, 100.0 * comparison.signed_relative,
+        100.0 * comparison.reference_standard_error_relative);
   if (!r.points.empty())
     std::printf("reference points: %zu, %lld paths each\n", r.points.size(),
                 static_cast<long long>(options.paths_per_point));
   if (compare_points)
-    std::printf("radiopt points vs reference: RMS %.3f %%, max %.3f %% at '%s' (%d points; "
-                "reference's own error %.3f %% RMS)\n",
-                100.0 * point_comparison.rms_relative, 100.0 * point_comparison.max_abs_relative,
-                point_comparison.max_point.c_str(), point_comparison.compared,
-                100.0 * point_comparison.reference_standard_error_rms_relative);
+    std::printf(
+        "radiopt points vs reference: RMS %.3f %%, max %.3f %% at '%s' (%d points; "
+        "reference's own error %.3f %% RMS)\n",
+        100.0 * point_comparison.rms_relative, 100.0 * point_comparison.max_abs_relative,
+        point_comparison.max_point.c_str(), point_comparison.compared,
+        100.0 * point_comparison.reference_standard_error_rms_relative);
   std::printf("wrote %s\n", path.c_str());
   return 0;
 }

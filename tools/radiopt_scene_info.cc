@@ -54,8 +54,7 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
       const double exitance = Luminance(m.EmittedExitanceLmPerM2());
       std::printf(" %14.3f %12.3f", exitance, exitance * s.AreaM2());
     }
-    if (s.twin >= 0)
-      std::printf("  double-sided, %s side", s.back_side ? "back" : "front");
+    if (s.twin >= 0) std::printf("  double-sided, %s side", s.back_side ? "back" : "front");
     std::printf("\n");
   }
   std::printf("\nlights (%zu):\n", scene.lights.size());
@@ -66,12 +65,12 @@ void PrintScene(const std::string& path, const radiopt::Scene& scene) {
       std::printf(", direction %s, exponent %.3f", Vec(l.direction).c_str(), l.exponent);
     if (l.type == radiopt::LightType::kPhotometric && l.photometry) {
       const radiopt::PhotometricTable& t = *l.photometry;
-      std::printf(", nadir %s, C0 %s, file %s (%s, %s; symmetry %s): integrated flux %.2f lm, "
-                  "power %.2f W, multiplier %.4g",
-                  Vec(l.direction).c_str(), Vec(l.photometry_c0).c_str(),
-                  l.photometry_file.c_str(), t.format.c_str(), t.luminaire.c_str(),
-                  radiopt::ToString(t.symmetry), t.flux_lm, t.input_power_w,
-                  radiopt::PhotometricMultiplier(l));
+      std::printf(
+          ", nadir %s, C0 %s, file %s (%s, %s; symmetry %s): integrated flux %.2f lm, "
+          "power %.2f W, multiplier %.4g",
+          Vec(l.direction).c_str(), Vec(l.photometry_c0).c_str(), l.photometry_file.c_str(),
+          t.format.c_str(), t.luminaire.c_str(), radiopt::ToString(t.symmetry), t.flux_lm,
+          t.input_power_w, radiopt::PhotometricMultiplier(l));
       if (!t.tilt.empty()) std::printf(", tilt factor %.4g at this aim", l.photometry_tilt_factor);
     }
     std::printf(", flux %.3f lm, on-axis %.3f cd", l.flux_lm, l.OnAxisIntensityCd());

@@ -29,8 +29,8 @@
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/calculation_points.h"
-#include "radiopt/solve/grids_file.h"
 #include "radiopt/solve/energy_balance.h"
+#include "radiopt/solve/grids_file.h"
 #include "radiopt/solve/radiosity.h"
 #include "tools/flag_syntax.h"
 #include "tools/tool_help.h"
@@ -120,12 +120,14 @@ const radiopt_tools::ToolHelp kHelp{
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
-  gflags::SetUsageMessage("radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [--grids=FILE] [accuracy flags]");
+  gflags::SetUsageMessage(
+      "radiopt_solve --scene=FILE [--out=DIR] [--points=FILE] [--grids=FILE] [accuracy flags]");
   if (radiopt_tools::PrintHelpIfAsked(kHelp, __FILE__, argc, argv)) return 0;
   if (!radiopt_tools::CheckFlagSyntax("radiopt_solve", argc, argv)) return 2;
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   if (argc > 1) {
-    std::cerr << "radiopt_solve: unexpected argument '" << argv[1] << "' (flags are --name=value)\n";
+    std::cerr << "radiopt_solve: unexpected argument '" << argv[1]
+              << "' (flags are --name=value)\n";
     return 2;
   }
   radiopt::RadiosityOptions options;
@@ -142,7 +144,8 @@ int main(int argc, char** argv) {
   }
   std::vector<radiopt::CalculationPoint> points;
   if (!FLAGS_points.empty()) {
-    radiopt::StatusOr<std::vector<radiopt::CalculationPoint>> read = radiopt::ReadPointsFile(FLAGS_points);
+    radiopt::StatusOr<std::vector<radiopt::CalculationPoint>> read =
+        radiopt::ReadPointsFile(FLAGS_points);
     if (!read.ok()) {
       std::cerr << read.status().message() << "\n";
       return 1;
@@ -152,7 +155,8 @@ int main(int argc, char** argv) {
 
   std::vector<radiopt::Grid> grids;
   if (!FLAGS_grids.empty()) {
-    radiopt::StatusOr<std::vector<radiopt::GridDefinition>> read = radiopt::ReadGridsFile(FLAGS_grids);
+    radiopt::StatusOr<std::vector<radiopt::GridDefinition>> read =
+        radiopt::ReadGridsFile(FLAGS_grids);
     if (!read.ok()) {
       std::cerr << read.status().message() << "\n";
       return 1;
@@ -215,7 +219,8 @@ int main(int argc, char** argv) {
     raster.width_px = FLAGS_image_width;
     raster.height_px = FLAGS_image_height;
     written = radiopt::WriteViewOutputs(
-        *solution, {FLAGS_out + "/render.png", FLAGS_out + "/falsecolor.png", FLAGS_out + "/baked.glb"},
+        *solution,
+        {FLAGS_out + "/render.png", FLAGS_out + "/falsecolor.png", FLAGS_out + "/baked.glb"},
         raster);
   }
   if (!written.ok()) {
@@ -225,14 +230,15 @@ int main(int argc, char** argv) {
   std::cerr << (FLAGS_verbose ? summary.FullReport() : summary.BriefReport() + "\n");
   for (const radiopt::GridResult& g : grid_results) {
     char line[256];
-    std::snprintf(line, sizeof line, "grid %s: %d points, mean %.1f lx, min %.1f lx, U0 %.3f, Ud %.3f\n",
+    std::snprintf(line, sizeof line,
+                  "grid %s: %d points, mean %.1f lx, min %.1f lx, U0 %.3f, Ud %.3f\n",
                   g.grid.name.c_str(), g.statistics.points, g.statistics.mean_lux,
                   g.statistics.min_lux, g.statistics.u0, g.statistics.ud);
     std::cerr << line;
   }
   // Never silent: inside-out meshes, light that escapes, no convergence.
-  for (const std::string& w : radiopt::SolveWarnings(*solution, summary,
-                                                     radiopt::ComputeEnergyBalance(*solution)))
+  for (const std::string& w :
+       radiopt::SolveWarnings(*solution, summary, radiopt::ComputeEnergyBalance(*solution)))
     std::cerr << "radiopt_solve: warning: " << w << "\n";
   std::cout << "wrote " << path << "\n";
   return 0;

@@ -17,7 +17,8 @@ TEST(FileUtil, AtomicWriteThenReadBack) {
   EXPECT_EQ(*back, "{\"a\": 1}");
   // No temporary file is left beside it.
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) files += entry.is_regular_file();
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    files += entry.is_regular_file();
   EXPECT_EQ(files, 1);
 }
 

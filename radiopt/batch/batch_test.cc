@@ -137,7 +137,8 @@ TEST(Manifest, PhotometryListsAreAxesOfProducts) {
 }
 
 TEST(Manifest, PhotometryErrorsNameTheManifestTheKeyAndTheLight) {
-  const std::string deko = R"("scenes": ["../photometry/conference_room_deko.gltf"], "goals": ["../photometry/deko_goals.json"], )";
+  const std::string deko =
+      R"("scenes": ["../photometry/conference_room_deko.gltf"], "goals": ["../photometry/deko_goals.json"], )";
   const std::vector<ManifestErrorCase> cases = {
       {"{" + deko + R"("photometry": ["a.ies"]})", "batch.json: photometry: must be an object"},
       {"{" + deko + R"("photometry": {"Downlight*": []}})",
@@ -152,7 +153,8 @@ TEST(Manifest, PhotometryErrorsNameTheManifestTheKeyAndTheLight) {
        "batch.json: photometry.Spot*: " + kPhotometryData +
            "/conference_room_deko.gltf: 'Spot*' names no light of the scene (its photometric "
            "lights: 'Downlight1', 'Downlight2', 'Downlight3')"},
-      {"{" + deko + R"("photometry": {"Downlight*": ["../photometry/RAB_7.ies"], "Downlight2": ["../photometry/RAB_5.ies"]}})",
+      {"{" + deko +
+           R"("photometry": {"Downlight*": ["../photometry/RAB_7.ies"], "Downlight2": ["../photometry/RAB_5.ies"]}})",
        "batch.json: photometry.Downlight2: " + kPhotometryData +
            "/conference_room_deko.gltf: light 'Downlight2' is also named by 'Downlight*'"},
       {R"({"scenes": ["../default/conference_room.gltf"], "goals": ["../goals/clear.json"], "photometry": {"Spot1": ["../photometry/RAB_7.ies"]}})",
@@ -393,8 +395,7 @@ TEST(TaskRun, ProductTasksRunOnTheirSceneAndMergeNamesTheBestProduct) {
   EXPECT_NE(log.find("/scene.gltf --goals="), std::string::npos) << log;
   StatusOr<Scene> scene = ReadGltfScene(TaskFolder(dir, 1) + "/scene.gltf");
   ASSERT_TRUE(scene.ok()) << scene.status();
-  EXPECT_EQ(scene->lights[scene->FindLight("Downlight3")].photometry_file,
-            "products/0/RAB_7.ies");
+  EXPECT_EQ(scene->lights[scene->FindLight("Downlight3")].photometry_file, "products/0/RAB_7.ies");
   const json report = json::parse(*ReadFileToString(TaskFolder(dir, 1) + "/report.json"));
   ASSERT_EQ(report["batch"]["notes"].size(), 1u);
   EXPECT_NE(report["batch"]["notes"][0].get<std::string>().find("product: the lights "
@@ -431,8 +432,9 @@ TEST(TaskRun, ProductTasksRunOnTheirSceneAndMergeNamesTheBestProduct) {
   EXPECT_EQ(axis["lowest_objective"]["index"], 0);  // Lower, but its goal failed.
   EXPECT_EQ(axis["products"][0]["lowest_objective"].get<double>(), 0.5);
   const std::string csv = SummaryCsv(*summary);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')).find("index,status,scene,goals,room,photometry Downlight*,"),
-            0u)
+  EXPECT_EQ(
+      csv.substr(0, csv.find('\n')).find("index,status,scene,goals,room,photometry Downlight*,"),
+      0u)
       << csv;
   EXPECT_NE(csv.find(",RAB_7.ies,"), std::string::npos) << csv;
   fs::remove_all(dir);

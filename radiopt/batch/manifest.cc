@@ -203,10 +203,10 @@ void CheckProductsAgainstScene(const Scene& scene, const std::string& scene_path
       const Light& l = scene.lights[light];
       auto [it, fresh] = claimed.emplace(light, axis.selector);
       if (!fresh)
-        errors->Add(where, scene_path + ": light '" + l.name + "' is also named by '" +
-                               it->second + "' (a light takes one product)");
-      const bool efficacy_from_gltf = l.luminous_efficacy_lm_per_w && l.photometry &&
-                                      !(l.photometry->input_power_w > 0.0);
+        errors->Add(where, scene_path + ": light '" + l.name + "' is also named by '" + it->second +
+                               "' (a light takes one product)");
+      const bool efficacy_from_gltf =
+          l.luminous_efficacy_lm_per_w && l.photometry && !(l.photometry->input_power_w > 0.0);
       for (const std::string& file : axis.files)
         if (efficacy_from_gltf && tables.at(file)->input_power_w > 0.0)
           errors->Add(where, scene_path + ": light '" + l.name +
@@ -300,8 +300,8 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
     errors.AddFileLevel("must be a JSON object with \"scenes\" and \"goals\"");
     return errors.ToStatus();
   }
-  static const std::set<std::string> kKeys = {
-      "description", "scenes", "goals", "rooms", "photometry", "sweep", "max_iterations", "images"};
+  static const std::set<std::string> kKeys = {"description", "scenes", "goals",          "rooms",
+                                              "photometry",  "sweep",  "max_iterations", "images"};
   for (const auto& [key, value] : doc.items())
     if (!kKeys.count(key))
       errors.Add(key,
@@ -415,13 +415,14 @@ StatusOr<std::vector<BatchTask>> ExpandManifest(const std::string& text, const s
     StatusOr<Scene> scene = *found->second;
     for (const auto& [selector, file] : task.products) {
       StatusOr<std::vector<int>> lights = MatchLights(*scene, selector, task.scene_path);
-      Status replaced = lights.ok() ? ReplaceLightPhotometry(&*scene, *lights, tables.at(file), file)
-                                    : lights.status();
+      Status replaced = lights.ok()
+                            ? ReplaceLightPhotometry(&*scene, *lights, tables.at(file), file)
+                            : lights.status();
       if (!replaced.ok()) AddEachLine(&errors, where, replaced.message());
     }
     if (task.room) {
-      scene = CropScene(*scene, task.room->box,
-                        task.scene_path + " room '" + task.room->name + "'");
+      scene =
+          CropScene(*scene, task.room->box, task.scene_path + " room '" + task.room->name + "'");
       if (!scene.ok()) {
         AddEachLine(&errors, where, scene.status().message());
         continue;

@@ -83,10 +83,14 @@ json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
         if (s != selector) continue;
         if (!by_file.count(file)) {
           files.push_back(file);
-          by_file[file] = {{"file", file},           {"tasks", 0},
-                           {"done", 0},              {"goals_met", 0},
-                           {"best_index", json()},   {"best_objective", json()},
-                           {"lowest_index", json()}, {"lowest_objective", json()}};
+          by_file[file] = {{"file", file},
+                           {"tasks", 0},
+                           {"done", 0},
+                           {"goals_met", 0},
+                           {"best_index", json()},
+                           {"best_objective", json()},
+                           {"lowest_index", json()},
+                           {"lowest_objective", json()}};
         }
         json& entry = by_file[file];
         entry["tasks"] = entry["tasks"].get<int>() + 1;
@@ -95,14 +99,16 @@ json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
         entry["done"] = entry["done"].get<int>() + 1;
         if (!row["objective"].is_number()) continue;
         const double value = row["objective"].get<double>();
-        if (entry["lowest_objective"].is_null() || value < entry["lowest_objective"].get<double>()) {
+        if (entry["lowest_objective"].is_null() ||
+            value < entry["lowest_objective"].get<double>()) {
           entry["lowest_objective"] = value;
           entry["lowest_index"] = row["index"];
         }
         if (!row.value("goals_met", false)) continue;
         entry["goals_met"] = entry["goals_met"].get<int>() + 1;
         const double objective = row["objective"].get<double>();
-        if (entry["best_objective"].is_null() || objective < entry["best_objective"].get<double>()) {
+        if (entry["best_objective"].is_null() ||
+            objective < entry["best_objective"].get<double>()) {
           entry["best_objective"] = objective;
           entry["best_index"] = row["index"];
         }
@@ -119,8 +125,10 @@ json ProductSummary(const std::vector<BatchTask>& tasks, const json& rows) {
                   {"index", entry["lowest_index"]},
                   {"objective", entry["lowest_objective"]}};
       if (entry["best_objective"].is_number() &&
-          (best.is_null() || entry["best_objective"].get<double>() < best["objective"].get<double>()))
-        best = {{"file", file}, {"index", entry["best_index"]}, {"objective", entry["best_objective"]}};
+          (best.is_null() ||
+           entry["best_objective"].get<double>() < best["objective"].get<double>()))
+        best = {
+            {"file", file}, {"index", entry["best_index"]}, {"objective", entry["best_objective"]}};
     }
     out.push_back(
         {{"selector", selector}, {"products", list}, {"best", best}, {"lowest_objective", lowest}});
@@ -208,8 +216,9 @@ StatusOr<json> MergeBatch(const std::string& batch_dir, const std::vector<BatchT
     } else if (record.is_object() ||
                ReadJsonOrNull(FailedTaskFolder(batch_dir, task.index) + "/task.json").is_object()) {
       const json failure =
-          record.is_object() ? record
-                             : ReadJsonOrNull(FailedTaskFolder(batch_dir, task.index) + "/task.json");
+          record.is_object()
+              ? record
+              : ReadJsonOrNull(FailedTaskFolder(batch_dir, task.index) + "/task.json");
       row["status"] = "failed";
       row["inputs"] = TaskToJson(task);
       row["error"] =
@@ -322,7 +331,9 @@ std::string ParetoGnuplotScript(const json& summary, const std::string& data_pat
                 "(energy against each criterion; lower is better on both axes)'\n",
                 static_cast<int>(560 * fronts), png_path.c_str(), fronts);
   gp += line;
-  gp += "set grid\nset format x \"%.0f\"\nset xtics rotate by -30\nset format y \"%.4g\"\nset key top right\nset xlabel 'emitted flux, lm'\n";
+  gp +=
+      "set grid\nset format x \"%.0f\"\nset xtics rotate by -30\nset format y \"%.4g\"\nset key "
+      "top right\nset xlabel 'emitted flux, lm'\n";
   for (size_t f = 0; f < fronts; ++f) {
     const std::string criterion = summary["pareto"][f]["criterion"].get<std::string>();
     const std::string label = criterion == "worst_goal_violation"

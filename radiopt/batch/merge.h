@@ -64,8 +64,8 @@ StatusOr<nlohmann::ordered_json> MergeBatch(const std::string& batch_dir,
                                             const std::vector<BatchTask>& tasks);
 
 // One CSV row per task: index, status, scene, goals, room, one column per
-// photometry selector (the product's file name), one column per setting key, objective, goals_met, worst_goal_violation, emitted_flux_lm,
-// time_s, then one column per term name seen in any task.
+// photometry selector (the product's file name), one column per setting key, objective, goals_met,
+// worst_goal_violation, emitted_flux_lm, time_s, then one column per term name seen in any task.
 std::string SummaryCsv(const nlohmann::ordered_json& summary);
 
 // A gnuplot script drawing every front of `summary` (all designs as grey

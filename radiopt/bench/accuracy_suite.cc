@@ -542,7 +542,8 @@ void AccuracySuite::PrintRow(const BenchContext& context, const AccuracyRow& r) 
   }
   const RadiositySummary& b = r.result.summary;
   log << std::setw(9) << b.leaves << std::setw(10) << b.links << std::setw(8)
-      << FormatNumber(static_cast<double>(b.links) / std::max(1.0, static_cast<double>(b.leaves)), 3)
+      << FormatNumber(static_cast<double>(b.links) / std::max(1.0, static_cast<double>(b.leaves)),
+                      3)
       << std::setw(7) << b.sweeps << std::setw(8) << FormatFixed(b.setup_time_s, 3) << std::setw(8)
       << FormatFixed(b.light_time_s, 3) << std::setw(8) << FormatFixed(b.refine_time_s, 3)
       << std::setw(8) << FormatFixed(b.solve_time_s, 3) << std::setw(9)

@@ -6,8 +6,8 @@
 #include <cstdlib>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/bench/child_process.h"
 #include "radiopt/base/format.h"
+#include "radiopt/bench/child_process.h"
 #include "radiopt/bench/internal/bench_util.h"
 
 namespace radiopt {

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <functional>
 
+#include "radiopt/base/format.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/bench/bench.h"
-#include "radiopt/base/format.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/scene/procedural_scene.h"
 
@@ -56,8 +56,9 @@ StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
   if (plan.suites.empty()) return InvalidArgumentError("--suite must list at least one suite");
   for (const std::string& s : plan.suites) {
     if (std::find(kSuites.begin(), kSuites.end(), s) == kSuites.end())
-      return InvalidArgumentError("--suite: unknown suite '" + s +
-                                  "'; use analytic, default, splash2, large, optimizer, gradient, truth");
+      return InvalidArgumentError(
+          "--suite: unknown suite '" + s +
+          "'; use analytic, default, splash2, large, optimizer, gradient, truth");
   }
   if (o.out.empty()) return InvalidArgumentError("--out must name a folder");
   if (o.testdata_dir.empty()) return InvalidArgumentError("--testdata_dir must name a folder");

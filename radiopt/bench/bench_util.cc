@@ -1,4 +1,3 @@
-#include "radiopt/base/json_parse.h"
 #include "radiopt/bench/internal/bench_util.h"
 
 #include <cerrno>
@@ -10,6 +9,7 @@
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/format.h"
+#include "radiopt/base/json_parse.h"
 #include "radiopt/scene/gltf_reader.h"
 
 namespace radiopt {

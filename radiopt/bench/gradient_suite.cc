@@ -15,8 +15,8 @@
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
-#include "radiopt/base/types.h"
 #include "radiopt/base/format.h"
+#include "radiopt/base/types.h"
 #include "radiopt/bench/internal/bench_util.h"
 #include "radiopt/bench/metrics.h"
 #include "radiopt/objective/gradient_check.h"
@@ -153,8 +153,8 @@ json GradientStudy(const Scene& scene, const Goals& goals, const BenchPlan& plan
         radiopt::BuildDesignProblem(scene, goals, options);
     if (!built.ok()) {
       return {{"ok", false},
-              {"message",
-               "influence tolerance " + FormatNumber(tolerance, 3) + ": " + built.status().message()}};
+              {"message", "influence tolerance " + FormatNumber(tolerance, 3) + ": " +
+                              built.status().message()}};
     }
     radiopt::DesignProblem& problem = **built;
     const radiopt::DesignSpace& space = problem.model->space();

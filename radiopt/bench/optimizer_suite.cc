@@ -2,6 +2,8 @@
 // BuildDesignProblem + Optimize in a child, with the objective, each term and
 // the worst goal violation per iteration, set-up and optimisation time, solve
 // counters and the speed target's verdict (targets.h, bench/targets.json).
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -9,8 +11,6 @@
 #include <map>
 #include <optional>
 #include <sstream>
-
-#include <time.h>
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/format.h"
@@ -368,8 +368,8 @@ Status OptimizerSuite::Run(const BenchContext& context, json* doc) {
                  " (with set-up)";
       if (t.contains("iteration_limit_s"))
         verdict += std::string("; ") + (t["holds_per_iteration"].get<bool>() ? "holds" : "FAILS") +
-                   " per iteration (< " +
-                   FormatFixed(t["iteration_limit_s"].get<double>(), 3) + ")";
+                   " per iteration (< " + FormatFixed(t["iteration_limit_s"].get<double>(), 3) +
+                   ")";
     }
     log << std::left << std::setw(16) << name << std::right << std::setw(5)
         << best["variables"].get<int>() << std::setw(8) << best["design_entries"].get<int>()

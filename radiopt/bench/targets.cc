@@ -16,8 +16,8 @@ using nlohmann::json;
 
 // Every key of `object` in `allowed` or `optional`, and each of `allowed`
 // present.
-Status CheckKeys(const json& object, const std::set<std::string>& allowed,
-                 const std::string& where, const std::set<std::string>& optional = {}) {
+Status CheckKeys(const json& object, const std::set<std::string>& allowed, const std::string& where,
+                 const std::set<std::string>& optional = {}) {
   if (!object.is_object()) return InvalidArgumentError(where + ": must be an object");
   for (auto it = object.begin(); it != object.end(); ++it) {
     if (!allowed.count(it.key()) && !optional.count(it.key()))
@@ -71,8 +71,8 @@ StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& 
   for (size_t i = 0; i < optimizer["targets"].size(); ++i) {
     const json& t = optimizer["targets"][i];
     const std::string where = source + ": optimizer.targets[" + std::to_string(i) + "]";
-    RADIOPT_RETURN_IF_ERROR(CheckKeys(t, {"name", "design", "min_variables", "limit_s"}, where,
-                                      {"iteration_limit_s"}));
+    RADIOPT_RETURN_IF_ERROR(
+        CheckKeys(t, {"name", "design", "min_variables", "limit_s"}, where, {"iteration_limit_s"}));
     OptimizerSpeedTarget target;
     if (!t["name"].is_string()) return InvalidArgumentError(where + ".name must be a string");
     target.name = t["name"].get<std::string>();

@@ -42,9 +42,9 @@ namespace radiopt {
 
 struct OptimizerSpeedTarget {
   std::string name;
-  bool linear = false;    // Applies to linear ("linear") or other ("nonlinear") designs.
-  int min_variables = 0;  // >= 0.
-  double limit_s = 0.0;   // > 0.
+  bool linear = false;             // Applies to linear ("linear") or other ("nonlinear") designs.
+  int min_variables = 0;           // >= 0.
+  double limit_s = 0.0;            // > 0.
   double iteration_limit_s = 0.0;  // > 0; 0: no per-iteration target.
 };
 
@@ -72,8 +72,8 @@ struct OptimizerTimes {
   bool linear = false;
   int variables = 0;
   bool converged = false;
-  double optimizer_s = 0.0;  // Optimisation phase, set-up excluded.
-  double total_s = 0.0;      // Set-up + optimisation.
+  double optimizer_s = 0.0;           // Optimisation phase, set-up excluded.
+  double total_s = 0.0;               // Set-up + optimisation.
   double time_per_iteration_s = 0.0;  // optimizer_s / iterations.
 };
 struct TargetVerdict {

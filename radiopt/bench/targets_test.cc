@@ -44,8 +44,9 @@ TEST(Targets, TruthTargetsAreOptionalButCheckedWhenGiven) {
   EXPECT_EQ(targets->truth.max_point_abs_relative, 0.3);
   const std::string bad_value =
       text.substr(0, text.find("0.004")) + "4" + text.substr(text.find("0.004") + 5);
-  EXPECT_NE(ParseTargets(bad_value, "t.json").status().message().find("truth.max_energy_difference"),
-            std::string::npos);
+  EXPECT_NE(
+      ParseTargets(bad_value, "t.json").status().message().find("truth.max_energy_difference"),
+      std::string::npos);
   const std::string missing = text.substr(0, text.find(", \"max_point_abs_relative\"")) + "}\n}";
   EXPECT_NE(ParseTargets(missing, "t.json").status().message().find("max_point_abs_relative"),
             std::string::npos);
@@ -63,7 +64,8 @@ TEST(Targets, JudgesTheTimePerIterationConvergedOrNot) {
   EXPECT_EQ(v.iteration_limit_s, 0.08);
   EXPECT_FALSE(v.holds_per_iteration);  // 0.263 s >= 0.08 s.
   run.time_per_iteration_s = 0.05;
-  EXPECT_TRUE(JudgeOptimizerRun(*targets, run).holds_per_iteration);  // Not converged: still judged.
+  EXPECT_TRUE(
+      JudgeOptimizerRun(*targets, run).holds_per_iteration);  // Not converged: still judged.
   EXPECT_FALSE(JudgeOptimizerRun(*targets, run).holds_optimizer_phase);
   // A target without the key judges no time per iteration.
   StatusOr<BenchTargets> plain = ParseTargets(kTargets, "t.json");

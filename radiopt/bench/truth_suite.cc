@@ -101,7 +101,8 @@ class TruthSuite final : public Suite {
       StatusOr<Scene> design = Optimised(goals, plan);
       if (!design.ok()) {
         log << "truth: " << c.name << ": " << design.status().message() << "\n";
-        (*doc)["truth"]["failed"].push_back({{"case", c.name}, {"message", design.status().message()}});
+        (*doc)["truth"]["failed"].push_back(
+            {{"case", c.name}, {"message", design.status().message()}});
         continue;
       }
       c.scene = std::move(design).value();
@@ -115,9 +116,10 @@ class TruthSuite final : public Suite {
         << plan.options.truth_photons << " photons"
         << ", " << plan.options.truth_paths_per_point << " paths per point)\n";
     log << std::left << std::setw(34) << "scene" << std::right << std::setw(9) << "L1 %"
-        << std::setw(10) << "signed %" << std::setw(9) << "ref σ %" << std::setw(11)
-        << "worst surf" << std::setw(12) << "abs/em r" << std::setw(12) << "abs/em t"
-        << std::setw(9) << "solve s" << std::setw(9) << "trace s" << "\n";
+        << std::setw(10) << "signed %" << std::setw(9) << "ref σ %" << std::setw(11) << "worst surf"
+        << std::setw(12) << "abs/em r" << std::setw(12) << "abs/em t" << std::setw(9) << "solve s"
+        << std::setw(9) << "trace s"
+        << "\n";
     json rows = json::array();
     for (const TruthCase& c : cases_) {
       json row = Measure(c, plan, targets);
@@ -140,14 +142,14 @@ class TruthSuite final : public Suite {
         log << "    " << std::left << std::setw(30) << s["name"].get<std::string>() << std::right
             << std::setw(8) << FormatNumber(100 * s["area_share"].get<double>(), 2) << " % area"
             << std::setw(10) << FormatNumber(s["reference_lux"].get<double>(), 4) << " lx"
-            << std::setw(10) << FormatNumber(100 * s["relative_error"].get<double>(), 3)
-            << " %\n";
+            << std::setw(10) << FormatNumber(100 * s["relative_error"].get<double>(), 3) << " %\n";
       if (row.contains("points"))
         log << "    points: " << row["points"]["compared"] << ", RMS "
             << FormatNumber(100 * row["points"]["rms_relative"].get<double>(), 3) << " %, max "
             << FormatNumber(100 * row["points"]["max_abs_relative"].get<double>(), 3) << " % at "
             << row["points"]["max_point"].get<std::string>() << " (reference σ "
-            << FormatNumber(100 * row["points"]["reference_standard_error_rms_relative"].get<double>(), 2)
+            << FormatNumber(
+                   100 * row["points"]["reference_standard_error_rms_relative"].get<double>(), 2)
             << " % RMS)\n";
       if (!c.note.empty()) log << "    note: " << c.note << "\n";
       log << "    targets: " << row["verdict"].dump() << "\n";
@@ -182,7 +184,8 @@ class TruthSuite final : public Suite {
     const auto solve_start = std::chrono::steady_clock::now();
     StatusOr<RadiositySolution> solution = SolveRadiosity(c.scene, options, &summary);
     const double solve_s = SecondsSince(solve_start);
-    if (!solution.ok()) return {{"case", c.name}, {"ok", false}, {"message", solution.status().message()}};
+    if (!solution.ok())
+      return {{"case", c.name}, {"ok", false}, {"message", solution.status().message()}};
     const std::vector<SurfaceStatistics> stats = ComputeSurfaceStatistics(*solution);
     const EnergyBalance energy = ComputeEnergyBalance(*solution);
 
@@ -191,27 +194,29 @@ class TruthSuite final : public Suite {
     tracer.paths_per_point = plan.options.truth_paths_per_point;
     tracer.threads = plan.optimizer_threads;
     StatusOr<ReferenceResult> truth = TraceReference(c.scene, tracer, c.points);
-    if (!truth.ok()) return {{"case", c.name}, {"ok", false}, {"message", truth.status().message()}};
+    if (!truth.ok())
+      return {{"case", c.name}, {"ok", false}, {"message", truth.status().message()}};
     std::vector<double> engine_lux;
     for (const SurfaceStatistics& s : stats) engine_lux.push_back(s.mean_illuminance_lux);
     StatusOr<ReferenceComparison> comparison = CompareWithReference(*truth, engine_lux);
     if (!comparison.ok())
       return {{"case", c.name}, {"ok", false}, {"message", comparison.status().message()}};
 
-    json row = {{"case", c.name},
-                {"source", c.source},
-                {"ok", true},
-                {"leaves", summary.leaves},
-                {"columns_balanced", summary.columns_balanced},
-                {"solve_s", solve_s},
-                {"reference_s", truth->time_s},
-                {"photons", truth->photons},
-                {"l1_relative", comparison->l1_relative},
-                {"signed_relative", comparison->signed_relative},
-                {"reference_standard_error_relative",
-                 comparison->reference_standard_error_relative}};
+    json row = {
+        {"case", c.name},
+        {"source", c.source},
+        {"ok", true},
+        {"leaves", summary.leaves},
+        {"columns_balanced", summary.columns_balanced},
+        {"solve_s", solve_s},
+        {"reference_s", truth->time_s},
+        {"photons", truth->photons},
+        {"l1_relative", comparison->l1_relative},
+        {"signed_relative", comparison->signed_relative},
+        {"reference_standard_error_relative", comparison->reference_standard_error_relative}};
     const double emitted = std::max(1e-300, truth->emitted_flux_lm);
-    row["engine_absorbed_fraction"] = energy.absorbed_front_lm / std::max(1e-300, energy.emitted_lm);
+    row["engine_absorbed_fraction"] =
+        energy.absorbed_front_lm / std::max(1e-300, energy.emitted_lm);
     row["engine_back_fraction"] = energy.BackFraction();
     row["reference_absorbed_fraction"] = truth->absorbed_front_lm / emitted;
     row["reference_back_fraction"] = truth->absorbed_back_lm / emitted;
@@ -234,7 +239,8 @@ class TruthSuite final : public Suite {
                           {"relative_error", error}});
     }
     std::sort(surfaces.begin(), surfaces.end(), [](const json& a, const json& b) {
-      return std::abs(a["relative_error"].get<double>()) > std::abs(b["relative_error"].get<double>());
+      return std::abs(a["relative_error"].get<double>()) >
+             std::abs(b["relative_error"].get<double>());
     });
     row["worst_surface_relative"] = worst;
     row["surfaces"] = std::move(surfaces);
@@ -249,18 +255,21 @@ class TruthSuite final : public Suite {
       CalculationPointOptions point_options;
       point_options.threads = options.threads;
       StatusOr<std::vector<GridResult>> grids = EvaluateGrids(*solution, c.grids, point_options);
-      if (!grids.ok()) return {{"case", c.name}, {"ok", false}, {"message", grids.status().message()}};
+      if (!grids.ok())
+        return {{"case", c.name}, {"ok", false}, {"message", grids.status().message()}};
       std::vector<double> engine_points;
       for (const GridResult& g : *grids)
-        engine_points.insert(engine_points.end(), g.illuminance_lux.begin(), g.illuminance_lux.end());
+        engine_points.insert(engine_points.end(), g.illuminance_lux.begin(),
+                             g.illuminance_lux.end());
       StatusOr<PointComparison> points = ComparePointsWithReference(*truth, engine_points);
-      if (!points.ok()) return {{"case", c.name}, {"ok", false}, {"message", points.status().message()}};
-      row["points"] = {{"compared", points->compared},
-                       {"rms_relative", points->rms_relative},
-                       {"max_abs_relative", points->max_abs_relative},
-                       {"max_point", points->max_point},
-                       {"reference_standard_error_rms_relative",
-                        points->reference_standard_error_rms_relative}};
+      if (!points.ok())
+        return {{"case", c.name}, {"ok", false}, {"message", points.status().message()}};
+      row["points"] = {
+          {"compared", points->compared},
+          {"rms_relative", points->rms_relative},
+          {"max_abs_relative", points->max_abs_relative},
+          {"max_point", points->max_point},
+          {"reference_standard_error_rms_relative", points->reference_standard_error_rms_relative}};
       verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
       verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
     }

@@ -22,8 +22,7 @@ namespace radiopt {
 inline double PointToParallelRectangleFormFactor(double a, double b, double c) {
   const double x = a / c, y = b / c;
   const double sx = std::sqrt(1.0 + x * x), sy = std::sqrt(1.0 + y * y);
-  return 1.0 / (2.0 * kPi) *
-         (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy));
+  return 1.0 / (2.0 * kPi) * (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy));
 }
 
 // C-11: between parallel, directly opposed a × b rectangles at distance c.

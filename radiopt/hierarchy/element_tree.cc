@@ -114,8 +114,8 @@ std::vector<std::vector<int>> ElementForest::LeafNeighbours() const {
     std::sort(boxes.begin(), boxes.end(),
               [](const auto& a, const auto& b) { return a.first.min().x() < b.first.min().x(); });
     for (size_t a = 0; a < boxes.size(); ++a) {
-      for (size_t b = a + 1; b < boxes.size() && boxes[b].first.min().x() <= boxes[a].first.max().x();
-           ++b) {
+      for (size_t b = a + 1;
+           b < boxes.size() && boxes[b].first.min().x() <= boxes[a].first.max().x(); ++b) {
         if (!boxes[a].first.intersects(boxes[b].first)) continue;
         const Triangle& ta = elements_[boxes[a].second].triangle;
         const Triangle& tb = elements_[boxes[b].second].triangle;

@@ -28,9 +28,9 @@ struct Element {
   Triangle triangle;
   Vec3 unit_normal = Vec3::Zero();
   double area_m2 = 0.0;
-  int parent = -1;       // -1 for a root.
-  int first_child = -1;  // -1 for a leaf; else children are first_child .. +3.
-  int level = 0;         // 0 for a root.
+  int parent = -1;         // -1 for a root.
+  int first_child = -1;    // -1 for a leaf; else children are first_child .. +3.
+  int level = 0;           // 0 for a root.
   int input_triangle = 0;  // Id of the input triangle (RayCaster id).
   int surface = 0;         // Index of its Scene surface.
 

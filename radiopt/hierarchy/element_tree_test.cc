@@ -135,7 +135,8 @@ TEST(Refiner, PartlyOccludedLinksAreSplitFurther) {
       if (!(link.visibility < 1.0f)) continue;
       int source = link.source;
       while (source >= forest.root_count()) source = forest[source].parent;
-      largest = std::max(largest, radiosity[source] * link.form_factor * forest[link.receiver].area_m2);
+      largest =
+          std::max(largest, radiosity[source] * link.form_factor * forest[link.receiver].area_m2);
     }
     *links = refiner.links().size();
     return largest;

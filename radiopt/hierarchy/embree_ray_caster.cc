@@ -139,7 +139,8 @@ class EmbreeRayCaster final : public RayCaster {
       std::unique_ptr<RTCGeometryTy, void (*)(RTCGeometry)> geometry_ref(geometry,
                                                                          &rtcReleaseGeometry);
       rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
-      if (!SetEmbreeTriangleBuffers(geometry, triangles)) return DeviceError("rtcSetNewGeometryBuffer");
+      if (!SetEmbreeTriangleBuffers(geometry, triangles))
+        return DeviceError("rtcSetNewGeometryBuffer");
       rtcSetGeometryOccludedFilterFunction(geometry, &IgnoreOwnTriangles);
       rtcSetGeometryIntersectFilterFunction(geometry, &IgnoreOwnTriangles);
       rtcCommitGeometry(geometry);
@@ -295,8 +296,7 @@ class EmbreeRayCaster final : public RayCaster {
       rtcInitIntersectContext(&context.base);
       context.segments = &probe;
       rtcIntersect1(scene_.get(), &context.base, &rh);
-      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID &&
-          IsContact(t, static_cast<int>(rh.hit.primID)))
+      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && IsContact(t, static_cast<int>(rh.hit.primID)))
         return true;
     }
     return false;

@@ -1,5 +1,4 @@
 #include "radiopt/hierarchy/form_factor.h"
-#include "radiopt/hierarchy/analytic_form_factors.h"
 
 #include <gtest/gtest.h>
 
@@ -11,13 +10,19 @@
 #include <utility>
 #include <vector>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
+
 namespace radiopt {
 namespace {
 
 // Closed forms: Howell's catalogue (hierarchy/analytic_form_factors.h).
-double HowellB3(double a, double b, double c) { return PointToParallelRectangleFormFactor(a, b, c); }
+double HowellB3(double a, double b, double c) {
+  return PointToParallelRectangleFormFactor(a, b, c);
+}
 double HowellC11(double a, double b, double c) { return ParallelRectanglesFormFactor(a, b, c); }
-double HowellC14(double w, double h, double l) { return PerpendicularRectanglesFormFactor(w, h, l); }
+double HowellC14(double w, double h, double l) {
+  return PerpendicularRectanglesFormFactor(w, h, l);
+}
 
 // ---------------------------------------------------------------------------
 // Geometry helpers.
@@ -157,8 +162,9 @@ TEST(TriangleSolidAngle, OctantTriangleIsAnEighthOfTheSphere) {
   // Orientation does not matter; a point in the triangle's plane sees none.
   const Triangle flipped{Vec3(1, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0)};
   EXPECT_NEAR(TriangleSolidAngle(Vec3::Zero(), flipped), kPi / 2.0, 1e-14);
-  EXPECT_NEAR(TriangleSolidAngle(Vec3(5, 3, 0), Triangle{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}), 0.0,
-              1e-15);
+  EXPECT_NEAR(
+      TriangleSolidAngle(Vec3(5, 3, 0), Triangle{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}), 0.0,
+      1e-15);
 }
 
 // The 12 triangles of a closed box subtend the whole sphere from any point

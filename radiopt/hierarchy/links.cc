@@ -33,7 +33,8 @@ void AxisAngleRange(const Vec3& origin, const Vec3& axis, const Triangle& t, dou
   for (int e = 0; e < 3; ++e) {
     const Vec3& a = t.vertex(e);
     const Vec3& b = t.vertex((e + 1) % 3);
-    for (int k = 0; k < kEdgeSamples; ++k) visit(a + (b - a) * (static_cast<double>(k) / kEdgeSamples));
+    for (int k = 0; k < kEdgeSamples; ++k)
+      visit(a + (b - a) * (static_cast<double>(k) / kEdgeSamples));
   }
   // Axis ray against the triangle's plane, then an inside test.
   const Vec3 n = t.ScaledNormal();
@@ -150,7 +151,8 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
         // element sizes, instead of to the quadrature's estimate of it.
         const double solid_angle = TriangleSolidAngle(light.position_m, e.triangle);
         if (light.type == LightType::kPoint && unshadowed_value > 0.0) {
-          value = (value / unshadowed_value) * (light.IntensityCd(1.0) / flux) * solid_angle / e.area_m2;
+          value = (value / unshadowed_value) * (light.IntensityCd(1.0) / flux) * solid_angle /
+                  e.area_m2;
         }
         eval[k].illuminance_lux_per_lm = value;
         if (e.area_m2 <= options_.min_light_element_area_m2) continue;
@@ -168,7 +170,8 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
         double variation_lm = 0.0;
         if (light.type == LightType::kSpot) {
           double cos_min_angle, cos_max_angle;
-          AxisAngleRange(light.position_m, light.direction, e.triangle, &cos_min_angle, &cos_max_angle);
+          AxisAngleRange(light.position_m, light.direction, e.triangle, &cos_min_angle,
+                         &cos_max_angle);
           variation_lm = (light.IntensityCd(cos_min_angle) - light.IntensityCd(cos_max_angle)) *
                          solid_angle_bound;
         } else if (light.type == LightType::kPhotometric) {
@@ -185,10 +188,9 @@ void Refiner::RefineLight(int light_index, std::vector<int> receivers) {
         }
         const double rc = dc.norm();
         const double cos_rc = std::max(0.0, e.unit_normal.dot(dc) / rc);
-        const double centroid_value =
-            light.IntensityTowardCd(-dc / rc) / flux * cos_rc / (rc * rc);
-        variation_lm = std::max(variation_lm,
-                                std::abs(centroid_value - unshadowed_value) * e.area_m2 * flux);
+        const double centroid_value = light.IntensityTowardCd(-dc / rc) / flux * cos_rc / (rc * rc);
+        variation_lm =
+            std::max(variation_lm, std::abs(centroid_value - unshadowed_value) * e.area_m2 * flux);
         // A spot's quadrature against the exact solid angle at the
         // centroid's intensity: catches the 1/r² and cos falloff the rule
         // misses on large, near elements.
@@ -221,8 +223,8 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
   double radiated_lm = 0.0;
   for (int r = 0; r < forest_->root_count() && r < static_cast<int>(radiosity_y.size()); ++r)
     radiated_lm += radiosity_y[r] * (*forest_)[r].area_m2;
-  threshold_lm_ = options_.bf_threshold_relative *
-                  std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
+  threshold_lm_ =
+      options_.bf_threshold_relative * std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
   if (!linked_) {
     linked_ = true;
     // Receivers in batches, with only facing pairs enumerated, so memory
@@ -232,16 +234,21 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
     for (int first = 0; first < roots; first += kReceiverBatch) {
       const int last = std::min(roots, first + kReceiverBatch);
       std::vector<std::vector<Candidate>> per_receiver(last - first);
-      ParallelFor(last - first, options_.threads, [&](int begin, int end) {
-        for (int k = begin; k < end; ++k) {
-          const int r = first + k;
-          for (int s = 0; s < roots; ++s)
-            if (r != s && TrianglesFaceEachOther((*forest_)[r].triangle, (*forest_)[s].triangle))
-              per_receiver[k].push_back({r, s});
-        }
-      }, /*min_chunk=*/4);
+      ParallelFor(
+          last - first, options_.threads,
+          [&](int begin, int end) {
+            for (int k = begin; k < end; ++k) {
+              const int r = first + k;
+              for (int s = 0; s < roots; ++s)
+                if (r != s &&
+                    TrianglesFaceEachOther((*forest_)[r].triangle, (*forest_)[s].triangle))
+                  per_receiver[k].push_back({r, s});
+            }
+          },
+          /*min_chunk=*/4);
       std::vector<Candidate> pending;
-      for (const std::vector<Candidate>& c : per_receiver) pending.insert(pending.end(), c.begin(), c.end());
+      for (const std::vector<Candidate>& c : per_receiver)
+        pending.insert(pending.end(), c.begin(), c.end());
       RefinePairs(std::move(pending), radiosity_y);
     }
     summary_.passes = 1;
@@ -326,25 +333,28 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     VisibilityOptions probe = options_.visibility;
     probe.samples = std::min(options_.visibility.samples, kProbeRays);
     std::vector<int> rays_cast(accepted.size(), 0);
-    ParallelFor(static_cast<int>(accepted.size()), options_.threads, [&](int begin, int end) {
-      for (int k = begin; k < end; ++k) {
-        const Element& r = (*forest_)[accepted[k].receiver];
-        const Element& s = (*forest_)[accepted[k].source];
-        // Most pairs in a room are wholly visible or wholly hidden: a few
-        // probe rays settle those, and only pairs the probes find partly
-        // occluded get the full sample count.
-        double v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
-                                      s.input_triangle, probe);
-        int rays = probe.samples;
-        if (v > 0.0 && v < 1.0 && options_.visibility.samples > probe.samples) {
-          v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
-                                 s.input_triangle, options_.visibility);
-          rays += options_.visibility.samples;
-        }
-        accepted[k].visibility = static_cast<float>(v);
-        rays_cast[k] = rays;
-      }
-    }, /*min_chunk=*/16);
+    ParallelFor(
+        static_cast<int>(accepted.size()), options_.threads,
+        [&](int begin, int end) {
+          for (int k = begin; k < end; ++k) {
+            const Element& r = (*forest_)[accepted[k].receiver];
+            const Element& s = (*forest_)[accepted[k].source];
+            // Most pairs in a room are wholly visible or wholly hidden: a few
+            // probe rays settle those, and only pairs the probes find partly
+            // occluded get the full sample count.
+            double v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
+                                          s.input_triangle, probe);
+            int rays = probe.samples;
+            if (v > 0.0 && v < 1.0 && options_.visibility.samples > probe.samples) {
+              v = VisibilityFraction(*caster_, r.triangle, r.input_triangle, s.triangle,
+                                     s.input_triangle, options_.visibility);
+              rays += options_.visibility.samples;
+            }
+            accepted[k].visibility = static_cast<float>(v);
+            rays_cast[k] = rays;
+          }
+        },
+        /*min_chunk=*/16);
     for (int rays : rays_cast) summary_.visibility_tests += rays;
     summary_.visibility_time_s += SecondsSince(vis_start);
     // Fully occluded links carry nothing; solve/'s row normalisation sums

@@ -28,11 +28,16 @@ bool IsSurfaceKind(VariableKind kind) {
 
 const char* ToString(VariableKind kind) {
   switch (kind) {
-    case VariableKind::kEmission: return "emission";
-    case VariableKind::kReflectance: return "reflectance";
-    case VariableKind::kFlux: return "flux";
-    case VariableKind::kDirection: return "direction";
-    case VariableKind::kExponent: return "exponent";
+    case VariableKind::kEmission:
+      return "emission";
+    case VariableKind::kReflectance:
+      return "reflectance";
+    case VariableKind::kFlux:
+      return "flux";
+    case VariableKind::kDirection:
+      return "direction";
+    case VariableKind::kExponent:
+      return "exponent";
   }
   return "unknown";
 }
@@ -67,34 +72,33 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
     const int limit = surface_kind ? surfaces : lights;
     where << "variable " << v << " (" << ToString(spec.kind);
     if (spec.target >= 0 && spec.target < limit) {
-      where << " of " << (surface_kind ? "surface '" + scene.surfaces[spec.target].name + "'"
-                                      : "light '" + scene.lights[spec.target].name + "'");
+      where << " of "
+            << (surface_kind ? "surface '" + scene.surfaces[spec.target].name + "'"
+                             : "light '" + scene.lights[spec.target].name + "'");
     }
     where << ")";
     if (spec.target < 0 || spec.target >= limit) {
       errors.Add(where.str(), "target " + std::to_string(spec.target) + " is not a " +
-                       (surface_kind ? "surface" : "light") + " of the scene");
+                                  (surface_kind ? "surface" : "light") + " of the scene");
       continue;
     }
     if (!seen.insert({static_cast<int>(spec.kind), spec.target}).second) {
       errors.Add(where.str(), "the same parameter is freed twice");
       continue;
     }
-    const LightType light_type =
-        surface_kind ? LightType::kPoint : scene.lights[spec.target].type;
+    const LightType light_type = surface_kind ? LightType::kPoint : scene.lights[spec.target].type;
     if ((spec.kind == VariableKind::kDirection && light_type != LightType::kSpot &&
          light_type != LightType::kPhotometric) ||
         (spec.kind == VariableKind::kExponent && light_type != LightType::kSpot)) {
       const bool aim = spec.kind == VariableKind::kDirection;
-      errors.Add(where.str(), "light '" + scene.lights[spec.target].name +
-                                  "' is not a spot light" +
+      errors.Add(where.str(), "light '" + scene.lights[spec.target].name + "' is not a spot light" +
                                   (aim ? " or a photometric luminaire" : ""));
       continue;
     }
     if (spec.kind == VariableKind::kDirection) continue;
     if (!std::isfinite(spec.lower) || !std::isfinite(spec.upper) || !(spec.lower < spec.upper)) {
       errors.Add(where.str(), "bounds [" + std::to_string(spec.lower) + ", " +
-                       std::to_string(spec.upper) + "] need lower < upper, both finite");
+                                  std::to_string(spec.upper) + "] need lower < upper, both finite");
       continue;
     }
     if (spec.lower < 0.0) {
@@ -104,8 +108,10 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
     if (spec.kind == VariableKind::kReflectance) {
       const double peak = space.reflectance_chroma_[spec.target].maxCoeff();
       if (!(spec.lower > 0.0) || !(spec.upper < 1.0) || spec.upper * peak > 1.0) {
-        errors.Add(where.str(), "reflectance bounds must lie within (0, 1) and keep every "
-                         "channel <= 1 (upper <= " + std::to_string(1.0 / peak) + " here)");
+        errors.Add(where.str(),
+                   "reflectance bounds must lie within (0, 1) and keep every "
+                   "channel <= 1 (upper <= " +
+                       std::to_string(1.0 / peak) + " here)");
         continue;
       }
     }
@@ -137,16 +143,22 @@ StatusOr<DesignSpace> DesignSpace::Create(const Scene& scene, std::vector<Variab
         value = Luminance(scene.materials[s.material].reflectance);
         break;
       }
-      case VariableKind::kFlux: value = scene.lights[spec.target].flux_lm; break;
-      case VariableKind::kExponent: value = scene.lights[spec.target].exponent; break;
-      case VariableKind::kDirection: break;
+      case VariableKind::kFlux:
+        value = scene.lights[spec.target].flux_lm;
+        break;
+      case VariableKind::kExponent:
+        value = scene.lights[spec.target].exponent;
+        break;
+      case VariableKind::kDirection:
+        break;
     }
     const double u = (value - spec.lower) / (spec.upper - spec.lower);
     initial.push_back(std::clamp(u, kBoundMargin, 1.0 - kBoundMargin));
     space.entry_variable_.push_back(static_cast<int>(v));
     space.size_ += 1;
   }
-  space.initial_ = Eigen::Map<Eigen::VectorXd>(initial.data(), static_cast<Eigen::Index>(initial.size()));
+  space.initial_ =
+      Eigen::Map<Eigen::VectorXd>(initial.data(), static_cast<Eigen::Index>(initial.size()));
   return space;
 }
 

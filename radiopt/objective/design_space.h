@@ -26,10 +26,9 @@
 #ifndef RADIOPT_OBJECTIVE_DESIGN_SPACE_H_
 #define RADIOPT_OBJECTIVE_DESIGN_SPACE_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/status.h"
 #include "radiopt/scene/scene.h"

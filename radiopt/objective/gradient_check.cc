@@ -1,11 +1,10 @@
 #include "radiopt/objective/gradient_check.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-
-#include <Eigen/Core>
 
 namespace radiopt {
 namespace {

@@ -35,11 +35,11 @@
 #ifndef RADIOPT_OBJECTIVE_GRADIENT_CHECK_H_
 #define RADIOPT_OBJECTIVE_GRADIENT_CHECK_H_
 
+#include <ceres/first_order_function.h>
+
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <ceres/first_order_function.h>
 
 #include "radiopt/objective/design_space.h"
 

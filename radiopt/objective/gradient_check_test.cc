@@ -7,12 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "radiopt/objective/internal/test_room.h"
-
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
+#include "radiopt/objective/internal/test_room.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
 

@@ -55,7 +55,9 @@ struct LightingModel::Impl {
 
 LightingModel::LightingModel(RadiositySolution solution, DesignSpace space,
                              const LightingModelOptions& options)
-    : solution_(std::move(solution)), space_(std::move(space)), options_(options),
+    : solution_(std::move(solution)),
+      space_(std::move(space)),
+      options_(options),
       impl_(std::make_unique<Impl>()) {}
 
 LightingModel::~LightingModel() = default;
@@ -66,7 +68,8 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   RADIOPT_RETURN_IF_ERROR(options.Validate());
   if (space.scene().surfaces.size() != solution.scene().surfaces.size() ||
       space.scene().lights.size() != solution.scene().lights.size())
-    return InvalidArgumentError("LightingModel: design space and solution describe different scenes");
+    return InvalidArgumentError(
+        "LightingModel: design space and solution describe different scenes");
   std::unique_ptr<LightingModel> model(
       new LightingModel(std::move(solution), std::move(space), options));
   LightingModel& m = *model;
@@ -97,7 +100,8 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   const std::vector<std::vector<int>> neighbours = forest.LeafNeighbours();
   m.leaf_neighbours_.resize(n);
   for (int k = 0; k < n; ++k)
-    for (int e : neighbours[transport.leaves()[k]]) m.leaf_neighbours_[k].push_back(transport.leaf_slot(e));
+    for (int e : neighbours[transport.leaves()[k]])
+      m.leaf_neighbours_[k].push_back(transport.leaf_slot(e));
 
   impl.surface_emission_entry.assign(scene.surfaces.size(), -1);
   impl.surface_reflectance_entry.assign(scene.surfaces.size(), -1);
@@ -108,11 +112,21 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
     const VariableSpec& spec = m.space_.variables()[v];
     const int entry = m.space_.offset(static_cast<int>(v));
     switch (spec.kind) {
-      case VariableKind::kEmission: impl.surface_emission_entry[spec.target] = entry; break;
-      case VariableKind::kReflectance: impl.surface_reflectance_entry[spec.target] = entry; break;
-      case VariableKind::kFlux: impl.light_flux_entry[spec.target] = entry; break;
-      case VariableKind::kDirection: impl.light_direction_entry[spec.target] = entry; break;
-      case VariableKind::kExponent: impl.light_exponent_entry[spec.target] = entry; break;
+      case VariableKind::kEmission:
+        impl.surface_emission_entry[spec.target] = entry;
+        break;
+      case VariableKind::kReflectance:
+        impl.surface_reflectance_entry[spec.target] = entry;
+        break;
+      case VariableKind::kFlux:
+        impl.light_flux_entry[spec.target] = entry;
+        break;
+      case VariableKind::kDirection:
+        impl.light_direction_entry[spec.target] = entry;
+        break;
+      case VariableKind::kExponent:
+        impl.light_exponent_entry[spec.target] = entry;
+        break;
     }
   }
 
@@ -172,7 +186,8 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
 
 StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool with_gradient) {
   const int dim = space_.size();
-  if (!space_.IsFeasible(x)) return InvalidArgumentError("LightingModel: design point outside its bounds");
+  if (!space_.IsFeasible(x))
+    return InvalidArgumentError("LightingModel: design point outside its bounds");
   const Eigen::Map<const Eigen::VectorXd> xv(x, dim);
   if (state_valid_ && state_x_ == xv && (!with_gradient || state_.has_gradient)) return &state_;
   ++counters_.evaluations;
@@ -224,9 +239,11 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     rho[s] = m.reflectance;
     exitance[s] = m.EmittedExitanceLmPerM2();
     const int e = impl.surface_emission_entry[s];
-    if (e >= 0) exitance[s] = space_.Physical(x, space_.variable_of_entry(e)) * space_.EmissionChroma(s);
+    if (e >= 0)
+      exitance[s] = space_.Physical(x, space_.variable_of_entry(e)) * space_.EmissionChroma(s);
     const int r = impl.surface_reflectance_entry[s];
-    if (r >= 0) rho[s] = space_.Physical(x, space_.variable_of_entry(r)) * space_.ReflectanceChroma(s);
+    if (r >= 0)
+      rho[s] = space_.Physical(x, space_.variable_of_entry(r)) * space_.ReflectanceChroma(s);
   }
   // Lights at x: per-lumen illuminance patterns and their derivatives.
   const size_t lights = scene.lights.size();
@@ -373,8 +390,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       Vec3& reference = impl.tangent_reference[l];
       // The basis follows the aim continuously (warm starts stay valid);
       // a new reference only if the aim has turned nearly onto it.
-      if ((reference - reference.dot(axis) * axis).norm() < 0.3)
-        reference = axis.unitOrthogonal();
+      if ((reference - reference.dot(axis) * axis).norm() < 0.3) reference = axis.unitOrthogonal();
       const Vec3 b1 = (reference - reference.dot(axis) * axis).normalized();
       const Vec3 b2 = axis.cross(b1);
       const int q = impl.solve_column[d] < 0 ? -impl.solve_column[d] - 1 : impl.solve_column[d];
@@ -399,10 +415,10 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     if (!influence.allFinite())
       return InternalError("LightingModel: influence solve produced non-finite values");
     if (impl.in_setup && options_.progress)
-      options_.progress({"influence factors", 1, 1,
-                         std::to_string(solve_columns) + " right-hand sides, " +
-                             std::to_string(n) + " leaves",
-                         true});
+      options_.progress(
+          {"influence factors", 1, 1,
+           std::to_string(solve_columns) + " right-hand sides, " + std::to_string(n) + " leaves",
+           true});
     // K and M are the same for every channel: combine the channels into Y
     // first, then apply them once.
     for (int c = 0; c < channels; ++c)

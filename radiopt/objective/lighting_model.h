@@ -44,11 +44,10 @@
 #ifndef RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
 #define RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/progress.h"
 #include "radiopt/base/status.h"
@@ -95,10 +94,10 @@ struct LightingModelOptions {
 
 // What the model did: measured, not hoped for.
 struct LightingCounters {
-  int64_t evaluations = 0;             // Evaluate calls that computed a state.
-  int64_t cost_only_evaluations = 0;   // ... of which without gradient.
-  int64_t radiosity_solves = 0;        // Linear solves for B (per channel).
-  int64_t influence_solves = 0;        // Influence right-hand sides solved.
+  int64_t evaluations = 0;            // Evaluate calls that computed a state.
+  int64_t cost_only_evaluations = 0;  // ... of which without gradient.
+  int64_t radiosity_solves = 0;       // Linear solves for B (per channel).
+  int64_t influence_solves = 0;       // Influence right-hand sides solved.
   // BiCGSTAB iterations (two transport applications each): of the
   // radiosity solves, and lockstep iterations of the influence blocks.
   int64_t radiosity_iterations = 0;

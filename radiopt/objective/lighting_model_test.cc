@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "radiopt/objective/internal/test_room.h"
-
 #include <cmath>
+
+#include "radiopt/objective/internal/test_room.h"
 
 namespace radiopt {
 namespace {
@@ -46,7 +46,9 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
     const Eigen::VectorXd fd_b = (b_plus - (*sm)->radiosity_lm_per_m2) / (2 * step);
     const Eigen::VectorXd fd_h = (h_plus - (*sm)->illuminance_lux) / (2 * step);
     // Area-weighted norms: what the objectives integrate.
-    auto norm = [&](const Eigen::VectorXd& v) { return std::sqrt((area.array() * v.array().square()).sum()); };
+    auto norm = [&](const Eigen::VectorXd& v) {
+      return std::sqrt((area.array() * v.array().square()).sum());
+    };
     const double scale_b = std::max(norm(fd_b), 1e-9), scale_h = std::max(norm(fd_h), 1e-9);
     const double err_b = norm(fd_b - d_b.col(j)) / scale_b;
     const double err_h = norm(fd_h - d_h.col(j)) / scale_h;
@@ -88,7 +90,8 @@ TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
   x_solving.head(2) = x;
   const Eigen::VectorXd b_sum = (*model->Evaluate(x.data(), false))->radiosity_lm_per_m2;
   const int64_t solves = solving->counters().radiosity_solves;
-  const Eigen::VectorXd b_solved = (*solving->Evaluate(x_solving.data(), false))->radiosity_lm_per_m2;
+  const Eigen::VectorXd b_solved =
+      (*solving->Evaluate(x_solving.data(), false))->radiosity_lm_per_m2;
   EXPECT_GT(solving->counters().radiosity_solves, solves);
   ASSERT_EQ(b_sum.size(), b_solved.size());
   EXPECT_LT((b_sum - b_solved).norm(), 1e-8 * b_solved.norm());

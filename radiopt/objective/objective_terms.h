@@ -43,11 +43,10 @@
 #ifndef RADIOPT_OBJECTIVE_OBJECTIVE_TERMS_H_
 #define RADIOPT_OBJECTIVE_OBJECTIVE_TERMS_H_
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/status.h"
 #include "radiopt/objective/terms.h"

@@ -12,13 +12,13 @@
 #ifndef RADIOPT_OBJECTIVE_TERMS_H_
 #define RADIOPT_OBJECTIVE_TERMS_H_
 
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <ceres/ceres.h>
 
 #include "radiopt/objective/lighting_model.h"
 

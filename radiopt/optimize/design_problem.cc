@@ -173,8 +173,9 @@ StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, 
     problem->grid_first_receiver.push_back(static_cast<int>(receivers.size()));
     receivers.insert(receivers.end(), grid.points.begin(), grid.points.end());
   }
-  RADIOPT_ASSIGN_OR_RETURN(problem->model, LightingModel::Create(std::move(solution), std::move(space),
-                                                                 model_options, receivers));
+  RADIOPT_ASSIGN_OR_RETURN(
+      problem->model,
+      LightingModel::Create(std::move(solution), std::move(space), model_options, receivers));
 
   std::vector<SurfaceClass> classes = ClassifySurfaces(scene);
   for (const auto& [surface, surface_class] : goals.classes) classes[surface] = surface_class;
@@ -183,10 +184,11 @@ StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, 
   if (!goals.adaptation_varies) {
     // Keep the eye adapted to the initial design.
     const Eigen::VectorXd x0 = problem->model->space().InitialPoint();
-    RADIOPT_ASSIGN_OR_RETURN(const LightingState* state, problem->model->Evaluate(x0.data(), false));
+    RADIOPT_ASSIGN_OR_RETURN(const LightingState* state,
+                             problem->model->Evaluate(x0.data(), false));
     RADIOPT_ASSIGN_OR_RETURN(AdaptationState adaptation,
-                             ComputeAdaptation(state->radiosity_lm_per_m2, problem->model->leaf_area_m2(),
-                                               pattern.brightness));
+                             ComputeAdaptation(state->radiosity_lm_per_m2,
+                                               problem->model->leaf_area_m2(), pattern.brightness));
     pattern.frozen_adaptation = adaptation;
   }
 
@@ -226,7 +228,8 @@ StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, 
     problem->power_density = *term;
     add(*term, goals.power_density->weight);
   }
-  if (problem->model->space().size() > 0) add(std::make_shared<BarrierTerm>(), goals.barrier_weight);
+  if (problem->model->space().size() > 0)
+    add(std::make_shared<BarrierTerm>(), goals.barrier_weight);
   problem->goals = std::move(goals);
   problem->objective = std::make_unique<SumFunction>(problem->model.get(), std::move(terms));
   return problem;

@@ -403,13 +403,15 @@ class GoalsParser {
       if (!j.contains(keys[k])) continue;
       const std::optional<double> v = Number(j[keys[k]], Key(path, keys[k]));
       if (v && !(*v >= 0.0 && *v <= 1.0))
-        Error(Key(path, keys[k]), FormatNumber(*v) + " is outside [0, 1] (a fraction of the rated flux)");
+        Error(Key(path, keys[k]),
+              FormatNumber(*v) + " is outside [0, 1] (a fraction of the rated flux)");
       ok &= v && *v >= 0.0 && *v <= 1.0;
       if (v) bounds[k] = *v;
     }
     if (!ok) return;
     if (!(bounds[0] < bounds[1])) {
-      Error(Key(path, "min"), FormatNumber(bounds[0]) + " must be less than max " + FormatNumber(bounds[1]));
+      Error(Key(path, "min"),
+            FormatNumber(bounds[0]) + " must be less than max " + FormatNumber(bounds[1]));
       return;
     }
     if (light < 0) return;
@@ -674,8 +676,8 @@ class GoalsParser {
         Error(Key(path, "equal"), "excludes 'min' and 'max' (give an equality or a range)");
         ok = false;
       } else if (goal.spec.min && goal.spec.max && *goal.spec.min > *goal.spec.max) {
-        Error(Key(path, "min"),
-              FormatNumber(*goal.spec.min) + " must not exceed max " + FormatNumber(*goal.spec.max));
+        Error(Key(path, "min"), FormatNumber(*goal.spec.min) + " must not exceed max " +
+                                    FormatNumber(*goal.spec.max));
         ok = false;
       }
       ok &= ParseWeightAndLabel(c, path, &goal.spec.weight, &goal.label);
@@ -695,7 +697,8 @@ class GoalsParser {
       if (value == goal.spec.aggregate) label += std::string(" ") + name;
     const ConstraintSpec& s = goal.spec;
     if (s.equal) return label + " == " + FormatNumber(*s.equal);
-    if (s.min && s.max) return label + " in [" + FormatNumber(*s.min) + ", " + FormatNumber(*s.max) + "]";
+    if (s.min && s.max)
+      return label + " in [" + FormatNumber(*s.min) + ", " + FormatNumber(*s.max) + "]";
     if (s.min) return label + " >= " + FormatNumber(*s.min);
     return label + " <= " + FormatNumber(*s.max);
   }
@@ -734,10 +737,11 @@ class GoalsParser {
       if (name && goals_.grids[g].name == *name) goal.grid = static_cast<int>(g);
     }
     if (name && goal.grid < 0 && !grids_failed_) {
-      Error(Key(path, "grid"), "no grid named '" + *name + "'" +
-                                   (grid_names.empty() ? " (the file defines no 'grids')"
-                                                       : " (grids: " + JoinNames(grid_names) + ")") +
-                                   Suggestion(*name, grid_names));
+      Error(Key(path, "grid"),
+            "no grid named '" + *name + "'" +
+                (grid_names.empty() ? " (the file defines no 'grids')"
+                                    : " (grids: " + JoinNames(grid_names) + ")") +
+                Suggestion(*name, grid_names));
     }
     ok &= goal.grid >= 0;
     static const std::pair<const char*, GridQuantity> kGridQuantities[] = {
@@ -747,7 +751,8 @@ class GoalsParser {
     bool quantity_ok = false;
     if (!c.contains("quantity")) {
       Error(path, "a grid goal needs a 'quantity' (mean, maintained_mean or uniformity)");
-    } else if (const auto q = Choice(c["quantity"], Key(path, "quantity"), kGridQuantities, "quantity")) {
+    } else if (const auto q =
+                   Choice(c["quantity"], Key(path, "quantity"), kGridQuantities, "quantity")) {
       goal.spec.quantity = *q;
       quantity_ok = true;
     }
@@ -758,7 +763,8 @@ class GoalsParser {
       const std::string kpath = Key(path, key);
       std::optional<double> v = Number(c[key], kpath);
       if (v && (*v < 0.0 || (uniformity && *v > 1.0))) {
-        Error(kpath, FormatNumber(*v) + (uniformity ? " must be in [0, 1] (U0 = Emin/mean)" : " lx must be >= 0"));
+        Error(kpath, FormatNumber(*v) +
+                         (uniformity ? " must be in [0, 1] (U0 = Emin/mean)" : " lx must be >= 0"));
         v.reset();
       }
       ok &= v.has_value();
@@ -806,7 +812,8 @@ class GoalsParser {
     if (!j.contains("weight")) {
       Error(path, "needs a 'weight' (>= 0)");
       ok = false;
-    } else if (const std::optional<double> w = Number(j["weight"], Key(path, "weight")); w && *w >= 0.0) {
+    } else if (const std::optional<double> w = Number(j["weight"], Key(path, "weight"));
+               w && *w >= 0.0) {
       goal.weight = *w;
     } else {
       if (w) Error(Key(path, "weight"), FormatNumber(*w) + " must be >= 0");
@@ -822,7 +829,8 @@ class GoalsParser {
         goal.area_m2 = scene_.surfaces[s].AreaM2();
         goal.area_source = "surface '" + scene_.surfaces[s].name + "'";
       }
-    } else if (const std::optional<double> a = Number(j["area_m2"], Key(path, "area_m2")); a && *a > 0.0) {
+    } else if (const std::optional<double> a = Number(j["area_m2"], Key(path, "area_m2"));
+               a && *a > 0.0) {
       goal.area_m2 = *a;
       goal.area_source = "area_m2";
     } else {
@@ -838,7 +846,8 @@ class GoalsParser {
     if (!unrated.empty() || scene_.lights.empty()) {
       Error(path, scene_.lights.empty() ? "the scene has no lights"
                                         : "needs every light's power; without a rating "
-                                          "(luminous_efficacy_lm_per_w): " + JoinNames(unrated));
+                                          "(luminous_efficacy_lm_per_w): " +
+                                              JoinNames(unrated));
       return;
     }
     goals_.power_density = goal;
@@ -887,7 +896,8 @@ class GoalsParser {
       }
     }
     if (j.contains("barrier_final_weight")) {
-      const std::optional<double> v = Number(j["barrier_final_weight"], "solver.barrier_final_weight");
+      const std::optional<double> v =
+          Number(j["barrier_final_weight"], "solver.barrier_final_weight");
       if (v && *v < 0.0) {
         Error("solver.barrier_final_weight", FormatNumber(*v) + " must be >= 0");
       } else if (v) {

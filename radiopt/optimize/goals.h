@@ -135,8 +135,8 @@
 
 #include "radiopt/base/status.h"
 #include "radiopt/objective/design_space.h"
-#include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/grid_terms.h"
+#include "radiopt/objective/objective_terms.h"
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/scene/scene.h"
 #include "radiopt/solve/grids.h"

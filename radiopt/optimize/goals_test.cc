@@ -249,8 +249,9 @@ TEST(Goals, ANodeNamesAllItsPartsAndOnePartNamesItself) {
   };
   EXPECT_EQ(names(goals->constraints[0]),
             (std::set<std::string>{"Room/Wall", "Room/Floor", "Room/Ceiling"}));
-  EXPECT_EQ(names(goals->constraints[1]),
-            (std::set<std::string>{"Room/Wall (back)", "Room/Floor (back)", "Room/Ceiling (back)"}));
+  EXPECT_EQ(
+      names(goals->constraints[1]),
+      (std::set<std::string>{"Room/Wall (back)", "Room/Floor (back)", "Room/Ceiling (back)"}));
   EXPECT_EQ(names(goals->constraints[2]), (std::set<std::string>{"Room/Floor"}));
   // A part named beside its node is named twice.
   StatusOr<Goals> twice = ParseGoals(

@@ -104,7 +104,8 @@ class DesignManifold : public ceres::Manifold {
         double block[6];
         if (!sphere_.PlusJacobian(x + b.ambient, block)) return false;
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 2; ++c) jacobian[(b.ambient + r) * tangent_ + b.tangent + c] = block[r * 2 + c];
+          for (int c = 0; c < 2; ++c)
+            jacobian[(b.ambient + r) * tangent_ + b.tangent + c] = block[r * 2 + c];
       } else {
         jacobian[b.ambient * tangent_ + b.tangent] = UnitPerChart(x[b.ambient]);
       }
@@ -128,7 +129,8 @@ class DesignManifold : public ceres::Manifold {
         double block[6];
         if (!sphere_.MinusJacobian(x + b.ambient, block)) return false;
         for (int r = 0; r < 2; ++r)
-          for (int c = 0; c < 3; ++c) jacobian[(b.tangent + r) * ambient_ + b.ambient + c] = block[r * 3 + c];
+          for (int c = 0; c < 3; ++c)
+            jacobian[(b.tangent + r) * ambient_ + b.ambient + c] = block[r * 3 + c];
       } else {
         jacobian[b.tangent * ambient_ + b.ambient] = 1.0 / UnitPerChart(x[b.ambient]);
       }
@@ -191,8 +193,9 @@ class StageCallback : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     // A later stage's iteration 0 is the previous stage's last point.
     if (stage_ > 0 && summary.iteration == 0) return ceres::SOLVER_CONTINUE;
-    const bool go_on = Report(first_iteration_ + summary.iteration, summary.gradient_max_norm,
-                              summary.step_norm, time_offset_s_ + summary.cumulative_time_in_seconds);
+    const bool go_on =
+        Report(first_iteration_ + summary.iteration, summary.gradient_max_norm, summary.step_norm,
+               time_offset_s_ + summary.cumulative_time_in_seconds);
     return go_on ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
 
@@ -252,8 +255,8 @@ class StageCallback : public ceres::IterationCallback {
 // from the new stage's central path and that stage's first steepest-descent
 // steps (BFGS restarts with each stage) are spent walking it there. Entries
 // the barrier does not hold stay where they are.
-void FollowCentralPath(SumFunction* objective, const DesignSpace& space, double w_old,
-                       double w_new, double* x) {
+void FollowCentralPath(SumFunction* objective, const DesignSpace& space, double w_old, double w_new,
+                       double* x) {
   std::vector<double> gradient(space.size(), 0.0);
   double cost = 0.0;
   if (!objective->Evaluate(x, &cost, gradient.data())) return;
@@ -291,8 +294,8 @@ std::vector<double> BarrierSchedule(double initial_weight, const OptimizerOption
   // stage or missing the final weight.
   while (weights.back() > options.barrier_final_weight * (1.0 + 1e-9)) {
     const double next = weights.back() * options.barrier_reduction;
-    weights.push_back(next > options.barrier_final_weight * (1.0 + 1e-9) ? next
-                                                                          : options.barrier_final_weight);
+    weights.push_back(
+        next > options.barrier_final_weight * (1.0 + 1e-9) ? next : options.barrier_final_weight);
   }
   return weights;
 }
@@ -314,10 +317,14 @@ Status OptimizerOptions::Validate() const {
 
 const char* ToString(OptimizerOutcome outcome) {
   switch (outcome) {
-    case OptimizerOutcome::kConverged: return "converged";
-    case OptimizerOutcome::kNoConvergence: return "no convergence";
-    case OptimizerOutcome::kCancelled: return "cancelled";
-    case OptimizerOutcome::kFailed: return "failed";
+    case OptimizerOutcome::kConverged:
+      return "converged";
+    case OptimizerOutcome::kNoConvergence:
+      return "no convergence";
+    case OptimizerOutcome::kCancelled:
+      return "cancelled";
+    case OptimizerOutcome::kFailed:
+      return "failed";
   }
   return "unknown";
 }
@@ -368,7 +375,8 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
   const Eigen::VectorXd x0_interior = x;
   double initial = 0.0;
   if (!objective->Evaluate(x.data(), &initial, nullptr))
-    return InvalidArgumentError("Optimize: the objective cannot be evaluated at the initial design");
+    return InvalidArgumentError(
+        "Optimize: the objective cannot be evaluated at the initial design");
 
   // Barrier continuation: the stages' weights, and the barrier's index.
   int barrier = -1;
@@ -376,7 +384,8 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
     if (objective->terms()[t].term->IsBoundBarrier()) barrier = static_cast<int>(t);
   }
   const std::vector<double> schedule =
-      barrier >= 0 ? BarrierSchedule(objective->terms()[barrier].weight, options) : std::vector<double>{0.0};
+      barrier >= 0 ? BarrierSchedule(objective->terms()[barrier].weight, options)
+                   : std::vector<double>{0.0};
 
   auto* scaled = new ScaledObjective(objective);  // Owned by `problem`.
   ceres::GradientProblem problem(scaled, new DesignManifold(space));
@@ -399,7 +408,8 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
     ceres_options.line_search_direction_type = ceres::BFGS;
     ceres_options.max_num_iterations = options.max_iterations - iterations;
     ceres_options.max_solver_time_in_seconds = std::max(options.max_time_s - time_s, 1e-3);
-    ceres_options.function_tolerance = last ? options.function_tolerance : options.stage_function_tolerance;
+    ceres_options.function_tolerance =
+        last ? options.function_tolerance : options.stage_function_tolerance;
     // Absolute in the caller's units, whatever the stage's scale.
     ceres_options.gradient_tolerance = options.gradient_tolerance * scale;
     ceres_options.parameter_tolerance = options.parameter_tolerance;
@@ -415,7 +425,8 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
     // GLOG_v=3 shows Ceres' own per-iteration and line-search log.
     ceres_options.logging_type = VLOG_IS_ON(3) ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
     ceres_options.callbacks.push_back(&callback);
-    callback.BeginStage(static_cast<int>(stage), iterations, time_s, barrier >= 0 ? schedule[stage] : 0.0);
+    callback.BeginStage(static_cast<int>(stage), iterations, time_s,
+                        barrier >= 0 ? schedule[stage] : 0.0);
 
     ceres_summary = ceres::GradientProblemSolver::Summary();
     ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
@@ -428,9 +439,9 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
     if (!cancelled) callback.ReportStageEnd(iterations, time_s);
     s.final_barrier_weight = barrier >= 0 ? schedule[stage] : 0.0;
     VLOG(1) << "barrier stage " << stage << " weight " << schedule[stage] << ": "
-            << ceres_summary.iterations.size() - 1 << " iterations, cost " << ceres_summary.initial_cost
-            << " -> " << ceres_summary.final_cost << ", " << ceres_summary.total_time_in_seconds
-            << " s: " << ceres_summary.message;
+            << ceres_summary.iterations.size() - 1 << " iterations, cost "
+            << ceres_summary.initial_cost << " -> " << ceres_summary.final_cost << ", "
+            << ceres_summary.total_time_in_seconds << " s: " << ceres_summary.message;
     // A stage that fails (a line search without a valid step) leaves x where
     // it was; the next, weaker barrier often moves on from there.
     if (cancelled || iterations >= options.max_iterations || time_s >= options.max_time_s) break;

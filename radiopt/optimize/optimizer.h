@@ -61,15 +61,15 @@ inline bool GoalSatisfied(double violation) { return violation <= kGoalSatisfied
 
 // What the iteration callback sees after each BFGS iteration.
 struct IterationReport {
-  int iteration = 0;  // Counted across barrier stages.
-  int stage = 0;      // Barrier stage, from 0.
+  int iteration = 0;            // Counted across barrier stages.
+  int stage = 0;                // Barrier stage, from 0.
   double barrier_weight = 0.0;  // Of this stage (0 without a barrier).
   double objective = 0.0;
   std::vector<std::string> term_names;
   std::vector<double> term_values;  // Weighted.
   double gradient_max_norm = 0.0;
   double step_norm = 0.0;
-  double time_s = 0.0;  // Since the start.
+  double time_s = 0.0;        // Since the start.
   const double* x = nullptr;  // The current design vector.
 };
 
@@ -128,8 +128,8 @@ struct GoalOutcome {
 struct OptimizerSummary {
   OptimizerOutcome outcome = OptimizerOutcome::kFailed;
   std::string termination;  // Ceres' message.
-  int iterations = -1;   // Over all stages.
-  int stages = -1;       // BFGS runs (1 without barrier continuation).
+  int iterations = -1;      // Over all stages.
+  int stages = -1;          // BFGS runs (1 without barrier continuation).
   double final_barrier_weight = 0.0;
   double initial_objective = -1.0;
   double final_objective = -1.0;

@@ -3,10 +3,6 @@
 // solved once at a known value) or by a 1-D search of the same objective.
 #include "radiopt/optimize/optimizer.h"
 
-#include "radiopt/hierarchy/analytic_form_factors.h"
-#include "radiopt/optimize/internal/test_model.h"
-#include "radiopt/optimize/internal/unit_interval_search.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,11 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/objective/design_space.h"
 #include "radiopt/objective/internal/test_room.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
+#include "radiopt/optimize/internal/test_model.h"
+#include "radiopt/optimize/internal/unit_interval_search.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
@@ -67,7 +66,7 @@ TEST(Optimizer, EmitterExitanceForATargetIlluminanceMatchesHowell) {
   const int emitter = b.AddMaterial("emitter", Rgb::Zero(), Rgb::Constant(100.0 / kPi));
   const int black = b.AddMaterial("black", Rgb::Zero());
   b.AddQuad("Emitter", emitter, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1));  // Faces -Y.
-  b.AddQuad("Receiver", black, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));  // Faces +Y.
+  b.AddQuad("Receiver", black, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));   // Faces +Y.
   StatusOr<Scene> built = std::move(b).Build();
   ASSERT_TRUE(built.ok()) << built.status();
   const Scene& scene = *built;
@@ -75,8 +74,8 @@ TEST(Optimizer, EmitterExitanceForATargetIlluminanceMatchesHowell) {
   const double form_factor = ParallelRectanglesFormFactor(1, 1, 1);
   const double expected_exitance = target_lux / form_factor;
 
-  std::unique_ptr<LightingModel> model =
-      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Emitter"), 0.0, 1000.0}});
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Emitter"), 0.0, 1000.0}});
   ASSERT_NE(model, nullptr);
   ConstraintSpec spec;
   spec.surfaces = {scene.FindSurface("Receiver")};
@@ -162,8 +161,8 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
   const Scene reference = SmallRoom(known_reflectance);
   StatusOr<RadiositySolution> solved = SolveRadiosity(reference, CoarseRadiosityOptions(), nullptr);
   ASSERT_TRUE(solved.ok()) << solved.status();
-  const double target = ComputeSurfaceStatistics(*solved)[reference.FindSurface("WallX0")]
-                            .mean_radiosity_lm_per_m2;
+  const double target =
+      ComputeSurfaceStatistics(*solved)[reference.FindSurface("WallX0")].mean_radiosity_lm_per_m2;
   ASSERT_GT(target, 0.0);
 
   const Scene scene = SmallRoom(0.2);
@@ -189,7 +188,8 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
   const double reflectance = model->space().Physical(x->data(), 0);
   const double achieved = AchievedAt(model.get(), *goal, *x);
   EXPECT_NEAR(reflectance, known_reflectance, 0.01 * known_reflectance)
-      << "target radiosity " << target << " lm/m2\n" << summary.FullReport();
+      << "target radiosity " << target << " lm/m2\n"
+      << summary.FullReport();
   EXPECT_NEAR(achieved, target, 1e-3 * target) << summary.FullReport();
   EXPECT_GT(model->counters().radiosity_solves, model->counters().setup_radiosity_solves)
       << "a free reflectance needs re-solves";
@@ -197,7 +197,6 @@ TEST(Optimizer, ReflectanceForATargetRadiosityRecoversTheKnownValue) {
             << (reflectance - known_reflectance) / known_reflectance << "), radiosity " << achieved
             << " vs " << target << " lm/m2, " << summary.BriefReport() << "\n";
 }
-
 
 // 4. Energy against a desk minimum: f(Φ) = w Φ + W ((H_min − H(Φ))/H_min)²
 // + barrier is 1-D; the optimiser must find the minimum a scan finds.
@@ -245,14 +244,16 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
   const double flux = model->space().Physical(x->data(), 0);
 
   int failed = 0;
-  const double u_best = testing_internal::MinimiseOnUnitInterval([&](double u) {
-    double cost = 0.0;
-    if (!objective.Evaluate(&u, &cost, nullptr)) {
-      ++failed;
-      return std::numeric_limits<double>::infinity();
-    }
-    return cost;
-  }, /*samples=*/200, /*tolerance=*/1e-10);
+  const double u_best = testing_internal::MinimiseOnUnitInterval(
+      [&](double u) {
+        double cost = 0.0;
+        if (!objective.Evaluate(&u, &cost, nullptr)) {
+          ++failed;
+          return std::numeric_limits<double>::infinity();
+        }
+        return cost;
+      },
+      /*samples=*/200, /*tolerance=*/1e-10);
   EXPECT_EQ(failed, 0) << "the objective failed at points inside the bounds";
   Eigen::VectorXd x_best(1);
   x_best[0] = u_best;
@@ -275,10 +276,10 @@ TEST(Optimizer, EnergyVersusDeskGoalTradeOffMatchesAOneDimensionalSearch) {
 // iterate inside the bounds.
 TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
   const Scene scene = SmallRoom(0.6);
-  std::unique_ptr<LightingModel> model =
-      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
-                        {VariableKind::kFlux, scene.FindLight("Spot"), 100.0, 2000.0}});
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 100.0, 2000.0}});
   ASSERT_NE(model, nullptr);
   const DesignSpace& space = model->space();
   SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1.0},
@@ -330,9 +331,9 @@ TEST(Optimizer, BoundsHoldUnderBarrierPressure) {
 // on the central path u ≈ w/(∂f/∂u), a hundred times closer per stage.
 TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
   const Scene scene = SmallRoom(0.6);
-  std::unique_ptr<LightingModel> model =
-      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0}});
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0}});
   ASSERT_NE(model, nullptr);
   const DesignSpace& space = model->space();
   SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1.0},
@@ -371,7 +372,8 @@ TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
   EXPECT_EQ(stages.back(), 2);
   for (size_t k = 1; k < stages.size(); ++k) {
     EXPECT_GE(stages[k], stages[k - 1]);
-    EXPECT_EQ(iterations[k], iterations[k - 1] + 1) << "iterations count across stages, at " << k << " (stage " << stages[k] << ")";
+    EXPECT_EQ(iterations[k], iterations[k - 1] + 1)
+        << "iterations count across stages, at " << k << " (stage " << stages[k] << ")";
     EXPECT_LE(weights[k], weights[k - 1]);
   }
   EXPECT_EQ(weights.front(), 1e-4);
@@ -380,11 +382,12 @@ TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
   for (int j = 0; j < space.size(); ++j) {
     EXPECT_GT((*x)[j], 0.0);
     EXPECT_LT((*x)[j], 0.1 * end_of_first_stage[j])
-        << space.Describe(space.variable_of_entry(j)) << ": " << end_of_first_stage[j] << " after stage 0, "
-        << (*x)[j] << " at the end\n" << summary.FullReport();
+        << space.Describe(space.variable_of_entry(j)) << ": " << end_of_first_stage[j]
+        << " after stage 0, " << (*x)[j] << " at the end\n"
+        << summary.FullReport();
   }
-  std::cout << "[ numbers  ] after stage 0: " << end_of_first_stage.transpose() << "; final: " << x->transpose()
-            << "; " << summary.BriefReport() << "\n";
+  std::cout << "[ numbers  ] after stage 0: " << end_of_first_stage.transpose()
+            << "; final: " << x->transpose() << "; " << summary.BriefReport() << "\n";
 }
 
 // 6. Emissions and fluxes only: the lighting is affine in x, so after
@@ -445,10 +448,10 @@ TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {
 // feasible design.
 TEST(Optimizer, CancelStopsAtTheNextIterationWithAFeasibleDesign) {
   const Scene scene = SmallRoom(0.6);
-  std::unique_ptr<LightingModel> model =
-      MakeCoarseTestModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-                        {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
-                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   ASSERT_NE(model, nullptr);
   ConstraintSpec spec;
   spec.surfaces = {scene.FindSurface("Desk")};

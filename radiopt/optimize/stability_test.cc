@@ -52,7 +52,6 @@ Scene Room(double panel_luminance_cd_per_m2, double lamp_lm, double spot_lm) {
   return testing_internal::TestRoom(options);
 }
 
-
 std::shared_ptr<ConstraintTerm> DeskGoal(const Scene& scene, std::optional<double> min_lux,
                                          std::optional<double> max_lux, double weight = 1.0) {
   ConstraintSpec spec;
@@ -84,7 +83,6 @@ Affine DeskResponse(LightingModel* model, const ConstraintTerm& probe) {
   return {h0, probe.Achieved(InputAt(model, x)) - h0};
 }
 
-
 double ScanMinimum(SumFunction* objective) {
   int failed = 0;
   const double u = testing_internal::MinimiseOnUnitInterval([&](double u) {
@@ -106,7 +104,8 @@ struct OptimizationRun {
   Eigen::VectorXd x;
   OptimizerSummary summary;
 };
-OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space, const Eigen::VectorXd& x0) {
+OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space,
+                                const Eigen::VectorXd& x0) {
   OptimizationRun run;
   OptimizerOptions options;
   options.callback = [&](const IterationReport& it) {
@@ -117,7 +116,8 @@ OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space
       if (!std::isfinite(it.term_values[t]))
         ADD_FAILURE() << "iteration " << it.iteration << ": " << it.term_names[t] << " is "
                       << it.term_values[t];
-    if (!space.IsFeasible(it.x)) ADD_FAILURE() << "iteration " << it.iteration << ": outside the bounds";
+    if (!space.IsFeasible(it.x))
+      ADD_FAILURE() << "iteration " << it.iteration << ": outside the bounds";
     return true;
   };
   StatusOr<Eigen::VectorXd> x = Optimize(*objective, space, x0, options, &run.summary);
@@ -146,8 +146,10 @@ TEST(StabilityConflict, ContradictoryGoalsGiveTheCompromiseAndReportBothUnmet) {
   const double h_star = (1.0 / 500 + 1.0 / 200) / (1.0 / (500.0 * 500) + 1.0 / (200.0 * 200));
   ASSERT_LT(desk.h0, h_star) << "the compromise must be reachable";
   ASSERT_GT(desk.h0 + desk.k_per_u, h_star) << "the compromise must be reachable";
-  SumFunction objective(model.get(), {{at_least, 1.0}, {at_most, 1.0}, {std::make_shared<BarrierTerm>(), 1e-6}});
-  const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
+  SumFunction objective(model.get(),
+                        {{at_least, 1.0}, {at_most, 1.0}, {std::make_shared<BarrierTerm>(), 1e-6}});
+  const OptimizationRun run =
+      OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
   const double u_scan = ScanMinimum(&objective);
   const TermInput input = InputAt(model.get(), run.x);
   const double achieved = at_least->Achieved(input);
@@ -198,7 +200,8 @@ TEST(StabilityConflict, GoalOutOfReachStopsAtTheBoundAndIsReportedUnmet) {
   const Affine desk = DeskResponse(model.get(), *goal);
   ASSERT_LT(desk.h0 + desk.k_per_u, 500.0) << "the goal must be out of reach";
   SumFunction objective(model.get(), {{goal, 1.0}, {std::make_shared<BarrierTerm>(), 1e-4}});
-  const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
+  const OptimizationRun run =
+      OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
   const double u_scan = ScanMinimum(&objective);
   const TermInput input = InputAt(model.get(), run.x);
   const double violation = goal->Violation(input);
@@ -239,7 +242,8 @@ TEST(StabilityWeights, FromOneMillionthToOneMillionTheSolutionMovesMonotonically
     SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), energy_weight},
                                         {goal, 1.0},
                                         {std::make_shared<BarrierTerm>(), 1e-4}});
-    const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
+    const OptimizationRun run =
+        OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
     ASSERT_EQ(run.x.size(), 1);
     EXPECT_TRUE(run.x.allFinite() && run.x[0] >= 0.0 && run.x[0] <= 1.0) << run.x[0];
     double cost = 0.0;
@@ -266,7 +270,8 @@ TEST(StabilityWeights, FromOneMillionthToOneMillionTheSolutionMovesMonotonically
     if (weight >= 1.0) {
       // The barrier adds 1e-4 (1/(1−u) − 1/u) ≈ 0 at u ≈ 0.5.
       EXPECT_NEAR((goal_lux - lux) / goal_lux, s_closed, 0.02 * s_closed + 1e-6)
-          << "weight " << weight << "\n" << run.summary.FullReport();
+          << "weight " << weight << "\n"
+          << run.summary.FullReport();
     }
   }
 }
@@ -289,7 +294,8 @@ TEST(StabilityWeights, OneHundredMillionStaysFiniteInsideTheBoundsAndMeetsTheGoa
   SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), energy_weight},
                                       {goal, 1.0},
                                       {std::make_shared<BarrierTerm>(), 1e-4}});
-  const OptimizationRun run = OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
+  const OptimizationRun run =
+      OptimizeChecked(&objective, model->space(), model->space().InitialPoint());
   ASSERT_EQ(run.x.size(), 1);
   EXPECT_TRUE(run.x.allFinite() && run.x[0] >= 0.0 && run.x[0] <= 1.0) << run.x[0];
   const double lux = goal->Achieved(InputAt(model.get(), run.x));
@@ -313,8 +319,8 @@ TEST(StabilityWeights, OneHundredMillionStaysFiniteInsideTheBoundsAndMeetsTheGoa
 TEST(StabilityStart, VariableStartingOnItsBoundLeavesItOrStaysAsTheGoalsSay) {
   const Scene scene = Room(300.0, 1000.0, 800.0);
   for (bool pull_up : {true, false}) {
-    std::unique_ptr<LightingModel> model =
-        MakeCoarseTestModel(scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 1000.0, 5000.0}});
+    std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+        scene, {{VariableKind::kFlux, scene.FindLight("Lamp"), 1000.0, 5000.0}});
     ASSERT_NE(model, nullptr);
     // DesignSpace may nudge an initial value off its bound; start exactly on it.
     const Eigen::VectorXd on_bound = Eigen::VectorXd::Zero(1);
@@ -391,10 +397,12 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
     // Every term evaluates to a finite value and gradient at the black start.
     const std::vector<SurfaceClass> classes = ClassifySurfaces(scene);
     const std::vector<std::shared_ptr<const ObjectiveTerm>> terms = {
-        std::make_shared<BrightnessTerm>(), std::make_shared<NonUniformTerm>(classes),
+        std::make_shared<BrightnessTerm>(),
+        std::make_shared<NonUniformTerm>(classes),
         std::make_shared<PeripheralTerm>(classes),
         std::make_shared<ImpressionTerm>("private", DefaultImpression("private"), classes),
-        std::make_shared<EnergyTerm>(), DeskGoal(scene, 300.0, std::nullopt)};
+        std::make_shared<EnergyTerm>(),
+        DeskGoal(scene, 300.0, std::nullopt)};
     for (const auto& term : terms) {
       TermFunction f(model.get(), term, 1.0);
       double cost = 0.0;
@@ -427,7 +435,8 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
   numbers.Add("iterations", from_zero.summary.iterations);
   EXPECT_LE(violation, kSatisfiedViolation) << from_zero.summary.FullReport();
   EXPECT_NEAR(cost_zero, cost_middle, 1e-3 * std::abs(cost_middle))
-      << "from zero:\n" << from_zero.summary.FullReport() << "from the middle:\n"
+      << "from zero:\n"
+      << from_zero.summary.FullReport() << "from the middle:\n"
       << from_middle.summary.FullReport();
 }
 

@@ -59,8 +59,7 @@ Eigen::Quaterniond AimMinusZ(const Vec3& direction) {
 
 }  // namespace
 
-StatusOr<std::string> BakedGlb(const RadiositySolution& solution,
-                               const BakedGltfOptions& options) {
+StatusOr<std::string> BakedGlb(const RadiositySolution& solution, const BakedGltfOptions& options) {
   RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper, ToneMapper::ForSolution(solution, options.tone_map));
   const Scene& scene = solution.scene();
   const ElementForest& forest = solution.forest();
@@ -99,9 +98,8 @@ StatusOr<std::string> BakedGlb(const RadiositySolution& solution,
     for (int s : slots) {
       const Element& e = forest[leaves[s]];
       for (int k = 0; k < 3; ++k) {
-        const Rgb value = options.smooth_shading
-                              ? Rgb(corners[s][k])
-                              : Rgb(luminance.row(s).transpose().array());
+        const Rgb value =
+            options.smooth_shading ? Rgb(corners[s][k]) : Rgb(luminance.row(s).transpose().array());
         const Rgb display = mapper.MapLinear(value);
         for (int c = 0; c < 3; ++c) {
           positions.push_back(static_cast<float>(e.triangle.vertex(k)[c]));

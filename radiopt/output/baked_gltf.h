@@ -40,8 +40,7 @@ struct BakedGltfOptions {
 };
 
 // The .glb file contents.
-StatusOr<std::string> BakedGlb(const RadiositySolution& solution,
-                               const BakedGltfOptions& options);
+StatusOr<std::string> BakedGlb(const RadiositySolution& solution, const BakedGltfOptions& options);
 // Writes BakedGlb atomically to `path` (must end in .glb).
 Status WriteBakedGlb(const RadiositySolution& solution, const std::string& path,
                      const BakedGltfOptions& options);

@@ -47,8 +47,7 @@ void DrawText(const std::string& text, int x, int y_top, const Rgb8& colour, Ima
           if (g.rows[row] & (0x10 >> col))
             for (int dy = 0; dy < kFontScale; ++dy)
               for (int dx = 0; dx < kFontScale; ++dx)
-                image->SetClipped(x + col * kFontScale + dx, y_top + row * kFontScale + dy,
-                                  colour);
+                image->SetClipped(x + col * kFontScale + dx, y_top + row * kFontScale + dy, colour);
     }
     x += kAdvancePx;
   }
@@ -154,8 +153,8 @@ StatusOr<FalseColourLegend> ComputeFalseColourLegend(const RasterImage& illumina
       legend.max_lux = hi * 2.0;
     }
   }
-  legend.ticks_lux = FalseColourTicks(legend.min_lux, legend.max_lux, legend.scale,
-                                      options.tick_count);
+  legend.ticks_lux =
+      FalseColourTicks(legend.min_lux, legend.max_lux, legend.scale, options.tick_count);
   for (double t : legend.ticks_lux) legend.labels.push_back(FormatLux(t));
   return legend;
 }
@@ -167,8 +166,8 @@ StatusOr<FalseColourImage> RenderFalseColour(const RasterImage& illuminance,
   size_t longest = 0;
   for (const std::string& l : legend.labels) longest = std::max(longest, l.size());
   constexpr int kMarginPx = 10, kBarWidthPx = 20, kTickPx = 6;
-  const int legend_width = kMarginPx + kBarWidthPx + kTickPx + 4 +
-                           static_cast<int>(longest) * kAdvancePx + kMarginPx;
+  const int legend_width =
+      kMarginPx + kBarWidthPx + kTickPx + 4 + static_cast<int>(longest) * kAdvancePx + kMarginPx;
   const int w = illuminance.width_px, h = illuminance.height_px;
   FalseColourImage out;
   out.view_width_px = w;
@@ -176,10 +175,10 @@ StatusOr<FalseColourImage> RenderFalseColour(const RasterImage& illuminance,
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (illuminance.covered(x, y))
-        out.image.Set(x, y,
-                      FalseColourRamp(ScalePosition(
-                          Luminance(illuminance.value[illuminance.index(x, y)].cast<double>()),
-                          legend)));
+        out.image.Set(
+            x, y,
+            FalseColourRamp(ScalePosition(
+                Luminance(illuminance.value[illuminance.index(x, y)].cast<double>()), legend)));
 
   // Colour bar: maximum at the top.
   const int top = kGlyphHeightPx, bottom = out.image.height_px() - 1 - kGlyphHeightPx;
@@ -206,9 +205,8 @@ StatusOr<FalseColourImage> RenderFalseColour(const RadiositySolution& solution,
                                              const RasterOptions& raster_options,
                                              const FalseColourOptions& options) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
-  RADIOPT_ASSIGN_OR_RETURN(
-      RasterImage raster,
-      RasterizeLeaves(solution, solution.leaf_irradiance(), camera, raster_options));
+  RADIOPT_ASSIGN_OR_RETURN(RasterImage raster, RasterizeLeaves(solution, solution.leaf_irradiance(),
+                                                               camera, raster_options));
   return RenderFalseColour(raster, options);
 }
 

@@ -14,15 +14,16 @@ StatusOr<FrameRenderer> FrameRenderer::Create(const RadiositySolution& solution,
   // render.png, so coverage and depth order are identical.
   const std::array<Eigen::Array3d, 3> unit = {Eigen::Array3d(1, 0, 0), Eigen::Array3d(0, 1, 0),
                                               Eigen::Array3d(0, 0, 1)};
-  RADIOPT_ASSIGN_OR_RETURN(RasterImage weights,
-                           RasterizeCornerValues(solution, LeafCornerValues(leaves.size(), unit),
-                                                 camera, raster));
+  RADIOPT_ASSIGN_OR_RETURN(
+      RasterImage weights,
+      RasterizeCornerValues(solution, LeafCornerValues(leaves.size(), unit), camera, raster));
   FrameRenderer r;
   r.tone_ = tone;
   r.smooth_shading_ = raster.smooth_shading;
   if (raster.smooth_shading) r.smoother_.emplace(solution);
   r.leaf_area_m2_.resize(leaves.size());
-  for (size_t s = 0; s < leaves.size(); ++s) r.leaf_area_m2_[s] = solution.forest()[leaves[s]].area_m2;
+  for (size_t s = 0; s < leaves.size(); ++s)
+    r.leaf_area_m2_[s] = solution.forest()[leaves[s]].area_m2;
   r.width_px_ = weights.width_px;
   r.height_px_ = weights.height_px;
   r.leaf_slot_ = std::move(weights.leaf_slot);
@@ -32,11 +33,11 @@ StatusOr<FrameRenderer> FrameRenderer::Create(const RadiositySolution& solution,
 
 StatusOr<Image> FrameRenderer::Render(const Eigen::MatrixX3d& leaf_radiosity_lm_per_m2) const {
   if (leaf_radiosity_lm_per_m2.rows() != leaf_area_m2_.size())
-    return InvalidArgumentError("FrameRenderer: " + std::to_string(leaf_radiosity_lm_per_m2.rows()) +
-                                " leaf radiosities for " + std::to_string(leaf_area_m2_.size()) +
-                                " leaves");
-  RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper, ToneMapper::ForLeafRadiosity(
-                                                  leaf_radiosity_lm_per_m2, leaf_area_m2_, tone_));
+    return InvalidArgumentError(
+        "FrameRenderer: " + std::to_string(leaf_radiosity_lm_per_m2.rows()) +
+        " leaf radiosities for " + std::to_string(leaf_area_m2_.size()) + " leaves");
+  RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper, ToneMapper::ForLeafRadiosity(leaf_radiosity_lm_per_m2,
+                                                                           leaf_area_m2_, tone_));
   // Lambertian: luminance = B / π (LeafLuminanceCdPerM2).
   const Eigen::MatrixX3d luminance = leaf_radiosity_lm_per_m2 / kPi;
   LeafCornerValues corners;

@@ -28,11 +28,10 @@
 #ifndef RADIOPT_OUTPUT_FRAME_RENDERER_H_
 #define RADIOPT_OUTPUT_FRAME_RENDERER_H_
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/status.h"
 #include "radiopt/output/image.h"

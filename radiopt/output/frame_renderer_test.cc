@@ -100,9 +100,10 @@ TEST(FrameRenderer, SolutionsOwnRadiosityMatchesTheRenderPng) {
     StatusOr<ToneMapper> mapper = ToneMapper::ForSolution(solution, ToneMapOptions());
     ASSERT_TRUE(mapper.ok());
     const auto [worst, differing] = Compare(*frame, mapper->Apply(*view));
-    EXPECT_LE(worst, 1) << (smooth ? "smooth" : "flat") << ": " << differing << " channel values differ";
-    std::cout << (smooth ? "smooth" : "flat") << ": " << differing << " of " << frame->bytes().size()
-              << " channel values differ by " << worst << "\n";
+    EXPECT_LE(worst, 1) << (smooth ? "smooth" : "flat") << ": " << differing
+                        << " channel values differ";
+    std::cout << (smooth ? "smooth" : "flat") << ": " << differing << " of "
+              << frame->bytes().size() << " channel values differ by " << worst << "\n";
   }
 }
 
@@ -145,8 +146,9 @@ TEST(FrameRenderer, WritesADecodablePngAndNamesTheFileOnFailure) {
   StatusOr<std::string> bytes = ReadFileToString(path);
   ASSERT_TRUE(bytes.ok());
   int w = 0, h = 0, n = 0;
-  unsigned char* pixels = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes->data()),
-                                                static_cast<int>(bytes->size()), &w, &h, &n, 3);
+  unsigned char* pixels =
+      stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes->data()),
+                            static_cast<int>(bytes->size()), &w, &h, &n, 3);
   ASSERT_NE(pixels, nullptr) << "not a PNG: " << path;
   stbi_image_free(pixels);
   EXPECT_EQ(w, 64);
@@ -167,10 +169,12 @@ TEST(FrameRenderer, RejectsAWrongLeafCount) {
   const StatusOr<Image> image = frames->Render(Eigen::MatrixX3d::Ones(3, 3));
   ASSERT_FALSE(image.ok());
   EXPECT_EQ(image.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(image.status().message().find("3 leaf radiosities"), std::string::npos) << image.status();
+  EXPECT_NE(image.status().message().find("3 leaf radiosities"), std::string::npos)
+      << image.status();
   ToneMapOptions bad;
   bad.display_adaptation_cd_per_m2 = -1.0;
-  EXPECT_FALSE(FrameRenderer::Create(solution, ViewCamera(solution.scene()), RasterOptions(), bad).ok());
+  EXPECT_FALSE(
+      FrameRenderer::Create(solution, ViewCamera(solution.scene()), RasterOptions(), bad).ok());
 }
 
 // Not a pass/fail test of speed (the machine is shared): prints what a

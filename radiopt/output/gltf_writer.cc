@@ -518,7 +518,8 @@ class Updater {
         // `intensity` stays the rated multiplier; the dimming (flux / rated
         // flux) goes in extras.radiopt.dimming, the photometry extras stay.
         gl.intensity = PhotometricMultiplier(l);  // The tilt factor is the reader's.
-        SetRadioptExtra(&node, "dimming", l.rated_flux_lm > 0.0 ? l.flux_lm / l.rated_flux_lm : 0.0);
+        SetRadioptExtra(&node, "dimming",
+                        l.rated_flux_lm > 0.0 ? l.flux_lm / l.rated_flux_lm : 0.0);
         const Mat4 world = parent_world[l.gltf_node] * LocalMatrix(node);
         const Vec3 current = (world.block<3, 3>(0, 0) * Vec3(0, 0, -1)).normalized();
         if ((current - l.direction.normalized()).norm() > 1e-14) {

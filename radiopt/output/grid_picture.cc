@@ -46,7 +46,9 @@ void DrawText(const std::string& text, int x, int y, const Rgb8& colour, Image* 
 }  // namespace
 
 Status GridPictureOptions::Validate() const {
-  return OptionCheck("GridPictureOptions").InRange("plan_size_px", plan_size_px, 64, 4096).ToStatus();
+  return OptionCheck("GridPictureOptions")
+      .InRange("plan_size_px", plan_size_px, 64, 4096)
+      .ToStatus();
 }
 
 double IsoluxStepLux(double min_lux, double max_lux) {

@@ -102,9 +102,9 @@ TEST(Rasterizer, NearPlaneClipsASquareThroughTheEye) {
   RasterOptions raster;
   raster.width_px = 64;
   raster.height_px = 48;
-  StatusOr<RasterImage> view = RasterizeLeaves(
-      solution, LeafLuminanceCdPerM2(solution),
-      LookingAt(Vec3(0, 0.01, 0), Vec3(0, 0, -1), Vec3(0, 1, 0), 1.0), raster);
+  StatusOr<RasterImage> view =
+      RasterizeLeaves(solution, LeafLuminanceCdPerM2(solution),
+                      LookingAt(Vec3(0, 0.01, 0), Vec3(0, 0, -1), Vec3(0, 1, 0), 1.0), raster);
   ASSERT_TRUE(view.ok()) << view.status();
   for (int y = 0; y < 48; ++y)
     for (int x = 0; x < 64; ++x)
@@ -247,8 +247,7 @@ TEST(Rasterizer, SmoothCornerValuesAreContinuousAtTJunctions) {
           const Vec3 c = ei.triangle.vertex(k);
           const double t = (c - a).dot(b - a) / (b - a).squaredNorm();
           if (t <= 1e-6 || t >= 1 - 1e-6 || (a + t * (b - a) - c).norm() > 1e-9) continue;
-          const Eigen::Array3d want =
-              (1 - t) * corners[sj][edge] + t * corners[sj][(edge + 1) % 3];
+          const Eigen::Array3d want = (1 - t) * corners[sj][edge] + t * corners[sj][(edge + 1) % 3];
           worst = std::max(worst, (corners[s][k] - want).abs().maxCoeff() /
                                       std::max(1e-12, want.abs().maxCoeff()));
           ++checked;
@@ -291,9 +290,8 @@ TEST(FalseColour, LegendTicksMatchTheDataRange) {
     EXPECT_NEAR(ticks.back(), hi, 1e-9 * hi) << ToString(scale);
     for (int k = 0; k < 5; ++k) {
       const double f = k / 4.0;
-      const double want = scale == FalseColourScale::kLog
-                               ? want_lo * std::pow(hi / want_lo, f)
-                               : want_lo + f * (hi - want_lo);
+      const double want = scale == FalseColourScale::kLog ? want_lo * std::pow(hi / want_lo, f)
+                                                          : want_lo + f * (hi - want_lo);
       EXPECT_NEAR(ticks[k], want, 1e-9 * hi) << ToString(scale) << " tick " << k;
       EXPECT_EQ(fc->legend.labels[k], FormatLux(ticks[k]));
     }
@@ -352,8 +350,9 @@ TEST(Image, PngDecodesToTheSamePixels) {
   Image image(37, 21);
   for (int y = 0; y < 21; ++y)
     for (int x = 0; x < 37; ++x)
-      image.Set(x, y, {static_cast<uint8_t>(7 * x), static_cast<uint8_t>(11 * y),
-                       static_cast<uint8_t>(x ^ y)});
+      image.Set(
+          x, y,
+          {static_cast<uint8_t>(7 * x), static_cast<uint8_t>(11 * y), static_cast<uint8_t>(x ^ y)});
   StatusOr<std::string> png = EncodePng(image);
   ASSERT_TRUE(png.ok()) << png.status();
   ASSERT_EQ(png->compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);
@@ -394,8 +393,7 @@ TEST(Images, ConferenceRoomRendersFromItsCamera) {
   ASSERT_TRUE(mapper.ok()) << mapper.status();
   const Image render = mapper->Apply(*view);
   auto t2 = Clock::now();
-  StatusOr<FalseColourImage> fc =
-      RenderFalseColour(solution, camera, raster, FalseColourOptions());
+  StatusOr<FalseColourImage> fc = RenderFalseColour(solution, camera, raster, FalseColourOptions());
   ASSERT_TRUE(fc.ok()) << fc.status();
   auto t3 = Clock::now();
   StatusOr<std::string> glb = BakedGlb(solution, BakedGltfOptions());
@@ -403,10 +401,10 @@ TEST(Images, ConferenceRoomRendersFromItsCamera) {
   auto t4 = Clock::now();
   auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   std::cout << "conference room: " << solution.transport().leaves().size() << " leaves; solve "
-            << s(t0, t1) << " s, render+tone map " << s(t1, t2) << " s, false colour "
-            << s(t2, t3) << " s, baked glb " << s(t3, t4) << " s (" << glb->size()
-            << " bytes); camera '" << camera.name << "', covered "
-            << view->CoveredPixelCount() << " of " << 640 * 480 << " px\n";
+            << s(t0, t1) << " s, render+tone map " << s(t1, t2) << " s, false colour " << s(t2, t3)
+            << " s, baked glb " << s(t3, t4) << " s (" << glb->size() << " bytes); camera '"
+            << camera.name << "', covered " << view->CoveredPixelCount() << " of " << 640 * 480
+            << " px\n";
   EXPECT_GT(view->CoveredPixelCount(), 640 * 480 / 2);
   if (const char* dir = std::getenv("RADIOPT_RENDER_DEMO_DIR")) {
     ASSERT_TRUE(WritePng(render, std::string(dir) + "/radiopt_render.png").ok());

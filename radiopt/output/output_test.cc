@@ -53,8 +53,9 @@ TEST(SolutionJson, HasEverySchemaFieldAndBalancesEnergy) {
   ASSERT_TRUE(solution.ok()) << solution.status();
   nlohmann::json j = nlohmann::json::parse(SolutionToJson(*solution, summary, {}));
   ASSERT_EQ(j["surfaces"].size(), 6u);
-  for (const char* key : {"name", "area_m2", "mean_illuminance_lux", "min_illuminance_lux",
-                          "max_illuminance_lux", "mean_radiosity_lm_per_m2", "mean_luminance_cd_per_m2"})
+  for (const char* key :
+       {"name", "area_m2", "mean_illuminance_lux", "min_illuminance_lux", "max_illuminance_lux",
+        "mean_radiosity_lm_per_m2", "mean_luminance_cd_per_m2"})
     EXPECT_TRUE(j["surfaces"][0].contains(key)) << key;
   EXPECT_NEAR(j["surfaces"][0]["mean_radiosity_lm_per_m2"].get<double>(), 2.0, 2e-3);
   EXPECT_NEAR(j["surfaces"][0]["mean_luminance_cd_per_m2"].get<double>(), 2.0 / kPi, 2e-3);

@@ -57,8 +57,7 @@ StatusOr<std::vector<CalculationPoint>> ParsePoints(const std::string& text,
     Vec3 normal;
     // stableNorm: norm() overflows for components above ~1e154, and the
     // normal then came out as zero (found by tests/fuzz/points_fuzzer.cc).
-    if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) ||
-        !(normal.stableNorm() > 0.0)) {
+    if (!p.contains("normal") || !ReadVec3(p["normal"], &normal) || !(normal.stableNorm() > 0.0)) {
       errors.Add(where, "'normal' must be an array of 3 finite numbers, not all zero");
       ok = false;
     } else {

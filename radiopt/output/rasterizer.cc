@@ -1,5 +1,6 @@
 #include "radiopt/output/rasterizer.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -7,8 +8,6 @@
 #include <limits>
 #include <string>
 #include <unordered_map>
-
-#include <Eigen/Geometry>
 
 #include "radiopt/base/option_check.h"
 
@@ -86,8 +85,8 @@ Status RasterOptions::Validate() const {
 }
 
 int RasterImage::CoveredPixelCount() const {
-  return static_cast<int>(std::count_if(leaf_slot.begin(), leaf_slot.end(),
-                                        [](int s) { return s >= 0; }));
+  return static_cast<int>(
+      std::count_if(leaf_slot.begin(), leaf_slot.end(), [](int s) { return s >= 0; }));
 }
 
 Camera AutomaticCamera(const Scene& scene) {
@@ -129,8 +128,8 @@ LeafCornerSmoother::LeafCornerSmoother(const RadiositySolution& solution) {
     const Element& e = forest[leaves[s]];
     leaf_area_m2_[s] = e.area_m2;
     for (int k = 0; k < 3; ++k) {
-      const auto inserted = vertex_id.emplace(KeyOf(e, e.triangle.vertex(k)),
-                                              static_cast<int>(vertex_id.size()));
+      const auto inserted =
+          vertex_id.emplace(KeyOf(e, e.triangle.vertex(k)), static_cast<int>(vertex_id.size()));
       corner_vertex_[s][k] = inserted.first->second;
     }
   }
@@ -163,10 +162,9 @@ LeafCornerSmoother::LeafCornerSmoother(const RadiositySolution& solution) {
   // Longest edges first: their end points are final before the shorter
   // edges that hang off them read them. A vertex snaps once, to the first
   // (longest) edge it lies on.
-  std::stable_sort(constraints.begin(), constraints.end(),
-                   [](const Constraint& x, const Constraint& y) {
-                     return x.edge_length_m > y.edge_length_m;
-                   });
+  std::stable_sort(
+      constraints.begin(), constraints.end(),
+      [](const Constraint& x, const Constraint& y) { return x.edge_length_m > y.edge_length_m; });
   std::vector<bool> snapped(vertex_count_, false);
   for (const Constraint& c : constraints) {
     auto ia = vertex_id.find(c.a), ib = vertex_id.find(c.b), iv = vertex_id.find(c.vertex);
@@ -192,7 +190,8 @@ LeafCornerValues LeafCornerSmoother::Apply(const Eigen::MatrixX3d& leaf_values) 
   }
   std::vector<Eigen::Array3d> value(vertex_count_);
   for (int id = 0; id < vertex_count_; ++id)
-    value[id] = area_m2[id] > 0.0 ? Eigen::Array3d(weighted_sum[id] / area_m2[id]) : weighted_sum[id];
+    value[id] =
+        area_m2[id] > 0.0 ? Eigen::Array3d(weighted_sum[id] / area_m2[id]) : weighted_sum[id];
   for (const Snap& snap : snaps_)
     value[snap.vertex] = (1.0 - snap.t) * value[snap.a] + snap.t * value[snap.b];
   LeafCornerValues corners(corner_vertex_.size());
@@ -224,8 +223,9 @@ StatusOr<RasterImage> RasterizeLeaves(const RadiositySolution& solution,
     return InvalidArgumentError("RasterizeLeaves: " + std::to_string(leaf_values.rows()) +
                                 " leaf values for " + std::to_string(leaf_count) + " leaves");
   return RasterizeCornerValues(solution,
-                               options.smooth_shading ? SmoothLeafCornerValues(solution, leaf_values)
-                                                      : FlatLeafCornerValues(leaf_values),
+                               options.smooth_shading
+                                   ? SmoothLeafCornerValues(solution, leaf_values)
+                                   : FlatLeafCornerValues(leaf_values),
                                camera, options);
 }
 
@@ -300,13 +300,12 @@ StatusOr<RasterImage> RasterizeCornerValues(const RadiositySolution& solution,
     for (const ClipVertex& c : clipped) {
       const double inv_z = 1.0 / c.cam.z();
       screen.push_back({0.5 * w * (1.0 + c.cam.x() * inv_z / (tan_half * aspect)),
-                        0.5 * h * (1.0 - c.cam.y() * inv_z / tan_half), inv_z,
-                        c.value * inv_z});
+                        0.5 * h * (1.0 - c.cam.y() * inv_z / tan_half), inv_z, c.value * inv_z});
     }
     for (size_t f = 1; f + 1 < screen.size(); ++f) {
       const Screen* s[3] = {&screen[0], &screen[f], &screen[f + 1]};
-      double area2 = (s[1]->u - s[0]->u) * (s[2]->v - s[0]->v) -
-                     (s[1]->v - s[0]->v) * (s[2]->u - s[0]->u);
+      double area2 =
+          (s[1]->u - s[0]->u) * (s[2]->v - s[0]->v) - (s[1]->v - s[0]->v) * (s[2]->u - s[0]->u);
       if (!(std::abs(area2) > 1e-12)) continue;
       const double sign = area2 > 0.0 ? 1.0 : -1.0;
       area2 = std::abs(area2);
@@ -336,13 +335,13 @@ StatusOr<RasterImage> RasterizeCornerValues(const RadiositySolution& solution,
           for (int k = 0; k < 3 && inside; ++k) {
             const Screen* a = s[(k + 1) % 3];
             const Screen* b = s[(k + 2) % 3];
-            const double edge =
-                sign * ((b->u - a->u) * (pv - a->v) - (b->v - a->v) * (pu - a->u));
+            const double edge = sign * ((b->u - a->u) * (pv - a->v) - (b->v - a->v) * (pu - a->u));
             inside = edge * inv_len[k] >= -kCoverageTolerancePx;
             bary[k] = edge / area2;
           }
           if (!inside) continue;
-          const double inv_z = bary[0] * s[0]->inv_z + bary[1] * s[1]->inv_z + bary[2] * s[2]->inv_z;
+          const double inv_z =
+              bary[0] * s[0]->inv_z + bary[1] * s[1]->inv_z + bary[2] * s[2]->inv_z;
           const int i = image.index(x, y);
           if (!(inv_z > inv_z_buffer[i])) continue;
           inv_z_buffer[i] = inv_z;

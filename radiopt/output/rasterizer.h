@@ -43,10 +43,9 @@
 #ifndef RADIOPT_OUTPUT_RASTERIZER_H_
 #define RADIOPT_OUTPUT_RASTERIZER_H_
 
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/status.h"
 #include "radiopt/base/types.h"

@@ -66,11 +66,10 @@ TEST(ReportJson, RoundTripsEveryFieldThroughNlohmannJson) {
   std::vector<std::string> keys;
   const nlohmann::ordered_json ordered = nlohmann::ordered_json::parse(*text);
   for (auto it = ordered.begin(); it != ordered.end(); ++it) keys.push_back(it.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"variables", "objective", "constraints", "iterations",
-                                            "termination", "time_s", "evaluations",
-                                            "radiosity_solves", "influence_solves",
-                                            "unconverged_radiosity_solves",
-                                            "unconverged_influence_solves"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{
+                      "variables", "objective", "constraints", "iterations", "termination",
+                      "time_s", "evaluations", "radiosity_solves", "influence_solves",
+                      "unconverged_radiosity_solves", "unconverged_influence_solves"}));
 
   ASSERT_EQ(j["variables"].size(), r.variables.size());
   for (size_t i = 0; i < r.variables.size(); ++i) {

@@ -60,7 +60,8 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
   double emitted = 0.0;
   const LightingParameters& params = solution.parameters();
   for (size_t s = 0; s < solution.scene().surfaces.size(); ++s)
-    emitted += Luminance(params.surface_exitance_lm_per_m2[s]) * solution.scene().surfaces[s].AreaM2();
+    emitted +=
+        Luminance(params.surface_exitance_lm_per_m2[s]) * solution.scene().surfaces[s].AreaM2();
   for (double flux : params.light_flux_lm) emitted += flux;
   root["totals"] = {{"emitted_flux_lm", emitted},
                     {"absorbed_flux_lm", solution.AbsorbedFluxLm()},

@@ -109,9 +109,9 @@ StatusOr<ToneMapper> ToneMapper::ForWorldAdaptation(double log10_white_luminance
   // L_d[lambert] = 10^((beta_w - beta_d) / alpha_d) × (k L)^(alpha_w / alpha_d),
   // with k converting cd/m² to lamberts; divided by L_dmax in lamberts.
   m.exponent_ = alpha_w / display.alpha;
-  const double log10_scale = (world.beta - display.beta) / display.alpha +
-                             m.exponent_ * std::log10(kLambertPerCdPerM2) -
-                             std::log10(options.max_display_luminance_cd_per_m2 * kLambertPerCdPerM2);
+  const double log10_scale =
+      (world.beta - display.beta) / display.alpha + m.exponent_ * std::log10(kLambertPerCdPerM2) -
+      std::log10(options.max_display_luminance_cd_per_m2 * kLambertPerCdPerM2);
   m.scale_ = std::pow(10.0, log10_scale);
   return m;
 }

@@ -15,9 +15,11 @@ Status WriteViewOutputs(const RadiositySolution& solution, const ViewOutputPaths
                         const RasterOptions& raster) {
   const Camera camera = ViewCamera(solution.scene());
   if (!paths.render_png.empty()) {
-    RADIOPT_ASSIGN_OR_RETURN(RasterImage image,
-                             RasterizeLeaves(solution, LeafLuminanceCdPerM2(solution), camera, raster));
-    RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper, ToneMapper::ForSolution(solution, ToneMapOptions()));
+    RADIOPT_ASSIGN_OR_RETURN(
+        RasterImage image,
+        RasterizeLeaves(solution, LeafLuminanceCdPerM2(solution), camera, raster));
+    RADIOPT_ASSIGN_OR_RETURN(ToneMapper mapper,
+                             ToneMapper::ForSolution(solution, ToneMapOptions()));
     RADIOPT_RETURN_IF_ERROR(WritePng(mapper.Apply(image), paths.render_png));
   }
   if (!paths.falsecolor_png.empty()) {

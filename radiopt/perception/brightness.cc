@@ -57,8 +57,8 @@ StatusOr<AdaptationState> AccumulateAdaptation(
                                   "] = " + FormatNumber(b) + " is not finite");
     }
     if (!std::isfinite(area) || area < 0.0) {
-      return InvalidArgumentError("perception: area_m2[" + std::to_string(i) + "] = " + FormatNumber(area) +
-                                  " must be finite and >= 0");
+      return InvalidArgumentError("perception: area_m2[" + std::to_string(i) +
+                                  "] = " + FormatNumber(area) + " must be finite and >= 0");
     }
     const double log10_luminance = Log10FlooredLuminance(b, floor_lambert);
     sink(i, log10_luminance);

@@ -3,7 +3,6 @@
 #include <embree3/rtcore.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -48,7 +47,9 @@ struct Tallies {
   double escaped_y = 0.0, lost_y = 0.0;
   int64_t bounces = 0, dropped = 0;
   explicit Tallies(size_t surfaces)
-      : incident_y(surfaces, 0.0), absorbed_front_y(surfaces, 0.0), absorbed_back_y(surfaces, 0.0) {}
+      : incident_y(surfaces, 0.0),
+        absorbed_front_y(surfaces, 0.0),
+        absorbed_back_y(surfaces, 0.0) {}
 };
 
 // An orthonormal frame whose third axis is n (unit).
@@ -92,7 +93,8 @@ TriangleKey KeyOf(const Triangle& tri) {
 
 class Tracer {
  public:
-  Tracer(const Scene& scene, const LightTracerOptions& options) : scene_(scene), options_(options) {}
+  Tracer(const Scene& scene, const LightTracerOptions& options)
+      : scene_(scene), options_(options) {}
 
   Status Build() {
     for (size_t s = 0; s < scene_.surfaces.size(); ++s) {
@@ -104,7 +106,8 @@ class Tracer {
     // The other side of each triangle that has a coincident, opposite copy.
     opposite_.assign(triangles_.size(), -1);
     std::map<TriangleKey, std::vector<int>> by_key;
-    for (size_t t = 0; t < triangles_.size(); ++t) by_key[KeyOf(triangles_[t])].push_back(static_cast<int>(t));
+    for (size_t t = 0; t < triangles_.size(); ++t)
+      by_key[KeyOf(triangles_[t])].push_back(static_cast<int>(t));
     for (const auto& [key, group] : by_key) {
       for (int a : group)
         for (int b : group)
@@ -132,9 +135,9 @@ class Tracer {
     auto u01 = [&] { return uniform(rng); };
     for (int64_t p = 0; p < photons; ++p) {
       const double pick = u01() * total_flux_y_;
-      const size_t s = std::min(sources_.size() - 1,
-                                static_cast<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), pick) -
-                                                    cdf_.begin()));
+      const size_t s = std::min(
+          sources_.size() - 1,
+          static_cast<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), pick) - cdf_.begin()));
       const Source& source = sources_[s];
       const double probability = Luminance(source.flux_rgb_lm) / total_flux_y_;
       Rgb power = source.flux_rgb_lm / (probability * static_cast<double>(photons));
@@ -410,7 +413,8 @@ class Tracer {
       // Uniform directions kept with probability I / I_max: exactly the
       // measured distribution (as interpolated), whatever its symmetry.
       Vec3 d = SampleSphere(u1, u2);
-      while (u01() * source.max_intensity_cd > light.IntensityTowardCd(d)) d = SampleSphere(u01(), u01());
+      while (u01() * source.max_intensity_cd > light.IntensityTowardCd(d))
+        d = SampleSphere(u01(), u01());
       *direction = d;
       return;
     }
@@ -462,10 +466,10 @@ class Tracer {
   std::vector<Source> sources_;
   std::vector<double> cdf_;
   double total_flux_y_ = 0.0;
-  std::vector<int> point_lights_;        // Lights with flux > 0.
-  std::vector<int> emitter_triangles_;   // Emitting triangles, for next-event estimation,
-  std::vector<double> emitter_cdf_;      // their cumulative luminous flux
-  double emitter_flux_y_ = 0.0;          // and its total (lm).
+  std::vector<int> point_lights_;       // Lights with flux > 0.
+  std::vector<int> emitter_triangles_;  // Emitting triangles, for next-event estimation,
+  std::vector<double> emitter_cdf_;     // their cumulative luminous flux
+  double emitter_flux_y_ = 0.0;         // and its total (lm).
   double offset_m_ = 1e-6;
   std::unique_ptr<RTCDeviceTy, DeviceDeleter> device_;
   std::unique_ptr<RTCSceneTy, SceneDeleter> scene_handle_;
@@ -477,7 +481,8 @@ std::pair<double, double> MeanAndError(const std::vector<double>& values,
   double mean = 0.0;
   for (size_t b = 0; b < values.size(); ++b) mean += weights[b] * values[b];
   double spread = 0.0;
-  for (size_t b = 0; b < values.size(); ++b) spread += weights[b] * (values[b] - mean) * (values[b] - mean);
+  for (size_t b = 0; b < values.size(); ++b)
+    spread += weights[b] * (values[b] - mean) * (values[b] - mean);
   const double batches = static_cast<double>(values.size());
   return {mean, std::sqrt(spread / std::max(1.0, batches - 1.0))};
 }
@@ -544,8 +549,10 @@ StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOp
         combine([&](const Tallies& t) { return t.incident_y[s] / surface.area_m2; });
     surface.mean_illuminance_lux = mean_lux;
     surface.standard_error_lux = error_lux;
-    surface.absorbed_front_lm = combine([&](const Tallies& t) { return t.absorbed_front_y[s]; }).first;
-    surface.absorbed_back_lm = combine([&](const Tallies& t) { return t.absorbed_back_y[s]; }).first;
+    surface.absorbed_front_lm =
+        combine([&](const Tallies& t) { return t.absorbed_front_y[s]; }).first;
+    surface.absorbed_back_lm =
+        combine([&](const Tallies& t) { return t.absorbed_back_y[s]; }).first;
     result.absorbed_front_lm += surface.absorbed_front_lm;
     result.absorbed_back_lm += surface.absorbed_back_lm;
     result.surfaces.push_back(surface);
@@ -593,8 +600,7 @@ StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOp
     }
     result.point_paths = options.paths_per_point * static_cast<int64_t>(point_count);
   }
-  result.time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
@@ -636,7 +642,8 @@ StatusOr<PointComparison> ComparePointsWithReference(const ReferenceResult& refe
     if (!(r.illuminance_lux > 0.0)) continue;
     const double error = engine_lux[p] / r.illuminance_lux - 1.0;
     squares += error * error;
-    noise_squares += (r.standard_error_lux / r.illuminance_lux) * (r.standard_error_lux / r.illuminance_lux);
+    noise_squares +=
+        (r.standard_error_lux / r.illuminance_lux) * (r.standard_error_lux / r.illuminance_lux);
     if (std::abs(error) >= comparison.max_abs_relative) {
       comparison.max_abs_relative = std::abs(error);
       comparison.max_point = r.name;

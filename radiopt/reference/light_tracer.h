@@ -110,12 +110,12 @@ struct ReferenceResult {
   double emitted_flux_lm = 0.0;            // Scene::EmittedFluxLm().
   double absorbed_front_lm = 0.0;
   double absorbed_back_lm = 0.0;
-  double escaped_lm = 0.0;  // Photons that left the scene.
+  double escaped_lm = 0.0;    // Photons that left the scene.
   double lost_flux_lm = 0.0;  // Photons dropped at max_bounces.
   // Standard error of absorbed_front_lm / emitted (batch spread).
   double absorbed_fraction_standard_error = 0.0;
   int64_t photons = 0;
-  int64_t bounces = 0;   // Surface interactions traced.
+  int64_t bounces = 0;  // Surface interactions traced.
   int64_t dropped_photons = 0;
   int64_t point_paths = 0;  // Paths traced from calculation points.
   double time_s = 0.0;

@@ -153,8 +153,9 @@ TEST(LightTracer, SpotOverAFloorMatchesTheIntegralOfItsIntensity) {
 // tilted so that no symmetry of the file hides a wrong C axis, over a black
 // floor: the floor's flux is the integral of I(C, γ) cos θ_r / d².
 TEST(LightTracer, PhotometricLuminaireMatchesTheIntegralOfItsTable) {
-  StatusOr<PhotometricTable> table = ReadPhotometryFile(
-      std::string(RADIOPT_TESTDATA_DIR) + "/photometry/LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt");
+  StatusOr<PhotometricTable> table =
+      ReadPhotometryFile(std::string(RADIOPT_TESTDATA_DIR) +
+                         "/photometry/LEDVANCE_BIOLUX_HCL_PL600_4058075724549.ldt");
   ASSERT_TRUE(table.ok()) << table.status();
   const double h = 1.2, half = 1.5;
   SceneBuilder b;

@@ -82,8 +82,8 @@ TEST(PointReference, PointLightIsExactAndShadowed) {
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   const Vec3 open(-1.0, 0.0, 0.5), tilted_normal = Vec3(0.3, 1, 0).normalized();
-  const std::vector<ReferencePoint> points = {Point("open", open, tilted_normal),
-                                              Point("shadowed", Vec3(1.0, 0.0, 0.0), Vec3(0, 1, 0))};
+  const std::vector<ReferencePoint> points = {
+      Point("open", open, tilted_normal), Point("shadowed", Vec3(1.0, 0.0, 0.0), Vec3(0, 1, 0))};
   StatusOr<ReferenceResult> r = TraceReference(*scene, PointOptions(1'600), points);
   ASSERT_TRUE(r.ok()) << r.status();
   const Vec3 d = Vec3(0, 2, 0) - open;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "radiopt/base/file_util.h"
@@ -68,13 +67,12 @@ std::string ReferenceToJson(const ReferenceResult& reference, const LightTracerO
     root["points"] = std::move(points);
   }
   if (engine.points != nullptr)
-    root["point_comparison"] = {
-        {"rms_relative", engine.points->rms_relative},
-        {"max_abs_relative", engine.points->max_abs_relative},
-        {"max_point", engine.points->max_point},
-        {"compared", engine.points->compared},
-        {"reference_standard_error_rms_relative",
-         engine.points->reference_standard_error_rms_relative}};
+    root["point_comparison"] = {{"rms_relative", engine.points->rms_relative},
+                                {"max_abs_relative", engine.points->max_abs_relative},
+                                {"max_point", engine.points->max_point},
+                                {"compared", engine.points->compared},
+                                {"reference_standard_error_rms_relative",
+                                 engine.points->reference_standard_error_rms_relative}};
   return root.dump(2) + "\n";
 }
 
@@ -107,7 +105,8 @@ StatusOr<std::vector<double>> ReadSolutionPointLux(const std::string& path,
                                                    const ReferenceResult& reference) {
   RADIOPT_ASSIGN_OR_RETURN(const nlohmann::json root, ReadSolution(path));
   std::map<std::string, double> lux;
-  if (root.contains("points")) RADIOPT_RETURN_IF_ERROR(CollectPointLux(path, "points[]", root["points"], &lux));
+  if (root.contains("points"))
+    RADIOPT_RETURN_IF_ERROR(CollectPointLux(path, "points[]", root["points"], &lux));
   if (root.contains("grids") && root["grids"].is_array()) {
     for (const nlohmann::json& grid : root["grids"]) {
       if (!grid.is_object() || !grid.contains("values"))
@@ -130,15 +129,15 @@ StatusOr<std::vector<double>> ReadSolutionPointLux(const std::string& path,
 StatusOr<std::vector<double>> ReadSolutionSurfaceLux(const std::string& path,
                                                      const ReferenceResult& reference) {
   RADIOPT_ASSIGN_OR_RETURN(const nlohmann::json root, ReadSolution(path));
-  if (!root.contains("surfaces") ||
-      !root["surfaces"].is_array())
+  if (!root.contains("surfaces") || !root["surfaces"].is_array())
     return InvalidArgumentError(path + ": not a solution.json (no 'surfaces' array)");
   std::map<std::string, double> lux;
   for (const nlohmann::json& s : root["surfaces"]) {
     if (!s.is_object() || !s.contains("name") || !s["name"].is_string() ||
         !s.contains("mean_illuminance_lux") || !s["mean_illuminance_lux"].is_number())
-      return InvalidArgumentError(path + ": a surfaces[] entry without 'name' and a numeric "
-                                         "'mean_illuminance_lux'");
+      return InvalidArgumentError(path +
+                                  ": a surfaces[] entry without 'name' and a numeric "
+                                  "'mean_illuminance_lux'");
     lux[s["name"].get<std::string>()] = s["mean_illuminance_lux"].get<double>();
   }
   std::vector<double> values;

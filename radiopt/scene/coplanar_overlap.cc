@@ -104,7 +104,9 @@ double CoplanarOverlapAreaM2(const Triangle& a, const Triangle& b,
   // Both into a's plane, in a frame where a's front is counter-clockwise.
   const Vec3 t = (a.p1 - a.p0).normalized();
   const Vec3 s = ua.cross(t);
-  auto project = [&](const Vec3& p) { return Eigen::Vector2d((p - a.p0).dot(t), (p - a.p0).dot(s)); };
+  auto project = [&](const Vec3& p) {
+    return Eigen::Vector2d((p - a.p0).dot(t), (p - a.p0).dot(s));
+  };
   const Polygon2 pa = {project(a.p0), project(a.p1), project(a.p2)};
   Polygon2 pb = {project(b.p0), project(b.p1), project(b.p2)};
   if (SignedArea(pb) < 0.0) std::reverse(pb.begin(), pb.end());
@@ -159,8 +161,9 @@ std::vector<CoplanarOverlap> FindCoplanarOverlaps(const Scene& scene,
     o.covered = first_smaller ? key.second : key.first;
     overlaps.push_back(o);
   }
-  std::sort(overlaps.begin(), overlaps.end(),
-            [](const CoplanarOverlap& x, const CoplanarOverlap& y) { return x.area_m2 > y.area_m2; });
+  std::sort(
+      overlaps.begin(), overlaps.end(),
+      [](const CoplanarOverlap& x, const CoplanarOverlap& y) { return x.area_m2 > y.area_m2; });
   return overlaps;
 }
 
@@ -171,7 +174,8 @@ std::vector<std::string> ClipCoplanarOverlaps(Scene* scene, const CoplanarOverla
     Surface& covered = scene->surfaces[o.covered];
     const Surface& cover = scene->surfaces[o.cover];
     if (covered.twin >= 0) {
-      notes.push_back(what + "; not clipped ('" + covered.name + "' is double-sided), so the "
+      notes.push_back(what + "; not clipped ('" + covered.name +
+                      "' is double-sided), so the "
                       "light reflected there is counted twice");
       continue;
     }
@@ -201,7 +205,9 @@ std::vector<std::string> ClipCoplanarOverlaps(Scene* scene, const CoplanarOverla
       }
       for (const Polygon2& piece : pieces) {
         for (size_t i = 1; i + 1 < piece.size(); ++i) {
-          auto to_world = [&](const Eigen::Vector2d& q) { return Vec3(t.p0 + q.x() * u + q.y() * v); };
+          auto to_world = [&](const Eigen::Vector2d& q) {
+            return Vec3(t.p0 + q.x() * u + q.y() * v);
+          };
           const Triangle fan{to_world(piece[0]), to_world(piece[i]), to_world(piece[i + 1])};
           if (fan.AreaM2() > 1e-12) kept.push_back(fan);
         }
@@ -222,8 +228,7 @@ std::string Describe(const Scene& scene, const CoplanarOverlap& overlap) {
   std::ostringstream os;
   os.precision(3);
   os << "'" << scene.surfaces[overlap.cover].name << "' lies in the plane of '"
-     << scene.surfaces[overlap.covered].name << "' and covers " << overlap.area_m2
-     << " m² of it";
+     << scene.surfaces[overlap.covered].name << "' and covers " << overlap.area_m2 << " m² of it";
   return os.str();
 }
 

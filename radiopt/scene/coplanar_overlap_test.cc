@@ -106,7 +106,8 @@ TEST(CoplanarOverlap, ClippingRemovesExactlyTheCoveredPart) {
   ASSERT_EQ(left.size(), 1u);
   EXPECT_EQ(left[0].cover, label);
   bool said = false;
-  for (const std::string& note : notes) said |= note.find("not clipped ('Sheet' is double-sided)") != std::string::npos;
+  for (const std::string& note : notes)
+    said |= note.find("not clipped ('Sheet' is double-sided)") != std::string::npos;
   EXPECT_TRUE(said);
 }
 

@@ -36,7 +36,8 @@ std::string ExpandNothing(const std::string& path, void*) { return path; }
 bool ReadFileBytes(std::vector<unsigned char>* out, std::string* err, const std::string& path,
                    void* user_data) {
   if (!InsideBaseDir(path, *static_cast<const GltfFileSystem*>(user_data))) {
-    if (err) *err = "'" + path + "' is outside the glTF's folder; radiopt reads only files beside it";
+    if (err)
+      *err = "'" + path + "' is outside the glTF's folder; radiopt reads only files beside it";
     return false;
   }
   std::ifstream in(path, std::ios::binary);

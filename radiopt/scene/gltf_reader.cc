@@ -3,8 +3,6 @@
 #include <stb_image.h>
 #include <tiny_gltf.h>
 
-#include <nlohmann/json.hpp>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -16,8 +14,9 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <set>
+#include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -58,15 +57,10 @@ const char* const kSupportedRequiredExtensions[] = {kExtLights, kExtEmissiveStre
 // Extensions a file may *use* that radiopt reads or that cannot change its
 // answer (KHR_materials_* of specular shading only; texture transforms);
 // any other one gets one warning.
-const char* const kUnderstoodExtensions[] = {kExtLights,
-                                             kExtEmissiveStrength,
-                                             "KHR_texture_transform",
-                                             kExtMeshQuantization,
-                                             kExtGpuInstancing,
-                                             "KHR_materials_specular",
-                                             "KHR_materials_ior",
-                                             "KHR_materials_clearcoat",
-                                             "KHR_materials_sheen"};
+const char* const kUnderstoodExtensions[] = {
+    kExtLights,           kExtEmissiveStrength,      "KHR_texture_transform",
+    kExtMeshQuantization, kExtGpuInstancing,         "KHR_materials_specular",
+    "KHR_materials_ior",  "KHR_materials_clearcoat", "KHR_materials_sheen"};
 
 bool IsOneOf(const std::string& ext, const char* const* list, size_t n) {
   for (size_t i = 0; i < n; ++i)
@@ -100,8 +94,8 @@ class Problems : public ErrorList {
 // Decodes an image (PNG, JPEG, ... whatever stb_image reads) to 8-bit RGBA
 // for the texture means; an image that cannot be decoded fails the load
 // with a message naming it.
-bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*,
-                 int, int, const unsigned char* bytes, int size, void*) {
+bool DecodeImage(tinygltf::Image* image, const int image_index, std::string* err, std::string*, int,
+                 int, const unsigned char* bytes, int size, void*) {
   int width = 0, height = 0, channels = 0;
   // A header may declare any size; refuse what would not fit in memory
   // before stb_image allocates it.
@@ -227,8 +221,8 @@ std::set<std::string> CompressionExtensions(const std::vector<unsigned char>& by
     begin = 20;
     length = std::min<size_t>(ReadU32(bytes, 12), bytes.size() - 20);
   }
-  const StatusOr<nlohmann::json> parsed = ParseJson(
-      std::string_view(reinterpret_cast<const char*>(bytes.data()) + begin, length), "");
+  const StatusOr<nlohmann::json> parsed =
+      ParseJson(std::string_view(reinterpret_cast<const char*>(bytes.data()) + begin, length), "");
   if (!parsed.ok() || !parsed->is_object()) return found;
   const nlohmann::json& doc = *parsed;
   for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
@@ -261,8 +255,7 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
 
   GltfFileSystem file_system(std::filesystem::path(path).parent_path().string());
   tinygltf::TinyGLTF loader;
-  loader.SetFsCallbacks(
-      file_system.callbacks());
+  loader.SetFsCallbacks(file_system.callbacks());
   loader.SetImageLoader(&DecodeImage, nullptr);
 
   std::string err, warn;
@@ -298,7 +291,8 @@ bool LoadModel(const std::string& path, const std::vector<unsigned char>& bytes,
       }
       problems->MarkNotFound();
       problems->AddFileLevel("external buffer file '" + uri + "' not found (looked in '" +
-                             (file_system.base_dir().empty() ? "." : file_system.base_dir()) + "')");
+                             (file_system.base_dir().empty() ? "." : file_system.base_dir()) +
+                             "')");
     } else if (line.find("json.exception.parse_error") != std::string::npos) {
       problems->AddFileLevel("not valid JSON: " + line);
     } else {
@@ -587,8 +581,8 @@ MeshGeometry ReadMesh(const tinygltf::Model& model, int mesh_index, Problems* pr
                            pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
                            pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
     const bool quantization_declared =
-        std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
-                  kExtMeshQuantization) != model.extensionsUsed.end();
+        std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(), kExtMeshQuantization) !=
+        model.extensionsUsed.end();
     if (pos_accessor.type != TINYGLTF_TYPE_VEC3 ||
         !(pos_accessor.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
           (quantized && quantization_declared))) {
@@ -770,9 +764,9 @@ RadioptExtras ReadNodeExtras(const tinygltf::Node& node, const std::string& node
         out.photometry = r.Get(key).Get<std::string>();
       }
     } else {
-      problems->Add(node_label, "unknown key '" + key + "' in extras.radiopt (known keys: " +
-                                    kKeyExponent + ", " + kKeyEfficacy + ", " + kKeyPhotometry +
-                                    ", " + kKeyDimming + ")");
+      problems->Add(node_label,
+                    "unknown key '" + key + "' in extras.radiopt (known keys: " + kKeyExponent +
+                        ", " + kKeyEfficacy + ", " + kKeyPhotometry + ", " + kKeyDimming + ")");
     }
   }
   return out;
@@ -807,7 +801,8 @@ class Reader {
       problems_->AddFileLevel("asset.version '" + model_.asset.version +
                               "' is not supported; only glTF 2.x");
     std::set<std::string> compression;
-    for (const std::vector<std::string>* list : {&model_.extensionsRequired, &model_.extensionsUsed})
+    for (const std::vector<std::string>* list :
+         {&model_.extensionsRequired, &model_.extensionsUsed})
       for (const std::string& ext : *list)
         if (IsCompression(ext)) compression.insert(ext);
     for (const std::string& ext : compression) problems_->AddFileLevel(CompressionMessage(ext));
@@ -839,8 +834,8 @@ class Reader {
       const std::vector<double>& base = gm.pbrMetallicRoughness.baseColorFactor;
       if (base.size() >= 3) m.reflectance = Rgb(base[0], base[1], base[2]);
       // Textures: factor × the texture's mean linear colour (gltf_reader.h).
-      if (const std::optional<Rgb> mean = TextureMean(gm.pbrMetallicRoughness.baseColorTexture.index,
-                                                      m.source + " baseColorTexture"))
+      if (const std::optional<Rgb> mean = TextureMean(
+              gm.pbrMetallicRoughness.baseColorTexture.index, m.source + " baseColorTexture"))
         m.reflectance = m.reflectance * *mean;
       double strength = 1.0;
       const auto ext = gm.extensions.find(kExtEmissiveStrength);
@@ -853,8 +848,8 @@ class Reader {
         } else {
           strength = v.GetNumberAsDouble();
           if (!(strength >= 0.0) || !std::isfinite(strength)) {
-            problems_->Add(m.source,
-                           "emissive strength " + FormatNumber(strength) + " must be finite and >= 0");
+            problems_->Add(m.source, "emissive strength " + FormatNumber(strength) +
+                                         " must be finite and >= 0");
             strength = 0.0;
           }
         }
@@ -1066,8 +1061,9 @@ class Reader {
     if (extras.photometry && light_ext == node.extensions.end())
       problems_->Add(node_label, "extras.radiopt.photometry applies only to light nodes");
     if (extras.dimming && !extras.photometry)
-      problems_->Add(node_label, "extras.radiopt.dimming applies only to photometric light "
-                                 "nodes (with extras.radiopt.photometry)");
+      problems_->Add(node_label,
+                     "extras.radiopt.dimming applies only to photometric light "
+                     "nodes (with extras.radiopt.photometry)");
     if (node.skin >= 0) problems_->Add(node_label, "skinned meshes are not supported");
 
     if (node.mesh >= 0 || node.mesh < -1) AddSurface(index, world, transform_ok);
@@ -1084,7 +1080,9 @@ class Reader {
     std::string name = !node.name.empty() ? node.name : model_.meshes[node.mesh].name;
     if (name.empty()) {
       name = "node " + std::to_string(node_index);
-      scene_.warnings.push_back(node_label + ": the node and its mesh have no name; its surfaces are named '" + name + "'");
+      scene_.warnings.push_back(node_label +
+                                ": the node and its mesh have no name; its surfaces are named '" +
+                                name + "'");
     }
     const auto [it, inserted] = base_names_.emplace(name, node_index);
     if (!inserted) {
@@ -1124,13 +1122,12 @@ class Reader {
     const std::optional<std::vector<Mat4>> instances = InstanceTransforms(node_index);
     if (!instances) return;
     for (size_t i = 0; i < instances->size(); ++i) {
-      const std::string name =
-          instances->size() == 1 && !node.extensions.count(kExtGpuInstancing)
-              ? base_name
-              : base_name + "[" + std::to_string(i) + "]";
-      const std::string instance_source =
-          node.extensions.count(kExtGpuInstancing) ? source + " instance " + std::to_string(i)
-                                                   : source;
+      const std::string name = instances->size() == 1 && !node.extensions.count(kExtGpuInstancing)
+                                   ? base_name
+                                   : base_name + "[" + std::to_string(i) + "]";
+      const std::string instance_source = node.extensions.count(kExtGpuInstancing)
+                                              ? source + " instance " + std::to_string(i)
+                                              : source;
       AddMeshParts(geometry, node_index, world * (*instances)[i], name, instance_source);
     }
   }
@@ -1203,7 +1200,8 @@ class Reader {
         q = Eigen::Quaterniond(ReadComponent(v, i, 3), ReadComponent(v, i, 0),
                                ReadComponent(v, i, 1), ReadComponent(v, i, 2));
         if (!(q.norm() > 1e-12) || !std::isfinite(q.norm())) {
-          problems_->Add(where, "instance " + std::to_string(i) + ": rotation is zero or not finite");
+          problems_->Add(where,
+                         "instance " + std::to_string(i) + ": rotation is zero or not finite");
           return std::nullopt;
         }
         q.normalize();
@@ -1227,7 +1225,8 @@ class Reader {
       s.name = geometry.parts.size() == 1 ? base_name
                                           : base_name + "/" + MaterialName(part.gltf_material);
       s.source = source;
-      if (geometry.parts.size() > 1) s.source += " material '" + MaterialName(part.gltf_material) + "'";
+      if (geometry.parts.size() > 1)
+        s.source += " material '" + MaterialName(part.gltf_material) + "'";
       s.gltf_node = node_index;
       s.material = part.gltf_material >= 0 ? part.gltf_material : DefaultMaterial();
       s.triangles.reserve(part.triangles.size());
@@ -1245,15 +1244,17 @@ class Reader {
       for (const auto& t : part.triangles)
         file_finite &= t[0].allFinite() && t[1].allFinite() && t[2].allFinite();
       for (const Triangle& t : s.triangles)
-        world_finite &= std::isfinite(t.AreaM2()) && t.p0.allFinite() && t.p1.allFinite() &&
-                        t.p2.allFinite();
+        world_finite &=
+            std::isfinite(t.AreaM2()) && t.p0.allFinite() && t.p1.allFinite() && t.p2.allFinite();
       if (file_finite && !world_finite) {
-        problems_->Add(source, "the node's world transform makes its geometry non-finite (an "
-                               "infinite coordinate or area); check the scales of this node and "
-                               "its parents");
+        problems_->Add(source,
+                       "the node's world transform makes its geometry non-finite (an "
+                       "infinite coordinate or area); check the scales of this node and "
+                       "its parents");
         return;
       }
-      const bool double_sided = part.gltf_material >= 0 && model_.materials[part.gltf_material].doubleSided;
+      const bool double_sided =
+          part.gltf_material >= 0 && model_.materials[part.gltf_material].doubleSided;
       scene_.surfaces.push_back(std::move(s));
       if (double_sided) {
         const int front = static_cast<int>(scene_.surfaces.size()) - 1;
@@ -1309,7 +1310,8 @@ class Reader {
         const Rgb c(gl.color[0], gl.color[1], gl.color[2]);
         const double y = Luminance(c);
         if (!(y > 0.0) || !c.allFinite()) {
-          problems_->Add(l.source, "colour (" + FormatNumber(c[0]) + " " + FormatNumber(c[1]) + " " + FormatNumber(c[2]) +
+          problems_->Add(l.source, "colour (" + FormatNumber(c[0]) + " " + FormatNumber(c[1]) +
+                                       " " + FormatNumber(c[2]) +
                                        ") has zero luminance; a light needs Y > 0");
           ok = false;
         } else {
@@ -1319,7 +1321,8 @@ class Reader {
     }
     const double intensity_cd = gl.intensity;
     if (!(intensity_cd >= 0.0) || !std::isfinite(intensity_cd)) {
-      problems_->Add(l.source, "intensity " + FormatNumber(intensity_cd) + " cd must be finite and >= 0");
+      problems_->Add(l.source,
+                     "intensity " + FormatNumber(intensity_cd) + " cd must be finite and >= 0");
       ok = false;
     }
     if (l.type == LightType::kPoint) {
@@ -1328,15 +1331,16 @@ class Reader {
     } else if (extras.exponent) {
       l.exponent = *extras.exponent;
       if (!(l.exponent >= 0.0) || !std::isfinite(l.exponent)) {
-        problems_->Add(l.source,
-                       "extras.radiopt.exponent " + FormatNumber(l.exponent) + " must be finite and >= 0");
+        problems_->Add(l.source, "extras.radiopt.exponent " + FormatNumber(l.exponent) +
+                                     " must be finite and >= 0");
         ok = false;
       }
       l.flux_lm = 2.0 * kPi * intensity_cd / (l.exponent + 1.0);
     } else {
       const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
       if (!(inner >= 0.0 && inner < outer && outer <= kPi / 2)) {
-        problems_->Add(l.source, "cone angles inner " + FormatNumber(inner) + " and outer " + FormatNumber(outer) +
+        problems_->Add(l.source, "cone angles inner " + FormatNumber(inner) + " and outer " +
+                                     FormatNumber(outer) +
                                      " rad must satisfy 0 <= inner < outer <= pi/2");
         ok = false;
       } else {
@@ -1394,12 +1398,14 @@ class Reader {
     PhotometricFrame(l->direction, c0.normalized(), &l->photometry_c0, &c90);
     const double dimming = extras.dimming.value_or(1.0);
     if (!(dimming >= 0.0 && dimming <= 1.0)) {
-      problems_->Add(l->source, "extras.radiopt.dimming " + FormatNumber(dimming) + " must be within [0, 1]");
+      problems_->Add(l->source,
+                     "extras.radiopt.dimming " + FormatNumber(dimming) + " must be within [0, 1]");
       return false;
     }
     if (table.input_power_w > 0.0 && extras.efficacy_lm_per_w) {
       problems_->Add(l->source, std::string("extras.radiopt.") + kKeyEfficacy + " and " + where +
-                                    " '" + file + "' (which gives the input power) exclude "
+                                    " '" + file +
+                                    "' (which gives the input power) exclude "
                                     "each other");
       return false;
     }

@@ -1,6 +1,7 @@
 #include "radiopt/scene/gltf_reader.h"
 
 #include <gtest/gtest.h>
+#include <stb_image.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
-#include <stb_image.h>
 #include <set>
 #include <sstream>
 #include <string>
@@ -931,9 +931,9 @@ TEST(GltfExporters, OptionalExtensionWarnsRequiredOneIsRefused) {
 }
 
 TEST(GltfExporters, CompressedMeshesAreRefusedSayingHowToExport) {
-  ExpectRefused(kBlender + "draco_required.gltf",
-                {"KHR_draco_mesh_compression", "export it again without compression",
-                 "Compression off"});
+  ExpectRefused(
+      kBlender + "draco_required.gltf",
+      {"KHR_draco_mesh_compression", "export it again without compression", "Compression off"});
   ExpectRefused(kExporters + "meshopt_required.gltf",
                 {"EXT_meshopt_compression", "export it again without compression"});
   // One message, not one per accessor.

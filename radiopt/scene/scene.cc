@@ -17,9 +17,12 @@ double Surface::AreaM2() const {
 
 const char* ToString(LightType type) {
   switch (type) {
-    case LightType::kPoint: return "point";
-    case LightType::kSpot: return "spot";
-    case LightType::kPhotometric: return "photometric";
+    case LightType::kPoint:
+      return "point";
+    case LightType::kSpot:
+      return "spot";
+    case LightType::kPhotometric:
+      return "photometric";
   }
   return "unknown";
 }
@@ -252,7 +255,8 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
             "precision (check emissiveFactor and emissiveStrength)";
       errors.Add(where, os.str());
     }
-    if (!m.emission_luminance_cd_per_m2.allFinite() || (m.emission_luminance_cd_per_m2 < 0.0).any()) {
+    if (!m.emission_luminance_cd_per_m2.allFinite() ||
+        (m.emission_luminance_cd_per_m2 < 0.0).any()) {
       std::ostringstream os;
       os << "emission (" << m.emission_luminance_cd_per_m2.transpose()
          << " cd/m2) must be finite and non-negative";
@@ -321,8 +325,7 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
     if (l.luminous_efficacy_lm_per_w && !(*l.luminous_efficacy_lm_per_w > 0.0))
       errors.Add(where, "luminous efficacy must be > 0 lm/W");
     if (l.type == LightType::kPhotometric) {
-      if (!l.photometry)
-        errors.Add(where, "a photometric light needs its table (photometry)");
+      if (!l.photometry) errors.Add(where, "a photometric light needs its table (photometry)");
       if (!IsFinite(l.direction) || std::abs(l.direction.norm() - 1.0) > kUnitTolerance)
         errors.Add(where, "photometric light direction must be a finite unit vector");
       if (!IsFinite(l.photometry_c0) || !(l.photometry_c0.norm() > 0.0))
@@ -332,7 +335,8 @@ Status ValidateScene(const Scene& scene, const std::string& context) {
       if (!IsFinite(l.direction) || std::abs(l.direction.norm() - 1.0) > kUnitTolerance)
         errors.Add(where, "spot direction must be a finite unit vector");
       if (!std::isfinite(l.exponent) || l.exponent < 0.0)
-        errors.Add(where, "spot exponent " + std::to_string(l.exponent) + " must be finite and >= 0");
+        errors.Add(where,
+                   "spot exponent " + std::to_string(l.exponent) + " must be finite and >= 0");
     }
   }
   for (size_t i = 0; i < scene.cameras.size(); ++i) {
@@ -381,8 +385,8 @@ int SceneBuilder::AddDoubleSidedSurface(const std::string& name, int material,
   return front;
 }
 
-int SceneBuilder::AddQuad(const std::string& name, int material, const Vec3& origin,
-                          const Vec3& u, const Vec3& v) {
+int SceneBuilder::AddQuad(const std::string& name, int material, const Vec3& origin, const Vec3& u,
+                          const Vec3& v) {
   const Vec3 a = origin, b = origin + u, c = origin + u + v, d = origin + v;
   return AddSurface(name, material, {Triangle{a, b, c}, Triangle{a, c, d}});
 }
@@ -396,9 +400,8 @@ void SceneBuilder::AddBox(const std::string& name, int material, const Vec3& lo,
     Vec3 origin, u, v;
   };
   const Face faces[] = {
-      {"_floor", lo, dz, dx},           {"_ceiling", lo + dy, dx, dz},
-      {"_wall_x0", lo, dy, dz},         {"_wall_x1", lo + dx, dz, dy},
-      {"_wall_z0", lo, dx, dy},         {"_wall_z1", lo + dz, dy, dx},
+      {"_floor", lo, dz, dx},        {"_ceiling", lo + dy, dx, dz}, {"_wall_x0", lo, dy, dz},
+      {"_wall_x1", lo + dx, dz, dy}, {"_wall_z0", lo, dx, dy},      {"_wall_z1", lo + dz, dy, dx},
   };
   for (const Face& f : faces) {
     if (inward) {

@@ -115,7 +115,7 @@ struct Light {
   Rgb color = Rgb::Ones();
   // Luminous efficacy in lm/W; when set the energy objective counts watts.
   std::optional<double> luminous_efficacy_lm_per_w;
-  std::string source;  // "node 7 'Spot1' (light 1)".
+  std::string source;   // "node 7 'Spot1' (light 1)".
   int gltf_node = -1;   // glTF node and KHR_lights_punctual light index,
   int gltf_light = -1;  // -1 if not from a file.
 

@@ -80,7 +80,8 @@ TEST(ValidateScene, CollectsEveryProblemWithItsSource) {
   EXPECT_EQ(scene.status().code(), StatusCode::kInvalidArgument);
   for (const char* needle :
        {"test.gltf: material 0 'bad': reflectance", "duplicate surface name 'A'",
-        "surface 2 'NaNs': 1 triangle(s) have NaN", "surface 3 'Flat': 1 triangle(s) have zero area",
+        "surface 2 'NaNs': 1 triangle(s) have NaN",
+        "surface 3 'Flat': 1 triangle(s) have zero area",
         "surface 4 'NoMaterial': material index 7", "exponent", "flux"}) {
     EXPECT_NE(msg.find(needle), std::string::npos) << "missing '" << needle << "' in:\n" << msg;
   }

@@ -12,7 +12,8 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   const int m = b.AddMaterial("grey", Rgb::Constant(0.8), Rgb::Constant(1.0 / kPi));
   b.AddBox("room", m, Vec3(0, 0, 0), Vec3(3, 2, 2), /*inward=*/true);
   b.AddBox("block", m, Vec3(1, 0.01, 0.5), Vec3(1.5, 0.8, 1.2), /*inward=*/false);
-  StatusOr<RadiositySolution> solution = SolveRadiosity(*std::move(b).Build(), RadiosityOptions(), nullptr);
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(*std::move(b).Build(), RadiosityOptions(), nullptr);
   ASSERT_TRUE(solution.ok()) << solution.status();
   const TransportOperator& t = solution->transport();
   const int n = t.leaf_count();

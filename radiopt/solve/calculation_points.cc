@@ -50,7 +50,8 @@ struct IndirectWalk {
     const Scene& scene = solution.scene();
     element_radiosity.resize(forest.size(), 3);
     for (int c = 0; c < 3; ++c)
-      element_radiosity.col(c) = solution.transport().PullToElements(solution.leaf_radiosity().col(c));
+      element_radiosity.col(c) =
+          solution.transport().PullToElements(solution.leaf_radiosity().col(c));
     threshold_lux = options.threshold_relative * std::max(scene.EmittedFluxLm(), 1e-12) /
                     std::max(scene.TotalAreaM2(), 1e-12);
     visibility.samples = options.visibility_samples;
@@ -68,7 +69,8 @@ struct IndirectWalk {
       const Element& el = forest[e];
       const double ff = PointToTriangleFormFactor(p.position_m, p.normal, el.triangle);
       if (!(ff > 0.0)) continue;
-      if (!el.is_leaf() && ff * Luminance(element_radiosity.row(e).transpose().array()) > threshold_lux) {
+      if (!el.is_leaf() &&
+          ff * Luminance(element_radiosity.row(e).transpose().array()) > threshold_lux) {
         for (int c = 0; c < 4; ++c) stack->push_back(el.first_child + c);
         continue;
       }
@@ -99,19 +101,22 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
           .Illuminance(scene, solution.parameters().light_flux_lm);
 
   std::vector<PointIlluminance> results(points.size());
-  ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
-    std::vector<int> stack;
-    for (int i = begin; i < end; ++i) {
-      const CalculationPoint& p = points[i];
-      const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
-      PointIlluminance& out = results[i];
-      out.name = p.name;
-      out.direct_lux = direct.row(i).transpose().array();
-      walk.Walk(p, x, &stack, [&](int e, double weight) {
-        out.indirect_lux += weight * walk.element_radiosity.row(e).transpose().array();
-      });
-    }
-  }, /*min_chunk=*/1);
+  ParallelFor(
+      static_cast<int>(points.size()), options.threads,
+      [&](int begin, int end) {
+        std::vector<int> stack;
+        for (int i = begin; i < end; ++i) {
+          const CalculationPoint& p = points[i];
+          const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
+          PointIlluminance& out = results[i];
+          out.name = p.name;
+          out.direct_lux = direct.row(i).transpose().array();
+          walk.Walk(p, x, &stack, [&](int e, double weight) {
+            out.indirect_lux += weight * walk.element_radiosity.row(e).transpose().array();
+          });
+        }
+      },
+      /*min_chunk=*/1);
   return results;
 }
 
@@ -123,31 +128,34 @@ StatusOr<Eigen::SparseMatrix<double, Eigen::RowMajor>> ComputePointIndirectMap(
   const ElementForest& forest = solution.forest();
   const TransportOperator& transport = solution.transport();
   std::vector<std::vector<Eigen::Triplet<double>>> rows(points.size());
-  ParallelFor(static_cast<int>(points.size()), options.threads, [&](int begin, int end) {
-    std::vector<int> stack, below;
-    for (int i = begin; i < end; ++i) {
-      const CalculationPoint& p = points[i];
-      walk.Walk(p, p.position_m + options.surface_offset_m * p.normal, &stack,
-                [&](int e, double weight) {
-                  below.assign(1, e);
-                  while (!below.empty()) {
-                    const int k = below.back();
-                    below.pop_back();
-                    const Element& el = forest[k];
-                    if (!el.is_leaf()) {
-                      for (int c = 0; c < 4; ++c) below.push_back(el.first_child + c);
-                      continue;
-                    }
-                    rows[i].emplace_back(i, transport.leaf_slot(k),
-                                         weight * el.area_m2 / forest[e].area_m2);
-                  }
-                });
-    }
-  }, /*min_chunk=*/1);
+  ParallelFor(
+      static_cast<int>(points.size()), options.threads,
+      [&](int begin, int end) {
+        std::vector<int> stack, below;
+        for (int i = begin; i < end; ++i) {
+          const CalculationPoint& p = points[i];
+          walk.Walk(p, p.position_m + options.surface_offset_m * p.normal, &stack,
+                    [&](int e, double weight) {
+                      below.assign(1, e);
+                      while (!below.empty()) {
+                        const int k = below.back();
+                        below.pop_back();
+                        const Element& el = forest[k];
+                        if (!el.is_leaf()) {
+                          for (int c = 0; c < 4; ++c) below.push_back(el.first_child + c);
+                          continue;
+                        }
+                        rows[i].emplace_back(i, transport.leaf_slot(k),
+                                             weight * el.area_m2 / forest[e].area_m2);
+                      }
+                    });
+        }
+      },
+      /*min_chunk=*/1);
   std::vector<Eigen::Triplet<double>> all;
   for (const auto& row : rows) all.insert(all.end(), row.begin(), row.end());
   Eigen::SparseMatrix<double, Eigen::RowMajor> map(static_cast<Eigen::Index>(points.size()),
-                                                    transport.leaf_count());
+                                                   transport.leaf_count());
   map.setFromTriplets(all.begin(), all.end());
   return map;
 }

@@ -13,10 +13,9 @@
 #ifndef RADIOPT_SOLVE_CALCULATION_POINTS_H_
 #define RADIOPT_SOLVE_CALCULATION_POINTS_H_
 
+#include <Eigen/SparseCore>
 #include <string>
 #include <vector>
-
-#include <Eigen/SparseCore>
 
 #include "radiopt/base/status.h"
 #include "radiopt/solve/radiosity.h"

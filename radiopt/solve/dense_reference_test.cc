@@ -2,8 +2,6 @@
 // solver measured against it on a small furnished room.
 #include "radiopt/solve/dense_reference.h"
 
-#include "radiopt/hierarchy/analytic_form_factors.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,12 +10,12 @@
 #include <iostream>
 #include <sstream>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/radiosity.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
 namespace {
-
 
 const SurfaceStatistics& Named(const std::vector<SurfaceStatistics>& all, const std::string& name) {
   for (const SurfaceStatistics& s : all)

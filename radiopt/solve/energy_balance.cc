@@ -130,8 +130,7 @@ EnergyBalance ComputeEnergyBalance(const RadiositySolution& solution, int rays, 
         // (rejection sampling; the table's flux is > 0, so this ends).
         const double max_cd = l.flux_lm / l.photometry->flux_lm * l.photometry->MaxIntensityCd();
         do {
-          dir = AroundAxis(Vec3(0, 0, 1), 2.0 * Uniform(&state) - 1.0,
-                           2.0 * kPi * Uniform(&state));
+          dir = AroundAxis(Vec3(0, 0, 1), 2.0 * Uniform(&state) - 1.0, 2.0 * kPi * Uniform(&state));
         } while (Uniform(&state) * max_cd > l.IntensityTowardCd(dir));
       } else {
         dir = AroundAxis(Vec3(0, 0, 1), 2.0 * Uniform(&state) - 1.0, phi);

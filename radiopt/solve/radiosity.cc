@@ -361,7 +361,8 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
     solve_time += SecondsSince(solve_start);
     refine_start = std::chrono::steady_clock::now();
     const Eigen::VectorXd b = solution.ElementRadiosityY();
-    const int64_t refined = refiner.LinkElements(std::vector<double>(b.data(), b.data() + b.size()));
+    const int64_t refined =
+        refiner.LinkElements(std::vector<double>(b.data(), b.data() + b.size()));
     refine_time += SecondsSince(refine_start);
     report(pass + 2, refined, refined == 0 || pass + 1 == options.max_refinement_passes);
     if (refined == 0) break;
@@ -375,10 +376,10 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   refine_time += SecondsSince(final_start);
   // The direct light of the final leaves: the kernel's quadrature, cast once.
   const auto direct_start = std::chrono::steady_clock::now();
-  solution.direct_light_ = std::make_shared<const DirectLightQuadrature>(
-      DirectLightQuadrature::ForLeaves(solution.scene_, *solution.forest_, *solution.transport_,
-                                       *solution.caster_, refinement.light_quadrature_points,
-                                       options.threads));
+  solution.direct_light_ =
+      std::make_shared<const DirectLightQuadrature>(DirectLightQuadrature::ForLeaves(
+          solution.scene_, *solution.forest_, *solution.transport_, *solution.caster_,
+          refinement.light_quadrature_points, options.threads));
   const double direct_time = SecondsSince(direct_start);
   auto solve_start = std::chrono::steady_clock::now();
   if (options.progress)

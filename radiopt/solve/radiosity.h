@@ -37,11 +37,10 @@
 #ifndef RADIOPT_SOLVE_RADIOSITY_H_
 #define RADIOPT_SOLVE_RADIOSITY_H_
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "radiopt/base/progress.h"
 #include "radiopt/base/status.h"
@@ -88,24 +87,24 @@ const char* ToString(SolveOutcome outcome);
 
 struct RadiositySummary {
   SolveOutcome outcome = SolveOutcome::kNotConverged;
-  int channels = 0;              // 1 for a grey scene, else 3.
+  int channels = 0;  // 1 for a grey scene, else 3.
   int refinement_passes = 0;
-  int elements = 0;              // All tree nodes.
+  int elements = 0;  // All tree nodes.
   int leaves = 0;
-  int64_t links = 0;             // Element links with non-zero transport.
+  int64_t links = 0;  // Element links with non-zero transport.
   int64_t light_links = 0;
-  int64_t visibility_tests = 0;  // Ray segments cast (links, light links, direct light).
-  int solver_iterations = 0;     // BiCGSTAB iterations, all channels, all passes.
-  int sweeps = 0;                // Transport applications, all channels, all passes.
+  int64_t visibility_tests = 0;     // Ray segments cast (links, light links, direct light).
+  int solver_iterations = 0;        // BiCGSTAB iterations, all channels, all passes.
+  int sweeps = 0;                   // Transport applications, all channels, all passes.
   double relative_residual = -1.0;  // Final solve, worst channel.
   bool rows_normalized = false;
-  bool columns_balanced = false;    // Asked for and converged (TransportOperator).
-  int balance_iterations = 0;       // Sinkhorn iterations of the final operator.
-  double balance_error = 0.0;       // Worst relative column-sum error they reached.
-  double setup_time_s = -1.0;       // Ray-caster build.
-  double light_time_s = -1.0;       // Light links.
-  double refine_time_s = -1.0;      // Element links (form factors + visibility).
-  double solve_time_s = -1.0;       // Linear solves.
+  bool columns_balanced = false;  // Asked for and converged (TransportOperator).
+  int balance_iterations = 0;     // Sinkhorn iterations of the final operator.
+  double balance_error = 0.0;     // Worst relative column-sum error they reached.
+  double setup_time_s = -1.0;     // Ray-caster build.
+  double light_time_s = -1.0;     // Light links.
+  double refine_time_s = -1.0;    // Element links (form factors + visibility).
+  double solve_time_s = -1.0;     // Linear solves.
   double total_time_s = -1.0;
 
   // One line: "converged: 1234 leaves, 56789 links, 42 sweeps, residual 3e-8, 0.41 s".
@@ -117,9 +116,9 @@ struct RadiositySummary {
 // Per-surface and per-light parameters that the optimiser changes without
 // touching the geometry. `FromScene` reads them from a scene.
 struct LightingParameters {
-  std::vector<Rgb> surface_reflectance;               // Per surface.
-  std::vector<Rgb> surface_exitance_lm_per_m2;        // Per surface, emitted.
-  std::vector<double> light_flux_lm;                  // Per light.
+  std::vector<Rgb> surface_reflectance;         // Per surface.
+  std::vector<Rgb> surface_exitance_lm_per_m2;  // Per surface, emitted.
+  std::vector<double> light_flux_lm;            // Per light.
   static LightingParameters FromScene(const Scene& scene);
 };
 

@@ -1,5 +1,4 @@
 // Analytic answers for the hierarchical radiosity solver.
-#include "radiopt/solve/internal/test_surface_stats.h"
 #include "radiopt/solve/radiosity.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +8,7 @@
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/calculation_points.h"
 #include "radiopt/solve/internal/test_box.h"
+#include "radiopt/solve/internal/test_surface_stats.h"
 #include "radiopt/solve/surface_statistics.h"
 
 namespace radiopt {
@@ -75,8 +75,10 @@ TEST_P(FurnaceTest, EverySurfaceReachesEOverOneMinusRho) {
   ASSERT_TRUE(solution.ok()) << solution.status();
   EXPECT_EQ(summary.outcome, SolveOutcome::kConverged) << summary.FullReport();
   const Eigen::VectorXd b = solution->leaf_radiosity().col(0);
-  EXPECT_NEAR(b.minCoeff(), expected, 1e-3 * expected) << "rho " << rho << "\n" << summary.FullReport();
-  EXPECT_NEAR(b.maxCoeff(), expected, 1e-3 * expected) << "rho " << rho << "\n" << summary.FullReport();
+  EXPECT_NEAR(b.minCoeff(), expected, 1e-3 * expected) << "rho " << rho << "\n"
+                                                       << summary.FullReport();
+  EXPECT_NEAR(b.maxCoeff(), expected, 1e-3 * expected) << "rho " << rho << "\n"
+                                                       << summary.FullReport();
   // Bounded work at the stiff end (Jacobi would need ~ln(1e-9)/ln(rho) sweeps).
   EXPECT_LT(summary.sweeps, 200) << summary.FullReport();
 }
@@ -155,7 +157,8 @@ TEST_P(SpotTest, BeamCentreAndFloorFluxMatchClosedForm) {
   EXPECT_LE(flux, hi * (1 + 0.005)) << "n " << n << "\n" << summary.FullReport();
 
   StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution, {{"centre", Vec3(0.3, 0, 0.2), Vec3(0, 1, 0)}, {"off", Vec3(0.8, 0, 0.2), Vec3(0, 1, 0)}},
+      *solution,
+      {{"centre", Vec3(0.3, 0, 0.2), Vec3(0, 1, 0)}, {"off", Vec3(0.8, 0, 0.2), Vec3(0, 1, 0)}},
       CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   const double centre = 1000.0 * (n + 1) / (2 * kPi) / 4.0;
@@ -178,7 +181,8 @@ TEST(Radiosity, PointLightFloorFluxAndPoints) {
   EXPECT_GE(flux, lo * (1 - 0.005)) << summary.FullReport();
   EXPECT_LE(flux, hi * (1 + 0.005)) << summary.FullReport();
   StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution, {{"below", Vec3(0.3, 0, 0.2), Vec3(0, 1, 0)}, {"far", Vec3(3.3, 0, 4.2), Vec3(0, 1, 0)}},
+      *solution,
+      {{"below", Vec3(0.3, 0, 0.2), Vec3(0, 1, 0)}, {"far", Vec3(3.3, 0, 4.2), Vec3(0, 1, 0)}},
       CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   const double i = 1000.0 / (4 * kPi);
@@ -216,14 +220,15 @@ namespace {
 TEST(CalculationPoints, FreeSpacePointInAFurnaceSeesTheUniformRadiosity) {
   // Inside a closed box of uniform radiosity B the view sum is 1 from any
   // point and direction, so the illuminance is B.
-  StatusOr<RadiositySolution> solution = SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
   ASSERT_TRUE(solution.ok()) << solution.status();
-  StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution,
-      {{"up", Vec3(0.5, 0.5, 0.5), Vec3(0, 1, 0)},
-       {"tilted", Vec3(0.3, 0.6, 0.7), Vec3(1, 1, 1).normalized()},
-       {"on floor", Vec3(0.4, 0.0, 0.3), Vec3(0, 1, 0)}},
-      CalculationPointOptions());
+  StatusOr<std::vector<PointIlluminance>> points =
+      ComputePointIlluminance(*solution,
+                              {{"up", Vec3(0.5, 0.5, 0.5), Vec3(0, 1, 0)},
+                               {"tilted", Vec3(0.3, 0.6, 0.7), Vec3(1, 1, 1).normalized()},
+                               {"on floor", Vec3(0.4, 0.0, 0.3), Vec3(0, 1, 0)}},
+                              CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   for (const PointIlluminance& p : *points) {
     EXPECT_NEAR(p.illuminance_lux(), 2.0, 2e-3) << p.name;
@@ -232,7 +237,8 @@ TEST(CalculationPoints, FreeSpacePointInAFurnaceSeesTheUniformRadiosity) {
 }
 
 TEST(CalculationPoints, RejectsNonUnitNormalNamingThePoint) {
-  StatusOr<RadiositySolution> solution = SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(FurnaceBox(0.5, 1.0), RadiosityOptions(), nullptr);
   ASSERT_TRUE(solution.ok());
   StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
       *solution, {{"Bad", Vec3(0.5, 0.5, 0.5), Vec3(0, 2, 0)}}, CalculationPointOptions());

@@ -113,7 +113,8 @@ TEST(StabilityFurnace, LongCorridorAtReflectance0999ReachesEOverOneMinusRhoPerLe
   const double rho = 0.999, exitance = 1.0, expected = exitance / (1.0 - rho);
   SceneBuilder b;
   const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(exitance / kPi));
-  for (const BoxFace& f : InwardBoxFaces(Vec3(6.0, 1.0, 0.5))) b.AddSurface(f.name, m, GridQuad(f.o, f.u, f.v, 4));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(6.0, 1.0, 0.5)))
+    b.AddSurface(f.name, m, GridQuad(f.o, f.u, f.v, 4));
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   RadiosityOptions options;
@@ -233,7 +234,8 @@ TEST(StabilityBlackRoom, EverythingIsFiniteAndZero) {
     EXPECT_EQ(s.mean_luminance_cd_per_m2, 0.0) << s.name;
   }
   StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution, {{"desk", Vec3(2.0, 0.76, 1.5), Vec3(0, 1, 0)}, {"free", Vec3(1, 1, 1), Vec3(1, 0, 0)}},
+      *solution,
+      {{"desk", Vec3(2.0, 0.76, 1.5), Vec3(0, 1, 0)}, {"free", Vec3(1, 1, 1), Vec3(1, 0, 0)}},
       CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   for (const PointIlluminance& p : *points) EXPECT_EQ(p.illuminance_lux(), 0.0) << p.name;
@@ -278,7 +280,7 @@ TEST(StabilityDynamicRange, From1e7DownTo1eMinus6LuxBothEndsMatchClosedForms) {
   const double dim_flux = dim_lux * h * h * 2 * kPi / (n + 1);
   SceneBuilder b;
   const int black = b.AddMaterial("black", Rgb::Zero());
-  b.AddQuad("Bright", black, Vec3(-w, 0, -w), Vec3(0, 0, 2 * w), Vec3(2 * w, 0, 0));  // Faces up.
+  b.AddQuad("Bright", black, Vec3(-w, 0, -w), Vec3(0, 0, 2 * w), Vec3(2 * w, 0, 0));   // Faces up.
   b.AddQuad("Dim", black, Vec3(10 - w, 3, -w), Vec3(2 * w, 0, 0), Vec3(0, 0, 2 * w));  // Down.
   b.AddSpotLight("BrightSpot", Vec3(0, h, 0), Vec3(0, -1, 0), n, bright_flux);
   b.AddSpotLight("DimSpot", Vec3(10, 3 - h, 0), Vec3(0, 1, 0), n, dim_flux);
@@ -298,7 +300,8 @@ TEST(StabilityDynamicRange, From1e7DownTo1eMinus6LuxBothEndsMatchClosedForms) {
       {{"bright", Vec3(0, 0, 0), Vec3(0, 1, 0)}, {"dim", Vec3(10, 3, 0), Vec3(0, -1, 0)}},
       CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
-  const double bright_point = (*points)[0].illuminance_lux(), dim_point = (*points)[1].illuminance_lux();
+  const double bright_point = (*points)[0].illuminance_lux(),
+               dim_point = (*points)[1].illuminance_lux();
 
   Numbers numbers("dynamic range");
   numbers.Add("bright_mean_lux", bright_mean);
@@ -359,7 +362,8 @@ TEST_P(StabilitySpotExponent, TileFloorAndPointsMatchClosedForms) {
   const double r2 = h * h + off_x * off_x, c = h / std::sqrt(r2);
   const double off_expected = i0 * std::pow(c, n) * c / r2;
   StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution, {{"centre", Vec3(0, 0, 0), Vec3(0, 1, 0)}, {"off", Vec3(off_x, 0, 0), Vec3(0, 1, 0)}},
+      *solution,
+      {{"centre", Vec3(0, 0, 0), Vec3(0, 1, 0)}, {"off", Vec3(off_x, 0, 0), Vec3(0, 1, 0)}},
       CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   const double centre = (*points)[0].illuminance_lux(), off = (*points)[1].illuminance_lux();
@@ -440,8 +444,10 @@ TEST_P(StabilityScaleSolve, BothDirectionsMatchTheClosedForm) {
   const double floor_exitance = 100.0, patch_exitance = 1.0 / (s * s);  // 1 lm from the patch.
   SceneBuilder b;
   const int black = b.AddMaterial("black", Rgb::Zero());
-  const int floor_m = floor_emits ? b.AddMaterial("glow", Rgb::Zero(), Rgb::Constant(floor_exitance / kPi)) : black;
-  const int patch_m = floor_emits ? black : b.AddMaterial("glow", Rgb::Zero(), Rgb::Constant(patch_exitance / kPi));
+  const int floor_m =
+      floor_emits ? b.AddMaterial("glow", Rgb::Zero(), Rgb::Constant(floor_exitance / kPi)) : black;
+  const int patch_m =
+      floor_emits ? black : b.AddMaterial("glow", Rgb::Zero(), Rgb::Constant(patch_exitance / kPi));
   b.AddQuad("Floor", floor_m, Vec3(-half, 0, -half), Vec3(0, 0, 2 * half), Vec3(2 * half, 0, 0));
   b.AddQuad("Patch", patch_m, Vec3(-0.5 * s, h, -0.5 * s), Vec3(s, 0, 0), Vec3(0, 0, s));
   StatusOr<Scene> scene = std::move(b).Build();
@@ -452,7 +458,8 @@ TEST_P(StabilityScaleSolve, BothDirectionsMatchTheClosedForm) {
   EXPECT_EQ(CheckLeavesFiniteAndNonNegative(*solution), "");
   const double f = 4.0 * PointToParallelRectangleFormFactor(half, half, h);
   const std::vector<SurfaceStatistics> stats = ComputeSurfaceStatistics(*solution);
-  Numbers numbers(floor_emits ? "1 mm2 patch lit by 100 m floor" : "100 m floor lit by 1 mm2 patch");
+  Numbers numbers(floor_emits ? "1 mm2 patch lit by 100 m floor"
+                              : "100 m floor lit by 1 mm2 patch");
   numbers.Add("leaves", summary.leaves);
   numbers.Add("links", static_cast<double>(summary.links));
   if (floor_emits) {
@@ -467,7 +474,8 @@ TEST_P(StabilityScaleSolve, BothDirectionsMatchTheClosedForm) {
         *solution, {{"under", Vec3(0, 0, 0), Vec3(0, 1, 0)}}, CalculationPointOptions());
     ASSERT_TRUE(points.ok()) << points.status();
     const double under = (*points)[0].illuminance_lux();
-    const double under_expected = patch_exitance * 4.0 * PointToParallelRectangleFormFactor(s / 2, s / 2, h);
+    const double under_expected =
+        patch_exitance * 4.0 * PointToParallelRectangleFormFactor(s / 2, s / 2, h);
     numbers.Add("floor_flux_lm", floor_flux);
     numbers.Add("rel_err", RelativeError(floor_flux, f));
     numbers.Add("under_lux", under);
@@ -517,7 +525,8 @@ TEST(StabilityCoincident, CoplanarOverlappingRugsChangeNothing) {
   StatusOr<RadiositySolution> r = SolveRadiosity(rugs, RadiosityOptions(), &summary);
   ASSERT_TRUE(a.ok() && r.ok());
   EXPECT_EQ(CheckLeavesFiniteAndNonNegative(*r), "");
-  const std::vector<SurfaceStatistics> sa = ComputeSurfaceStatistics(*a), sr = ComputeSurfaceStatistics(*r);
+  const std::vector<SurfaceStatistics> sa = ComputeSurfaceStatistics(*a),
+                                       sr = ComputeSurfaceStatistics(*r);
   const double floor_base = Stats(sa, "Floor").mean_illuminance_lux;
   const double floor_rugs = Stats(sr, "Floor").mean_illuminance_lux;
   const double rug_full = Stats(sr, "RugFull").mean_illuminance_lux;
@@ -526,8 +535,10 @@ TEST(StabilityCoincident, CoplanarOverlappingRugsChangeNothing) {
   std::vector<CalculationPoint> grid;
   for (int i = 0; i < 20; ++i)
     for (int k = 0; k < 24; ++k)
-      grid.push_back({"p", Vec3(0.5 + (i + 0.5) * 1.0 / 20, 0, 0.3 + (k + 0.5) * 1.2 / 24), Vec3(0, 1, 0)});
-  StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(*a, grid, CalculationPointOptions());
+      grid.push_back(
+          {"p", Vec3(0.5 + (i + 0.5) * 1.0 / 20, 0, 0.3 + (k + 0.5) * 1.2 / 24), Vec3(0, 1, 0)});
+  StatusOr<std::vector<PointIlluminance>> points =
+      ComputePointIlluminance(*a, grid, CalculationPointOptions());
   ASSERT_TRUE(points.ok()) << points.status();
   double beneath = 0.0;
   for (const PointIlluminance& p : *points) beneath += p.illuminance_lux() / grid.size();
@@ -609,15 +620,17 @@ TEST_P(StabilityNearlyCoincident, GapsAreFiniteDarkAboveResolutionAndEnergyBalan
     }
     if (!inside) continue;
     covered_area += e.area_m2;
-    covered_flux += e.area_m2 * Luminance(Rgb(solution->leaf_irradiance()(k, 0), solution->leaf_irradiance()(k, 1),
-                                                 solution->leaf_irradiance()(k, 2)));
+    covered_flux += e.area_m2 * Luminance(Rgb(solution->leaf_irradiance()(k, 0),
+                                              solution->leaf_irradiance()(k, 1),
+                                              solution->leaf_irradiance()(k, 2)));
   }
   ASSERT_GT(covered_area, 0.0);
   const double covered = covered_flux / covered_area;
-  StatusOr<std::vector<PointIlluminance>> points = ComputePointIlluminance(
-      *solution, {{"under sheet", Vec3(1.0, 0.7, 1.0), Vec3(0, 1, 0)},
-                  {"in gap", Vec3(1.0, 0.6, 1.0), Vec3(0, 1, 0)}},
-      point_options);
+  StatusOr<std::vector<PointIlluminance>> points =
+      ComputePointIlluminance(*solution,
+                              {{"under sheet", Vec3(1.0, 0.7, 1.0), Vec3(0, 1, 0)},
+                               {"in gap", Vec3(1.0, 0.6, 1.0), Vec3(0, 1, 0)}},
+                              point_options);
   ASSERT_TRUE(points.ok()) << points.status();
   const double absorbed = solution->AbsorbedFluxLm();
   Numbers numbers("gaps of " + std::to_string(gap) + " m");
@@ -658,7 +671,8 @@ INSTANTIATE_TEST_SUITE_P(Gaps, StabilityNearlyCoincident, ::testing::Values(1e-6
 // Closed-form point factor from a point (x, 0, z) facing up to the unit
 // square [0,1]² at height 1 facing down: four Howell B-3 rectangles.
 double PointToUnitSquareAbove(double x, double z) {
-  return PointToParallelRectangleFormFactor(x, z, 1) + PointToParallelRectangleFormFactor(1 - x, z, 1) +
+  return PointToParallelRectangleFormFactor(x, z, 1) +
+         PointToParallelRectangleFormFactor(1 - x, z, 1) +
          PointToParallelRectangleFormFactor(x, 1 - z, 1) +
          PointToParallelRectangleFormFactor(1 - x, 1 - z, 1);
 }
@@ -740,7 +754,8 @@ TEST_P(StabilitySliver, SliverMeshedFurnaceReachesEOverOneMinusRho) {
   const double aspect = GetParam(), rho = 0.9, expected = 1.0 / (1.0 - rho);
   SceneBuilder b;
   const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(1.0 / kPi));
-  for (const BoxFace& f : InwardBoxFaces(Vec3(1, 1, 1))) b.AddSurface(f.name, m, SliverQuad(f.o, f.u, f.v, aspect));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(1, 1, 1)))
+    b.AddSurface(f.name, m, SliverQuad(f.o, f.u, f.v, aspect));
   StatusOr<Scene> scene = std::move(b).Build();
   ASSERT_TRUE(scene.ok()) << scene.status();
   RadiosityOptions options;

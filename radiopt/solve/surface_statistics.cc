@@ -5,11 +5,9 @@
 
 namespace radiopt {
 
-std::vector<SurfaceStatistics> SurfaceStatisticsFromLeaves(const Scene& scene,
-                                                           const std::vector<int>& leaf_surface,
-                                                           const Eigen::VectorXd& leaf_area_m2,
-                                                           const Eigen::VectorXd& illuminance_lux,
-                                                           const Eigen::VectorXd& radiosity_lm_per_m2) {
+std::vector<SurfaceStatistics> SurfaceStatisticsFromLeaves(
+    const Scene& scene, const std::vector<int>& leaf_surface, const Eigen::VectorXd& leaf_area_m2,
+    const Eigen::VectorXd& illuminance_lux, const Eigen::VectorXd& radiosity_lm_per_m2) {
   std::vector<SurfaceStatistics> stats(scene.surfaces.size());
   for (size_t s = 0; s < stats.size(); ++s) {
     stats[s].name = scene.surfaces[s].name;

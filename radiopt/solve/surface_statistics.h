@@ -32,11 +32,9 @@ std::vector<SurfaceStatistics> ComputeSurfaceStatistics(const RadiositySolution&
 
 // The same from any solver's leaves: per leaf its scene surface, area and
 // photometric illuminance (lux) and radiosity (lm/m²).
-std::vector<SurfaceStatistics> SurfaceStatisticsFromLeaves(const Scene& scene,
-                                                           const std::vector<int>& leaf_surface,
-                                                           const Eigen::VectorXd& leaf_area_m2,
-                                                           const Eigen::VectorXd& illuminance_lux,
-                                                           const Eigen::VectorXd& radiosity_lm_per_m2);
+std::vector<SurfaceStatistics> SurfaceStatisticsFromLeaves(
+    const Scene& scene, const std::vector<int>& leaf_surface, const Eigen::VectorXd& leaf_area_m2,
+    const Eigen::VectorXd& illuminance_lux, const Eigen::VectorXd& radiosity_lm_per_m2);
 
 }  // namespace radiopt
 

@@ -45,7 +45,8 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
   }
   row_begin_.push_back(static_cast<int>(sources_.size()));
   row_of_element_.assign(n, -1);
-  for (size_t r = 0; r < receivers_.size(); ++r) row_of_element_[receivers_[r]] = static_cast<int>(r);
+  for (size_t r = 0; r < receivers_.size(); ++r)
+    row_of_element_[receivers_[r]] = static_cast<int>(r);
 
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
   source_scale_ = Eigen::VectorXd::Ones(leaf_count());
@@ -62,23 +63,27 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   // sources of a leaf's links and its ancestors' partition everything it
   // sees), at a cost of one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum);
-  ParallelFor(leaf_count(), threads_, [&](int begin, int end) {
-    for (int k = begin; k < end; ++k) {
-      const Element& leaf = forest[leaves_[k]];
-      double exact = unoccluded_sum[leaves_[k]];
-      for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
-        const int row = row_of_element_[a];
-        if (row < 0) continue;
-        for (int j = row_begin_[row]; j < row_begin_[row + 1]; ++j) {
-          const Element& source = forest[sources_[j]];
-          exact += TriangleToTriangleFormFactor(leaf.triangle, leaf.unit_normal, source.triangle,
-                                                source.unit_normal, quadrature_points);
+  ParallelFor(
+      leaf_count(), threads_,
+      [&](int begin, int end) {
+        for (int k = begin; k < end; ++k) {
+          const Element& leaf = forest[leaves_[k]];
+          double exact = unoccluded_sum[leaves_[k]];
+          for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
+            const int row = row_of_element_[a];
+            if (row < 0) continue;
+            for (int j = row_begin_[row]; j < row_begin_[row + 1]; ++j) {
+              const Element& source = forest[sources_[j]];
+              exact +=
+                  TriangleToTriangleFormFactor(leaf.triangle, leaf.unit_normal, source.triangle,
+                                               source.unit_normal, quadrature_points);
+            }
+          }
+          const double s = hierarchical_sum[k];
+          if (s > 0.0 && exact > 0.0) normalization_[k] = exact / s;
         }
-      }
-      const double s = hierarchical_sum[k];
-      if (s > 0.0 && exact > 0.0) normalization_[k] = exact / s;
-    }
-  }, /*min_chunk=*/16);
+      },
+      /*min_chunk=*/16);
 }
 
 void TransportOperator::BalanceColumns() {
@@ -154,14 +159,17 @@ Eigen::VectorXd TransportOperator::ApplyUnscaled(const Eigen::VectorXd& leaf_rad
   const Eigen::VectorXd radiosity = PullToElements(leaf_radiosity);
   Eigen::VectorXd gathered = Eigen::VectorXd::Zero(element_count());
   const int rows = static_cast<int>(receivers_.size());
-  ParallelFor(rows, threads_, [&](int begin, int end) {
-    for (int r = begin; r < end; ++r) {
-      double sum = 0.0;
-      for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
-        sum += coefficients_[k] * radiosity[sources_[k]];
-      gathered[receivers_[r]] = sum;
-    }
-  }, /*min_chunk=*/256);
+  ParallelFor(
+      rows, threads_,
+      [&](int begin, int end) {
+        for (int r = begin; r < end; ++r) {
+          double sum = 0.0;
+          for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+            sum += coefficients_[k] * radiosity[sources_[k]];
+          gathered[receivers_[r]] = sum;
+        }
+      },
+      /*min_chunk=*/256);
   return PushToLeaves(gathered);
 }
 
@@ -259,60 +267,64 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
   const int tiles = (m + kTile - 1) / kTile;
   const double* in = leaf_radiosity.data();
   double* out = leaf_irradiance->data();
-  ParallelFor(tiles, threads_, [&](int tile_begin, int tile_end) {
-    thread_local std::vector<double> radiosity, accumulated;
-    radiosity.resize(static_cast<size_t>(n) * kTile);
-    accumulated.resize(static_cast<size_t>(n) * kTile);
-    for (int tile = tile_begin; tile < tile_end; ++tile) {
-      const int j0 = tile * kTile;
-      const int w = std::min(kTile, m - j0);
-      // Leaves: a transpose in blocks of leaves, reading each column's run.
-      for (int k0 = 0; k0 < leaves; k0 += kBlock) {
-        const int k1 = std::min(leaves, k0 + kBlock);
-        for (int j = 0; j < w; ++j) {
-          const double* column = in + static_cast<size_t>(j0 + j) * leaves;
-          for (int k = k0; k < k1; ++k)
-            radiosity[static_cast<size_t>(leaves_[k]) * kTile + j] = column[k] * source_scale_[k];
+  ParallelFor(
+      tiles, threads_,
+      [&](int tile_begin, int tile_end) {
+        thread_local std::vector<double> radiosity, accumulated;
+        radiosity.resize(static_cast<size_t>(n) * kTile);
+        accumulated.resize(static_cast<size_t>(n) * kTile);
+        for (int tile = tile_begin; tile < tile_end; ++tile) {
+          const int j0 = tile * kTile;
+          const int w = std::min(kTile, m - j0);
+          // Leaves: a transpose in blocks of leaves, reading each column's run.
+          for (int k0 = 0; k0 < leaves; k0 += kBlock) {
+            const int k1 = std::min(leaves, k0 + kBlock);
+            for (int j = 0; j < w; ++j) {
+              const double* column = in + static_cast<size_t>(j0 + j) * leaves;
+              for (int k = k0; k < k1; ++k)
+                radiosity[static_cast<size_t>(leaves_[k]) * kTile + j] =
+                    column[k] * source_scale_[k];
+            }
+          }
+          // Interior elements: the mean of their four equal-area children.
+          for (int e = n - 1; e >= 0; --e) {
+            const int first_child = first_child_[e];
+            if (first_child < 0) continue;
+            double* row = radiosity.data() + static_cast<size_t>(e) * kTile;
+            const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kTile;
+            for (int j = 0; j < w; ++j)
+              row[j] = 0.25 * (c0[j] + c0[kTile + j] + c0[2 * kTile + j] + c0[3 * kTile + j]);
+          }
+          std::fill(accumulated.begin(), accumulated.end(), 0.0);
+          const int rows = static_cast<int>(receivers_.size());
+          for (int r = 0; r < rows; ++r) {
+            double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
+            for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
+              const double coefficient = coefficients_[k];
+              const double* source = radiosity.data() + static_cast<size_t>(sources_[k]) * kTile;
+              for (int j = 0; j < kTile; ++j) sum[j] += coefficient * source[j];
+            }
+          }
+          // Push down each tree, then read the leaves.
+          for (int e = 0; e < n; ++e) {
+            const int parent = parent_[e];
+            if (parent < 0) continue;
+            double* row = accumulated.data() + static_cast<size_t>(e) * kTile;
+            const double* above = accumulated.data() + static_cast<size_t>(parent) * kTile;
+            for (int j = 0; j < kTile; ++j) row[j] += above[j];
+          }
+          for (int k0 = 0; k0 < leaves; k0 += kBlock) {
+            const int k1 = std::min(leaves, k0 + kBlock);
+            for (int j = 0; j < w; ++j) {
+              double* column = out + static_cast<size_t>(j0 + j) * leaves;
+              for (int k = k0; k < k1; ++k)
+                column[k] =
+                    accumulated[static_cast<size_t>(leaves_[k]) * kTile + j] * normalization_[k];
+            }
+          }
         }
-      }
-      // Interior elements: the mean of their four equal-area children.
-      for (int e = n - 1; e >= 0; --e) {
-        const int first_child = first_child_[e];
-        if (first_child < 0) continue;
-        double* row = radiosity.data() + static_cast<size_t>(e) * kTile;
-        const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kTile;
-        for (int j = 0; j < w; ++j)
-          row[j] = 0.25 * (c0[j] + c0[kTile + j] + c0[2 * kTile + j] + c0[3 * kTile + j]);
-      }
-      std::fill(accumulated.begin(), accumulated.end(), 0.0);
-      const int rows = static_cast<int>(receivers_.size());
-      for (int r = 0; r < rows; ++r) {
-        double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
-        for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
-          const double coefficient = coefficients_[k];
-          const double* source = radiosity.data() + static_cast<size_t>(sources_[k]) * kTile;
-          for (int j = 0; j < kTile; ++j) sum[j] += coefficient * source[j];
-        }
-      }
-      // Push down each tree, then read the leaves.
-      for (int e = 0; e < n; ++e) {
-        const int parent = parent_[e];
-        if (parent < 0) continue;
-        double* row = accumulated.data() + static_cast<size_t>(e) * kTile;
-        const double* above = accumulated.data() + static_cast<size_t>(parent) * kTile;
-        for (int j = 0; j < kTile; ++j) row[j] += above[j];
-      }
-      for (int k0 = 0; k0 < leaves; k0 += kBlock) {
-        const int k1 = std::min(leaves, k0 + kBlock);
-        for (int j = 0; j < w; ++j) {
-          double* column = out + static_cast<size_t>(j0 + j) * leaves;
-          for (int k = k0; k < k1; ++k)
-            column[k] =
-                accumulated[static_cast<size_t>(leaves_[k]) * kTile + j] * normalization_[k];
-        }
-      }
-    }
-  }, /*min_chunk=*/1);
+      },
+      /*min_chunk=*/1);
 }
 
 }  // namespace radiopt

@@ -40,9 +40,8 @@
 #ifndef RADIOPT_SOLVE_TRANSPORT_H_
 #define RADIOPT_SOLVE_TRANSPORT_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/links.h"

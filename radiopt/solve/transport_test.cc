@@ -83,9 +83,10 @@ TEST(TransportBalance, BalancedColumnsEqualTheRowSumsAndRowsStay) {
   const Eigen::VectorXd before = a->transport().ColumnSums(), after = t.ColumnSums();
   const double error_before = (before - rows_plain).cwiseQuotient(rows_plain).cwiseAbs().maxCoeff();
   const double error_after = (after - rows_plain).cwiseQuotient(rows_plain).cwiseAbs().maxCoeff();
-  std::printf("[ numbers  ] closed box: %d leaves, worst column-sum error %.3g unbalanced, "
-              "%.3g balanced (%d iterations)\n",
-              n, error_before, error_after, summary.balance_iterations);
+  std::printf(
+      "[ numbers  ] closed box: %d leaves, worst column-sum error %.3g unbalanced, "
+      "%.3g balanced (%d iterations)\n",
+      n, error_before, error_after, summary.balance_iterations);
   EXPECT_LT(error_after, 1e-6);
   EXPECT_GT(error_before, 1e-4);  // There was something to correct.
 }
@@ -100,9 +101,10 @@ TEST(TransportBalance, ClosedBoxConservesEnergyToTheSolverTolerance) {
     StatusOr<RadiositySolution> b = SolveRadiosity(LitBox(rho, false), balanced, &summary);
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_TRUE(summary.columns_balanced);
-    std::printf("[ numbers  ] closed box rho=%g, default threshold: energy error %.3g "
-                "unbalanced, %.3g balanced\n",
-                rho, RelativeEnergyError(*a), RelativeEnergyError(*b));
+    std::printf(
+        "[ numbers  ] closed box rho=%g, default threshold: energy error %.3g "
+        "unbalanced, %.3g balanced\n",
+        rho, RelativeEnergyError(*a), RelativeEnergyError(*b));
     // The linear solve's tolerance, amplified by 1 / (1 - rho).
     EXPECT_LT(std::abs(RelativeEnergyError(*b)), 1e-10 / (1.0 - rho) * 10.0) << "rho " << rho;
   }
@@ -122,10 +124,11 @@ TEST(TransportBalance, FallsBackToRowNormalisationInTheFurnishedRoom) {
   StatusOr<RadiositySolution> a = SolveRadiosity(*scene, plain, nullptr);
   StatusOr<RadiositySolution> b = SolveRadiosity(*scene, balanced, &summary);
   ASSERT_TRUE(a.ok() && b.ok());
-  std::printf("[ numbers  ] conference room: balanced=%d after %d iterations (column error %.3g); "
-              "energy error %.3g\n",
-              summary.columns_balanced, summary.balance_iterations, summary.balance_error,
-              RelativeEnergyError(*b));
+  std::printf(
+      "[ numbers  ] conference room: balanced=%d after %d iterations (column error %.3g); "
+      "energy error %.3g\n",
+      summary.columns_balanced, summary.balance_iterations, summary.balance_error,
+      RelativeEnergyError(*b));
   EXPECT_FALSE(summary.columns_balanced);
   EXPECT_EQ(b->transport().source_scale(), Eigen::VectorXd::Ones(b->transport().leaf_count()));
   EXPECT_EQ(b->transport().normalization(), a->transport().normalization());

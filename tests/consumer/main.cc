@@ -7,12 +7,12 @@
 // the glTF reader, loads argv[1] and prints its surface count and total area
 // in m²; and parses a tiny IES table from text against its closed-form flux.
 // Exits 0 when everything worked, 1 on any error (printed to stderr).
+#include <radiopt/radiopt.h>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <utility>
-
-#include <radiopt/radiopt.h>
 
 // The glTF reader may not be in this installation yet; the check is on the
 // installed headers, which is what a real consumer sees.
