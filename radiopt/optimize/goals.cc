@@ -95,23 +95,6 @@ std::string Suggestion(const std::string& given, const std::vector<std::string>&
   return best.empty() ? "" : "; did you mean '" + best + "'?";
 }
 
-const char* KindName(VariableKind kind) {
-  // Local, so that this file does not need design_space.cc to link.
-  switch (kind) {
-    case VariableKind::kEmission:
-      return "emission";
-    case VariableKind::kReflectance:
-      return "reflectance";
-    case VariableKind::kFlux:
-      return "flux";
-    case VariableKind::kDirection:
-      return "direction";
-    case VariableKind::kExponent:
-      return "exponent";
-  }
-  return "?";
-}
-
 // The objective stage's enum spellings (objective_terms.h ToString); kept
 // here as tables so that parsing needs only that header.
 const std::pair<const char*, SurfaceClass> kClasses[] = {{"wall", SurfaceClass::kWall},
@@ -448,7 +431,7 @@ class GoalsParser {
       hi = Number(j["max"], Key(path, "max"));
       ok &= hi.has_value();
     } else if (!reflectance) {
-      Error(path, std::string("needs a 'max' (") + KindName(kind) + " has no natural upper bound)");
+      Error(path, std::string("needs a 'max' (") + ToString(kind) + " has no natural upper bound)");
       ok = false;
     }
     if (!ok) return;
@@ -465,7 +448,7 @@ class GoalsParser {
       for (const auto& [key, v] : {std::pair<const char*, double>{"min", *lo}, {"max", *hi}}) {
         if (v < 0.0) {
           Error(Key(path, key),
-                FormatNumber(v) + " must be >= 0 (" + KindName(kind) + " cannot be negative)");
+                FormatNumber(v) + " must be >= 0 (" + ToString(kind) + " cannot be negative)");
           ok = false;
         }
       }
@@ -511,7 +494,7 @@ class GoalsParser {
             spec.kind == VariableKind::kEmission || spec.kind == VariableKind::kReflectance;
         const std::string target_name = surface ? "surface '" + scene_.surfaces[spec.target].name
                                                 : "light '" + scene_.lights[spec.target].name;
-        Error(path, std::string(KindName(spec.kind)) + " of " + target_name +
+        Error(path, std::string(ToString(spec.kind)) + " of " + target_name +
                         "' is already free (" + variable_paths_[v] + ")");
         return;
       }

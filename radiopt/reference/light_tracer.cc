@@ -14,6 +14,7 @@
 #include <string>
 #include <tuple>
 
+#include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/embree_triangles.h"
 
@@ -491,22 +492,13 @@ std::pair<double, double> MeanAndError(const std::vector<double>& values,
 
 StatusOr<ReferenceResult> TraceReference(const Scene& scene, const LightTracerOptions& options,
                                          const std::vector<ReferencePoint>& points) {
-  if (options.batches < 2 || options.batches > 1024)
-    return InvalidArgumentError("LightTracerOptions.batches is " + std::to_string(options.batches) +
-                                "; must be in 2..1024");
-  if (options.photons < options.batches)
-    return InvalidArgumentError("LightTracerOptions.photons is " + std::to_string(options.photons) +
-                                "; must be >= batches (" + std::to_string(options.batches) + ")");
-  if (options.threads < 0 || options.threads > 1024)
-    return InvalidArgumentError("LightTracerOptions.threads is " + std::to_string(options.threads) +
-                                "; must be in 0..1024");
-  if (options.max_bounces < 1)
-    return InvalidArgumentError("LightTracerOptions.max_bounces is " +
-                                std::to_string(options.max_bounces) + "; must be >= 1");
-  if (!points.empty() && options.paths_per_point < options.batches)
-    return InvalidArgumentError("LightTracerOptions.paths_per_point is " +
-                                std::to_string(options.paths_per_point) + "; must be >= batches (" +
-                                std::to_string(options.batches) + ")");
+  OptionCheck check("LightTracerOptions");
+  check.InRange("batches", options.batches, 2, 1024);
+  check.AtLeast("photons", static_cast<double>(options.photons), options.batches);
+  check.InRange("threads", options.threads, 0, 1024);
+  check.AtLeast("max_bounces", options.max_bounces, 1);
+  if (!points.empty()) check.AtLeast("paths_per_point", options.paths_per_point, options.batches);
+  RADIOPT_RETURN_IF_ERROR(check.ToStatus());
   for (size_t i = 0; i < points.size(); ++i) {
     const ReferencePoint& p = points[i];
     if (!p.position_m.allFinite() || !p.normal.allFinite() ||
