@@ -388,7 +388,8 @@ TEST(OptimizeTool, RejectsEveryBadGoalsFileNamingIt) {
 TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
   const std::string out = TempDir("bad_flags");
   for (const std::string& flag :
-       {std::string("--max_iterations=-5"), std::string("--bf_threshold=0")}) {
+       {std::string("--max_iterations=-5"), std::string("--bf_threshold=0"),
+        std::string("--rounds=0"), std::string("--rounds=11")}) {
     const ToolRun run = RunTool(kTool, {flag, "--goals=" + kGoals, "--out=" + out});
     EXPECT_EQ(run.exit_code, 2) << flag << "\nstderr: " << run.err;
     const std::string name = flag.substr(0, flag.find('='));

@@ -14,6 +14,9 @@
 //   radiopt_optimize --frames=out/frames && \
 //     ffmpeg -framerate 10 -i out/frames/frame_%04d.png -pix_fmt yuv420p run.mp4
 //
+// When a goal holds in the optimiser's model but not on the fresh solve, the
+// design is optimised again on a hierarchy refined for it (--rounds).
+//
 // Progress (refinement, shadow rays, influence factors, BFGS iterations)
 // goes to stderr: one line rewritten in place on a terminal, plain lines
 // otherwise (base/progress.h); --quiet silences it. Ctrl-C stops at the end
@@ -29,7 +32,9 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/progress.h"
@@ -58,6 +63,10 @@ DEFINE_string(crop_box, "",
 DEFINE_string(out, "out/optimize", "Output folder (created if missing).");
 DEFINE_int32(max_iterations, -1,
              "BFGS iterations; -1 = goals.json's solver.max_iterations; 0..100000.");
+DEFINE_int32(rounds, 2,
+             "Optimisations at most: when a goal holds in the optimiser's model but not on the "
+             "fresh solve of its design, optimise again from that design on a hierarchy refined "
+             "for it; 1 = never; 1..10.");
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
@@ -85,7 +94,7 @@ const radiopt_tools::ToolHelp kHelp{
     "radiopt_optimize [--scene=FILE] [--goals=FILE] [--out=DIR] [--max_iterations=N] "
     "[--frames=DIR]",
     {{"Inputs", {"scene", "goals", "crop_box"}},
-     {"Optimiser and accuracy", {"max_iterations", "bf_threshold", "min_element_area"}},
+     {"Optimiser and accuracy", {"max_iterations", "rounds", "bf_threshold", "min_element_area"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_optimize --goals=testdata/goals/clear.json --out=out/clear",
@@ -113,6 +122,10 @@ int main(int argc, char** argv) {
           {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads},
           &options))
     return 2;
+  if (FLAGS_rounds < 1 || FLAGS_rounds > 10) {
+    std::cerr << "radiopt_optimize: --rounds=" << FLAGS_rounds << " must be in 1..10\n";
+    return 2;
+  }
   if (FLAGS_image_width < 16 || FLAGS_image_width > 8192) {
     std::cerr << "radiopt_optimize: --image_width=" << FLAGS_image_width
               << " must be in 16..8192\n";
@@ -177,14 +190,18 @@ int main(int argc, char** argv) {
     std::cerr << FLAGS_goals << ": " << built.status() << "\n";
     return 1;
   }
-  const radiopt::DesignProblem& problem = **built;
-  const radiopt::DesignSpace& space = problem.model->space();
+  // One problem per round; the first keeps the initial design (before.png).
+  std::vector<std::unique_ptr<radiopt::DesignProblem>> problems;
+  problems.push_back(std::move(built).value());
+  const radiopt::DesignProblem* current = problems.back().get();
+  const radiopt::DesignProblem& first = *current;
+  const radiopt::DesignSpace& space = first.model->space();
   {
     char line[256];
     std::snprintf(line, sizeof line,
                   "%zu variables (%d design entries), %zu terms, %d leaves, %lld links",
-                  space.variables().size(), space.size(), problem.objective->terms().size(),
-                  problem.model->leaf_count(), static_cast<long long>(problem.initial_solve.links));
+                  space.variables().size(), space.size(), first.objective->terms().size(),
+                  first.model->leaf_count(), static_cast<long long>(first.initial_solve.links));
     printer.Message(line);
   }
 
@@ -199,7 +216,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     radiopt::StatusOr<radiopt::FrameRenderer> renderer = radiopt::FrameRenderer::Create(
-        problem.model->solution(), radiopt::ViewCamera(*scene), raster, radiopt::ToneMapOptions());
+        first.model->solution(), radiopt::ViewCamera(*scene), raster, radiopt::ToneMapOptions());
     if (!renderer.ok()) {
       std::cerr << "radiopt_optimize: --frames: " << renderer.status() << "\n";
       return 1;
@@ -212,13 +229,14 @@ int main(int argc, char** argv) {
 
   optimizer.cancel = &g_cancel;
   optimizer.callback = [&](const radiopt::IterationReport& it) {
-    if (frames && it.iteration > last_frame) {
+    // Frames show the first round (later rounds have other leaves).
+    if (frames && current == &first && it.iteration > last_frame) {
       const auto frame_start = std::chrono::steady_clock::now();
       char name[32];
       std::snprintf(name, sizeof name, "/frame_%04d.png", it.iteration);
       const std::string path = FLAGS_frames + name;
       radiopt::StatusOr<const radiopt::LightingState*> state =
-          problem.model->Evaluate(it.x, /*with_gradient=*/false);
+          current->model->Evaluate(it.x, /*with_gradient=*/false);
       frame_error = state.ok() ? frames->WritePng((*state)->radiosity_rgb_lm_per_m2, path)
                                : radiopt::Status(state.status().code(),
                                                  path + ": " + state.status().message());
@@ -228,67 +246,96 @@ int main(int argc, char** argv) {
       frame_time_s += radiopt::SecondsSince(frame_start);
     }
     if (FLAGS_quiet) return true;
-    const std::string detail = problem.ProgressLine(it);
+    const std::string detail = current->ProgressLine(it);
     printer.Update({"BFGS iteration", it.iteration, optimizer.max_iterations, detail, false});
     return true;
   };
   std::signal(SIGINT, HandleInterrupt);
   radiopt::OptimizerSummary summary;
-  const radiopt::Status optimized_ok = radiopt::Optimize(problem, optimizer, &summary);
-  std::signal(SIGINT, SIG_DFL);
-  printer.Finish();
-  if (!frame_error.ok()) {
-    std::cerr << "radiopt_optimize: --frames: " << frame_error << "\n";
-    return 1;
+  std::vector<radiopt::OptimizationReport> round_reports;
+  std::optional<radiopt::FinalDesignCheck> fresh;
+  for (int round = 1;; ++round) {
+    const radiopt::Status optimized_ok = radiopt::Optimize(*current, optimizer, &summary);
+    printer.Finish();
+    if (!frame_error.ok()) {
+      std::cerr << "radiopt_optimize: --frames: " << frame_error << "\n";
+      return 1;
+    }
+    if (!optimized_ok.ok()) {
+      std::cerr << "radiopt_optimize: " << optimized_ok << "\n";
+      return 1;
+    }
+    if (summary.model_counters.unconverged_radiosity_solves +
+            summary.model_counters.unconverged_influence_solves >
+        0)
+      std::cerr << "radiopt_optimize: warning: "
+                << summary.model_counters.unconverged_radiosity_solves << " radiosity and "
+                << summary.model_counters.unconverged_influence_solves
+                << " influence solves stopped above their tolerance (max_solver_iterations); "
+                   "the optimiser's values and gradients are less accurate than asked for "
+                   "(report.json unconverged_*)\n";
+
+    // The final design, solved on a hierarchy refined for it; every goal is
+    // judged on that solve.
+    radiopt::StatusOr<radiopt::FinalDesignCheck> checked =
+        radiopt::CheckFinalDesign(*current, summary.final_x, options.radiosity);
+    printer.Finish();
+    if (!checked.ok()) {
+      std::cerr << "radiopt_optimize: " << checked.status() << "\n";
+      return 1;
+    }
+    fresh = std::move(checked).value();
+    radiopt::StatusOr<radiopt::OptimizationReport> round_report =
+        radiopt::BuildOptimizationReport(*current, summary, *fresh);
+    if (!round_report.ok()) {
+      std::cerr << "radiopt_optimize: " << round_report.status() << "\n";
+      return 1;
+    }
+    round_reports.push_back(std::move(round_report).value());
+    for (size_t g = 0; g < summary.goals.size(); ++g) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%s%s: %.4g on the fresh solve (model %.4g) -> %s",
+                    round > 1 ? ("round " + std::to_string(round) + ": ").c_str() : "",
+                    fresh->goals[g].label.c_str(), fresh->goals[g].final_value,
+                    summary.goals[g].final_value, fresh->goals[g].satisfied ? "met" : "NOT met");
+      printer.Message(line);
+    }
+    if (round >= FLAGS_rounds || g_cancel.load() ||
+        summary.outcome == radiopt::OptimizerOutcome::kCancelled ||
+        !radiopt::NeedsRefinementRound(summary.goals, fresh->goals))
+      break;
+    printer.Message("round " + std::to_string(round + 1) +
+                    ": a goal holds in the optimiser's model but not on the fresh solve; "
+                    "optimising again from this design on a hierarchy refined for it");
+    radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> next =
+        radiopt::BuildDesignProblem(fresh->design, *goals, options);
+    printer.Finish();
+    if (!next.ok()) {
+      std::cerr << FLAGS_goals << ": round " << round + 1 << ": " << next.status() << "\n";
+      return 1;
+    }
+    problems.push_back(std::move(next).value());
+    current = problems.back().get();
   }
+  std::signal(SIGINT, SIG_DFL);
   if (frames_written > 0) {
     char line[160];
     std::snprintf(line, sizeof line, "wrote %d frames to %s, %.1f ms per frame", frames_written,
                   FLAGS_frames.c_str(), 1e3 * frame_time_s / frames_written);
     printer.Message(line);
   }
-  if (!optimized_ok.ok()) {
-    std::cerr << "radiopt_optimize: " << optimized_ok << "\n";
-    return 1;
-  }
-  if (summary.model_counters.unconverged_radiosity_solves +
-          summary.model_counters.unconverged_influence_solves >
-      0)
-    std::cerr << "radiopt_optimize: warning: "
-              << summary.model_counters.unconverged_radiosity_solves << " radiosity and "
-              << summary.model_counters.unconverged_influence_solves
-              << " influence solves stopped above their tolerance (max_solver_iterations); "
-                 "the optimiser's values and gradients are less accurate than asked for "
-                 "(report.json unconverged_*)\n";
-
-  // The final design, solved on a hierarchy refined for it; every goal is
-  // judged on that solve.
-  radiopt::StatusOr<radiopt::FinalDesignCheck> fresh =
-      radiopt::CheckFinalDesign(problem, summary.final_x, options.radiosity);
-  printer.Finish();
-  if (!fresh.ok()) {
-    std::cerr << "radiopt_optimize: " << fresh.status() << "\n";
-    return 1;
-  }
   radiopt::StatusOr<radiopt::OptimizationReport> built_report =
-      radiopt::BuildOptimizationReport(problem, summary, *fresh);
+      radiopt::CombineRoundReports(round_reports);
   if (!built_report.ok()) {
     std::cerr << "radiopt_optimize: " << built_report.status() << "\n";
     return 1;
   }
   radiopt::OptimizationReport& report = *built_report;
-  for (size_t g = 0; g < summary.goals.size(); ++g) {
-    char line[256];
-    std::snprintf(line, sizeof line, "%s: %.4g on the fresh solve (model %.4g) -> %s",
-                  fresh->goals[g].label.c_str(), fresh->goals[g].final_value,
-                  summary.goals[g].final_value, fresh->goals[g].satisfied ? "met" : "NOT met");
-    printer.Message(line);
-  }
   if (report.power_density_w_per_m2) {
     char line[160];
     std::snprintf(line, sizeof line, "power density %.3g W/m2 -> %.3g W/m2 over %.4g m2",
                   report.power_density_w_per_m2->first, report.power_density_w_per_m2->second,
-                  problem.power_density->area_m2());
+                  current->power_density->area_m2());
     printer.Message(line);
   }
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -297,11 +344,12 @@ int main(int argc, char** argv) {
   output_options.images = FLAGS_images;
   output_options.raster = raster;
   const radiopt::Status written =
-      radiopt::WriteOptimizationOutputs(FLAGS_out, problem, *fresh, report, output_options);
+      radiopt::WriteOptimizationOutputs(FLAGS_out, first, *fresh, report, output_options);
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";
     return 1;
   }
+  if (report.rounds > 1) std::cerr << "round " << report.rounds << ": ";
   std::cerr << summary.BriefReport() << "\n";
   for (const std::string& w : report.warnings)
     std::cerr << "radiopt_optimize: warning: " << w << "\n";

@@ -66,6 +66,13 @@ StatusOr<double> DesignProblem::WorstViolation(const double* x) const {
   return worst;
 }
 
+bool NeedsRefinementRound(const std::vector<GoalOutcome>& model,
+                          const std::vector<GoalOutcome>& fresh) {
+  for (size_t k = 0; k < model.size() && k < fresh.size(); ++k)
+    if (model[k].satisfied && !fresh[k].satisfied) return true;
+  return false;
+}
+
 StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const Eigen::VectorXd& x,
                                             const RadiosityOptions& options) {
   const DesignSpace& space = problem.model->space();

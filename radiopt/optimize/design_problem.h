@@ -86,6 +86,16 @@ struct FinalDesignCheck {
 StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const Eigen::VectorXd& x,
                                             const RadiosityOptions& options);
 
+// Whether the final design deserves another optimisation on a hierarchy
+// refined for it: some goal holds in the optimiser's model (`model`, the
+// summary's goals) but not on the fresh solve (`fresh`, FinalDesignCheck's
+// goals, in the same order). The model keeps the
+// hierarchy refined for the start, and a design that moves the light far
+// from there (narrow beams on coarse elements) can look better to it than it
+// is; a new problem built from fresh.design resolves that light.
+bool NeedsRefinementRound(const std::vector<GoalOutcome>& model,
+                          const std::vector<GoalOutcome>& fresh);
+
 // Free variable v at x in physical units: one number (lm, lm/m², 1, cos^n
 // exponent), or x, y, z for a spot direction.
 std::vector<double> VariableValue(const DesignSpace& space, const double* x, int v);

@@ -87,5 +87,20 @@ TEST(GridGoals, OptimisedOfficeMeetsTheGoalsOnAFreshSolve) {
   EXPECT_LT(after, 0.8 * before);
 }
 
+TEST(RefinementRound, OnlyWhenAGoalHoldsInTheModelButNotOnTheFreshSolve) {
+  auto goal = [](bool satisfied) {
+    GoalOutcome g;
+    g.satisfied = satisfied;
+    return g;
+  };
+  EXPECT_FALSE(NeedsRefinementRound({goal(true), goal(true)}, {goal(true), goal(true)}));
+  EXPECT_TRUE(NeedsRefinementRound({goal(true), goal(true)}, {goal(true), goal(false)}));
+  // Unmet in the model too: another round on a finer hierarchy would not help.
+  EXPECT_FALSE(NeedsRefinementRound({goal(false)}, {goal(false)}));
+  // Met on the fresh solve only: nothing to fix.
+  EXPECT_FALSE(NeedsRefinementRound({goal(false)}, {goal(true)}));
+  EXPECT_FALSE(NeedsRefinementRound({}, {}));
+}
+
 }  // namespace
 }  // namespace radiopt

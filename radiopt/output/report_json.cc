@@ -137,6 +137,7 @@ StatusOr<std::string> OptimizationReportToJson(const OptimizationReport& report)
   root["unconverged_radiosity_solves"] = report.unconverged_radiosity_solves;
   root["unconverged_influence_solves"] = report.unconverged_influence_solves;
   if (!report.warnings.empty()) root["warnings"] = report.warnings;
+  if (report.rounds > 1) root["rounds"] = report.rounds;
 
   if (!problems.empty()) {
     std::string message;
@@ -215,6 +216,54 @@ StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& proble
   report.unconverged_influence_solves = counters.unconverged_influence_solves;
   report.warnings = ReportWarnings(report);
   return report;
+}
+
+StatusOr<OptimizationReport> CombineRoundReports(const std::vector<OptimizationReport>& rounds) {
+  if (rounds.empty()) return InvalidArgumentError("CombineRoundReports: no rounds");
+  const OptimizationReport& first = rounds.front();
+  OptimizationReport combined = rounds.back();
+  if (combined.variables.size() != first.variables.size() ||
+      combined.terms.size() != first.terms.size() ||
+      combined.constraints.size() != first.constraints.size() ||
+      combined.grid_goals.size() != first.grid_goals.size() ||
+      combined.power_density_w_per_m2.has_value() != first.power_density_w_per_m2.has_value())
+    return InvalidArgumentError(
+        "CombineRoundReports: the rounds do not have the same variables, terms and goals");
+  for (size_t v = 0; v < first.variables.size(); ++v) {
+    if (combined.variables[v].target != first.variables[v].target ||
+        combined.variables[v].kind != first.variables[v].kind)
+      return InvalidArgumentError("CombineRoundReports: variable " + std::to_string(v) +
+                                  " differs between rounds");
+    combined.variables[v].initial_value = first.variables[v].initial_value;
+  }
+  combined.initial_objective = first.initial_objective;
+  for (size_t t = 0; t < first.terms.size(); ++t) {
+    if (combined.terms[t].name != first.terms[t].name)
+      return InvalidArgumentError("CombineRoundReports: term '" + first.terms[t].name +
+                                  "' differs between rounds");
+    combined.terms[t].initial_value = first.terms[t].initial_value;
+  }
+  for (size_t c = 0; c < first.constraints.size(); ++c)
+    combined.constraints[c].initial_value = first.constraints[c].initial_value;
+  for (size_t g = 0; g < first.grid_goals.size(); ++g)
+    combined.grid_goals[g].initial_value = first.grid_goals[g].initial_value;
+  if (first.power_density_w_per_m2)
+    combined.power_density_w_per_m2->first = first.power_density_w_per_m2->first;
+  combined.iterations = combined.evaluations = combined.radiosity_solves = 0;
+  combined.influence_solves = combined.unconverged_radiosity_solves = 0;
+  combined.unconverged_influence_solves = 0;
+  combined.time_s = 0.0;
+  for (const OptimizationReport& r : rounds) {
+    combined.iterations += r.iterations;
+    combined.time_s += r.time_s;
+    combined.evaluations += r.evaluations;
+    combined.radiosity_solves += r.radiosity_solves;
+    combined.influence_solves += r.influence_solves;
+    combined.unconverged_radiosity_solves += r.unconverged_radiosity_solves;
+    combined.unconverged_influence_solves += r.unconverged_influence_solves;
+  }
+  combined.rounds = static_cast<int>(rounds.size());
+  return combined;
 }
 
 std::vector<std::string> ReportWarnings(const OptimizationReport& report) {

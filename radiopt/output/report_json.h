@@ -43,6 +43,9 @@
 //   only when goals.json has grid goals.
 // * power_density_w_per_m2: the installed W/m² at the start and the end,
 //   present only with a power_density goal.
+// * rounds: present (> 1) when the optimisation was run again on a hierarchy
+//   refined for its design (radiopt_optimize --rounds); initial values are
+//   the first round's, final values and counters cover all rounds.
 // * counters: BFGS iterations, Ceres' termination message, wall time,
 //   objective evaluations, radiosity solves and influence-vector solves.
 // * warnings (only when there are any): ReportWarnings below.
@@ -133,6 +136,9 @@ struct OptimizationReport {
   // ReportWarnings, filled by BuildOptimizationReport; written as
   // "warnings" only when there are any.
   std::vector<std::string> warnings;
+  // Optimisations run, each on a hierarchy refined for the previous one's
+  // design (CombineRoundReports); written as "rounds" only when > 1.
+  int rounds = 1;
 };
 
 // The report of one optimisation: variables, objective and terms, goals
@@ -145,6 +151,15 @@ struct OptimizationReport {
 StatusOr<OptimizationReport> BuildOptimizationReport(const DesignProblem& problem,
                                                      const OptimizerSummary& summary,
                                                      const FinalDesignCheck& fresh);
+
+// One report for optimisations run one after another on the same goals,
+// each started from the previous one's design on a hierarchy refined for it
+// (`rounds` in order, at least one): the first round's initial values
+// (variables, objective, terms, goals, power density), the last round's final
+// values, fresh solve, termination and warnings, iterations and counters
+// summed, time_s summed, rounds = their number. InvalidArgument when the
+// rounds do not describe the same variables, terms and goals.
+StatusOr<OptimizationReport> CombineRoundReports(const std::vector<OptimizationReport>& rounds);
 
 // Where the optimiser's model and the fresh solve disagree about a goal: met
 // in the model but not on the fresh solve, or values more than

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "radiopt/base/file_util.h"
 
@@ -158,6 +159,57 @@ TEST(ReportJson, WarnsWhereTheModelAndTheFreshSolveDisagree) {
   text = OptimizationReportToJson(r);
   ASSERT_TRUE(text.ok()) << text.status();
   EXPECT_FALSE(json::parse(*text).contains("warnings"));
+}
+
+TEST(ReportJson, CombinesRoundsFirstInitialLastFinalCountersSummed) {
+  OptimizationReport first = SampleReport();
+  first.power_density_w_per_m2 = std::make_pair(12.0, 9.0);
+  OptimizationReport last = SampleReport();
+  for (ReportVariable& v : last.variables) {
+    v.initial_value = v.final_value;  // Round 2 starts where round 1 ended.
+    v.final_value[0] += 1.0;
+  }
+  last.initial_objective = first.final_objective;
+  last.final_objective = -2.0;
+  last.terms[0] = {"energy", 0.9, 0.5};
+  last.constraints[0].initial_value = 151.25;
+  last.constraints[0].achieved = 160.0;
+  last.power_density_w_per_m2 = std::make_pair(9.0, 7.0);
+  last.iterations = 20;
+  last.time_s = 2.5;
+  last.evaluations = 30;
+  last.unconverged_influence_solves = 1;
+  last.termination = "round two";
+  StatusOr<OptimizationReport> combined = CombineRoundReports({first, last});
+  ASSERT_TRUE(combined.ok()) << combined.status();
+  EXPECT_EQ(combined->rounds, 2);
+  EXPECT_EQ(combined->variables[0].initial_value, first.variables[0].initial_value);
+  EXPECT_EQ(combined->variables[0].final_value, last.variables[0].final_value);
+  EXPECT_EQ(combined->initial_objective, 3.25);
+  EXPECT_EQ(combined->final_objective, -2.0);
+  EXPECT_EQ(combined->terms[0].initial_value, 1.44);
+  EXPECT_EQ(combined->terms[0].final_value, 0.5);
+  EXPECT_EQ(combined->constraints[0].initial_value, 480.5);
+  EXPECT_EQ(combined->constraints[0].achieved, 160.0);
+  EXPECT_EQ(combined->power_density_w_per_m2->first, 12.0);
+  EXPECT_EQ(combined->power_density_w_per_m2->second, 7.0);
+  EXPECT_EQ(combined->iterations, 57);
+  EXPECT_EQ(combined->time_s, 15.0);
+  EXPECT_EQ(combined->evaluations, 82);
+  EXPECT_EQ(combined->unconverged_influence_solves, 8);
+  EXPECT_EQ(combined->termination, "round two");
+  StatusOr<std::string> text = OptimizationReportToJson(*combined);
+  ASSERT_TRUE(text.ok()) << text.status();
+  EXPECT_EQ(json::parse(*text)["rounds"], 2);
+  // One round is that round's report, written without "rounds".
+  StatusOr<OptimizationReport> single = CombineRoundReports({first});
+  ASSERT_TRUE(single.ok());
+  EXPECT_EQ(single->rounds, 1);
+  EXPECT_FALSE(json::parse(*OptimizationReportToJson(*single)).contains("rounds"));
+  // Rounds of different problems are refused.
+  last.variables.pop_back();
+  EXPECT_FALSE(CombineRoundReports({first, last}).ok());
+  EXPECT_FALSE(CombineRoundReports({}).ok());
 }
 
 TEST(ReportJson, WritesAtomicallyAndNonFiniteBecomesNull) {
