@@ -30,6 +30,7 @@
 
 #include "radiopt/optimize/goals.h"
 #include "radiopt/output/points_file.h"
+#include "radiopt/photometry/photometry_reader.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "tests/fuzz/goals_fuzz_scene.h"
 #include "tests/tool_runner.h"
@@ -202,7 +203,7 @@ TEST(FuzzRegressions, EveryKeptCrashInputFailsCleanly) {
   const fs::path root = kTestdata + "/fuzz/regressions";
   const radiopt::Scene goals_scene = radiopt_fuzz::GoalsFuzzScene();
   int files = 0;
-  for (const char* reader : {"gltf", "goals", "points"}) {
+  for (const char* reader : {"gltf", "goals", "points", "photometry"}) {
     if (!fs::is_directory(root / reader)) continue;
     for (const auto& entry : fs::directory_iterator(root / reader)) {
       const std::string path = entry.path().string();
@@ -212,6 +213,8 @@ TEST(FuzzRegressions, EveryKeptCrashInputFailsCleanly) {
         ExpectCleanError(radiopt::ReadGltfScene(path).status(), path);
       } else if (std::string(reader) == "goals") {
         ExpectCleanError(radiopt::ReadGoalsFile(path, goals_scene).status(), path);
+      } else if (std::string(reader) == "photometry") {
+        ExpectCleanError(radiopt::ReadPhotometryFile(path).status(), path);
       } else {
         const auto points = radiopt::ReadPointsFile(path);
         ExpectCleanError(points.status(), path);

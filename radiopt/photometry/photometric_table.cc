@@ -103,6 +103,14 @@ Status PhotometricTable::SetFromStoredPlanes(PhotometricSymmetry stored_symmetry
                                              const std::vector<double>& stored_gamma_deg,
                                              const std::vector<double>& values_cd) {
   auto error = [&](const std::string& what) { return InvalidArgumentError(source + ": " + what); };
+  // Candela values near DBL_MAX pass the number parser, but their integral
+  // overflows: refuse the file rather than keep an infinite flux.
+  auto set_flux = [&]() -> Status {
+    flux_lm = IntegrateFluxLm();
+    if (std::isfinite(flux_lm)) return OkStatus();
+    flux_lm = 0.0;
+    return error("the intensities are too large: their integrated flux is not finite");
+  };
   const size_t nc = stored_c_deg.size(), ng = stored_gamma_deg.size();
   if (ng < 2) return error("needs at least 2 vertical (gamma) angles, has " + std::to_string(ng));
   if (nc < 1) return error("has no horizontal (C) angles");
@@ -124,8 +132,7 @@ Status PhotometricTable::SetFromStoredPlanes(PhotometricSymmetry stored_symmetry
     if (nc != 1) return error("axial symmetry stores one plane, not " + std::to_string(nc));
     c_deg = {0.0};
     intensity_cd = values_cd;
-    flux_lm = IntegrateFluxLm();
-    return OkStatus();
+    return set_flux();
   }
   double first = 0, last = 0;
   StoredCRangeDeg(symmetry, &first, &last);
@@ -159,8 +166,7 @@ Status PhotometricTable::SetFromStoredPlanes(PhotometricSymmetry stored_symmetry
     intensity_cd.insert(intensity_cd.end(), values_cd.begin() + stored * ng,
                         values_cd.begin() + (stored + 1) * ng);
   }
-  flux_lm = IntegrateFluxLm();
-  return OkStatus();
+  return set_flux();
 }
 
 double PhotometricTable::IntensityCd(double c, double gamma) const {

@@ -407,5 +407,19 @@ TEST(PhotometryReader, ExtensionAndMissingFile) {
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
 }
 
+// A fuzzer's input (kept in testdata/fuzz/regressions/photometry/): one
+// candela value of 128.31e308 parses as a finite number but its integral
+// overflows. It must be refused, not read with an infinite flux.
+TEST(PhotometryReader, IntensitiesWhoseFluxOverflowsAreRefused) {
+  const std::string path =
+      std::string(RADIOPT_TESTDATA_DIR) + "/fuzz/regressions/photometry/flux_overflow.ldt";
+  StatusOr<PhotometricTable> table = ReadPhotometryFile(path);
+  ASSERT_FALSE(table.ok()) << "flux " << table->flux_lm;
+  EXPECT_EQ(table.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(table.status().message().rfind(path + ":", 0), 0u) << table.status();
+  EXPECT_NE(table.status().message().find("integrated flux is not finite"), std::string::npos)
+      << table.status();
+}
+
 }  // namespace
 }  // namespace radiopt
