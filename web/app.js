@@ -11,7 +11,7 @@ const TERMS = ['energy', 'brightness', 'non_uniform', 'peripheral', 'clear', 'pl
 const state = {
   scene: null,       // GET /api/scene
   geometry: null,    // GET /api/geometry
-  lighting: null,    // GET /api/lighting
+  lighting: null,    // GET /api/lighting.bin (fetchLighting)
   goals: {},         // the goals.json document being edited
   selected: -1,      // surface index
   shading: 'display',
@@ -30,6 +30,19 @@ async function api(method, path, body) {
   const json = text ? JSON.parse(text) : null;
   if (!response.ok) throw new Error(json && json.error ? json.error : `${method} ${path}: ${response.status}`);
   return json;
+}
+
+// The lighting of the latest design, packed (StudioSession::LightingBinary):
+// int32 run, iteration, leaves, 0; float32 lux per leaf; 3 sRGB bytes per leaf.
+async function fetchLighting() {
+  const response = await fetch('/api/lighting.bin');
+  if (!response.ok) throw new Error(`GET /api/lighting.bin: ${response.status}`);
+  const buffer = await response.arrayBuffer();
+  const view = new DataView(buffer);
+  const leaves = view.getInt32(8, true);
+  if (buffer.byteLength !== 16 + 7 * leaves) throw new Error(`GET /api/lighting.bin: ${buffer.byteLength} bytes for ${leaves} leaves`);
+  return {run: view.getInt32(0, true), iteration: view.getInt32(4, true), leaves,
+          illuminance_lux: new Float32Array(buffer, 16, leaves), display_srgb: new Uint8Array(buffer, 16 + 4 * leaves, 3 * leaves)};
 }
 
 function showError(message) { $('error').textContent = message || ''; }
@@ -193,11 +206,14 @@ function fmt(v, digits = 3) {
   return Math.abs(v) >= 1000 ? Math.round(v).toString() : Number(v.toPrecision(digits)).toString();
 }
 
+// Names come from the scene file and goals.json: text, never markup.
+const esc = (text) => String(text).replace(/[&<>"']/g, (c) => ({'&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;'}[c]));
+
 function showSelection() {
   const box = $('selection');
   if (state.selected < 0) { box.textContent = 'Click a surface.'; return; }
   const s = state.scene.surfaces[state.selected];
-  box.innerHTML = `<b id="selected-name">${s.name}</b><br>area ${fmt(s.area_m2)} m²<br>` +
+  box.innerHTML = `<b id="selected-name">${esc(s.name)}</b><br>area ${fmt(s.area_m2)} m²<br>` +
     `illuminance mean ${fmt(s.illuminance_lux.mean)} lx, min ${fmt(s.illuminance_lux.min)}, max ${fmt(s.illuminance_lux.max)}<br>` +
     `luminance mean ${fmt(s.luminance_cd_per_m2.mean)} cd/m², min ${fmt(s.luminance_cd_per_m2.min)}, max ${fmt(s.luminance_cd_per_m2.max)}`;
 }
@@ -250,7 +266,7 @@ function showGoals() {
   (state.goals.constraints || []).forEach((c, i) => {
     const li = document.createElement('li');
     li.className = 'goal';
-    li.innerHTML = `<span>${goalText(c)}</span> weight <input type="number" step="any" value="${c.weight ?? 1}">`;
+    li.innerHTML = `<span>${esc(goalText(c))}</span> weight <input type="number" step="any" value="${c.weight ?? 1}">`;
     // Each progress row names its goal's place in goals.json (surface and grid goals).
     const progress = last && last.goals.find((g) => g.constraint === i);
     if (progress && progress.achieved !== null) {
@@ -304,7 +320,7 @@ function showVariables() {
     const entry = entryOf(key, name), spec = entry && entry[parameter];
     const label = document.createElement('label');
     const bounds = spec && typeof spec === 'object' ? spec : defaults;
-    label.innerHTML = `<input type="checkbox" ${spec ? 'checked' : ''}> ${name} ${parameter}` +
+    label.innerHTML = `<input type="checkbox" ${spec ? 'checked' : ''}> ${esc(name)} ${parameter}` +
       (defaults ? ` <input type="number" step="any" value="${bounds.min ?? 0}"> – <input type="number" step="any" value="${bounds.max}">` : '');
     const inputs = label.querySelectorAll('input');
     const update = () => {
@@ -374,12 +390,12 @@ function drawPlot() {
     h.forEach((e, j) => { const v = value(e, n); if (j === 0) ctx.moveTo(X(e.iteration), Y(v)); else ctx.lineTo(X(e.iteration), Y(v)); });
     ctx.stroke();
   });
-  $('plot-legend').innerHTML = names.map((n, k) => `<span style="color:${PLOT_COLOURS[k % PLOT_COLOURS.length]}">${n} ${fmt(value(h[h.length - 1], n))}</span>`).join('');
+  $('plot-legend').innerHTML = names.map((n, k) => `<span style="color:${PLOT_COLOURS[k % PLOT_COLOURS.length]}">${esc(n)} ${fmt(value(h[h.length - 1], n))}</span>`).join('');
   $('plot').dataset.iterations = String(h.length);
 }
 
 function showValues(e) {
-  $('values').innerHTML = e.variables.map((v) => `<tr><td>${v.target}</td><td>${v.kind}</td><td>${v.value.map((x) => fmt(x)).join(', ')}</td></tr>`).join('');
+  $('values').innerHTML = e.variables.map((v) => `<tr><td>${esc(v.target)}</td><td>${esc(v.kind)}</td><td>${v.value.map((x) => fmt(x)).join(', ')}</td></tr>`).join('');
 }
 
 // Each goal: start → end in the optimiser's model, and the value on the
@@ -391,14 +407,14 @@ function showReport(report, start, warnings = []) {
   const met = (ok) => (ok ? '<span class="met">met</span>' : '<span>not met</span>');
   const rows = report.constraints.map((c) => {
     const unit = c.quantity === 'illuminance' ? 'lx' : 'lm/m²';
-    return `<li class="report-goal">${(c.surfaces || []).join(' + ')} ${c.aggregate}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${unit} (model ${fmt(c.model, 4)}) ${met(c.satisfied)}</li>`;
+    return `<li class="report-goal">${esc((c.surfaces || []).join(' + '))} ${esc(c.aggregate)}: ${fmt(c.initial, 4)} → <b>${fmt(c.achieved, 4)}</b> ${unit} (model ${fmt(c.model, 4)}) ${met(c.satisfied)}</li>`;
   });
   for (const g of report.grid_goals || []) {
     const unit = g.quantity === 'uniformity' ? '' : ' lx';
-    rows.push(`<li class="report-goal">grid ${g.grid} ${g.quantity.replace('_', ' ')}: ${fmt(g.initial, 4)} → <b>${fmt(g.achieved, 4)}</b>${unit} (model ${fmt(g.model, 4)}) ${met(g.satisfied)}</li>`);
+    rows.push(`<li class="report-goal">grid ${esc(g.grid)} ${esc(g.quantity.replace('_', ' '))}: ${fmt(g.initial, 4)} → <b>${fmt(g.achieved, 4)}</b>${unit} (model ${fmt(g.model, 4)}) ${met(g.satisfied)}</li>`);
   }
-  $('report').innerHTML = `started from ${START_TEXT[start] || start}; ${report.iterations} iterations, objective ${fmt(report.objective.initial)} → ${fmt(report.objective.final)}<br>${report.termination}<ul>${rows.join('')}</ul>` +
-    warnings.map((w) => `<div class="warning">warning: ${w}</div>`).join('');
+  $('report').innerHTML = `started from ${START_TEXT[start] || start}; ${report.iterations} iterations, objective ${fmt(report.objective.initial)} → ${fmt(report.objective.final)}<br>${esc(report.termination)}<ul>${rows.join('')}</ul>` +
+    warnings.map((w) => `<div class="warning">warning: ${esc(w)}</div>`).join('');
 }
 
 // Fetches the lighting of the newest iteration and shows it; one fetch at
@@ -412,7 +428,7 @@ async function refreshLighting(event) {
     const e = wantedIteration;
     wantedIteration = null;
     const t0 = performance.now();
-    state.lighting = await api('GET', '/api/lighting');
+    state.lighting = await fetchLighting();
     if (state.lighting.leaves !== state.geometry.leaves) {
       state.geometry = await api('GET', '/api/geometry');
       buildMesh();
@@ -474,7 +490,7 @@ $('shading').onchange = (e) => { state.shading = e.target.value; applyColours();
 
 async function start() {
   [state.scene, state.geometry, state.lighting, state.goals] = await Promise.all(
-    ['/api/scene', '/api/geometry', '/api/lighting', '/api/goals'].map((p) => api('GET', p)));
+    [api('GET', '/api/scene'), api('GET', '/api/geometry'), fetchLighting(), api('GET', '/api/goals')]);
   buildMesh();
   placeCamera();
   controls.addEventListener('change', render);
@@ -492,5 +508,5 @@ async function start() {
 }
 
 // For tests and for the curious (the browser test drives the page with it).
-window.studio = {state, camera, clickPointOf, surfaceAt};
+window.studio = {state, camera, clickPointOf, surfaceAt, showSelection};
 start().catch((e) => { showError(String(e.message || e)); $('status').textContent = 'failed to load'; });

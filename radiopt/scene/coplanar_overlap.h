@@ -29,8 +29,9 @@
 namespace radiopt {
 
 struct CoplanarOverlapOptions {
-  // Largest distance between the planes, m (> 0). 1 mm catches exported
-  // decals; a real gap of a centimetre is not an overlap.
+  // Largest distance between the planes, m (> 0). 0.1 mm catches decals
+  // exported in the plane (float rounding); a board lifted 1 mm off a wall
+  // (the truth suite's SPLASH-2 variant) is a surface of its own.
   double plane_tolerance_m = 1e-4;
   // Largest angle between the normals, radians.
   double max_angle_rad = 1e-3;

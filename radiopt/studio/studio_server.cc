@@ -111,6 +111,10 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
   http.Get("/api/lighting", [=](const httplib::Request&, httplib::Response& res) {
     json(res, session->LightingJson());
   });
+  http.Get("/api/lighting.bin", [=](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(session->LightingBinary(), "application/octet-stream");
+  });
   http.Get("/api/goals", [=](const httplib::Request&, httplib::Response& res) {
     json(res, session->GoalsText());
   });

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -231,6 +233,33 @@ std::string StudioSession::LightingJson() const {
                {"display_srgb", lighting->display_srgb},
                {"illuminance_lux", lighting->illuminance_lux}})
       .dump();
+}
+
+std::string StudioSession::LightingBinary() const {
+  std::shared_ptr<const StudioLighting> lighting;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    lighting = lighting_;
+  }
+  const size_t leaves = lighting->illuminance_lux.size();
+  std::string body;
+  body.reserve(16 + leaves * 7);
+  // Little-endian whatever the host, as the page's typed arrays read it.
+  auto put32 = [&body](uint32_t v) {
+    for (int b = 0; b < 4; ++b) body.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
+  };
+  put32(static_cast<uint32_t>(lighting->run));
+  put32(static_cast<uint32_t>(lighting->iteration));
+  put32(static_cast<uint32_t>(leaves));
+  put32(0);
+  for (float lux : lighting->illuminance_lux) {
+    uint32_t bits;
+    std::memcpy(&bits, &lux, sizeof bits);
+    put32(bits);
+  }
+  body.append(reinterpret_cast<const char*>(lighting->display_srgb.data()),
+              lighting->display_srgb.size());
+  return body;
 }
 
 std::string StudioSession::GoalsText() const {

@@ -90,6 +90,11 @@ class StudioSession {
   std::string SceneJson() const;
   std::string GeometryJson() const;
   std::string LightingJson() const;
+  // The same lighting packed for a page that fetches it every iteration
+  // (a JSON of 13 000 leaves costs tens of ms to write and parse): four
+  // little-endian int32 (run, iteration, leaves, 0), then leaves float32
+  // illuminance_lux, then leaves × 3 uint8 display_srgb.
+  std::string LightingBinary() const;
   std::string GoalsText() const;
   // Validates `text` as goals.json for this scene; on success it becomes
   // the goals of the next run. InvalidArgument with the reader's messages.

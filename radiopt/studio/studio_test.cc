@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -183,6 +184,37 @@ TEST_F(StudioApi, GeometryAndLightingCoverTheSameLeaves) {
   int bright = 0;
   for (const Json& v : lighting["display_srgb"]) bright += v.get<int>() > 64;
   EXPECT_GT(bright, static_cast<int>(leaves));
+}
+
+TEST_F(StudioApi, PackedLightingHoldsTheSameValuesAsTheJson) {
+  httplib::Client client = Client();
+  const Json lighting = Body(client.Get("/api/lighting"));
+  const httplib::Result packed = client.Get("/api/lighting.bin", {{"Accept-Encoding", "gzip, br"}});
+  ASSERT_EQ(packed->status, 200);
+  EXPECT_EQ(packed->get_header_value("Content-Encoding"), "");
+  const std::string& body = packed->body;
+  const size_t leaves = lighting["leaves"].get<size_t>();
+  ASSERT_EQ(body.size(), 16 + 7 * leaves);
+  auto read32 = [&body](size_t offset) {
+    uint32_t v = 0;
+    for (int b = 0; b < 4; ++b)
+      v |= static_cast<uint32_t>(static_cast<unsigned char>(body[offset + b])) << (8 * b);
+    return v;
+  };
+  EXPECT_EQ(static_cast<int32_t>(read32(0)), lighting["run"].get<int>());
+  EXPECT_EQ(static_cast<int32_t>(read32(4)), lighting["iteration"].get<int>());
+  EXPECT_EQ(read32(8), leaves);
+  EXPECT_EQ(read32(12), 0u);
+  for (size_t i = 0; i < leaves; ++i) {
+    const uint32_t bits = read32(16 + 4 * i);
+    float lux;
+    std::memcpy(&lux, &bits, sizeof lux);
+    ASSERT_EQ(lux, lighting["illuminance_lux"][i].get<float>()) << "leaf " << i;
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(static_cast<unsigned char>(body[16 + 4 * leaves + 3 * i + c]),
+                lighting["display_srgb"][3 * i + c].get<int>())
+          << "leaf " << i;
+  }
 }
 
 TEST_F(StudioApi, GoalsRoundTripAndBadDocumentsAreRefusedWithTheReadersMessage) {

@@ -121,6 +121,19 @@ try {
   const selection = await page.$eval('#selection', (e) => e.textContent);
   check(/area [0-9.]+ m²/.test(selection) && /illuminance mean [0-9.]+ lx/.test(selection),
         `the selection does not show area and illuminance: ${selection}`);
+  // Names from a scene file are shown as text, never parsed as markup.
+  const markupName = await page.evaluate(() => {
+    const s = window.studio.state.scene.surfaces[window.studio.state.selected];
+    const name = s.name;
+    s.name = 'Desk <img id="injected" src="x"> & "top"';
+    window.studio.showSelection();
+    const shown = {text: document.getElementById('selected-name').textContent, injected: !!document.getElementById('injected')};
+    s.name = name;
+    window.studio.showSelection();
+    return shown;
+  });
+  check(!markupName.injected && markupName.text === 'Desk <img id="injected" src="x"> & "top"',
+        `a surface name was parsed as markup: ${JSON.stringify(markupName)}`);
 
   // A "≥ 300 lx" goal on it.
   await page.select('#goal-type', 'min');
