@@ -20,6 +20,11 @@ TEST(StudioTool, BadFlagsExitTwoNamingTheFlag) {
   const ToolRun port = RunTool(kTool, {"--port=70000"});
   EXPECT_EQ(port.exit_code, 2);
   EXPECT_NE(port.err.find("--port=70000 must be in 0..65535"), std::string::npos) << port.err;
+  for (const std::string flag : {"--rounds=0", "--rounds=11"}) {
+    const ToolRun rounds = RunTool(kTool, {flag});
+    EXPECT_EQ(rounds.exit_code, 2) << flag;
+    EXPECT_NE(rounds.err.find(flag + " must be in 1..10"), std::string::npos) << rounds.err;
+  }
   const ToolRun unknown = RunTool(kTool, {"--prot=80"});
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("--prot"), std::string::npos) << unknown.err;

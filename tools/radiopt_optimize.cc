@@ -32,7 +32,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +43,7 @@
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/output/frame_renderer.h"
 #include "radiopt/output/optimization_outputs.h"
+#include "radiopt/output/optimization_rounds.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/view_outputs.h"
 #include "radiopt/scene/crop.h"
@@ -190,11 +190,9 @@ int main(int argc, char** argv) {
     std::cerr << FLAGS_goals << ": " << built.status() << "\n";
     return 1;
   }
-  // One problem per round; the first keeps the initial design (before.png).
-  std::vector<std::unique_ptr<radiopt::DesignProblem>> problems;
-  problems.push_back(std::move(built).value());
-  const radiopt::DesignProblem* current = problems.back().get();
-  const radiopt::DesignProblem& first = *current;
+  // The first round's problem keeps the initial design (before.png).
+  const radiopt::DesignProblem& first = **built;
+  const radiopt::DesignProblem* current = &first;
   const radiopt::DesignSpace& space = first.model->space();
   {
     char line[256];
@@ -251,20 +249,17 @@ int main(int argc, char** argv) {
     return true;
   };
   std::signal(SIGINT, HandleInterrupt);
-  radiopt::OptimizerSummary summary;
-  std::vector<radiopt::OptimizationReport> round_reports;
-  std::optional<radiopt::FinalDesignCheck> fresh;
-  for (int round = 1;; ++round) {
-    const radiopt::Status optimized_ok = radiopt::Optimize(*current, optimizer, &summary);
+  radiopt::RoundsOptions rounds;
+  rounds.max_rounds = FLAGS_rounds;
+  rounds.on_round_start = [&](int round, const radiopt::DesignProblem& problem) {
+    current = &problem;
+    if (round > 1)
+      printer.Message("round " + std::to_string(round) +
+                      ": a goal holds in the optimiser's model but not on the fresh solve; "
+                      "optimising again from this design on a hierarchy refined for it");
+  };
+  rounds.on_optimized = [&](int, const radiopt::OptimizerSummary& summary) {
     printer.Finish();
-    if (!frame_error.ok()) {
-      std::cerr << "radiopt_optimize: --frames: " << frame_error << "\n";
-      return 1;
-    }
-    if (!optimized_ok.ok()) {
-      std::cerr << "radiopt_optimize: " << optimized_ok << "\n";
-      return 1;
-    }
     if (summary.model_counters.unconverged_radiosity_solves +
             summary.model_counters.unconverged_influence_solves >
         0)
@@ -274,63 +269,40 @@ int main(int argc, char** argv) {
                 << " influence solves stopped above their tolerance (max_solver_iterations); "
                    "the optimiser's values and gradients are less accurate than asked for "
                    "(report.json unconverged_*)\n";
-
-    // The final design, solved on a hierarchy refined for it; every goal is
-    // judged on that solve.
-    radiopt::StatusOr<radiopt::FinalDesignCheck> checked =
-        radiopt::CheckFinalDesign(*current, summary.final_x, options.radiosity);
+  };
+  rounds.on_round_end = [&](int round, const radiopt::OptimizerSummary& summary,
+                            const radiopt::FinalDesignCheck& fresh) {
     printer.Finish();
-    if (!checked.ok()) {
-      std::cerr << "radiopt_optimize: " << checked.status() << "\n";
-      return 1;
-    }
-    fresh = std::move(checked).value();
-    radiopt::StatusOr<radiopt::OptimizationReport> round_report =
-        radiopt::BuildOptimizationReport(*current, summary, *fresh);
-    if (!round_report.ok()) {
-      std::cerr << "radiopt_optimize: " << round_report.status() << "\n";
-      return 1;
-    }
-    round_reports.push_back(std::move(round_report).value());
     for (size_t g = 0; g < summary.goals.size(); ++g) {
       char line[256];
       std::snprintf(line, sizeof line, "%s%s: %.4g on the fresh solve (model %.4g) -> %s",
                     round > 1 ? ("round " + std::to_string(round) + ": ").c_str() : "",
-                    fresh->goals[g].label.c_str(), fresh->goals[g].final_value,
-                    summary.goals[g].final_value, fresh->goals[g].satisfied ? "met" : "NOT met");
+                    fresh.goals[g].label.c_str(), fresh.goals[g].final_value,
+                    summary.goals[g].final_value, fresh.goals[g].satisfied ? "met" : "NOT met");
       printer.Message(line);
     }
-    if (round >= FLAGS_rounds || g_cancel.load() ||
-        summary.outcome == radiopt::OptimizerOutcome::kCancelled ||
-        !radiopt::NeedsRefinementRound(summary.goals, fresh->goals))
-      break;
-    printer.Message("round " + std::to_string(round + 1) +
-                    ": a goal holds in the optimiser's model but not on the fresh solve; "
-                    "optimising again from this design on a hierarchy refined for it");
-    radiopt::StatusOr<std::unique_ptr<radiopt::DesignProblem>> next =
-        radiopt::BuildDesignProblem(fresh->design, *goals, options);
-    printer.Finish();
-    if (!next.ok()) {
-      std::cerr << FLAGS_goals << ": round " << round + 1 << ": " << next.status() << "\n";
-      return 1;
-    }
-    problems.push_back(std::move(next).value());
-    current = problems.back().get();
-  }
+  };
+  radiopt::StatusOr<radiopt::OptimizationRounds> done =
+      radiopt::OptimizeInRounds(std::move(built).value(), *goals, options, optimizer, rounds);
+  printer.Finish();
   std::signal(SIGINT, SIG_DFL);
+  if (!frame_error.ok()) {
+    std::cerr << "radiopt_optimize: --frames: " << frame_error << "\n";
+    return 1;
+  }
+  if (!done.ok()) {
+    std::cerr << "radiopt_optimize: " << done.status() << "\n";
+    return 1;
+  }
+  const radiopt::OptimizerSummary& summary = done->summary;
+  const radiopt::FinalDesignCheck& fresh = *done->fresh;
   if (frames_written > 0) {
     char line[160];
     std::snprintf(line, sizeof line, "wrote %d frames to %s, %.1f ms per frame", frames_written,
                   FLAGS_frames.c_str(), 1e3 * frame_time_s / frames_written);
     printer.Message(line);
   }
-  radiopt::StatusOr<radiopt::OptimizationReport> built_report =
-      radiopt::CombineRoundReports(round_reports);
-  if (!built_report.ok()) {
-    std::cerr << "radiopt_optimize: " << built_report.status() << "\n";
-    return 1;
-  }
-  radiopt::OptimizationReport& report = *built_report;
+  radiopt::OptimizationReport& report = done->report;
   if (report.power_density_w_per_m2) {
     char line[160];
     std::snprintf(line, sizeof line, "power density %.3g W/m2 -> %.3g W/m2 over %.4g m2",
@@ -344,7 +316,7 @@ int main(int argc, char** argv) {
   output_options.images = FLAGS_images;
   output_options.raster = raster;
   const radiopt::Status written =
-      radiopt::WriteOptimizationOutputs(FLAGS_out, first, *fresh, report, output_options);
+      radiopt::WriteOptimizationOutputs(FLAGS_out, first, fresh, report, output_options);
   if (!written.ok()) {
     std::cerr << "radiopt_optimize: " << written << "\n";
     return 1;
@@ -354,8 +326,8 @@ int main(int argc, char** argv) {
   for (const std::string& w : report.warnings)
     std::cerr << "radiopt_optimize: warning: " << w << "\n";
   // Never silent: inside-out meshes, light that escapes, no convergence.
-  for (const std::string& w : radiopt::SolveWarnings(
-           fresh->solution, fresh->solve_summary, radiopt::ComputeEnergyBalance(fresh->solution)))
+  for (const std::string& w : radiopt::SolveWarnings(fresh.solution, fresh.solve_summary,
+                                                     radiopt::ComputeEnergyBalance(fresh.solution)))
     std::cerr << "radiopt_optimize: warning: " << w << "\n";
   std::cout << "wrote " << FLAGS_out << "/report.json, solution.json, optimized.gltf\n";
   return 0;

@@ -35,6 +35,9 @@ DEFINE_int32(port, 8080, "TCP port; 0 = any free port; 0..65535.");
 DEFINE_string(web_dir, RADIOPT_WEB_DIR, "The app's folder (index.html, node_modules/three).");
 DEFINE_int32(max_iterations, -1,
              "BFGS iterations per run; -1 = goals.json's solver.max_iterations.");
+DEFINE_int32(rounds, 2,
+             "Optimisations per run, 1..10: when a goal holds in the optimiser's model but not "
+             "on the fresh solve, optimise again on a hierarchy refined for the design.");
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
@@ -56,7 +59,7 @@ const radiopt_tools::ToolHelp kHelp{
     "radiopt_studio --scene=FILE [--goals=goals.json] [--port=8080] [--host=127.0.0.1]",
     {{"Inputs", {"scene", "goals"}},
      {"Server", {"host", "port", "web_dir"}},
-     {"Optimiser and accuracy", {"max_iterations", "bf_threshold", "min_element_area"}},
+     {"Optimiser and accuracy", {"max_iterations", "rounds", "bf_threshold", "min_element_area"}},
      {"Outputs", {"out"}},
      {"Machine", {"threads"}}},
     {"radiopt_studio --scene=testdata/default/conference_room.gltf "
@@ -78,6 +81,10 @@ int main(int argc, char** argv) {
     std::cerr << "radiopt_studio: --scene, --host and --web_dir must not be empty\n";
     return 2;
   }
+  if (FLAGS_rounds < 1 || FLAGS_rounds > 10) {
+    std::cerr << "radiopt_studio: --rounds=" << FLAGS_rounds << " must be in 1..10\n";
+    return 2;
+  }
   if (FLAGS_port < 0 || FLAGS_port > 65535) {
     std::cerr << "radiopt_studio: --port=" << FLAGS_port << " must be in 0..65535\n";
     return 2;
@@ -91,6 +98,7 @@ int main(int argc, char** argv) {
   options.scene_path = FLAGS_scene;
   options.goals_path = FLAGS_goals;
   options.max_iterations = FLAGS_max_iterations;
+  options.rounds = FLAGS_rounds;
   options.out_dir = FLAGS_out;
   std::cerr << "radiopt_studio: solving " << FLAGS_scene << " ...\n";
   radiopt::StatusOr<std::unique_ptr<radiopt::StudioSession>> session =

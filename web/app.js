@@ -462,7 +462,7 @@ function listen() {
     const from = `from ${START_TEXT[d.start] || d.start}`;
     $('status').textContent = d.phase === 'building' ? `building the design problem ${from}…`
       : d.phase === 'checking' ? 'solving the final design afresh…'
-      : `optimising ${from} (${d.leaves} leaves, ${d.design_entries} design entries)`;
+      : `optimising ${from}${d.round > 1 ? `, round ${d.round} (a goal met in the model but not on the fresh solve, on a hierarchy refined for the design)` : ''} (${d.leaves} leaves, ${d.design_entries} design entries)`;
   });
   source.addEventListener('iteration', (m) => {
     const e = JSON.parse(m.data);

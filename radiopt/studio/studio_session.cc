@@ -18,6 +18,7 @@
 #include "radiopt/output/gltf_writer.h"
 #include "radiopt/output/image.h"
 #include "radiopt/output/optimization_outputs.h"
+#include "radiopt/output/optimization_rounds.h"
 #include "radiopt/output/rasterizer.h"
 #include "radiopt/output/report_json.h"
 #include "radiopt/output/tone_map.h"
@@ -454,27 +455,34 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
       BuildDesignProblem(start_scene ? *start_scene : scene_, goals, options_.problem);
   if (!built.ok())
     return fail(Status(built.status().code(), "goals.json: " + built.status().message()));
-  const DesignProblem& problem = **built;
-  const DesignSpace& space = problem.model->space();
-  {
-    // The problem's hierarchy is the one its lighting is given on.
-    std::shared_ptr<const StudioGeometry> geometry = GeometryOf(problem.model->solution());
-    std::lock_guard<std::mutex> lock(mu_);
-    geometry_ = std::move(geometry);
-  }
-  Publish("status", Json({{"run", run},
-                          {"phase", "optimising"},
-                          {"start", ToString(start)},
-                          {"leaves", problem.model->leaf_count()},
-                          {"design_entries", space.size()}})
-                        .dump());
+  // The round under way: its problem (whose hierarchy the lighting is
+  // given on), and the iterations of the rounds before it, so that a run's
+  // iterations count on across rounds.
+  const DesignProblem* problem = built->get();
+  int iterations_before = 0;
+  const auto show_round = [&](int round, const DesignProblem& p) {
+    problem = &p;
+    std::shared_ptr<const StudioGeometry> geometry = GeometryOf(p.model->solution());
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      geometry_ = std::move(geometry);
+    }
+    Publish("status", Json({{"run", run},
+                            {"phase", "optimising"},
+                            {"round", round},
+                            {"start", ToString(start)},
+                            {"leaves", p.model->leaf_count()},
+                            {"design_entries", p.model->space().size()}})
+                          .dump());
+  };
 
   OptimizerOptions optimizer = goals.optimizer;
   if (options_.max_iterations >= 0) optimizer.max_iterations = options_.max_iterations;
   optimizer.cancel = &cancel_;
   Status callback_error;
   optimizer.callback = [&](const IterationReport& it) {
-    StatusOr<StudioLighting> lighting = LightingAt(problem, it.x, run, it.iteration);
+    const int iteration = iterations_before + it.iteration;
+    StatusOr<StudioLighting> lighting = LightingAt(*problem, it.x, run, iteration);
     if (!lighting.ok()) {
       callback_error = lighting.status();
       return false;
@@ -486,42 +494,45 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
     Json terms = Json::object();
     for (size_t t = 0; t < it.term_names.size(); ++t)
       terms[it.term_names[t]] = Number(it.term_values[t]);
-    const StatusOr<double> worst = problem.WorstViolation(it.x);
+    const StatusOr<double> worst = problem->WorstViolation(it.x);
     Json event = {{"run", run},
-                  {"iteration", it.iteration},
+                  {"iteration", iteration},
                   {"stage", it.stage},
                   {"objective", Number(it.objective)},
                   {"terms", terms},
                   {"worst_violation", worst.ok() ? Number(*worst) : Json(nullptr)},
                   {"elapsed_s", it.time_s},
-                  {"goals", GoalProgressJson(problem, it.x)},
-                  {"variables", VariableValuesJson(space, it.x)},
+                  {"goals", GoalProgressJson(*problem, it.x)},
+                  {"variables", VariableValuesJson(problem->model->space(), it.x)},
                   {"wall_ms", EpochMilliseconds()}};
     Publish("iteration", event.dump());
     return !cancel_.load();
   };
   // radiopt_optimize's steps, with its library calls.
-  OptimizerSummary summary;
-  const Status optimized = Optimize(problem, optimizer, &summary);
+  RoundsOptions rounds;
+  rounds.max_rounds = options_.rounds;
+  rounds.on_round_start = show_round;
+  rounds.on_optimized = [&](int, const OptimizerSummary& summary) {
+    iterations_before += summary.iterations + 1;  // Iteration 0 is the start.
+    Publish("status",
+            Json({{"run", run}, {"phase", "checking"}, {"start", ToString(start)}}).dump());
+  };
+  StatusOr<OptimizationRounds> done =
+      OptimizeInRounds(std::move(built).value(), goals, options_.problem, optimizer, rounds);
   if (!callback_error.ok()) return fail(callback_error);
-  if (!optimized.ok()) return fail(optimized);
-  Publish("status", Json({{"run", run}, {"phase", "checking"}, {"start", ToString(start)}}).dump());
-  StatusOr<FinalDesignCheck> checked =
-      CheckFinalDesign(problem, summary.final_x, options_.problem.radiosity);
-  if (!checked.ok()) return fail(checked.status());
-  auto fresh = std::make_shared<const FinalDesignCheck>(std::move(checked).value());
-  StatusOr<OptimizationReport> report = BuildOptimizationReport(problem, summary, *fresh);
-  if (!report.ok()) return fail(report.status());
+  if (!done.ok()) return fail(done.status());
+  const std::shared_ptr<const FinalDesignCheck>& fresh = done->fresh;
+  const OptimizationReport& report = done->report;
   const std::string run_dir = out_dir_ + "/run_" + std::to_string(run);
   OptimizationOutputOptions output_options;
   output_options.source_scene_path = options_.scene_path;
   const Status written =
-      WriteOptimizationOutputs(run_dir, problem, *fresh, *report, output_options);
+      WriteOptimizationOutputs(run_dir, *done->problems.front(), *fresh, report, output_options);
   if (!written.ok()) return fail(written);
-  StatusOr<std::string> report_json = OptimizationReportToJson(*report);
+  StatusOr<std::string> report_json = OptimizationReportToJson(report);
   if (!report_json.ok()) return fail(report_json.status());
   StatusOr<StudioLighting> lighting =
-      LightingAt(problem, summary.final_x.data(), run, summary.iterations);
+      LightingAt(*problem, done->summary.final_x.data(), run, iterations_before - 1);
   if (!lighting.ok()) return fail(lighting.status());
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -535,10 +546,11 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
   for (const std::string& name : RunFiles()) downloads.push_back("/api/download/" + name);
   finish({{"run", run},
           {"start", ToString(start)},
-          {"outcome", ToString(summary.outcome)},
-          {"iterations", summary.iterations},
+          {"outcome", ToString(done->summary.outcome)},
+          {"rounds", report.rounds},
+          {"iterations", report.iterations},
           {"downloads", downloads},
-          {"warnings", report->warnings},
+          {"warnings", report.warnings},
           {"report", Json::parse(*report_json)}});
 }
 

@@ -50,6 +50,10 @@ struct StudioOptions {
   DesignProblemOptions problem;
   // Overrides goals.json's solver.max_iterations when >= 0 (tests, benches).
   int max_iterations = -1;
+  // Optimisations per run, 1..10 (OptimizeInRounds, as radiopt_optimize
+  // --rounds): a goal met in the model but not on the fresh solve is
+  // optimised again on a hierarchy refined for the design.
+  int rounds = 2;
   // Each run's files go to out_dir/run_N; empty = a temporary folder made by
   // Create and removed with the session.
   std::string out_dir;
