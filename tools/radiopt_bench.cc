@@ -7,6 +7,8 @@
 //   radiopt_bench                                   # every suite
 //   radiopt_bench --suite=splash2 --repeat=1 --out=/tmp/bench
 //   radiopt_bench --suite=optimizer --out=bench/results/optimizer
+//   radiopt_bench --suite=scaling --out=bench/results/scaling
+//   radiopt_bench --write_scaling_scene=100k --out=out/floor_100k   # glb + goals.json
 //
 // Exit codes: 0 done (also when some runs failed: their rows say so);
 // 1 a scene, goals, targets or output file could not be read or written;
@@ -22,7 +24,8 @@
 
 DEFINE_string(suite, "analytic,default,splash2,large,optimizer,gradient",
               "Comma-separated suites: analytic, default, splash2, large, optimizer, gradient, "
-              "truth (radiopt against the reference light tracer; not in the default list).");
+              "truth (radiopt against the reference light tracer), scaling (procedural "
+              "buildings of 1 k to 1 M triangles); the last two are not in the default list.");
 DEFINE_string(out, "bench/results", "Output folder (created if missing).");
 DEFINE_string(thresholds, "3e-3,1e-3,3e-4,1e-4,3e-5",
               "Comma-separated BF thresholds (fractions of the radiated flux), each in (0, 1).");
@@ -106,6 +109,28 @@ DEFINE_string(truth_goals, "default,clear,private",
               "Comma-separated goals files whose optimised designs the truth suite checks (names "
               "or paths, as --optimizer_goals); empty: none.");
 
+DEFINE_string(scaling_sizes, "1k,3k,10k,30k,100k,300k,1M",
+              "Comma-separated building sizes of the scaling suite: a triangle count (1k, 2.5k, "
+              "1M, 1500: the smallest building with at least that many) or "
+              "STOREYSxROOMSXxROOMSZ[:WORKSTATIONS[:SEGMENTS]] (2x4x3, 1x1x1:1:4).");
+DEFINE_double(scaling_threshold, 1e-4, "BF threshold of the scaling suite; in (0, 1).");
+DEFINE_bool(scaling_unclustered, true,
+            "Also run the unclustered algorithm (RefinementOptions::clustering = false) at each "
+            "size, until one hits a limit.");
+DEFINE_int32(scaling_max_run_seconds, 600,
+             "A scaling run still going after this is killed and its row marked 'timed out'; "
+             "1..86400.");
+DEFINE_int64(scaling_max_memory_mib, 16384,
+             "Address-space cap of each scaling run, MiB (a run beyond it fails its row); "
+             "0 = none.");
+DEFINE_int64(scaling_accuracy_max_triangles, 10000,
+             "Sizes up to this many input triangles also get a reference run at "
+             "--scaling_threshold / --reference_factor and an error column; 0 = none.");
+DEFINE_string(write_scaling_scene, "",
+              "Instead of benchmarking: write the building of this --scaling_sizes entry as "
+              "--out/building.glb with --out/goals.json (one goal on room S0_R0_0's first desk, "
+              "that room's luminaires free) for radiopt_optimize, then exit.");
+
 // --help (tools/tool_help.h).
 const radiopt_tools::ToolHelp kHelp{
     "radiopt_bench",
@@ -128,9 +153,14 @@ const radiopt_tools::ToolHelp kHelp{
       {"gradient_goals", "gradient_tolerances", "gradient_reference_tolerance", "gradient_step",
        "gradient_repeat"}},
      {"Truth suite", {"truth_photons", "truth_paths_per_point", "truth_goals"}},
+     {"Scaling suite",
+      {"scaling_sizes", "scaling_threshold", "scaling_unclustered", "scaling_max_run_seconds",
+       "scaling_max_memory_mib", "scaling_accuracy_max_triangles", "write_scaling_scene"}},
      {"Machine", {"threads"}}},
     {"radiopt_bench --suite=analytic,default,splash2 --out=bench/results",
-     "radiopt_bench --suite=optimizer --out=bench/results/optimizer"}};
+     "radiopt_bench --suite=optimizer --out=bench/results/optimizer",
+     "radiopt_bench --suite=scaling --out=bench/results/scaling",
+     "radiopt_bench --write_scaling_scene=100k --out=out/floor_100k"}};
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
@@ -180,7 +210,32 @@ int main(int argc, char** argv) {
   RADIOPT_BENCH_OPTION(truth_photons);
   RADIOPT_BENCH_OPTION(truth_paths_per_point);
   RADIOPT_BENCH_OPTION(truth_goals);
+  RADIOPT_BENCH_OPTION(scaling_sizes);
+  RADIOPT_BENCH_OPTION(scaling_threshold);
+  RADIOPT_BENCH_OPTION(scaling_unclustered);
+  RADIOPT_BENCH_OPTION(scaling_max_run_seconds);
+  RADIOPT_BENCH_OPTION(scaling_max_memory_mib);
+  RADIOPT_BENCH_OPTION(scaling_accuracy_max_triangles);
 #undef RADIOPT_BENCH_OPTION
+  if (!FLAGS_write_scaling_scene.empty()) {
+    const radiopt::StatusOr<radiopt::ScalingSize> size =
+        radiopt::ParseScalingSize(FLAGS_write_scaling_scene);
+    if (!size.ok()) {
+      std::cerr << "radiopt_bench: --write_scaling_scene: " << size.status().message() << "\n";
+      return 2;
+    }
+    if (FLAGS_out.empty()) {
+      std::cerr << "radiopt_bench: --out must name a folder\n";
+      return 2;
+    }
+    const radiopt::Status written =
+        radiopt::WriteScalingScene(FLAGS_write_scaling_scene, FLAGS_out, std::cout);
+    if (!written.ok()) {
+      std::cerr << "radiopt_bench: " << written.message() << "\n";
+      return 1;
+    }
+    return 0;
+  }
   radiopt::StatusOr<radiopt::BenchPlan> plan = radiopt::MakeBenchPlan(o);
   if (!plan.ok()) {
     std::cerr << "radiopt_bench: " << plan.status().message() << "\n";

@@ -1,4 +1,4 @@
-radiopt_add_stage(bench DEPS radiopt_optimize radiopt_reference nlohmann_json::nlohmann_json)
+radiopt_add_stage(bench DEPS radiopt_optimize radiopt_output radiopt_reference nlohmann_json::nlohmann_json)
 
 # The harness's data: speed/accuracy targets and gnuplot scripts, found by
 # radiopt_bench through --bench_dir (default: the source tree's bench/).

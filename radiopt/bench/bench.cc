@@ -22,6 +22,7 @@ std::vector<std::unique_ptr<Suite>> MakeSuites(const BenchPlan& plan) {
   if (plan.Wants("optimizer")) suites.push_back(bench_internal::MakeOptimizerSuite());
   if (plan.Wants("gradient")) suites.push_back(bench_internal::MakeGradientSuite());
   if (plan.Wants("truth")) suites.push_back(bench_internal::MakeTruthSuite());
+  if (plan.Wants("scaling")) suites.push_back(bench_internal::MakeScalingSuite());
   return suites;
 }
 
@@ -59,7 +60,13 @@ json FlagsJson(const BenchPlan& plan) {
           {"gradient_repeat", o.gradient_repeat},
           {"truth_photons", o.truth_photons},
           {"truth_paths_per_point", o.truth_paths_per_point},
-          {"truth_goals", o.truth_goals}};
+          {"truth_goals", o.truth_goals},
+          {"scaling_sizes", o.scaling_sizes},
+          {"scaling_threshold", o.scaling_threshold},
+          {"scaling_unclustered", o.scaling_unclustered},
+          {"scaling_max_run_seconds", o.scaling_max_run_seconds},
+          {"scaling_max_memory_mib", o.scaling_max_memory_mib},
+          {"scaling_accuracy_max_triangles", o.scaling_accuracy_max_triangles}};
 }
 
 }  // namespace

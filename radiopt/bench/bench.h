@@ -15,7 +15,9 @@
 // large scene sets (one table, one loop); "optimizer" and "gradient" the
 // optimiser; "truth" compares radiopt with the reference light tracer
 // (reference/) on the default and SPLASH-2 rooms, the optimised designs and
-// the EN 12464-1 office's grid points. Each accuracy and optimiser
+// the EN 12464-1 office's grid points; "scaling" solves procedural
+// buildings from ~1 k to >= 1 M input triangles, with clustering and
+// without. Each accuracy, scaling and optimiser
 // configuration runs in a forked child (child_process.h).
 // The error metrics are in metrics.h, the targets in targets.h
 // (bench/targets.json), the gnuplot scripts in bench/plots/.
@@ -34,6 +36,7 @@
 
 #include "radiopt/base/status.h"
 #include "radiopt/bench/targets.h"
+#include "radiopt/scene/procedural_scene.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -77,7 +80,37 @@ struct BenchOptions {
   int64_t truth_photons = 4'000'000;
   int64_t truth_paths_per_point = 16'384;
   std::string truth_goals = "default,clear,private";
+  // The scaling suite (bench/README.md "Scaling").
+  std::string scaling_sizes = "1k,3k,10k,30k,100k,300k,1M";
+  double scaling_threshold = 1e-4;
+  bool scaling_unclustered = true;
+  int scaling_max_run_seconds = 600;
+  int64_t scaling_max_memory_mib = 16384;
+  int64_t scaling_accuracy_max_triangles = 10000;
 };
+
+// One size of the scaling suite's ladder: the spec as given and the
+// building it names (ParseScalingSize).
+struct ScalingSize {
+  std::string spec;
+  ProceduralBuildingOptions building;
+  int64_t triangles = 0;  // BuildingTriangles(building).
+};
+
+// A --scaling_sizes entry: a triangle count with an optional k (10^3) or M
+// (10^6) suffix ("1k", "2.5k", "1M", "1500"), the smallest building with at
+// least that many (BuildingForTriangles); or an explicit layout
+// "STOREYSxROOMSXxROOMSZ[:WORKSTATIONS[:SEGMENTS]]" ("2x4x3", "1x1x1:1:4")
+// with the other fields at their defaults. InvalidArgument naming the entry.
+StatusOr<ScalingSize> ParseScalingSize(const std::string& spec);
+
+// Writes the building of `spec` (ParseScalingSize) as DIR/building.glb and
+// DIR/goals.json for radiopt_optimize: the emission of the four luminaires
+// of room S0_R0_0 free (exitance 0..20 000 lm/m²), minimum energy, and a calculation
+// grid on that room's first desk (1 cm above its top) whose mean must reach
+// 500 lx. Prints what it wrote to `log`. Errors: a bad spec
+// (InvalidArgument) or a file that cannot be written.
+Status WriteScalingScene(const std::string& spec, const std::string& dir, std::ostream& log);
 
 // One swept setting: its values, coarsest first, and its self-converged
 // reference value (finer than all of them).
@@ -103,6 +136,7 @@ struct BenchPlan {
   std::string gradient_goals;                // Path.
   std::vector<double> gradient_tolerances;   // Loosest first.
   std::vector<std::string> truth_goals;      // Paths.
+  std::vector<ScalingSize> scaling_sizes;    // Smallest first.
   int optimizer_threads = 1;                 // Resolved (0 -> hardware threads).
 
   bool Wants(const std::string& suite) const;

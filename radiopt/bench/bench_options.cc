@@ -2,6 +2,7 @@
 // name the option as the tool's flag (--name) and its value.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <functional>
 
@@ -51,14 +52,14 @@ StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
   BenchPlan plan;
   plan.options = o;
   static const std::vector<std::string> kSuites = {"analytic",  "default",  "splash2", "large",
-                                                   "optimizer", "gradient", "truth"};
+                                                   "optimizer", "gradient", "truth",   "scaling"};
   plan.suites = Split(o.suite, ',');
   if (plan.suites.empty()) return InvalidArgumentError("--suite must list at least one suite");
   for (const std::string& s : plan.suites) {
     if (std::find(kSuites.begin(), kSuites.end(), s) == kSuites.end())
       return InvalidArgumentError(
           "--suite: unknown suite '" + s +
-          "'; use analytic, default, splash2, large, optimizer, gradient, truth");
+          "'; use analytic, default, splash2, large, optimizer, gradient, truth, scaling");
   }
   if (o.out.empty()) return InvalidArgumentError("--out must name a folder");
   if (o.testdata_dir.empty()) return InvalidArgumentError("--testdata_dir must name a folder");
@@ -188,7 +189,78 @@ StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
                                 std::to_string(o.truth_paths_per_point) + " must be in 1000..2^32");
   for (const std::string& g : Split(o.truth_goals, ',')) plan.truth_goals.push_back(goals_path(g));
   plan.optimizer_threads = o.optimizer_threads == 0 ? HardwareThreads() : o.optimizer_threads;
+
+  for (const std::string& spec : Split(o.scaling_sizes, ',')) {
+    StatusOr<ScalingSize> size = ParseScalingSize(spec);
+    if (!size.ok()) return InvalidArgumentError("--scaling_sizes: " + size.status().message());
+    plan.scaling_sizes.push_back(std::move(size).value());
+  }
+  if (plan.scaling_sizes.empty())
+    return InvalidArgumentError("--scaling_sizes must list at least one size");
+  std::stable_sort(
+      plan.scaling_sizes.begin(), plan.scaling_sizes.end(),
+      [](const ScalingSize& a, const ScalingSize& b) { return a.triangles < b.triangles; });
+  if (!(o.scaling_threshold > 0 && o.scaling_threshold < 1))
+    return InvalidArgumentError("--scaling_threshold=" + FormatNumber(o.scaling_threshold) +
+                                " must be in (0, 1)");
+  RADIOPT_RETURN_IF_ERROR(
+      CheckRange("scaling_max_run_seconds", o.scaling_max_run_seconds, 1, 86400));
+  if (o.scaling_max_memory_mib < 0 || o.scaling_max_memory_mib > (int64_t{1} << 30))
+    return InvalidArgumentError(
+        "--scaling_max_memory_mib=" + std::to_string(o.scaling_max_memory_mib) +
+        " must be 0 (no cap) or a number of MiB up to 2^30");
+  if (o.scaling_accuracy_max_triangles < 0)
+    return InvalidArgumentError(
+        "--scaling_accuracy_max_triangles=" + std::to_string(o.scaling_accuracy_max_triangles) +
+        " must be >= 0 (0: no accuracy rows)");
   return plan;
+}
+
+StatusOr<ScalingSize> ParseScalingSize(const std::string& spec) {
+  ScalingSize size;
+  size.spec = spec;
+  const std::string usage =
+      "' must be a triangle count in 1..2e7 (1k, 1M, 1500) or "
+      "STOREYSxROOMSXxROOMSZ[:WORKSTATIONS[:SEGMENTS]]";
+  if (spec.find('x') != std::string::npos) {
+    // "2x4x3", "2x4x3:2" or "2x4x3:2:12", nothing after.
+    std::vector<int> numbers;
+    const std::vector<std::string> parts = Split(spec, ':');
+    const std::vector<std::string> dims = parts.empty() ? parts : Split(parts[0], 'x');
+    bool well_formed = parts.size() >= 1 && parts.size() <= 3 && dims.size() == 3 &&
+                       std::count(spec.begin(), spec.end(), ':') + 1 ==
+                           static_cast<std::ptrdiff_t>(parts.size()) &&
+                       std::count(parts[0].begin(), parts[0].end(), 'x') == 2;
+    std::vector<std::string> items = dims;
+    items.insert(items.end(), parts.begin() + std::min<size_t>(1, parts.size()), parts.end());
+    for (const std::string& item : items) {
+      double value = 0.0;
+      well_formed = well_formed && ParseDouble(item, &value) && value == std::floor(value) &&
+                    std::abs(value) < 1e6;
+      numbers.push_back(well_formed ? static_cast<int>(value) : 0);
+    }
+    if (!well_formed) return InvalidArgumentError("'" + spec + usage);
+    size.building.storeys = numbers[0];
+    size.building.rooms_x = numbers[1];
+    size.building.rooms_z = numbers[2];
+    if (numbers.size() > 3) size.building.workstations_per_room = numbers[3];
+    if (numbers.size() > 4) size.building.segments = numbers[4];
+  } else {
+    std::string number = spec;
+    double scale = 1.0;
+    if (!number.empty() && (number.back() == 'k' || number.back() == 'M')) {
+      scale = number.back() == 'k' ? 1e3 : 1e6;
+      number.pop_back();
+    }
+    double value = 0.0;
+    if (!ParseDouble(number, &value) || !(value * scale >= 1 && value * scale <= 2e7))
+      return InvalidArgumentError("'" + spec + usage);
+    size.building = BuildingForTriangles(static_cast<int64_t>(std::llround(value * scale)));
+  }
+  const Status valid = size.building.Validate();
+  if (!valid.ok()) return InvalidArgumentError("'" + spec + "': " + valid.message());
+  size.triangles = BuildingTriangles(size.building);
+  return size;
 }
 
 }  // namespace radiopt

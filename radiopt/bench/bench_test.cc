@@ -57,6 +57,39 @@ TEST(MakeBenchPlan, TruthSuiteIsNamedExplicitly) {
   EXPECT_EQ(MakeSuites(*plan)[0]->name(), "truth");
 }
 
+// The scaling suite is asked for by name only; its ladder sorted by size.
+TEST(MakeBenchPlan, ScalingSizesAreTriangleCountsOrLayouts) {
+  BenchOptions o = TestOptions();
+  EXPECT_FALSE(MakeBenchPlan(o)->Wants("scaling"));
+  o.suite = "scaling";
+  o.scaling_sizes = "10k,1x1x1:1:4,2.5k,2x3x1";
+  StatusOr<BenchPlan> plan = MakeBenchPlan(o);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  ASSERT_EQ(MakeSuites(*plan).size(), 1u);
+  EXPECT_EQ(MakeSuites(*plan)[0]->name(), "scaling");
+  ASSERT_EQ(plan->scaling_sizes.size(), 4u);
+  EXPECT_EQ(plan->scaling_sizes[0].spec, "1x1x1:1:4");
+  EXPECT_EQ(plan->scaling_sizes[0].building.workstations_per_room, 1);
+  EXPECT_EQ(plan->scaling_sizes[0].building.segments, 4);
+  EXPECT_EQ(plan->scaling_sizes[1].spec, "2.5k");
+  EXPECT_GE(plan->scaling_sizes[1].triangles, 2500);
+  EXPECT_EQ(plan->scaling_sizes[3].spec, "10k");
+  EXPECT_GE(plan->scaling_sizes[3].triangles, 10000);
+  for (size_t k = 1; k < plan->scaling_sizes.size(); ++k)
+    EXPECT_LE(plan->scaling_sizes[k - 1].triangles, plan->scaling_sizes[k].triangles);
+  const StatusOr<ScalingSize> layout = ParseScalingSize("2x3x1");
+  ASSERT_TRUE(layout.ok());
+  EXPECT_EQ(layout->building.storeys, 2);
+  EXPECT_EQ(layout->building.rooms_x, 3);
+  EXPECT_EQ(layout->building.rooms_z, 1);
+  EXPECT_EQ(layout->triangles, BuildingTriangles(layout->building));
+  const StatusOr<ScalingSize> million = ParseScalingSize("1M");
+  ASSERT_TRUE(million.ok());
+  EXPECT_GE(million->triangles, 1000000);
+  for (const char* bad : {"", "0", "1x1x1:", "1x1x1:1:4:2", "1x1x1junk", "3e7", "1kk", "-1k"})
+    EXPECT_FALSE(ParseScalingSize(bad).ok()) << bad;
+}
+
 TEST(MakeBenchPlan, BadOptionsNameTheFlagAndValue) {
   struct Case {
     std::function<void(BenchOptions*)> change;
@@ -80,6 +113,16 @@ TEST(MakeBenchPlan, BadOptionsNameTheFlagAndValue) {
       {[](BenchOptions* o) { o->truth_photons = 10; }, "--truth_photons=10 must be in 1000.."},
       {[](BenchOptions* o) { o->truth_paths_per_point = 0; },
        "--truth_paths_per_point=0 must be in 1000.."},
+      {[](BenchOptions* o) { o->scaling_sizes = "1k,big"; },
+       "--scaling_sizes: 'big' must be a triangle count"},
+      {[](BenchOptions* o) { o->scaling_sizes = "1x2"; },
+       "--scaling_sizes: '1x2' must be a triangle count"},
+      {[](BenchOptions* o) { o->scaling_sizes = "1x1x1:9"; },
+       "--scaling_sizes: '1x1x1:9': ProceduralBuildingOptions"},
+      {[](BenchOptions* o) { o->scaling_threshold = 1.0; }, "--scaling_threshold=1 must be in"},
+      {[](BenchOptions* o) { o->scaling_max_run_seconds = 0; },
+       "--scaling_max_run_seconds=0 must be in 1..86400"},
+      {[](BenchOptions* o) { o->scaling_max_memory_mib = -1; }, "--scaling_max_memory_mib=-1"},
   };
   for (const Case& c : cases) {
     BenchOptions o = TestOptions();

@@ -1,5 +1,6 @@
 #include "radiopt/bench/child_process.h"
 
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -41,7 +42,8 @@ std::string ChildMessage(const ChildMemory& m, const std::string& output) {
 
 }  // namespace
 
-ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds) {
+ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds,
+                       int64_t max_memory_mib) {
   ChildResult result;
   std::cout.flush();
   std::cerr.flush();
@@ -60,6 +62,11 @@ ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds
   if (pid == 0) {
     close(fds[0]);
     alarm(static_cast<unsigned>(max_seconds));
+    if (max_memory_mib > 0) {
+      const rlim_t bytes = static_cast<rlim_t>(max_memory_mib) << 20;
+      const rlimit limit{bytes, bytes};
+      (void)setrlimit(RLIMIT_AS, &limit);
+    }
     // "5" resets VmHWM to the current RSS, so the peak is this run's, on top
     // of the scene the parent had already loaded.
     ChildMemory memory;
@@ -100,7 +107,11 @@ ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds
     const int sig = WTERMSIG(status);
     result.message = sig == SIGALRM
                          ? "timed out after --max_run_seconds=" + std::to_string(max_seconds)
-                         : "child killed by signal " + std::to_string(sig);
+                         : "child killed by signal " + std::to_string(sig) +
+                               (max_memory_mib > 0 && sig == SIGABRT
+                                    ? " (an allocation beyond the memory cap of " +
+                                          std::to_string(max_memory_mib) + " MiB?)"
+                                    : "");
     return result;
   }
   const size_t newline = text.find('\n');

@@ -13,6 +13,7 @@
 #ifndef RADIOPT_BENCH_CHILD_PROCESS_H_
 #define RADIOPT_BENCH_CHILD_PROCESS_H_
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -31,8 +32,12 @@ struct ChildResult {
   ChildMemory memory;
 };
 
-// Runs `work` in a child killed after `max_seconds` (SIGALRM).
-ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds);
+// Runs `work` in a child killed after `max_seconds` (SIGALRM). With
+// max_memory_mib > 0 the child's address space is capped there
+// (RLIMIT_AS), so a run that would exhaust the machine fails its row
+// instead (an allocation failure aborts it; the message says so).
+ChildResult RunInChild(const std::function<std::string()>& work, int max_seconds,
+                       int64_t max_memory_mib = 0);
 
 // /proc/self/status value of `key` ("VmHWM", "VmRSS") in MiB; -1 if absent.
 double ProcStatusMiB(const std::string& key);

@@ -123,4 +123,27 @@ int FastestWithin(const std::vector<TimedError>& runs, double max_error) {
   return best;
 }
 
+PowerLawFit FitPowerLaw(const std::vector<double>& x, const std::vector<double>& y) {
+  PowerLawFit fit;
+  fit.exponent = fit.coefficient = std::numeric_limits<double>::quiet_NaN();
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (!(x[i] > 0 && y[i] > 0 && std::isfinite(x[i]) && std::isfinite(y[i]))) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    n += 1;
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+  }
+  fit.points = static_cast<int>(n);
+  // Centred sums: the normal equations' determinant without cancellation.
+  const double vxx = sxx - sx * sx / std::max(n, 1.0), vxy = sxy - sx * sy / std::max(n, 1.0);
+  if (n < 2 || !(vxx > 1e-12 * std::max(1.0, sxx))) return fit;
+  fit.ok = true;
+  fit.exponent = vxy / vxx;
+  fit.coefficient = std::exp((sy - fit.exponent * sx) / n);
+  return fit;
+}
+
 }  // namespace radiopt

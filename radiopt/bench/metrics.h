@@ -104,6 +104,18 @@ struct TimedError {
 // with a NaN error or time never qualify.
 int FastestWithin(const std::vector<TimedError>& runs, double max_error);
 
+// A power law y = c x^k fitted by least squares on log-log (the scaling
+// suite's "fitted exponent"): minimises Σ (ln y_i − ln c − k ln x_i)² over
+// the points with x, y > 0 and finite. ok is false (k, c NaN) with fewer
+// than two such points or when all their x are equal.
+struct PowerLawFit {
+  bool ok = false;
+  double exponent = 0.0;     // k.
+  double coefficient = 0.0;  // c, in y's unit per x's unit^k.
+  int points = 0;            // Points used.
+};
+PowerLawFit FitPowerLaw(const std::vector<double>& x, const std::vector<double>& y);
+
 }  // namespace radiopt
 
 #endif  // RADIOPT_BENCH_METRICS_H_

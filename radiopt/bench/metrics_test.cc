@@ -114,5 +114,45 @@ TEST(FastestWithin, PicksTheFastestQualifyingRun) {
   EXPECT_EQ(FastestWithin(runs, 0.1), 0);
 }
 
+TEST(FitPowerLaw, RecoversExactPowerLaws) {
+  for (const double k : {-0.5, 1.0, 1.2, 2.0}) {
+    for (const double c : {3e-6, 1.0, 250.0}) {
+      std::vector<double> x, y;
+      for (const double xi : {1e3, 3.3e3, 1e4, 4.1e4, 1e5, 1e6}) {
+        x.push_back(xi);
+        y.push_back(c * std::pow(xi, k));
+      }
+      const PowerLawFit fit = FitPowerLaw(x, y);
+      ASSERT_TRUE(fit.ok);
+      EXPECT_EQ(fit.points, 6);
+      EXPECT_NEAR(fit.exponent, k, 1e-12) << "c " << c;
+      EXPECT_NEAR(fit.coefficient / c, 1.0, 1e-9) << "k " << k;
+    }
+  }
+}
+
+TEST(FitPowerLaw, IsTheLeastSquaresLineOnLogLog) {
+  // ln y = 0, 1, 3 at ln x = 0, 1, 2: slope Σ(dx dy)/Σ dx² = (−1·−4/3 + 1·5/3) / 2 = 1.5,
+  // intercept mean(ln y) − 1.5 mean(ln x) = 4/3 − 1.5 = −1/6.
+  const std::vector<double> x = {1.0, std::exp(1.0), std::exp(2.0)};
+  const std::vector<double> y = {1.0, std::exp(1.0), std::exp(3.0)};
+  const PowerLawFit fit = FitPowerLaw(x, y);
+  ASSERT_TRUE(fit.ok);
+  EXPECT_NEAR(fit.exponent, 1.5, 1e-12);
+  EXPECT_NEAR(std::log(fit.coefficient), -1.0 / 6.0, 1e-12);
+}
+
+TEST(FitPowerLaw, SkipsUnusablePointsAndNeedsTwoDistinctOnes) {
+  const double nan = std::nan("");
+  const PowerLawFit skipped =
+      FitPowerLaw({10.0, 100.0, 0.0, 1000.0, nan}, {20.0, 200.0, 5.0, -1.0, 3.0});
+  ASSERT_TRUE(skipped.ok);
+  EXPECT_EQ(skipped.points, 2);
+  EXPECT_NEAR(skipped.exponent, 1.0, 1e-12);
+  EXPECT_FALSE(FitPowerLaw({10.0}, {3.0}).ok);
+  EXPECT_FALSE(FitPowerLaw({10.0, 10.0}, {3.0, 4.0}).ok);
+  EXPECT_TRUE(std::isnan(FitPowerLaw({}, {}).exponent));
+}
+
 }  // namespace
 }  // namespace radiopt

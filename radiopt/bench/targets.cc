@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "radiopt/base/file_util.h"
+#include "radiopt/base/format.h"
 #include "radiopt/base/json_parse.h"
 
 namespace radiopt {
@@ -33,8 +34,41 @@ Status CheckKeys(const json& object, const std::set<std::string>& allowed, const
 
 StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
   RADIOPT_ASSIGN_OR_RETURN(const json doc, ParseJson<json>(text, source));
-  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth"}));
+  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth", "scaling"}));
   BenchTargets targets;
+  if (doc.contains("scaling")) {
+    const json& scaling = doc["scaling"];
+    const std::string where = source + ": scaling";
+    RADIOPT_RETURN_IF_ERROR(CheckKeys(scaling, {"targets", "max_links_exponent"}, where));
+    const json& exponent = scaling["max_links_exponent"];
+    if (!exponent.is_number() || !(exponent.get<double>() > 0) ||
+        !std::isfinite(exponent.get<double>()))
+      return InvalidArgumentError(where + ".max_links_exponent must be a number > 0");
+    targets.scaling.max_links_exponent = exponent.get<double>();
+    if (!scaling["targets"].is_array())
+      return InvalidArgumentError(where + ".targets must be an array");
+    for (size_t i = 0; i < scaling["targets"].size(); ++i) {
+      const json& t = scaling["targets"][i];
+      const std::string at = where + ".targets[" + std::to_string(i) + "]";
+      RADIOPT_RETURN_IF_ERROR(
+          CheckKeys(t, {"name", "triangles", "max_total_s", "max_peak_rss_mib"}, at));
+      ScalingSizeTarget target;
+      if (!t["name"].is_string()) return InvalidArgumentError(at + ".name must be a string");
+      target.name = t["name"].get<std::string>();
+      if (!t["triangles"].is_number_integer() || t["triangles"].get<int64_t>() < 1)
+        return InvalidArgumentError(at + ".triangles must be an integer >= 1");
+      target.triangles = t["triangles"].get<int64_t>();
+      for (const auto& [key, value] :
+           {std::make_pair("max_total_s", &target.max_total_s),
+            std::make_pair("max_peak_rss_mib", &target.max_peak_rss_mib)}) {
+        const json& v = t[key];
+        if (!v.is_number() || !(v.get<double>() > 0) || !std::isfinite(v.get<double>()))
+          return InvalidArgumentError(at + "." + key + " must be a number > 0");
+        *value = v.get<double>();
+      }
+      targets.scaling.sizes.push_back(std::move(target));
+    }
+  }
   if (doc.contains("truth")) {
     const json& truth = doc["truth"];
     const std::vector<std::pair<std::string, double*>> keys = {
@@ -118,6 +152,50 @@ TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTime
     return verdict;
   }
   return verdict;
+}
+
+std::vector<ScalingVerdict> JudgeScaling(const ScalingTargets& targets,
+                                         const std::vector<ScalingPoint>& clustered,
+                                         double links_exponent) {
+  std::vector<ScalingVerdict> verdicts;
+  for (const ScalingSizeTarget& t : targets.sizes) {
+    ScalingVerdict v;
+    v.name = t.name;
+    const ScalingPoint* row = nullptr;
+    for (const ScalingPoint& p : clustered) {
+      if (p.triangles >= t.triangles && (!row || p.triangles < row->triangles)) row = &p;
+    }
+    if (!row) {
+      v.verdict = "not measured";
+      v.detail = "no row with >= " + FormatNumber(static_cast<double>(t.triangles)) + " triangles";
+    } else {
+      v.row_triangles = row->triangles;
+      if (!row->finished) {
+        v.verdict = "FAILS";
+        v.detail = "did not finish";
+      } else {
+        v.verdict = row->total_s <= t.max_total_s && row->peak_rss_mib <= t.max_peak_rss_mib
+                        ? "holds"
+                        : "FAILS";
+        v.detail =
+            FormatNumber(row->total_s, 3) + " s, " + FormatNumber(row->peak_rss_mib, 4) + " MiB";
+      }
+    }
+    verdicts.push_back(std::move(v));
+  }
+  if (targets.max_links_exponent > 0) {
+    ScalingVerdict v;
+    v.name = "links exponent <= " + FormatNumber(targets.max_links_exponent);
+    if (!std::isfinite(links_exponent)) {
+      v.verdict = "not measured";
+      v.detail = "fewer than two finished sizes";
+    } else {
+      v.verdict = links_exponent <= targets.max_links_exponent ? "holds" : "FAILS";
+      v.detail = "exponent " + FormatNumber(links_exponent, 3);
+    }
+    verdicts.push_back(std::move(v));
+  }
+  return verdicts;
 }
 
 }  // namespace radiopt

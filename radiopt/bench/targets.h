@@ -28,11 +28,24 @@
 // radiopt − of the reference|, and the calculation points' RMS and largest
 // relative error; all in (0, 1).
 //
+// scaling (optional; without it the scaling suite judges nothing) is what
+// the scaling suite holds the clustered runs to:
+//   "scaling": {"targets": [{"name": "100 000 triangles in <= 60 s and <= 4 GB",
+//                            "triangles": 100000, "max_total_s": 60,
+//                            "max_peak_rss_mib": 4096}, ...],
+//               "max_links_exponent": 1.2}
+// A size target applies to the smallest clustered row with at least
+// `triangles` input triangles (an integer >= 1); it holds when that row
+// finished with RadiositySummary::total_time_s <= max_total_s (> 0) and
+// peak RSS <= max_peak_rss_mib (> 0). max_links_exponent (> 0) bounds the
+// fitted exponent of links against input triangles.
+//
 // Every other key is required and an unknown key is an error naming the
 // file and the key. Values; thread-safe.
 #ifndef RADIOPT_BENCH_TARGETS_H_
 #define RADIOPT_BENCH_TARGETS_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,9 +69,22 @@ struct TruthTargets {
   double max_point_abs_relative = 0.03;
 };
 
+struct ScalingSizeTarget {
+  std::string name;
+  int64_t triangles = 0;
+  double max_total_s = 0.0;
+  double max_peak_rss_mib = 0.0;
+};
+
+struct ScalingTargets {
+  std::vector<ScalingSizeTarget> sizes;
+  double max_links_exponent = 0.0;  // 0: no "scaling" block in the file.
+};
+
 struct BenchTargets {
   double max_relative_error = 0.01;
   TruthTargets truth;
+  ScalingTargets scaling;
   std::vector<OptimizerSpeedTarget> optimizer;
   std::string no_optimizer_target;
 };
@@ -86,6 +112,26 @@ struct TargetVerdict {
   bool holds_per_iteration = false;
 };
 TargetVerdict JudgeOptimizerRun(const BenchTargets& targets, const OptimizerTimes& run);
+
+// One clustered row of the scaling suite, as its targets read it.
+struct ScalingPoint {
+  int64_t triangles = 0;
+  bool finished = false;  // False: failed or hit the time limit.
+  double total_s = 0.0;
+  double peak_rss_mib = 0.0;
+};
+// "holds", "FAILS" or "not measured" (no row that large, or fewer than two
+// points for the exponent), with the row judged and why.
+struct ScalingVerdict {
+  std::string name;
+  std::string verdict;
+  int64_t row_triangles = 0;  // 0: none.
+  std::string detail;         // "41.2 s, 2 310 MiB", "timed out", "exponent 1.07".
+};
+// The size targets in file order, then the links exponent (NaN: not fitted).
+std::vector<ScalingVerdict> JudgeScaling(const ScalingTargets& targets,
+                                         const std::vector<ScalingPoint>& clustered,
+                                         double links_exponent);
 
 }  // namespace radiopt
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace radiopt {
 namespace {
 
@@ -96,6 +98,42 @@ TEST(Targets, JudgesEachRunByTheFirstTargetThatApplies) {
   v = JudgeOptimizerRun(*targets, small);
   EXPECT_FALSE(v.applies);
   EXPECT_EQ(v.name, "no target");
+}
+
+TEST(Targets, ScalingTargetsAreReadAndJudgedOnTheSmallestRowLargeEnough) {
+  StatusOr<BenchTargets> repo = ReadTargetsFile(RADIOPT_BENCH_DIR "/targets.json");
+  ASSERT_TRUE(repo.ok()) << repo.status().ToString();
+  ASSERT_EQ(repo->scaling.sizes.size(), 2u);
+  EXPECT_EQ(repo->scaling.sizes[0].triangles, 100000);
+  EXPECT_EQ(repo->scaling.sizes[1].max_total_s, 900.0);
+  EXPECT_EQ(repo->scaling.max_links_exponent, 1.2);
+
+  ScalingTargets targets;
+  targets.sizes = {{"a", 1000, 10.0, 100.0}, {"b", 5000, 10.0, 100.0}, {"c", 9000, 1.0, 1.0}};
+  targets.max_links_exponent = 1.2;
+  // 1 200 is the smallest row >= 1 000 (the 3 000 row would fail); the
+  // 6 000 row ran out of time; nothing reaches 9 000.
+  const std::vector<ScalingPoint> rows = {
+      {3000, true, 50.0, 10.0}, {1200, true, 9.0, 99.0}, {6000, false, 0.0, 0.0}};
+  const std::vector<ScalingVerdict> v = JudgeScaling(targets, rows, 1.25);
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_EQ(v[0].verdict, "holds");
+  EXPECT_EQ(v[0].row_triangles, 1200);
+  EXPECT_EQ(v[1].verdict, "FAILS");
+  EXPECT_EQ(v[1].row_triangles, 6000);
+  EXPECT_EQ(v[2].verdict, "not measured");
+  EXPECT_EQ(v[3].verdict, "FAILS");  // 1.25 > 1.2.
+  EXPECT_EQ(JudgeScaling(targets, rows, 1.2)[3].verdict, "holds");
+  EXPECT_EQ(JudgeScaling(targets, rows, std::nan(""))[3].verdict, "not measured");
+  EXPECT_EQ(JudgeScaling(targets, {{1200, true, 10.5, 1.0}}, 1.0)[0].verdict, "FAILS");
+
+  const std::string bad =
+      std::string(kTargets).insert(std::string(kTargets).rfind('}'),
+                                   R"(, "scaling": {"max_links_exponent": 1.2, "targets": [
+          {"name": "x", "triangles": 0, "max_total_s": 1, "max_peak_rss_mib": 1}]})");
+  EXPECT_NE(ParseTargets(bad, "t.json").status().message().find("scaling.targets[0].triangles"),
+            std::string::npos)
+      << ParseTargets(bad, "t.json").status();
 }
 
 TEST(Targets, BadFilesNameTheFileAndTheKey) {

@@ -65,6 +65,14 @@ struct RefinementOptions {
   int light_quadrature_points = 7;
   // Worker threads, >= 1.
   int threads = 1;
+  // Link from one cluster hierarchy over all input triangles
+  // (hierarchy/cluster_tree.h) instead of first pairing every facing pair
+  // of input triangles; false is the unclustered algorithm.
+  bool clustering = true;
+  // Budget on element and cluster links, >= 0 (0: none): when reached,
+  // refinement keeps links at the level where they are instead of splitting
+  // them further, and the summary says so.
+  int64_t max_links = 0;
 
   // InvalidArgument naming the field, its value and the rule.
   Status Validate() const;

@@ -1,5 +1,6 @@
 #include "radiopt/scene/procedural_scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -82,37 +83,91 @@ std::vector<Triangle> BoxTriangles(const Vec3& lo, const Vec3& hi, int k) {
   return triangles;
 }
 
+// A triangle with its vertices ordered so that its front faces along `facing`.
+Triangle Facing(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& facing) {
+  Triangle t{a, b, c};
+  if (t.ScaledNormal().dot(facing) < 0.0) std::swap(t.p1, t.p2);
+  return t;
+}
+
+// A point on the circle of radius r around (cx, cz) at height y, angle 2π i/n.
+Vec3 OnCircle(double cx, double cz, double r, double y, int i, int n) {
+  const double a = 2.0 * kPi * i / n;
+  return Vec3(cx + r * std::cos(a), y, cz + r * std::sin(a));
+}
+
+// An n-gon fan at height y facing `facing` (±y): n − 2 triangles.
+void AppendDisc(double cx, double cz, double r, double y, int n, const Vec3& facing,
+                std::vector<Triangle>* triangles) {
+  const Vec3 first = OnCircle(cx, cz, r, y, 0, n);
+  for (int i = 1; i + 1 < n; ++i)
+    triangles->push_back(
+        Facing(first, OnCircle(cx, cz, r, y, i, n), OnCircle(cx, cz, r, y, i + 1, n), facing));
+}
+
+// A closed vertical cylinder of n segments from y0 to y1: 4n − 4 triangles.
+void AppendCylinder(double cx, double cz, double r, double y0, double y1, int n,
+                    std::vector<Triangle>* triangles) {
+  for (int i = 0; i < n; ++i) {
+    const Vec3 b0 = OnCircle(cx, cz, r, y0, i, n), b1 = OnCircle(cx, cz, r, y0, i + 1, n);
+    const Vec3 t0 = OnCircle(cx, cz, r, y1, i, n), t1 = OnCircle(cx, cz, r, y1, i + 1, n);
+    const Vec3 out = 0.5 * (b0 + b1) - Vec3(cx, y0, cz);
+    triangles->push_back(Facing(b0, b1, t1, out));
+    triangles->push_back(Facing(b0, t1, t0, out));
+  }
+  AppendDisc(cx, cz, r, y0, n, Vec3(0, -1, 0), triangles);
+  AppendDisc(cx, cz, r, y1, n, Vec3(0, 1, 0), triangles);
+}
+
+// A closed cone of n segments, base at y0, apex at y1: 2n − 2 triangles.
+void AppendCone(double cx, double cz, double r, double y0, double y1, int n,
+                std::vector<Triangle>* triangles) {
+  const Vec3 apex(cx, y1, cz);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 b0 = OnCircle(cx, cz, r, y0, i, n), b1 = OnCircle(cx, cz, r, y0, i + 1, n);
+    const Vec3 out = 0.5 * (b0 + b1) - Vec3(cx, y0, cz) + Vec3(0, 0.1 * r, 0);
+    triangles->push_back(Facing(b0, b1, apex, out));
+  }
+  AppendDisc(cx, cz, r, y0, n, Vec3(0, -1, 0), triangles);
+}
+
+void AppendBox(const Vec3& lo, const Vec3& hi, int k, std::vector<Triangle>* triangles) {
+  std::vector<Triangle> box = BoxTriangles(lo, hi, k);
+  triangles->insert(triangles->end(), box.begin(), box.end());
+}
+
 // A wall of `length` × `height` from `origin` along unit `along` and up +y,
 // facing `facing`; with a door, the opening [(length − w)/2, (length + w)/2]
 // × [0, door height] is left out as three quads (two jambs and a lintel).
 std::vector<Triangle> WallTriangles(const Vec3& origin, const Vec3& along, double length,
                                     double height, const Vec3& facing, bool door,
-                                    const ProceduralFloorOptions& o) {
+                                    double door_width_m, double door_height_m, int subdivision) {
   const Vec3 up(0, 1, 0);
   std::vector<Triangle> triangles;
+  const int k = subdivision;
   if (!door) {
-    AppendFacingQuad(origin, length * along, height * up, facing, o.subdivision, &triangles);
+    AppendFacingQuad(origin, length * along, height * up, facing, k, &triangles);
     return triangles;
   }
-  const double s0 = 0.5 * (length - o.door_width_m), s1 = 0.5 * (length + o.door_width_m);
-  AppendFacingQuad(origin, s0 * along, height * up, facing, o.subdivision, &triangles);
-  AppendFacingQuad(origin + s1 * along, (length - s1) * along, height * up, facing, o.subdivision,
-                   &triangles);
-  AppendFacingQuad(origin + s0 * along + o.door_height_m * up, (s1 - s0) * along,
-                   (height - o.door_height_m) * up, facing, o.subdivision, &triangles);
+  const double s0 = 0.5 * (length - door_width_m), s1 = 0.5 * (length + door_width_m);
+  AppendFacingQuad(origin, s0 * along, height * up, facing, k, &triangles);
+  AppendFacingQuad(origin + s1 * along, (length - s1) * along, height * up, facing, k, &triangles);
+  AppendFacingQuad(origin + s0 * along + door_height_m * up, (s1 - s0) * along,
+                   (height - door_height_m) * up, facing, k, &triangles);
   return triangles;
 }
 
 struct Materials {
   int carpet, paint, ceiling, wood, fabric, cabinet, panel;
+  int leaves = -1, pot = -1;  // The building's plant only.
 };
 
-Materials AddMaterials(const ProceduralFloorOptions& o, SceneBuilder* b) {
+Materials AddMaterials(bool grey, double panel_luminance_cd_per_m2, bool plant, SceneBuilder* b) {
   // The grey variant keeps each material's luminance, so the light levels
   // stay comparable while the solve needs one channel.
   auto colour = [&](double r, double g, double bl) {
     const Rgb rgb(r, g, bl);
-    return o.grey ? Rgb(Rgb::Constant(Luminance(rgb))) : rgb;
+    return grey ? Rgb(Rgb::Constant(Luminance(rgb))) : rgb;
   };
   Materials m;
   m.carpet = b->AddMaterial("Carpet", colour(0.30, 0.25, 0.20));
@@ -122,7 +177,11 @@ Materials AddMaterials(const ProceduralFloorOptions& o, SceneBuilder* b) {
   m.fabric = b->AddMaterial("Fabric", colour(0.15, 0.22, 0.40));
   m.cabinet = b->AddMaterial("CabinetGrey", colour(0.55, 0.55, 0.52));
   m.panel = b->AddMaterial("PanelDiffuser", colour(0.75, 0.75, 0.75),
-                           Rgb::Constant(o.panel_luminance_cd_per_m2));
+                           Rgb::Constant(panel_luminance_cd_per_m2));
+  if (plant) {
+    m.leaves = b->AddMaterial("PlantLeaves", colour(0.12, 0.30, 0.10));
+    m.pot = b->AddMaterial("Terracotta", colour(0.45, 0.25, 0.15));
+  }
   return m;
 }
 
@@ -141,12 +200,18 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
   t.clear();
   AppendFacingQuad(corner + h * ey, w * ex, d * ez, -ey, k, &t);
   b->AddSurface(prefix + "Ceiling", m.ceiling, std::move(t));
-  b->AddSurface(prefix + "WallX0", m.paint, WallTriangles(corner, ez, d, h, ex, /*door=*/i > 0, o));
+  b->AddSurface(
+      prefix + "WallX0", m.paint,
+      WallTriangles(corner, ez, d, h, ex, /*door=*/i > 0, o.door_width_m, o.door_height_m, k));
   b->AddSurface(prefix + "WallX1", m.paint,
-                WallTriangles(corner + w * ex, ez, d, h, -ex, /*door=*/i + 1 < o.rooms_x, o));
-  b->AddSurface(prefix + "WallZ0", m.paint, WallTriangles(corner, ex, w, h, ez, /*door=*/j > 0, o));
+                WallTriangles(corner + w * ex, ez, d, h, -ex, /*door=*/i + 1 < o.rooms_x,
+                              o.door_width_m, o.door_height_m, k));
+  b->AddSurface(
+      prefix + "WallZ0", m.paint,
+      WallTriangles(corner, ex, w, h, ez, /*door=*/j > 0, o.door_width_m, o.door_height_m, k));
   b->AddSurface(prefix + "WallZ1", m.paint,
-                WallTriangles(corner + d * ez, ex, w, h, -ez, /*door=*/j + 1 < o.rooms_z, o));
+                WallTriangles(corner + d * ez, ex, w, h, -ez, /*door=*/j + 1 < o.rooms_z,
+                              o.door_width_m, o.door_height_m, k));
 
   // Table: a 1.6 × 0.9 m top (0.72..0.76 m) on four 5 cm legs, near the
   // centre. The offsets stay small enough that, for rooms of at least
@@ -225,6 +290,154 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
                   o.spot_flux_lm);
 }
 
+// Per-room randomness from the seed and the room's place, so that any one
+// room (BuildingDeskTop) can be laid out without building the others.
+Random RoomRandom(uint64_t seed, int s, int i, int j) {
+  return Random(seed ^ (0x51ED270B27E2A7ULL * (static_cast<uint64_t>(s) * 4096 + i * 64 + j + 1)));
+}
+
+// Where desk w of a room with its low corner at `corner` goes, and the
+// plant's corner (0: low z, 1: high z): the room's random draws, in order.
+struct RoomLayout {
+  std::array<double, 4> desk_jitter_m{};
+  int plant_corner = 0;
+};
+
+RoomLayout DrawRoomLayout(uint64_t seed, int s, int i, int j) {
+  Random rng = RoomRandom(seed, s, i, j);
+  RoomLayout layout;
+  for (double& jitter : layout.desk_jitter_m) jitter = rng.Uniform(-0.1, 0.1);
+  layout.plant_corner = rng.Below(2);
+  return layout;
+}
+
+constexpr double kDeskHalfX = 0.7, kDeskHalfZ = 0.35, kDeskTopY = 0.74, kDeskTopThick = 0.03;
+constexpr double kPieceGap = 0.005;  // Between pieces that would touch.
+
+// The centre of desk w's top relative to the room's corner: two rows
+// (z = 0.3 D, 0.65 D) of two (x = 0.3 W, 0.7 W), filled row by row.
+Vec3 DeskCentre(const ProceduralBuildingOptions& o, const RoomLayout& layout, int w) {
+  const double fx = (w % 2 == 0) ? 0.3 : 0.7, fz = (w / 2 == 0) ? 0.3 : 0.65;
+  return Vec3(fx * o.room_width_m + layout.desk_jitter_m[w], kDeskTopY, fz * o.room_depth_m);
+}
+
+int64_t CylinderTriangles(int n) { return 4 * n - 4; }
+int64_t ChairTriangles(const ProceduralBuildingOptions& o) {
+  return 24 * o.cushion_subdivision * o.cushion_subdivision + 4 * CylinderTriangles(o.segments);
+}
+int64_t DeskTriangles(const ProceduralBuildingOptions& o) {
+  return 12 + 4 * CylinderTriangles(o.segments);
+}
+
+void AddBuildingRoom(int s, int i, int j, const ProceduralBuildingOptions& o, const Materials& m,
+                     SceneBuilder* b) {
+  const double w = o.room_width_m, h = o.room_height_m, d = o.room_depth_m;
+  const int n = o.segments, kc = o.cushion_subdivision;
+  const double y0 = s * (o.room_height_m + o.slab_m);
+  const Vec3 corner(i * w, y0, j * d);
+  const std::string prefix =
+      "S" + std::to_string(s) + "_R" + std::to_string(i) + "_" + std::to_string(j) + "_";
+  const Vec3 ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+  const RoomLayout layout = DrawRoomLayout(o.seed, s, i, j);
+
+  // Shell, facing in, one quad per piece (the element trees subdivide).
+  std::vector<Triangle> t;
+  AppendFacingQuad(corner, w * ex, d * ez, ey, 1, &t);
+  b->AddSurface(prefix + "Floor", m.carpet, std::move(t));
+  t.clear();
+  AppendFacingQuad(corner + h * ey, w * ex, d * ez, -ey, 1, &t);
+  b->AddSurface(prefix + "Ceiling", m.ceiling, std::move(t));
+  const double dw = o.door_width_m, dh = o.door_height_m;
+  b->AddSurface(prefix + "WallX0", m.paint, WallTriangles(corner, ez, d, h, ex, i > 0, dw, dh, 1));
+  b->AddSurface(prefix + "WallX1", m.paint,
+                WallTriangles(corner + w * ex, ez, d, h, -ex, i + 1 < o.rooms_x, dw, dh, 1));
+  b->AddSurface(prefix + "WallZ0", m.paint, WallTriangles(corner, ex, w, h, ez, j > 0, dw, dh, 1));
+  b->AddSurface(prefix + "WallZ1", m.paint,
+                WallTriangles(corner + d * ez, ex, w, h, -ez, j + 1 < o.rooms_z, dw, dh, 1));
+
+  for (int k = 0; k < o.workstations_per_room; ++k) {
+    const std::string desk = prefix + "Desk" + std::to_string(k);
+    const Vec3 c = corner + DeskCentre(o, layout, k);
+    t.clear();
+    AppendBox(Vec3(c.x() - kDeskHalfX, y0 + kDeskTopY - kDeskTopThick, c.z() - kDeskHalfZ),
+              Vec3(c.x() + kDeskHalfX, y0 + kDeskTopY, c.z() + kDeskHalfZ), 1, &t);
+    b->AddSurface(desk + "_Top", m.wood, std::move(t));
+    t.clear();
+    const double leg_r = 0.025, leg_inset = 0.06;
+    for (int l = 0; l < 4; ++l) {
+      const double lx = c.x() + ((l & 1) ? 1 : -1) * (kDeskHalfX - leg_inset);
+      const double lz = c.z() + ((l & 2) ? 1 : -1) * (kDeskHalfZ - leg_inset);
+      AppendCylinder(lx, lz, leg_r, y0 + kFloorGapM, y0 + kDeskTopY - kDeskTopThick - kPieceGap, n,
+                     &t);
+    }
+    b->AddSurface(desk + "_Legs", m.wood, std::move(t));
+
+    // The chair 10 cm behind the desk (+z), its back further behind.
+    const std::string chair = prefix + "Chair" + std::to_string(k);
+    const double seat = 0.5, seat_lo = 0.42, seat_hi = 0.47, back = 0.04;
+    const double sx = c.x(), sz = c.z() + kDeskHalfZ + 0.1 + 0.5 * seat;
+    t.clear();
+    AppendBox(Vec3(sx - 0.5 * seat, y0 + seat_lo, sz - 0.5 * seat),
+              Vec3(sx + 0.5 * seat, y0 + seat_hi, sz + 0.5 * seat), kc, &t);
+    b->AddSurface(chair + "_Seat", m.fabric, std::move(t));
+    t.clear();
+    const double bz = sz + 0.5 * seat + kPieceGap;
+    AppendBox(Vec3(sx - 0.5 * seat, y0 + seat_lo, bz), Vec3(sx + 0.5 * seat, y0 + 0.95, bz + back),
+              kc, &t);
+    b->AddSurface(chair + "_Back", m.fabric, std::move(t));
+    t.clear();
+    for (int l = 0; l < 4; ++l) {
+      const double lx = sx + ((l & 1) ? 1 : -1) * (0.5 * seat - 0.04);
+      const double lz = sz + ((l & 2) ? 1 : -1) * (0.5 * seat - 0.04);
+      AppendCylinder(lx, lz, 0.015, y0 + kFloorGapM, y0 + seat_lo - kPieceGap, n, &t);
+    }
+    b->AddSurface(chair + "_Legs", m.cabinet, std::move(t));
+  }
+
+  // Shelf against the low-x wall, clear of its door: sides, four boards
+  // between them and a back behind, each 5 mm from the next.
+  {
+    const double x0 = corner.x() + 0.05, x1 = x0 + 0.35, z0 = corner.z() + 0.2, z1 = z0 + 1.0;
+    const double side = 0.02, top = y0 + 1.8;
+    t.clear();
+    AppendBox(Vec3(x0, y0 + kFloorGapM, z0), Vec3(x1, top, z0 + side), 1, &t);
+    AppendBox(Vec3(x0, y0 + kFloorGapM, z1 - side), Vec3(x1, top, z1), 1, &t);
+    const double bz0 = z0 + side + kPieceGap, bz1 = z1 - side - kPieceGap;
+    for (int l = 0; l < 4; ++l) {
+      const double by = y0 + 0.05 + l * 0.55;
+      AppendBox(Vec3(x0 + 0.02, by, bz0), Vec3(x1, by + 0.02, bz1), 1, &t);
+    }
+    AppendBox(Vec3(x0, y0 + kFloorGapM, bz0), Vec3(x0 + 0.02 - kPieceGap, top, bz1), 1, &t);
+    b->AddSurface(prefix + "Shelf", m.wood, std::move(t));
+  }
+
+  // A plant in a corner of the high-x side, drawn from the seed.
+  {
+    const double px = corner.x() + w - 0.5;
+    const double pz = corner.z() + (layout.plant_corner == 0 ? 0.5 : d - 0.5);
+    t.clear();
+    AppendCylinder(px, pz, 0.15, y0 + kFloorGapM, y0 + 0.35, n, &t);
+    b->AddSurface(prefix + "Plant_Pot", m.pot, std::move(t));
+    t.clear();
+    AppendCone(px, pz, 0.25, y0 + 0.35 + kPieceGap, y0 + 1.3, n, &t);
+    b->AddSurface(prefix + "Plant_Foliage", m.leaves, std::move(t));
+  }
+
+  // Luminaires: 0.6 m squares 2 cm below the ceiling, facing down.
+  int p = 0;
+  for (int lz = 0; lz < o.luminaires_z; ++lz) {
+    for (int lx = 0; lx < o.luminaires_x; ++lx) {
+      const double cx = corner.x() + (lx + 0.5) / o.luminaires_x * w;
+      const double cz = corner.z() + (lz + 0.5) / o.luminaires_z * d;
+      const double half = 0.5 * kPanelSizeM;
+      t.clear();
+      AppendFacingQuad(Vec3(cx - half, y0 + h - kPanelDropM, cz - half), kPanelSizeM * ex,
+                       kPanelSizeM * ez, -ey, 1, &t);
+      b->AddSurface(prefix + "Luminaire" + std::to_string(p++), m.panel, std::move(t));
+    }
+  }
+}
+
 }  // namespace
 
 Status ProceduralFloorOptions::Validate() const {
@@ -263,7 +476,8 @@ Status ProceduralFloorOptions::Validate() const {
 StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options) {
   RADIOPT_RETURN_IF_ERROR(options.Validate());
   SceneBuilder builder;
-  const Materials materials = AddMaterials(options, &builder);
+  const Materials materials =
+      AddMaterials(options.grey, options.panel_luminance_cd_per_m2, /*plant=*/false, &builder);
   Random rng(options.seed);
   for (int j = 0; j < options.rooms_z; ++j) {
     for (int i = 0; i < options.rooms_x; ++i) {
@@ -271,6 +485,92 @@ StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options) {
     }
   }
   return std::move(builder).Build("procedural floor " + std::to_string(options.rooms_x) + "x" +
+                                  std::to_string(options.rooms_z));
+}
+
+Status ProceduralBuildingOptions::Validate() const {
+  OptionCheck check("ProceduralBuildingOptions");
+  auto range = [&](const char* field, double value, double lo, double hi) {
+    check.InRange(field, value, lo, hi);
+  };
+  range("storeys", storeys, 1, 64);
+  range("rooms_x", rooms_x, 1, 64);
+  range("rooms_z", rooms_z, 1, 64);
+  range("room_width_m", room_width_m, 5.0, 20.0);
+  range("room_depth_m", room_depth_m, 4.5, 20.0);
+  range("room_height_m", room_height_m, 2.4, 10.0);
+  range("slab_m", slab_m, 0.05, 2.0);
+  range("door_width_m", door_width_m, 0.5, 1.5);
+  range("door_height_m", door_height_m, 1.5, room_height_m - 0.2);
+  range("workstations_per_room", workstations_per_room, 1, 4);
+  range("segments", segments, 3, 64);
+  range("cushion_subdivision", cushion_subdivision, 1, 16);
+  range("luminaires_x", luminaires_x, 1, 4);
+  range("luminaires_z", luminaires_z, 1, 4);
+  range("luminaire_luminance_cd_per_m2", luminaire_luminance_cd_per_m2, 1e-9, 1e9);
+  if (check.ok()) {
+    const double triangles = static_cast<double>(BuildingTriangles(*this));
+    check.Require(triangles <= kMaxTriangles, "storeys", storeys,
+                  "small enough for at most " + FormatNumber(kMaxTriangles) + " triangles (" +
+                      FormatNumber(triangles) + " asked for)");
+  }
+  return check.ToStatus();
+}
+
+int64_t BuildingRoomTriangles(const ProceduralBuildingOptions& o, int i, int j) {
+  const int doors = (i > 0) + (i + 1 < o.rooms_x) + (j > 0) + (j + 1 < o.rooms_z);
+  const int64_t shell = 4 + 4 * 2 + 4 * doors;
+  const int64_t shelf = 7 * 12, plant = 6 * o.segments - 6;
+  return shell + o.workstations_per_room * (ChairTriangles(o) + DeskTriangles(o)) + shelf + plant +
+         2 * o.luminaires_x * o.luminaires_z;
+}
+
+int64_t BuildingTriangles(const ProceduralBuildingOptions& o) {
+  int64_t per_storey = 0;
+  for (int j = 0; j < o.rooms_z; ++j) {
+    for (int i = 0; i < o.rooms_x; ++i) per_storey += BuildingRoomTriangles(o, i, j);
+  }
+  return per_storey * o.storeys;
+}
+
+ProceduralBuildingOptions BuildingForTriangles(int64_t triangles) {
+  ProceduralBuildingOptions o;
+  o.storeys = o.rooms_x = o.rooms_z = 1;
+  // Rooms at the smallest per-room count (all four walls with doors costs
+  // more, so this never undershoots by more than the rounding below).
+  const int64_t per_room = BuildingRoomTriangles(o, 0, 0);
+  const int64_t rooms = std::max<int64_t>(1, (triangles + per_room - 1) / per_room);
+  constexpr int64_t kMaxRoomsPerStorey = 48;
+  o.storeys = static_cast<int>(
+      std::min<int64_t>(64, (rooms + kMaxRoomsPerStorey - 1) / kMaxRoomsPerStorey));
+  const int64_t per_storey = (rooms + o.storeys - 1) / o.storeys;
+  o.rooms_x = static_cast<int>(std::min<int64_t>(
+      per_storey,
+      static_cast<int64_t>(std::ceil(std::sqrt(1.5 * static_cast<double>(per_storey))))));
+  o.rooms_z = static_cast<int>(std::min<int64_t>(64, (per_storey + o.rooms_x - 1) / o.rooms_x));
+  return o;
+}
+
+DeskTop BuildingDeskTop(const ProceduralBuildingOptions& o, int s, int i, int j, int w) {
+  const Vec3 c = DeskCentre(o, DrawRoomLayout(o.seed, s, i, j), w);
+  const double y0 = s * (o.room_height_m + o.slab_m);
+  const double x = i * o.room_width_m + c.x(), z = j * o.room_depth_m + c.z();
+  return DeskTop{x - kDeskHalfX, z - kDeskHalfZ, x + kDeskHalfX, z + kDeskHalfZ, y0 + kDeskTopY};
+}
+
+StatusOr<Scene> MakeFurnishedBuilding(const ProceduralBuildingOptions& options) {
+  RADIOPT_RETURN_IF_ERROR(options.Validate());
+  SceneBuilder builder;
+  const Materials materials =
+      AddMaterials(options.grey, options.luminaire_luminance_cd_per_m2, /*plant=*/true, &builder);
+  for (int s = 0; s < options.storeys; ++s) {
+    for (int j = 0; j < options.rooms_z; ++j) {
+      for (int i = 0; i < options.rooms_x; ++i)
+        AddBuildingRoom(s, i, j, options, materials, &builder);
+    }
+  }
+  return std::move(builder).Build("procedural building " + std::to_string(options.storeys) + "x" +
+                                  std::to_string(options.rooms_x) + "x" +
                                   std::to_string(options.rooms_z));
 }
 

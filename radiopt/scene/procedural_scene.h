@@ -91,6 +91,94 @@ struct ProceduralFloorOptions {
 // ValidateScene. Errors: InvalidArgument from options.Validate().
 StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options);
 
+// A furnished office building for scaling studies: `storeys` storeys of
+// rooms_x × rooms_z rooms, storey s lifted by s (room_height_m + slab_m),
+// each room with the closed shell of the floor above (floor, ceiling, four
+// walls facing in; a door opening in every interior wall, none outside, none
+// between storeys) and furniture at realistic triangle counts instead of
+// boxes. With n = `segments` and k = `cushion_subdivision`, the pieces are
+// (triangles in brackets)
+//   cylinder(n)  n side quads + two n-gon fan caps        [4n − 4]
+//   cone(n)      n side triangles + an n-gon fan base     [2n − 2]
+//   box(k)       six faces of k × k quads                 [12 k²]
+//   chair        seat box(k), back box(k), 4 cylinder legs [24 k² + 16 n − 16]
+//   desk         top box(1), 4 cylinder legs               [16 n − 4]
+//   shelf        2 sides, 4 boards and a back, box(1) each  [84]
+//   plant        pot cylinder(n) + foliage cone(n)          [6 n − 6]
+//   luminaire    a 0.6 m emissive square, facing down       [2]
+//   shell        floor 2, ceiling 2, each wall 2 (6 with a door)
+// so a room holds
+//   shell + workstations_per_room × (chair + desk) + shelf + plant
+//   + 2 × luminaires_x × luminaires_z
+// triangles (BuildingRoomTriangles); the defaults give 1 330–1 346 per room
+// (a chair of 392). Every piece is at least 5 mm from every other and 1 cm
+// above the floor (no coplanar contact); all face outward.
+//
+// Surface names: "S<s>_R<i>_<j>_" + "Floor", "Ceiling", "WallX0", "WallX1",
+// "WallZ0", "WallZ1", "Desk<w>_Top", "Desk<w>_Legs", "Chair<w>_Seat",
+// "Chair<w>_Back", "Chair<w>_Legs", "Shelf", "Plant_Pot", "Plant_Foliage",
+// "Luminaire<p>". Desk w of room (i, j) on storey s has its top at y =
+// s (room_height_m + slab_m) + 0.74 m over [x0, x0 + 1.4] × [z0, z0 + 0.7]
+// (BuildingDeskTop). No punctual lights: the luminaires are the emitters.
+// The seed jitters the desks (±0.1 m along x) and picks the plant's corner.
+//
+//   ProceduralBuildingOptions options = BuildingForTriangles(100000);
+//   StatusOr<Scene> scene = MakeFurnishedBuilding(options);   // >= 100 000 triangles
+struct ProceduralBuildingOptions {
+  int storeys = 1;  // 1..64.
+  int rooms_x = 2;  // Per storey, each 1..64.
+  int rooms_z = 2;
+  // Room size in metres: width (x) in [5, 20], depth (z) in [4.5, 20],
+  // height in [2.4, 10]; the gap between a ceiling and the floor above,
+  // slab_m, in [0.05, 2].
+  double room_width_m = 6.0;
+  double room_depth_m = 5.0;
+  double room_height_m = 3.0;
+  double slab_m = 0.3;
+  // Door opening centred in every interior wall: width in [0.5, 1.5] m,
+  // height in [1.5, room_height_m − 0.2] m.
+  double door_width_m = 1.0;
+  double door_height_m = 2.1;
+  // Desks with a chair each, 1..4 per room, in two rows of two.
+  int workstations_per_room = 2;
+  // Segments of every cylinder and cone, 3..64.
+  int segments = 12;
+  // Each face of a chair's seat and back is split into k × k quads, 1..16.
+  int cushion_subdivision = 3;
+  // Ceiling luminaires per room on a luminaires_x × luminaires_z grid, each 1..4.
+  int luminaires_x = 2;
+  int luminaires_z = 2;
+  // Luminance of each luminaire in cd/m², > 0 (1000 cd/m²: 1 131 lm each).
+  double luminaire_luminance_cd_per_m2 = 1000.0;
+  bool grey = false;  // One colour channel, as ProceduralFloorOptions::grey.
+  uint64_t seed = 1;
+
+  // InvalidArgument naming the field, its value and the rule (also when
+  // the building would exceed 2e7 triangles).
+  Status Validate() const;
+};
+
+// Triangles of room (i, j) (any storey) by the formula above, and of the
+// whole building.
+int64_t BuildingRoomTriangles(const ProceduralBuildingOptions& options, int i, int j);
+int64_t BuildingTriangles(const ProceduralBuildingOptions& options);
+
+// The smallest building (defaults otherwise) with at least `triangles`
+// input triangles (>= 1; one room is the least): rooms on as few storeys of
+// at most 48 rooms as possible, each storey about 1.5 : 1 (x : z).
+ProceduralBuildingOptions BuildingForTriangles(int64_t triangles);
+
+// Desk w's top of room (i, j) on storey s as [x0, z0, x1, z1] in metres and
+// its height y; the same layout MakeFurnishedBuilding builds.
+struct DeskTop {
+  double x0 = 0, z0 = 0, x1 = 0, z1 = 0, y = 0;
+};
+DeskTop BuildingDeskTop(const ProceduralBuildingOptions& options, int s, int i, int j, int w);
+
+// Builds the building described above; the result passes ValidateScene.
+// Errors: InvalidArgument from options.Validate().
+StatusOr<Scene> MakeFurnishedBuilding(const ProceduralBuildingOptions& options);
+
 }  // namespace radiopt
 
 #endif  // RADIOPT_SCENE_PROCEDURAL_SCENE_H_

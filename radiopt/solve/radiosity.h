@@ -93,10 +93,13 @@ struct RadiositySummary {
   int leaves = 0;
   int64_t links = 0;  // Element links with non-zero transport.
   int64_t light_links = 0;
-  int64_t visibility_tests = 0;     // Ray segments cast (links, light links, direct light).
-  int solver_iterations = 0;        // BiCGSTAB iterations, all channels, all passes.
-  int sweeps = 0;                   // Transport applications, all channels, all passes.
-  double relative_residual = -1.0;  // Final solve, worst channel.
+  int clusters = 0;                  // Cluster nodes above the input triangles.
+  int64_t cluster_links = 0;         // Links with a cluster at one end (in `links`).
+  bool link_budget_reached = false;  // max_links stopped refinement somewhere.
+  int64_t visibility_tests = 0;      // Ray segments cast (links, light links, direct light).
+  int solver_iterations = 0;         // BiCGSTAB iterations, all channels, all passes.
+  int sweeps = 0;                    // Transport applications, all channels, all passes.
+  double relative_residual = -1.0;   // Final solve, worst channel.
   bool rows_normalized = false;
   bool columns_balanced = false;  // Asked for and converged (TransportOperator).
   int balance_iterations = 0;     // Sinkhorn iterations of the final operator.

@@ -11,7 +11,9 @@
 #include "radiopt/base/status.h"
 #include "radiopt/bench/bench.h"
 #include "radiopt/bench/child_process.h"
+#include "radiopt/bench/metrics.h"
 #include "radiopt/scene/scene.h"
+#include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
 namespace bench_internal {
@@ -47,10 +49,30 @@ std::string GnuplotString(const std::string& text);
 // The optimizer and gradient suites' scene; errors name --optimizer_scene.
 StatusOr<Scene> ReadSceneFlag(const std::string& path);
 
+// One SolveAndMeasure: the fastest of `repeat` solves.
+struct SolveMeasurement {
+  bool ok = false;
+  std::string message;  // When !ok.
+  std::string outcome;  // ToString(SolveOutcome) of the fastest solve.
+  RadiositySummary summary;
+  double wall_s = 0.0;
+  std::vector<SurfaceMeans> surfaces;
+};
+
+// Solves `repeat` times and keeps the fastest run's numbers and per-surface
+// means. Runs in a child: its VmHWM was reset when it started.
+SolveMeasurement SolveAndMeasure(const Scene& scene, const RadiosityOptions& options, int repeat);
+nlohmann::json SurfacesJson(const std::vector<SurfaceMeans>& surfaces);
+// The keys of bench.json's rows; also what crosses the child's pipe.
+nlohmann::json MeasurementJson(const SolveMeasurement& m);
+// The parent's side of the pipe: the row keys back into the typed result.
+SolveMeasurement MeasurementFromJson(const nlohmann::json& j);
+
 std::unique_ptr<Suite> MakeAccuracySuite();
 std::unique_ptr<Suite> MakeOptimizerSuite();
 std::unique_ptr<Suite> MakeGradientSuite();
 std::unique_ptr<Suite> MakeTruthSuite();
+std::unique_ptr<Suite> MakeScalingSuite();
 
 }  // namespace bench_internal
 }  // namespace radiopt
