@@ -33,8 +33,10 @@ struct LightingModel::Impl {
   // Warm starts: previous radiosity (leaves × channels) and influence
   // vectors (one leaves × entries block per channel).
   Eigen::MatrixXd previous_radiosity;
-  // Leaves × (channels · solve columns): the solved block, before Tᵀ.
-  Eigen::MatrixXd previous_influence;
+  // Leaves × (channels · solve columns): the solved block, before Tᵀ, and
+  // K times it (the block solver's last traversal: it warm-starts the next
+  // solve without a traversal and gives ∂H = K ∂B without one).
+  Eigen::MatrixXd previous_influence, previous_k_influence;
   // Per entry its solve column; a direction's first entry holds -(q + 1)
   // for its two tangent columns q, q + 1 and its other entries -1.
   std::vector<int> solve_column;
@@ -42,7 +44,7 @@ struct LightingModel::Impl {
   std::vector<Vec3> tangent_reference;  // Per light, for its aim's tangent basis.
   Eigen::MatrixXd tangent_map, reduced_shots;
   // Scratch blocks reused across evaluations (same shapes every time).
-  Eigen::MatrixXd shots, d_direct, d_h, rho_block, h_block;
+  Eigen::MatrixXd shots, d_direct, d_h, rho_block, h_block, influence_y, k_influence_y;
   // Affine problems: the state at x0 and its constant derivatives.
   bool linear = false;
   bool linear_ready = false;
@@ -408,7 +410,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::MatrixXd& influence = impl.previous_influence;
     const BlockSolveResult influence_result = SolveTransportSystems(
         transport, rho_block, rho_column, reduced, options_.influence_tolerance_relative,
-        options_.max_solver_iterations, &influence, options_.threads);
+        options_.max_solver_iterations, &influence, options_.threads, &impl.previous_k_influence);
     counters_.influence_solves += solve_columns;
     counters_.influence_iterations += influence_result.iterations;
     if (!influence_result.converged) counters_.unconverged_influence_solves += solve_columns;
@@ -420,12 +422,21 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
            std::to_string(solve_columns) + " right-hand sides, " + std::to_string(n) + " leaves",
            true});
     // K and M are the same for every channel: combine the channels into Y
-    // first, then apply them once.
-    for (int c = 0; c < channels; ++c)
-      d_radiosity_y.noalias() += (channels == 1 ? 1.0 : weights[c]) *
-                                 influence.middleCols(c * impl.solve_columns, impl.solve_columns) *
-                                 tangent.transpose();
-    transport.ApplyMulti(d_radiosity_y, &d_illuminance_y);
+    // first (∂H from the solver's K X, K being linear), then map the solve
+    // columns to entries.
+    const Eigen::MatrixXd& k_influence = impl.previous_k_influence;
+    Eigen::MatrixXd& influence_y = impl.influence_y;
+    Eigen::MatrixXd& k_influence_y = impl.k_influence_y;
+    influence_y.setZero(n, impl.solve_columns);
+    k_influence_y.setZero(n, impl.solve_columns);
+    for (int c = 0; c < channels; ++c) {
+      const double y_weight = channels == 1 ? 1.0 : weights[c];
+      influence_y += y_weight * influence.middleCols(c * impl.solve_columns, impl.solve_columns);
+      k_influence_y +=
+          y_weight * k_influence.middleCols(c * impl.solve_columns, impl.solve_columns);
+    }
+    d_radiosity_y.noalias() = influence_y * tangent.transpose();
+    d_illuminance_y.noalias() = k_influence_y * tangent.transpose();
     d_illuminance_y += d_direct_y;
     if (receivers > 0) {
       // Row-major, so each stored entry of M reads one contiguous row.

@@ -19,11 +19,15 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
                                        const Eigen::MatrixXd& rho,
                                        const std::vector<int>& rho_column,
                                        const Eigen::MatrixXd& rhs, double tolerance_relative,
-                                       int max_iterations, Eigen::MatrixXd* x, int threads) {
+                                       int max_iterations, Eigen::MatrixXd* x, int threads,
+                                       Eigen::MatrixXd* kx) {
   BlockSolveResult result;
   const int n = static_cast<int>(rhs.rows());
   const int m = static_cast<int>(rhs.cols());
-  if (x->rows() != n || x->cols() != m) *x = Eigen::MatrixXd::Zero(n, m);
+  const bool x_given = x->rows() == n && x->cols() == m;
+  if (!x_given) *x = Eigen::MatrixXd::Zero(n, m);
+  const bool kx_given = x_given && kx != nullptr && kx->rows() == n && kx->cols() == m;
+  if (kx != nullptr && !kx_given) kx->setZero(n, m);
   if (m == 0) {
     result.converged = true;
     return result;
@@ -66,6 +70,18 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         /*min_chunk=*/1);
     ++result.traversals;
   };
+  // r = rhs - (I - diag ρ_j K) X, given K X (the same arithmetic as apply).
+  auto residual_from_kx = [&](const Eigen::MatrixXd& k_of_x) {
+    r.resize(n, m);
+    ParallelFor(
+        m, threads,
+        [&](int begin, int end) {
+          for (int j = begin; j < end; ++j)
+            r.col(j) =
+                rhs.col(j) - (x->col(j) - rho.col(rho_column[j]).cwiseProduct(k_of_x.col(j)));
+        },
+        /*min_chunk=*/1);
+  };
   // Column loops run on `threads`; each column's work depends on it alone.
   auto for_active = [&](auto&& body) {
     ParallelFor(
@@ -77,8 +93,13 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         /*min_chunk=*/1);
   };
   Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
-  apply(*x, &ax, true);
-  r = rhs - ax;
+  if (kx_given) {
+    residual_from_kx(*kx);
+  } else {
+    apply(*x, &ax, true);
+    r = rhs - ax;
+    if (kx != nullptr) *kx = packed_k;
+  }
   r0 = r;
   p.setZero(n, m);
   v.setZero(n, m);
@@ -96,7 +117,10 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
       const double res = relative(j);
       result.worst_relative_residual = std::max(result.worst_relative_residual, res);
       active[j] = rhs_norm[j] > 0.0 ? res > tolerance_relative : false;
-      if (rhs_norm[j] == 0.0) x->col(j).setZero();
+      if (rhs_norm[j] == 0.0) {
+        x->col(j).setZero();
+        if (kx != nullptr) kx->col(j).setZero();
+      }
       any = any || active[j];
     }
     return any;
@@ -142,6 +166,7 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   // The recursive residual drifts: report the true one.
   apply(*x, &ax, true);
   r = rhs - ax;
+  if (kx != nullptr) *kx = packed_k;
   result.worst_relative_residual = 0.0;
   for (int j = 0; j < m; ++j)
     result.worst_relative_residual = std::max(result.worst_relative_residual, relative(j));

@@ -35,12 +35,15 @@ struct BlockSolveResult {
 
 // The same with one reflectance vector per column: column j solves with
 // rho.col(rho_column[j]). `threads` share the per-column vector updates.
-[[nodiscard]] BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
-                                                     const Eigen::MatrixXd& rho,
-                                                     const std::vector<int>& rho_column,
-                                                     const Eigen::MatrixXd& rhs,
-                                                     double tolerance_relative, int max_iterations,
-                                                     Eigen::MatrixXd* x, int threads = 1);
+// With `kx`: on entry, if its shape is X's, it must hold K X at the start
+// *x (it replaces the first traversal: a warm start from the previous
+// solve's X and its K X, which do not depend on ρ or the right-hand side);
+// on exit it holds K X at the returned *x (from the traversal that checks
+// the true residual), e.g. for ∂H = K ∂B without another traversal.
+[[nodiscard]] BlockSolveResult SolveTransportSystems(
+    const TransportOperator& transport, const Eigen::MatrixXd& rho,
+    const std::vector<int>& rho_column, const Eigen::MatrixXd& rhs, double tolerance_relative,
+    int max_iterations, Eigen::MatrixXd* x, int threads = 1, Eigen::MatrixXd* kx = nullptr);
 
 }  // namespace radiopt
 

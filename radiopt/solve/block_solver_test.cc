@@ -7,13 +7,17 @@
 namespace radiopt {
 namespace {
 
-TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
+// A grey room with a block in it, solved.
+StatusOr<RadiositySolution> SolvedRoomWithBlock(double reflectance) {
   SceneBuilder b;
-  const int m = b.AddMaterial("grey", Rgb::Constant(0.8), Rgb::Constant(1.0 / kPi));
+  const int m = b.AddMaterial("grey", Rgb::Constant(reflectance), Rgb::Constant(1.0 / kPi));
   b.AddBox("room", m, Vec3(0, 0, 0), Vec3(3, 2, 2), /*inward=*/true);
   b.AddBox("block", m, Vec3(1, 0.01, 0.5), Vec3(1.5, 0.8, 1.2), /*inward=*/false);
-  StatusOr<RadiositySolution> solution =
-      SolveRadiosity(*std::move(b).Build(), RadiosityOptions(), nullptr);
+  return SolveRadiosity(*std::move(b).Build(), RadiosityOptions(), nullptr);
+}
+
+TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
   ASSERT_TRUE(solution.ok()) << solution.status();
   const TransportOperator& t = solution->transport();
   const int n = t.leaf_count();
@@ -46,6 +50,56 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   // A warm start at the answer needs no iteration.
   const BlockSolveResult again = SolveTransportSystems(t, rho, rhs, 1e-8, 500, &x);
   EXPECT_EQ(again.iterations, 0);
+}
+
+// With `kx` the solver returns K X, and a warm start handed X and K X
+// takes the same iterations to the same answer as one that traverses for
+// K X itself, with one traversal fewer.
+TEST(BlockSolver, ReturnsAndReusesKTimesX) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.7);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  // Two reflectance columns, as the colour channels of an influence block.
+  Eigen::MatrixXd rho(n, 2);
+  rho.col(0).setConstant(0.7);
+  rho.col(1).setConstant(0.4);
+  const std::vector<int> rho_column = {0, 1, 0};
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, 3).cwiseAbs();
+  Eigen::MatrixXd x, kx;
+  const BlockSolveResult first =
+      SolveTransportSystems(t, rho, rho_column, rhs, 1e-6, 500, &x, 1, &kx);
+  ASSERT_TRUE(first.converged);
+  Eigen::MatrixXd expected;
+  t.ApplyMulti(x, &expected);
+  ASSERT_EQ(kx.rows(), n);
+  ASSERT_EQ(kx.cols(), 3);
+  EXPECT_EQ((kx - expected).cwiseAbs().maxCoeff(), 0.0);
+  // A nearby problem (changed reflectance and right-hand sides), from the
+  // first answer: once with its K X, once without.
+  rho.col(1).setConstant(0.45);
+  rhs.col(0) *= 1.1;
+  rhs.col(2).setZero();  // Zeroed, with its K X.
+  Eigen::MatrixXd x_reused = x, kx_reused = kx, x_fresh = x;
+  const BlockSolveResult reused =
+      SolveTransportSystems(t, rho, rho_column, rhs, 1e-10, 500, &x_reused, 1, &kx_reused);
+  const BlockSolveResult fresh =
+      SolveTransportSystems(t, rho, rho_column, rhs, 1e-10, 500, &x_fresh, 1);
+  EXPECT_TRUE(reused.converged);
+  EXPECT_GT(reused.iterations, 0);
+  EXPECT_EQ(reused.iterations, fresh.iterations);
+  EXPECT_EQ(reused.traversals + 1, fresh.traversals);
+  EXPECT_EQ((x_reused - x_fresh).cwiseAbs().maxCoeff(), 0.0);
+  t.ApplyMulti(x_reused, &expected);
+  EXPECT_EQ((kx_reused - expected).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(x_reused.col(2).cwiseAbs().maxCoeff(), 0.0);
+  // A K X of the wrong shape is not used, and is returned right.
+  Eigen::MatrixXd x_small = x, kx_small = Eigen::MatrixXd::Zero(n, 1);
+  const BlockSolveResult resized =
+      SolveTransportSystems(t, rho, rho_column, rhs, 1e-10, 500, &x_small, 1, &kx_small);
+  EXPECT_EQ(resized.traversals, fresh.traversals);
+  t.ApplyMulti(x_small, &expected);
+  EXPECT_EQ((kx_small - expected).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(TransportOperator, ApplyMultiIsTheSameOnTwoThreads) {
