@@ -8,6 +8,37 @@
 #include "radiopt/solve/calculation_points.h"
 
 namespace radiopt {
+namespace {
+
+// out = in × T or in × Tᵀ for the tangent map T (entries × solve columns),
+// which has one nonzero per scalar entry (a 1) and a 3 × 2 block per
+// direction: a few column copies and axpys instead of dense products (on
+// the default goals these were 13 000 × 20 × 17 multiply-adds each).
+enum class TangentSide { kToSolveColumns, kToEntries };
+void ApplyTangentMap(const Eigen::MatrixXd& tangent, TangentSide side,
+                     const Eigen::Ref<const Eigen::MatrixXd>& in, Eigen::Ref<Eigen::MatrixXd> out) {
+  const bool to_solve = side == TangentSide::kToSolveColumns;
+  const Eigen::Index outputs = to_solve ? tangent.cols() : tangent.rows();
+  const Eigen::Index inputs = to_solve ? tangent.rows() : tangent.cols();
+  for (Eigen::Index o = 0; o < outputs; ++o) {
+    bool first = true;
+    for (Eigen::Index i = 0; i < inputs; ++i) {
+      const double w = to_solve ? tangent(i, o) : tangent(o, i);
+      if (w == 0.0) continue;
+      if (first && w == 1.0) {
+        out.col(o) = in.col(i);
+      } else if (first) {
+        out.col(o) = w * in.col(i);
+      } else {
+        out.col(o) += w * in.col(i);
+      }
+      first = false;
+    }
+    if (first) out.col(o).setZero();
+  }
+}
+
+}  // namespace
 
 Status LightingModelOptions::Validate() const {
   OptionCheck check("LightingModelOptions");
@@ -403,8 +434,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::MatrixXd& reduced = impl.reduced_shots;
     reduced.resize(n, solve_columns);
     for (int c = 0; c < channels; ++c)
-      reduced.middleCols(c * impl.solve_columns, impl.solve_columns).noalias() =
-          shots.middleCols(c * dim, dim) * tangent;
+      ApplyTangentMap(tangent, TangentSide::kToSolveColumns, shots.middleCols(c * dim, dim),
+                      reduced.middleCols(c * impl.solve_columns, impl.solve_columns));
     std::vector<int> rho_column(solve_columns);
     for (int q = 0; q < solve_columns; ++q) rho_column[q] = q / impl.solve_columns;
     Eigen::MatrixXd& influence = impl.previous_influence;
@@ -435,14 +466,16 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       k_influence_y +=
           y_weight * k_influence.middleCols(c * impl.solve_columns, impl.solve_columns);
     }
-    d_radiosity_y.noalias() = influence_y * tangent.transpose();
-    d_illuminance_y.noalias() = k_influence_y * tangent.transpose();
+    ApplyTangentMap(tangent, TangentSide::kToEntries, influence_y, d_radiosity_y);
+    ApplyTangentMap(tangent, TangentSide::kToEntries, k_influence_y, d_illuminance_y);
     d_illuminance_y += d_direct_y;
     if (receivers > 0) {
-      // Row-major, so each stored entry of M reads one contiguous row.
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> d_b_rows =
-          d_radiosity_y;
-      state_.d_receiver_illuminance = impl.receiver_indirect * d_b_rows;
+      // M on the solve columns (fewer than the entries), then Tᵀ. Row-major,
+      // so each stored entry of M reads one contiguous row.
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> y_rows =
+          influence_y;
+      const Eigen::MatrixXd indirect = impl.receiver_indirect * y_rows;
+      ApplyTangentMap(tangent, TangentSide::kToEntries, indirect, state_.d_receiver_illuminance);
       for (int c = 0; c < channels; ++c) {
         const double y_weight = channels == 1 ? 1.0 : weights[c];
         impl.d_receiver_direct.setZero(receivers, dim);
