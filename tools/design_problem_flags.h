@@ -10,6 +10,7 @@
 #ifndef RADIOPT_TOOLS_DESIGN_PROBLEM_FLAGS_H_
 #define RADIOPT_TOOLS_DESIGN_PROBLEM_FLAGS_H_
 
+#include <cstdint>
 #include <iostream>
 
 #include "radiopt/base/parallel.h"
@@ -22,6 +23,8 @@ struct DesignProblemFlags {
   double bf_threshold;      // (0, 1).
   double min_element_area;  // m², > 0.
   int threads;              // 0 = all hardware threads, else 1..1024.
+  bool clustering = false;  // RefinementOptions::clustering.
+  int64_t max_links = 0;    // >= 0, 0 = none.
 };
 
 // False (after printing "TOOL: --flag=value must be ..." to stderr) for a
@@ -45,6 +48,12 @@ inline bool DesignProblemOptionsFromFlags(const char* tool, const DesignProblemF
     std::cerr << tool << ": --threads=" << flags.threads << " must be in 0..1024\n";
     return false;
   }
+  if (flags.max_links < 0) {
+    std::cerr << tool << ": --max_links=" << flags.max_links << " must be >= 0\n";
+    return false;
+  }
+  options->radiosity.refinement.clustering = flags.clustering;
+  options->radiosity.refinement.max_links = flags.max_links;
   options->radiosity.threads = flags.threads == 0 ? radiopt::HardwareThreads() : flags.threads;
   options->radiosity.refinement.bf_threshold_relative = flags.bf_threshold;
   options->radiosity.refinement.min_element_area_m2 = flags.min_element_area;

@@ -70,6 +70,13 @@ DEFINE_int32(rounds, 2,
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
+DEFINE_bool(clustering, false,
+            "Link from one cluster hierarchy over the input triangles (links grow ~ n log n; "
+            "Monte Carlo cluster coefficients, README); false pairs every facing pair of input "
+            "triangles first.");
+DEFINE_int64(max_links, 0,
+             "Budget on element and cluster links; when reached, links stay coarser (a "
+             "warning says so); 0 = none; >= 0.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(quiet, false, "No progress output (refinement, influence factors, iterations).");
 DEFINE_bool(images, true, "Also write before.png, after.png, falsecolor_after.png and baked.glb.");
@@ -94,7 +101,8 @@ const radiopt_tools::ToolHelp kHelp{
     "radiopt_optimize [--scene=FILE] [--goals=FILE] [--out=DIR] [--max_iterations=N] "
     "[--frames=DIR]",
     {{"Inputs", {"scene", "goals", "crop_box"}},
-     {"Optimiser and accuracy", {"max_iterations", "rounds", "bf_threshold", "min_element_area"}},
+     {"Optimiser and accuracy",
+      {"max_iterations", "rounds", "bf_threshold", "min_element_area", "clustering", "max_links"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_optimize --goals=testdata/goals/clear.json --out=out/clear",
@@ -119,7 +127,8 @@ int main(int argc, char** argv) {
   radiopt::DesignProblemOptions options;
   if (!radiopt_tools::DesignProblemOptionsFromFlags(
           "radiopt_optimize",
-          {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads},
+          {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads,
+           FLAGS_clustering, FLAGS_max_links},
           &options))
     return 2;
   if (FLAGS_rounds < 1 || FLAGS_rounds > 10) {

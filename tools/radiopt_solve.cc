@@ -43,6 +43,13 @@ DEFINE_string(grids, "", "Optional grids file (EN 12464-1 calculation grids, REA
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold, as a fraction of the radiated flux; in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
+DEFINE_bool(clustering, false,
+            "Link from one cluster hierarchy over the input triangles (links grow ~ n log n; "
+            "Monte Carlo cluster coefficients, README); false pairs every facing pair of input "
+            "triangles first.");
+DEFINE_int64(max_links, 0,
+             "Budget on element and cluster links; when reached, links stay coarser (a "
+             "warning says so); 0 = none; >= 0.");
 DEFINE_int32(visibility_samples, 16, "Ray samples per element link; 1..1024.");
 DEFINE_int32(quadrature_points, 3, "Receiver quadrature points per form factor; 1..12.");
 DEFINE_double(tolerance, 1e-7, "Relative residual of the linear solve; in (0, 1).");
@@ -71,6 +78,8 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
     return fail("--bf_threshold=" + std::to_string(FLAGS_bf_threshold) + " must be in (0, 1)");
   if (!(FLAGS_min_element_area > 0) || !std::isfinite(FLAGS_min_element_area))
     return fail("--min_element_area=" + std::to_string(FLAGS_min_element_area) + " must be > 0");
+  if (FLAGS_max_links < 0)
+    return fail("--max_links=" + std::to_string(FLAGS_max_links) + " must be >= 0");
   if (FLAGS_visibility_samples < 1 || FLAGS_visibility_samples > 1024)
     return fail("--visibility_samples=" + std::to_string(FLAGS_visibility_samples) +
                 " must be in 1..1024");
@@ -92,6 +101,8 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
   options->balance_columns = FLAGS_balance_columns;
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
+  options->refinement.clustering = FLAGS_clustering;
+  options->refinement.max_links = FLAGS_max_links;
   options->refinement.visibility.samples = FLAGS_visibility_samples;
   options->refinement.form_factor_quadrature_points = FLAGS_quadrature_points;
   options->tolerance_relative = FLAGS_tolerance;
@@ -110,8 +121,9 @@ const radiopt_tools::ToolHelp kHelp{
     "flags]",
     {{"Inputs", {"scene", "points", "grids"}},
      {"Accuracy",
-      {"bf_threshold", "min_element_area", "visibility_samples", "quadrature_points", "tolerance",
-       "max_refinement_passes", "normalize_rows", "balance_columns"}},
+      {"bf_threshold", "min_element_area", "clustering", "max_links", "visibility_samples",
+       "quadrature_points", "tolerance", "max_refinement_passes", "normalize_rows",
+       "balance_columns"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_solve --scene=room.glb --points=points.json --out=out/room",
@@ -228,6 +240,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << (FLAGS_verbose ? summary.FullReport() : summary.BriefReport() + "\n");
+  if (summary.link_budget_reached)
+    std::cerr << "radiopt_solve: warning: --max_links=" << FLAGS_max_links
+              << " was reached; links were kept coarser than --bf_threshold asks\n";
   for (const radiopt::GridResult& g : grid_results) {
     char line[256];
     std::snprintf(line, sizeof line,

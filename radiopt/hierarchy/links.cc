@@ -70,12 +70,15 @@ Status RefinementOptions::Validate() const {
   check.FiniteGreater("min_light_element_area_m2", min_light_element_area_m2, 0);
   check.InRange("light_quadrature_points", light_quadrature_points, 1, 12);
   check.InRange("threads", threads, 1, 1024);
+  check.Require(max_links >= 0, "max_links", static_cast<double>(max_links), "must be >= 0");
   return check.ToStatus();
 }
 
 Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* caster,
                  const RefinementOptions& options)
-    : scene_(scene), forest_(forest), caster_(caster), options_(options) {}
+    : scene_(scene), forest_(forest), caster_(caster), options_(options) {
+  if (options_.clustering) clusters_ = std::make_unique<ClusterTree>(*forest_);
+}
 
 void Refiner::LinkLights() {
   const auto start = std::chrono::steady_clock::now();
@@ -225,6 +228,33 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
     radiated_lm += radiosity_y[r] * (*forest_)[r].area_m2;
   threshold_lm_ =
       options_.bf_threshold_relative * std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
+  if (clusters_) {
+    // Cluster estimates, children before parents.
+    cluster_estimate_.assign(clusters_->size(), 0.0);
+    const std::vector<int>& roots = clusters_->roots();
+    for (int c = clusters_->size() - 1; c >= 0; --c) {
+      const Cluster& cluster = (*clusters_)[c];
+      double flux = 0.0;
+      if (cluster.is_leaf()) {
+        for (int k = cluster.root_begin; k < cluster.root_end; ++k) {
+          const int r = roots[k];
+          flux += (r < static_cast<int>(radiosity_y.size()) ? radiosity_y[r] : 0.0) *
+                  (*forest_)[r].area_m2;
+        }
+      } else {
+        for (int child = cluster.first_child; child < cluster.first_child + 2; ++child)
+          flux += cluster_estimate_[child] * (*clusters_)[child].area_m2;
+      }
+      cluster_estimate_[c] = cluster.area_m2 > 0.0 ? flux / cluster.area_m2 : 0.0;
+    }
+  }
+  if (!linked_ && clusters_) {
+    linked_ = true;
+    // One self-link of the root cluster; refinement splits it.
+    if (clusters_->size() > 0) RefineClusterPairs({{ClusterNode(0), ClusterNode(0)}}, radiosity_y);
+    summary_.passes = 1;
+    return 0;
+  }
   if (!linked_) {
     linked_ = true;
     // Receivers in batches, with only facing pairs enumerated, so memory
@@ -274,9 +304,21 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
     }
   }
   links_ = std::move(kept);
-  const int64_t refined = static_cast<int64_t>(refine.size());
+  // Cluster links against the new estimate: the same bound that accepted them.
+  std::vector<Candidate> refine_clusters;
+  std::vector<Link> kept_clusters;
+  for (const Link& link : cluster_links_) {
+    if (TransferBound(link.receiver, link.source, radiosity_y) > threshold_lm_) {
+      refine_clusters.push_back({link.receiver, link.source});
+    } else {
+      kept_clusters.push_back(link);
+    }
+  }
+  cluster_links_ = std::move(kept_clusters);
+  const int64_t refined = static_cast<int64_t>(refine.size() + refine_clusters.size());
   summary_.links_refined += refined;
   RefinePairs(std::move(refine), radiosity_y);
+  if (!refine_clusters.empty()) RefineClusterPairs(std::move(refine_clusters), radiosity_y);
   ++summary_.passes;
   return refined;
 }
@@ -305,6 +347,8 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
 
     std::vector<Candidate> next;
     std::vector<Link> accepted;
+    int64_t committed = static_cast<int64_t>(links_.size() + cluster_links_.size()) +
+                        queued_links_ + static_cast<int64_t>(pending.size());
     for (size_t k = 0; k < pending.size(); ++k) {
       if (!(ff[k] > 0.0)) continue;
       const int ri = pending[k].receiver, si = pending[k].source;
@@ -312,7 +356,8 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
       const double ra = (*forest_)[ri].area_m2, sa = (*forest_)[si].area_m2;
       const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
       const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
-      if (bf > threshold_lm_ && (split_receiver || split_source)) {
+      if (bf > threshold_lm_ && (split_receiver || split_source) && !OverBudget(committed, 4)) {
+        committed += 3;
         if (split_receiver) {
           const int first = forest_->Subdivide(ri);
           for (int c = 0; c < 4; ++c) next.push_back({first + c, si});
@@ -371,7 +416,8 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
       const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
       const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
       if (link.visibility < 1.0f && bf > options_.partial_visibility_bf_factor * threshold_lm_ &&
-          (split_receiver || split_source)) {
+          (split_receiver || split_source) && !OverBudget(committed, 4)) {
+        committed += 3;
         if (split_receiver) {
           const int first = forest_->Subdivide(link.receiver);
           for (int c = 0; c < 4; ++c) next.push_back({first + c, link.source});
@@ -384,7 +430,285 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
       links_.push_back(link);
     }
     pending = std::move(next);
+    if (batch_callback_) batch_callback_();
   }
+}
+
+bool Refiner::OverBudget(int64_t committed, int children) {
+  if (options_.max_links <= 0 || committed + children - 1 <= options_.max_links) return false;
+  summary_.link_budget_reached = true;
+  return true;
+}
+
+namespace {
+
+// Bounds of a node (element or cluster) and its area.
+struct NodeBox {
+  Vec3 lower, upper;
+  double area_m2;
+};
+
+NodeBox BoxOf(const ElementForest& forest, const ClusterTree& clusters, int node) {
+  if (IsClusterNode(node)) {
+    const Cluster& c = clusters[ClusterOfNode(node)];
+    return {c.lower, c.upper, c.area_m2};
+  }
+  const Element& e = forest[node];
+  const Triangle& t = e.triangle;
+  return {t.p0.cwiseMin(t.p1).cwiseMin(t.p2), t.p0.cwiseMax(t.p1).cwiseMax(t.p2), e.area_m2};
+}
+
+// Whether the whole box lies on or behind the plane of element `e` (its
+// front sees none of it).
+bool BoxBehind(const Element& e, const Vec3& lower, const Vec3& upper) {
+  const Vec3& n = e.unit_normal;
+  // The box corner farthest along n.
+  const Vec3 corner(n.x() > 0 ? upper.x() : lower.x(), n.y() > 0 ? upper.y() : lower.y(),
+                    n.z() > 0 ? upper.z() : lower.z());
+  return n.dot(corner - e.triangle.p0) <= 0.0;
+}
+
+// splitmix64: a small, well-mixed generator, seeded per link so estimates
+// do not depend on threads or order.
+struct SplitMix {
+  uint64_t state;
+  uint64_t Next() {
+    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double Uniform() { return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+// Sample points per cluster link: the estimate's relative error matters
+// little, as an accepted link carries at most the oracle's threshold.
+constexpr int kClusterSamples = 16;
+
+// A cluster takes part in a link only when every triangle's normal is
+// within ~2.6° of their mean (above). Measured on the default room against
+// the unclustered answer (worst surface mean / area-weighted): any
+// orientation at both ends -1.5 % / 0.26 % (the ceiling 0.8 % low); flat
+// receivers only, 2.3 % / 0.37 %; sources within 45° (cos 0.7) 0.53 % /
+// 0.074 %; flat at both ends 0.54 % / 0.061 %.
+constexpr double kFlatClusterCos = 0.999;
+
+}  // namespace
+
+double Refiner::TransferBound(int receiver, int source,
+                              const std::vector<double>& radiosity_y) const {
+  const NodeBox r = BoxOf(*forest_, *clusters_, receiver);
+  const NodeBox s = BoxOf(*forest_, *clusters_, source);
+  // A one-sided element sends (or receives) nothing from a box behind it.
+  if (!IsClusterNode(receiver) && BoxBehind((*forest_)[receiver], s.lower, s.upper)) return 0.0;
+  if (!IsClusterNode(source) && BoxBehind((*forest_)[source], r.lower, r.upper)) return 0.0;
+  double b = 0.0;
+  if (IsClusterNode(source)) {
+    b = cluster_estimate_[ClusterOfNode(source)];
+  } else {
+    int e = source;
+    while (e >= static_cast<int>(radiosity_y.size())) e = (*forest_)[e].parent;
+    b = e >= 0 ? radiosity_y[e] : 0.0;
+  }
+  return ClusterTransferBound(r.lower, r.upper, r.area_m2, s.lower, s.upper, s.area_m2, b);
+}
+
+void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
+  const auto start = std::chrono::steady_clock::now();
+  const ClusterTree& tree = *clusters_;
+  std::vector<Link> estimated(accepted.size());
+  std::vector<int> rays_cast(accepted.size(), 0);
+  struct Sample {
+    Vec3 point, normal;
+    int input_triangle;
+  };
+  // A point uniform by area on a node; `u` picks the triangle of a cluster.
+  auto sample = [&](int node, double u, SplitMix* rng) {
+    int element = node;
+    if (IsClusterNode(node)) {
+      const Cluster& c = tree[ClusterOfNode(node)];
+      const std::vector<double>& cum = tree.cumulative_area();
+      const double target = cum[c.root_begin] + u * (cum[c.root_end] - cum[c.root_begin]);
+      int k = static_cast<int>(std::upper_bound(cum.begin() + c.root_begin + 1,
+                                                cum.begin() + c.root_end + 1, target) -
+                               cum.begin()) -
+              1;
+      k = std::clamp(k, c.root_begin, c.root_end - 1);
+      element = tree.roots()[k];
+    }
+    const Element& e = (*forest_)[element];
+    double a = rng->Uniform(), b = rng->Uniform();
+    if (a + b > 1.0) {
+      a = 1.0 - a;
+      b = 1.0 - b;
+    }
+    const Triangle& t = e.triangle;
+    return Sample{t.p0 + a * (t.p1 - t.p0) + b * (t.p2 - t.p0), e.unit_normal, e.input_triangle};
+  };
+  ParallelFor(
+      static_cast<int>(accepted.size()), options_.threads,
+      [&](int begin, int end) {
+        std::vector<Segment> segments;
+        std::vector<bool> occluded;
+        std::vector<double> kernel;
+        for (int k = begin; k < end; ++k) {
+          const int ri = accepted[k].receiver, si = accepted[k].source;
+          SplitMix rng{options_.visibility.seed * 0x9e3779b97f4a7c15ull ^
+                       (static_cast<uint64_t>(static_cast<uint32_t>(ri)) << 32) ^
+                       static_cast<uint32_t>(si)};
+          segments.clear();
+          kernel.clear();
+          double unoccluded = 0.0;
+          for (int q = 0; q < kClusterSamples; ++q) {
+            // Triangles stratified by area on both ends, strata paired by a
+            // permutation (7 is coprime with 16).
+            const double ur = (q + rng.Uniform()) / kClusterSamples;
+            const double us = ((q * 7 + 3) % kClusterSamples + rng.Uniform()) / kClusterSamples;
+            const Sample x = sample(ri, ur, &rng);
+            const Sample y = sample(si, us, &rng);
+            const Vec3 d = y.point - x.point;
+            const double r2 = d.squaredNorm();
+            if (!(r2 > 0.0)) continue;
+            const double r = std::sqrt(r2);
+            const double cos_x = x.normal.dot(d) / r, cos_y = -y.normal.dot(d) / r;
+            if (cos_x <= 0.0 || cos_y <= 0.0) continue;
+            const double f = cos_x * cos_y / (kPi * r2);
+            unoccluded += f;
+            // Ends moved off their planes toward each other (as
+            // VisibilityFraction does), so coplanar neighbours do not block.
+            const double eps =
+                1e-6 * std::max({r, x.point.cwiseAbs().maxCoeff(), y.point.cwiseAbs().maxCoeff()});
+            Segment seg;
+            seg.from = x.point + eps * x.normal;
+            seg.to = y.point + eps * y.normal;
+            seg.ignore_a = x.input_triangle;
+            seg.ignore_b = y.input_triangle;
+            segments.push_back(seg);
+            kernel.push_back(f);
+          }
+          double visible = 0.0;
+          if (!segments.empty()) {
+            caster_->Occluded(segments, &occluded);
+            for (size_t q = 0; q < segments.size(); ++q)
+              if (!occluded[q]) visible += kernel[q];
+          }
+          rays_cast[k] = static_cast<int>(segments.size());
+          const double source_area = BoxOf(*forest_, tree, si).area_m2;
+          // The mean over the receiver of the point form factor to the
+          // source, at most 1 (sampling can overshoot near pairs).
+          const double form_factor = std::min(1.0, source_area * unoccluded / kClusterSamples);
+          Link link;
+          link.receiver = ri;
+          link.source = si;
+          link.form_factor = form_factor;
+          link.visibility = unoccluded > 0.0 ? static_cast<float>(visible / unoccluded) : 0.0f;
+          estimated[k] = link;
+        }
+      },
+      /*min_chunk=*/16);
+  for (int k = 0; k < static_cast<int>(accepted.size()); ++k) {
+    summary_.visibility_tests += rays_cast[k];
+    // Fully occluded (or facing away) pairs carry nothing.
+    if (estimated[k].form_factor > 0.0 && estimated[k].visibility > 0.0f)
+      cluster_links_.push_back(estimated[k]);
+  }
+  summary_.visibility_time_s += SecondsSince(start);
+}
+
+void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
+                                 const std::vector<double>& radiosity_y) {
+  const ClusterTree& tree = *clusters_;
+  // The nodes a node splits into: a cluster's child clusters or its roots.
+  auto children = [&](int node, std::vector<int>* out) {
+    out->clear();
+    const Cluster& c = tree[ClusterOfNode(node)];
+    if (c.is_leaf()) {
+      for (int k = c.root_begin; k < c.root_end; ++k) out->push_back(tree.roots()[k]);
+    } else {
+      out->push_back(ClusterNode(c.first_child));
+      out->push_back(ClusterNode(c.first_child + 1));
+    }
+  };
+  // Element pairs are refined in batches, so memory follows the links.
+  constexpr size_t kElementBatch = 1 << 15;
+  std::vector<Candidate> element_pairs;
+  auto flush = [&](size_t at_least, int64_t still_queued) {
+    if (element_pairs.size() < at_least) return;
+    queued_links_ = still_queued;
+    RefinePairs(std::move(element_pairs), radiosity_y);
+    queued_links_ = 0;
+    element_pairs.clear();
+  };
+  std::vector<int> split;
+  while (!pending.empty()) {
+    std::vector<Candidate> next, accepted;
+    int64_t committed = static_cast<int64_t>(links_.size() + cluster_links_.size() +
+                                             pending.size() + element_pairs.size());
+    auto add = [&](int receiver, int source) {
+      if (receiver == source && !IsClusterNode(receiver)) return;  // A plane sees not itself.
+      if (IsClusterNode(receiver) || IsClusterNode(source)) {
+        next.push_back({receiver, source});
+      } else {
+        element_pairs.push_back({receiver, source});
+      }
+    };
+    for (const Candidate& c : pending) {
+      if (c.receiver == c.source) {
+        // A cluster's light to itself is its children's to each other: always split.
+        children(c.receiver, &split);
+        for (int a : split)
+          for (int b : split) add(a, b);
+        committed += static_cast<int64_t>(split.size() * split.size()) - 1;
+        continue;
+      }
+      ++summary_.cluster_bounds;
+      const double bound = TransferBound(c.receiver, c.source, radiosity_y);
+      if (bound == 0.0) continue;
+      // A cluster receives only when its triangles face (nearly) one way:
+      // its irradiance is pushed to all of them alike. It sends only then
+      // too: its radiosity is their mean, so a cluster of a chair's bright
+      // seat and dark underside would send the mean toward the ceiling,
+      // which sees only the seat (the ceiling came out 0.8 % low).
+      const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
+      const bool flat_receiver =
+          !r_cluster || tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos;
+      const bool flat_source =
+          !s_cluster || tree[ClusterOfNode(c.source)].normal_cos >= kFlatClusterCos;
+      if (bound <= threshold_lm_ && flat_receiver && flat_source) {
+        accepted.push_back(c);
+        continue;
+      }
+      // Split the cluster end; of two clusters, one that may not take part
+      // as it is, else the larger.
+      bool split_receiver = r_cluster;
+      if (r_cluster && s_cluster) {
+        if (flat_receiver != flat_source) {
+          split_receiver = !flat_receiver;
+        } else {
+          split_receiver =
+              tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
+        }
+      }
+      children(split_receiver ? c.receiver : c.source, &split);
+      if (OverBudget(committed, static_cast<int>(split.size()))) {
+        accepted.push_back(c);
+        continue;
+      }
+      committed += static_cast<int64_t>(split.size()) - 1;
+      for (int child : split) {
+        if (split_receiver) {
+          add(child, c.source);
+        } else {
+          add(c.receiver, child);
+        }
+      }
+    }
+    EstimateClusterLinks(accepted);
+    flush(kElementBatch, static_cast<int64_t>(next.size()));
+    pending = std::move(next);
+    if (batch_callback_) batch_callback_();
+  }
+  flush(0, 0);
 }
 
 }  // namespace radiopt

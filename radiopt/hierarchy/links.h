@@ -21,16 +21,65 @@
 // and the element, so even a narrow beam (n = 1000, ~4° wide) that falls
 // between quadrature points is found and resolved.
 //
+// Clustering (Smits, Arvo & Greenberg 1994; Sillion 1995), off by default
+// for now (`clustering`; see "Limitation" below):
+// instead of first pairing every facing pair of input triangles (O(n²)
+// links), refinement starts from one self-link of the root cluster of a
+// ClusterTree (cluster_tree.h) over the input triangles. A cluster's
+// self-link is always split into the pairs of its children; any other link
+// with a cluster end is accepted while the conservative bound
+//     B_S A_S min(1, A_R / (π d²))       [lm]
+// (ClusterTransferBound; d the distance between the bounding boxes,
+// infinite when they touch; 0 when an element end faces away from the other
+// box) is below the same threshold as the BF oracle and its cluster ends are
+// flat (every triangle's normal within ~2.6° of their mean: transport
+// through a cluster is isotropic, so a cluster of a chair's bright seat and
+// dark underside must not send their mean to the ceiling); else a cluster
+// end is split (of two clusters, one that is not flat, else the larger). Pairs of two elements go
+// to the triangle code above (form factor, facing test, visibility, the
+// partial-visibility split). An accepted cluster link's coefficient is a
+// Monte Carlo estimate: 16 point pairs, stratified by area over both ends,
+// cos θ_R cos θ_S / (π r²) with one visibility ray each. Re-examination
+// passes apply the bound with the new estimate and split cluster links that
+// fail it. Transport through clusters is isotropic (solve/transport.h).
+//
+// Limitation, why clustering is not yet the default: the cluster-link
+// coefficients are Monte Carlo estimates, and row normalisation
+// (solve/transport.h) can only keep them as they are, so a leaf's row sum
+// carries their sampling error. In a closed furnace of 768 triangles
+// (ρ = 0.5; solve/clustered_radiosity_test.cc) half the links are cluster
+// links and leaf radiosities err by -3.7 % .. +5.2 % (unclustered: within
+// 0.1 %), more at higher ρ. On the default room the clustered answer is
+// within the unclustered one's own sampling noise (worst surface mean 0.54 %
+// against 1.1 % between two visibility seeds of the unclustered algorithm).
+// Exact cluster coefficients (e.g. contour integrals over flat clusters)
+// would lift this.
+//
+// max_links: a link that would be split is kept where it is when the links
+// accepted and queued would pass the budget. Two things are never coarsened:
+// a cluster's self-link (it carries no light; its children pairs do), and
+// the unclustered algorithm's initial pairing of facing input triangles
+// (the budget then binds only on later splits).
+//
+// Memory: sizeof(Link) = 24 bytes (its form factor double dominates), in
+// the refiner; the transport keeps 20 bytes per link (source id, F, F V).
+// sizeof(Element) = 128 bytes (the triangle's nine doubles and the normal
+// dominate), plus 16 bytes per element in the transport. Clusters: see
+// cluster_tree.h (72 bytes each, about one per two input triangles).
+//
 // Thread safety: a Refiner is used from one thread; it parallelises
 // internally over `threads`.
 #ifndef RADIOPT_HIERARCHY_LINKS_H_
 #define RADIOPT_HIERARCHY_LINKS_H_
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "radiopt/base/status.h"
+#include "radiopt/hierarchy/cluster_tree.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/visibility.h"
 #include "radiopt/scene/scene.h"
@@ -65,6 +114,14 @@ struct RefinementOptions {
   int light_quadrature_points = 7;
   // Worker threads, >= 1.
   int threads = 1;
+  // Link from one cluster hierarchy over all input triangles
+  // (hierarchy/cluster_tree.h) instead of first pairing every facing pair
+  // of input triangles; false is the unclustered algorithm.
+  bool clustering = false;
+  // Budget on element and cluster links, >= 0 (0: none): when reached,
+  // refinement keeps links at the level where they are instead of splitting
+  // them further, and the summary says so.
+  int64_t max_links = 0;
 
   // InvalidArgument naming the field, its value and the rule.
   Status Validate() const;
@@ -78,6 +135,17 @@ struct Link {
   // Unoccluded fraction of the pair, in [0, 1].
   float visibility = 1.0f;
 };
+
+// Node ids of cluster links: an id >= 0 is an element of the forest, an id
+// <= -2 is cluster ClusterOfNode(id) of the refiner's ClusterTree (-1 stays
+// "none"). Element links (both ends elements) are in Refiner::links();
+// links with a cluster at one end or both are in Refiner::cluster_links(),
+// as Link records whose form_factor is the area-averaged unoccluded form
+// factor from the receiver (its whole area) to the source and whose
+// visibility is the visible fraction of it, both estimated by Monte Carlo.
+inline bool IsClusterNode(int node) { return node <= -2; }
+inline int ClusterNode(int cluster) { return -2 - cluster; }
+inline int ClusterOfNode(int node) { return -2 - node; }
 
 struct LightLink {
   int light = -1;
@@ -95,6 +163,8 @@ struct RefinementSummary {
   double form_factor_time_s = 0.0;
   double visibility_time_s = 0.0;
   double light_time_s = 0.0;
+  int64_t cluster_bounds = 0;        // Cluster transfer bounds evaluated.
+  bool link_budget_reached = false;  // max_links kept a link from being split.
 };
 
 class Refiner {
@@ -108,7 +178,8 @@ class Refiner {
   // the beam varies. Call once, before LinkElements.
   void LinkLights();
 
-  // First call: links every facing pair of input triangles, refined against
+  // First call: links every facing pair of input triangles (with
+  // clustering: refines the root cluster's self-link instead), refined against
   // `radiosity_y` (one photometric radiosity per element, lm/m²; elements
   // past its end take their nearest listed ancestor's value). The oracle's
   // threshold scales with Σ B A over the roots, so a highly reflective room
@@ -118,8 +189,15 @@ class Refiner {
   int64_t LinkElements(const std::vector<double>& radiosity_y);
 
   const std::vector<Link>& links() const { return links_; }
+  // Links with a cluster at one end (empty without clustering).
+  const std::vector<Link>& cluster_links() const { return cluster_links_; }
+  // The cluster hierarchy (null without clustering).
+  const ClusterTree* cluster_tree() const { return clusters_.get(); }
   const std::vector<LightLink>& light_links() const { return light_links_; }
   const RefinementSummary& summary() const { return summary_; }
+  // Called (on the calling thread) after each refinement batch, so a long
+  // linking can report progress; keep it cheap. Empty: none.
+  void SetBatchCallback(std::function<void()> callback) { batch_callback_ = std::move(callback); }
 
  private:
   struct Candidate {
@@ -129,6 +207,16 @@ class Refiner {
   // Breadth-first refinement of `pending` pairs; accepted links are appended.
   void RefinePairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y);
   void RefineLight(int light, std::vector<int> receivers);
+  // Breadth-first refinement of pairs with a cluster at one end or both;
+  // pairs of elements they split into go to RefinePairs.
+  void RefineClusterPairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y);
+  // Upper bound on the flux (lm) `source` sends to `receiver`.
+  double TransferBound(int receiver, int source, const std::vector<double>& radiosity_y) const;
+  // Monte Carlo estimates of accepted cluster links, appended when non-zero.
+  void EstimateClusterLinks(const std::vector<Candidate>& accepted);
+  // Whether splitting one more link into `children` would pass max_links,
+  // with `committed` links already accepted or queued.
+  bool OverBudget(int64_t committed, int children);
 
   const Scene& scene_;
   ElementForest* forest_;
@@ -136,9 +224,16 @@ class Refiner {
   RefinementOptions options_;
   double threshold_lm_ = 0.0;
   std::vector<Link> links_;
+  std::unique_ptr<ClusterTree> clusters_;
+  std::vector<Link> cluster_links_;
+  // Area-weighted mean of the roots' estimates per cluster (this call's).
+  std::vector<double> cluster_estimate_;
+  // Links queued by RefineClusterPairs while RefinePairs runs (budget).
+  int64_t queued_links_ = 0;
   std::vector<LightLink> light_links_;
   RefinementSummary summary_;
   bool linked_ = false;
+  std::function<void()> batch_callback_;
 };
 
 }  // namespace radiopt

@@ -105,8 +105,10 @@ const char* ToString(SolveOutcome outcome) {
 
 std::string RadiositySummary::BriefReport() const {
   std::ostringstream os;
-  os << ToString(outcome) << ": " << leaves << " leaves, " << links << " links, " << sweeps
-     << " sweeps, residual " << relative_residual << ", " << total_time_s << " s";
+  os << ToString(outcome) << ": " << leaves << " leaves, " << links << " links";
+  if (clusters > 0) os << " (" << cluster_links << " to " << clusters << " clusters)";
+  if (link_budget_reached) os << " [link budget reached]";
+  os << ", " << sweeps << " sweeps, residual " << relative_residual << ", " << total_time_s << " s";
   return os.str();
 }
 
@@ -119,6 +121,9 @@ std::string RadiositySummary::FullReport() const {
      << "leaves              " << leaves << "\n"
      << "links               " << links << "\n"
      << "light links         " << light_links << "\n"
+     << "clusters            " << clusters << "\n"
+     << "cluster links       " << cluster_links << "\n"
+     << "link budget reached " << (link_budget_reached ? "yes" : "no") << "\n"
      << "visibility tests    " << visibility_tests << "\n"
      << "solver iterations   " << solver_iterations << "\n"
      << "sweeps              " << sweeps << "\n"
@@ -308,6 +313,24 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   Refiner refiner(solution.scene_, solution.forest_.get(), solution.caster_.get(), refinement);
   refiner.LinkLights();
   solution.light_links_ = refiner.light_links();
+  int progress_step = 1;
+  if (options.progress) {
+    // Cheap: the refiner calls this per batch; one line a second at most.
+    auto last = std::chrono::steady_clock::now();
+    refiner.SetBatchCallback([&options, &refiner, &solution, &progress_step, last]() mutable {
+      if (SecondsSince(last) < 1.0) return;
+      last = std::chrono::steady_clock::now();
+      ProgressUpdate update;
+      update.phase = "refinement";
+      update.step = progress_step;
+      update.steps = 1 + options.max_refinement_passes;
+      update.detail = "linking: " + std::to_string(solution.forest_->LeafCount()) + " leaves, " +
+                      std::to_string(refiner.links().size() + refiner.cluster_links().size()) +
+                      " links";
+      update.done = false;
+      options.progress(update);
+    });
+  }
 
   // First linking against an ambient estimate (Cohen et al. 1988): every
   // surface receives the emitted flux spread over the whole area and
@@ -340,7 +363,8 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
     update.step = step;
     update.steps = 1 + options.max_refinement_passes;
     update.detail = std::to_string(solution.forest_->size()) + " elements, " +
-                    std::to_string(refiner.links().size()) + " links";
+                    std::to_string(refiner.links().size() + refiner.cluster_links().size()) +
+                    " links";
     if (step > 1) update.detail += ", " + std::to_string(refined) + " refined";
     update.done = done;
     options.progress(update);
@@ -354,7 +378,8 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
     refine_start = std::chrono::steady_clock::now();
     solution.transport_ = std::make_shared<TransportOperator>(
         *solution.forest_, refiner.links(), /*normalize_rows=*/false,
-        refinement.form_factor_quadrature_points, options.threads);
+        refinement.form_factor_quadrature_points, options.threads, /*balance_columns=*/false,
+        refiner.cluster_tree(), &refiner.cluster_links());
     refine_time += SecondsSince(refine_start);
     auto solve_start = std::chrono::steady_clock::now();
     RADIOPT_RETURN_IF_ERROR(solution.SolveChannels(pass_options, &s));
@@ -365,6 +390,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
         refiner.LinkElements(std::vector<double>(b.data(), b.data() + b.size()));
     refine_time += SecondsSince(refine_start);
     report(pass + 2, refined, refined == 0 || pass + 1 == options.max_refinement_passes);
+    progress_step = pass + 3;
     if (refined == 0) break;
   }
 
@@ -372,7 +398,7 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   auto final_start = std::chrono::steady_clock::now();
   solution.transport_ = std::make_shared<TransportOperator>(
       *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,
-      options.threads, options.balance_columns);
+      options.threads, options.balance_columns, refiner.cluster_tree(), &refiner.cluster_links());
   refine_time += SecondsSince(final_start);
   // The direct light of the final leaves: the kernel's quadrature, cast once.
   const auto direct_start = std::chrono::steady_clock::now();
@@ -402,6 +428,9 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   s.leaves = solution.transport_->leaf_count();
   s.links = solution.transport_->link_count();
   s.light_links = static_cast<int64_t>(solution.light_links_.size());
+  s.clusters = refiner.cluster_tree() ? refiner.cluster_tree()->size() : 0;
+  s.cluster_links = solution.transport_->cluster_link_count();
+  s.link_budget_reached = r.link_budget_reached;
   s.visibility_tests = r.visibility_tests + solution.direct_light_->shadow_rays();
   s.rows_normalized = normalize;
   s.columns_balanced = solution.transport_->balanced();

@@ -74,7 +74,9 @@ struct RadiosityOptions {
   int threads = 1;
   // Called by SolveRadiosity after the first linking and each refinement
   // pass (phase "refinement", steps = 1 + max_refinement_passes, an upper
-  // bound; detail: leaves, links, links refined) and around the final solve
+  // bound; detail: leaves, links, links refined), at most about once a
+  // second during a long linking (same phase and step, done false), and
+  // around the final solve
   // (phase "solve"), on the calling thread. Empty: no progress.
   ProgressCallback progress;
 
@@ -91,12 +93,15 @@ struct RadiositySummary {
   int refinement_passes = 0;
   int elements = 0;  // All tree nodes.
   int leaves = 0;
-  int64_t links = 0;  // Element links with non-zero transport.
+  int64_t links = 0;  // Element and cluster links with non-zero transport.
   int64_t light_links = 0;
-  int64_t visibility_tests = 0;     // Ray segments cast (links, light links, direct light).
-  int solver_iterations = 0;        // BiCGSTAB iterations, all channels, all passes.
-  int sweeps = 0;                   // Transport applications, all channels, all passes.
-  double relative_residual = -1.0;  // Final solve, worst channel.
+  int clusters = 0;                  // Cluster nodes above the input triangles.
+  int64_t cluster_links = 0;         // Links with a cluster at one end (in `links`).
+  bool link_budget_reached = false;  // max_links stopped refinement somewhere.
+  int64_t visibility_tests = 0;      // Ray segments cast (links, light links, direct light).
+  int solver_iterations = 0;         // BiCGSTAB iterations, all channels, all passes.
+  int sweeps = 0;                    // Transport applications, all channels, all passes.
+  double relative_residual = -1.0;   // Final solve, worst channel.
   bool rows_normalized = false;
   bool columns_balanced = false;  // Asked for and converged (TransportOperator).
   int balance_iterations = 0;     // Sinkhorn iterations of the final operator.

@@ -10,7 +10,8 @@ namespace radiopt {
 
 TransportOperator::TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                                      bool normalize_rows, int quadrature_points, int threads,
-                                     bool balance_columns)
+                                     bool balance_columns, const ClusterTree* clusters,
+                                     const std::vector<Link>* cluster_links)
     : forest_(forest), threads_(std::max(1, threads)) {
   const int n = forest.size();
   leaf_slot_.assign(n, -1);
@@ -48,6 +49,7 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
   for (size_t r = 0; r < receivers_.size(); ++r)
     row_of_element_[receivers_[r]] = static_cast<int>(r);
 
+  SetUpClusters(clusters, cluster_links);
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
   source_scale_ = Eigen::VectorXd::Ones(leaf_count());
   if (normalize_rows) NormalizeRows(unoccluded_sum, quadrature_points);
@@ -62,13 +64,13 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   // gives the leaf's exact unoccluded row sum U over the same sources (the
   // sources of a leaf's links and its ancestors' partition everything it
   // sees), at a cost of one form factor per (leaf, ancestor link).
-  const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum);
+  const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum) + cluster_row_sum_;
   ParallelFor(
       leaf_count(), threads_,
       [&](int begin, int end) {
         for (int k = begin; k < end; ++k) {
           const Element& leaf = forest[leaves_[k]];
-          double exact = unoccluded_sum[leaves_[k]];
+          double exact = unoccluded_sum[leaves_[k]] + cluster_row_sum_[k];
           for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
             const int row = row_of_element_[a];
             if (row < 0) continue;
@@ -170,6 +172,7 @@ Eigen::VectorXd TransportOperator::ApplyUnscaled(const Eigen::VectorXd& leaf_rad
         }
       },
       /*min_chunk=*/256);
+  ApplyClusters(radiosity.data(), 1, 1, gathered.data());
   return PushToLeaves(gathered);
 }
 
@@ -197,6 +200,7 @@ Eigen::VectorXd TransportOperator::ApplyUnscaledTranspose(
     for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
       scattered[sources_[k]] += coefficients_[k] * w;
   }
+  ApplyClustersTranspose(collected, &scattered);
   // Pull^T: a parent's value reaches each child with the child's area
   // fraction, a quarter.
   for (int e = 0; e < n; ++e) {
@@ -305,6 +309,7 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
               for (int j = 0; j < kTile; ++j) sum[j] += coefficient * source[j];
             }
           }
+          ApplyClusters(radiosity.data(), kTile, w, accumulated.data());
           // Push down each tree, then read the leaves.
           for (int e = 0; e < n; ++e) {
             const int parent = parent_[e];
@@ -325,6 +330,174 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
         }
       },
       /*min_chunk=*/1);
+}
+
+void TransportOperator::SetUpClusters(const ClusterTree* clusters,
+                                      const std::vector<Link>* cluster_links) {
+  cluster_row_sum_ = Eigen::VectorXd::Zero(leaf_count());
+  if (clusters == nullptr || cluster_links == nullptr || cluster_links->empty()) return;
+  const int count = clusters->size();
+  cluster_first_child_.resize(count);
+  cluster_root_begin_.resize(count);
+  cluster_root_end_.resize(count);
+  cluster_area_.resize(count);
+  for (int c = 0; c < count; ++c) {
+    const Cluster& cluster = (*clusters)[c];
+    cluster_first_child_[c] = cluster.first_child;
+    cluster_root_begin_[c] = cluster.root_begin;
+    cluster_root_end_[c] = cluster.root_end;
+    cluster_area_[c] = cluster.area_m2;
+  }
+  cluster_roots_ = clusters->roots();
+  cluster_root_area_.resize(cluster_roots_.size());
+  for (size_t k = 0; k < cluster_roots_.size(); ++k)
+    cluster_root_area_[k] = forest_[cluster_roots_[k]].area_m2;
+  const std::vector<Link>& links = *cluster_links;
+  std::vector<int> order(links.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return links[a].receiver != links[b].receiver ? links[a].receiver < links[b].receiver
+                                                  : links[a].source < links[b].source;
+  });
+  Eigen::VectorXd element_sum = Eigen::VectorXd::Zero(element_count());
+  Eigen::VectorXd cluster_sum = Eigen::VectorXd::Zero(count);
+  for (int k : order) {
+    const Link& link = links[k];
+    if (IsClusterNode(link.receiver)) {
+      cluster_sum[ClusterOfNode(link.receiver)] += link.form_factor;
+    } else {
+      element_sum[link.receiver] += link.form_factor;
+    }
+    if (cluster_receivers_.empty() || cluster_receivers_.back() != link.receiver) {
+      cluster_receivers_.push_back(link.receiver);
+      cluster_row_begin_.push_back(static_cast<int>(cluster_sources_.size()));
+    }
+    cluster_sources_.push_back(link.source);
+    cluster_coefficients_.push_back(link.form_factor * link.visibility);
+  }
+  cluster_row_begin_.push_back(static_cast<int>(cluster_sources_.size()));
+  PushClusters(cluster_sum.data(), 1, 1, element_sum.data());
+  cluster_row_sum_ = PushToLeaves(element_sum);
+}
+
+void TransportOperator::PullClusters(const double* radiosity, int stride, int width,
+                                     double* cluster_radiosity) const {
+  for (int c = cluster_count() - 1; c >= 0; --c) {
+    double* out = cluster_radiosity + static_cast<size_t>(c) * stride;
+    for (int j = 0; j < width; ++j) out[j] = 0.0;
+    const int first = cluster_first_child_[c];
+    if (first < 0) {
+      for (int k = cluster_root_begin_[c]; k < cluster_root_end_[c]; ++k) {
+        const double* in = radiosity + static_cast<size_t>(cluster_roots_[k]) * stride;
+        for (int j = 0; j < width; ++j) out[j] += cluster_root_area_[k] * in[j];
+      }
+    } else {
+      for (int child = first; child < first + 2; ++child) {
+        const double* in = cluster_radiosity + static_cast<size_t>(child) * stride;
+        for (int j = 0; j < width; ++j) out[j] += cluster_area_[child] * in[j];
+      }
+    }
+    const double inverse_area = cluster_area_[c] > 0.0 ? 1.0 / cluster_area_[c] : 0.0;
+    for (int j = 0; j < width; ++j) out[j] *= inverse_area;
+  }
+}
+
+void TransportOperator::GatherClusters(const double* radiosity, const double* cluster_radiosity,
+                                       int stride, int width, double* gathered,
+                                       double* cluster_gathered) const {
+  auto at = [&](int node, const double* elements, const double* clusters) {
+    return IsClusterNode(node) ? clusters + static_cast<size_t>(ClusterOfNode(node)) * stride
+                               : elements + static_cast<size_t>(node) * stride;
+  };
+  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
+    const int receiver = cluster_receivers_[r];
+    double* sum = IsClusterNode(receiver)
+                      ? cluster_gathered + static_cast<size_t>(ClusterOfNode(receiver)) * stride
+                      : gathered + static_cast<size_t>(receiver) * stride;
+    for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
+      const double coefficient = cluster_coefficients_[k];
+      const double* source = at(cluster_sources_[k], radiosity, cluster_radiosity);
+      for (int j = 0; j < width; ++j) sum[j] += coefficient * source[j];
+    }
+  }
+}
+
+void TransportOperator::PushClusters(double* cluster_gathered, int stride, int width,
+                                     double* gathered) const {
+  for (int c = 0; c < cluster_count(); ++c) {
+    const double* value = cluster_gathered + static_cast<size_t>(c) * stride;
+    const int first = cluster_first_child_[c];
+    if (first < 0) {
+      for (int k = cluster_root_begin_[c]; k < cluster_root_end_[c]; ++k) {
+        double* out = gathered + static_cast<size_t>(cluster_roots_[k]) * stride;
+        for (int j = 0; j < width; ++j) out[j] += value[j];
+      }
+    } else {
+      for (int child = first; child < first + 2; ++child) {
+        double* out = cluster_gathered + static_cast<size_t>(child) * stride;
+        for (int j = 0; j < width; ++j) out[j] += value[j];
+      }
+    }
+  }
+}
+
+void TransportOperator::ApplyClusters(const double* radiosity, int stride, int width,
+                                      double* gathered) const {
+  if (cluster_sources_.empty()) return;
+  thread_local std::vector<double> cluster_radiosity, cluster_gathered;
+  const size_t size = static_cast<size_t>(cluster_count()) * stride;
+  cluster_radiosity.assign(size, 0.0);
+  cluster_gathered.assign(size, 0.0);
+  PullClusters(radiosity, stride, width, cluster_radiosity.data());
+  GatherClusters(radiosity, cluster_radiosity.data(), stride, width, gathered,
+                 cluster_gathered.data());
+  PushClusters(cluster_gathered.data(), stride, width, gathered);
+}
+
+void TransportOperator::ApplyClustersTranspose(const Eigen::VectorXd& collected,
+                                               Eigen::VectorXd* scattered) const {
+  if (cluster_sources_.empty()) return;
+  const int count = cluster_count();
+  // Push^T: a cluster collects its roots' weights.
+  Eigen::VectorXd cluster_collected = Eigen::VectorXd::Zero(count);
+  for (int c = count - 1; c >= 0; --c) {
+    const int first = cluster_first_child_[c];
+    if (first < 0) {
+      for (int k = cluster_root_begin_[c]; k < cluster_root_end_[c]; ++k)
+        cluster_collected[c] += collected[cluster_roots_[k]];
+    } else {
+      cluster_collected[c] = cluster_collected[first] + cluster_collected[first + 1];
+    }
+  }
+  // Gather^T.
+  Eigen::VectorXd cluster_scattered = Eigen::VectorXd::Zero(count);
+  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
+    const int receiver = cluster_receivers_[r];
+    const double w =
+        IsClusterNode(receiver) ? cluster_collected[ClusterOfNode(receiver)] : collected[receiver];
+    if (w == 0.0) continue;
+    for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
+      const int source = cluster_sources_[k];
+      if (IsClusterNode(source)) {
+        cluster_scattered[ClusterOfNode(source)] += cluster_coefficients_[k] * w;
+      } else {
+        (*scattered)[source] += cluster_coefficients_[k] * w;
+      }
+    }
+  }
+  // Pull^T: a cluster's value reaches each child with its area fraction.
+  for (int c = 0; c < count; ++c) {
+    const double inverse_area = cluster_area_[c] > 0.0 ? 1.0 / cluster_area_[c] : 0.0;
+    const double value = cluster_scattered[c] * inverse_area;
+    const int first = cluster_first_child_[c];
+    if (first < 0) {
+      for (int k = cluster_root_begin_[c]; k < cluster_root_end_[c]; ++k)
+        (*scattered)[cluster_roots_[k]] += cluster_root_area_[k] * value;
+    } else {
+      for (int child = first; child < first + 2; ++child)
+        cluster_scattered[child] += cluster_area_[child] * value;
+    }
+  }
 }
 
 }  // namespace radiopt

@@ -9,6 +9,14 @@
 // It is linear in the leaf radiosities, so solve/ hands it to a Krylov
 // solver, and objective/ reuses it for influence vectors.
 //
+// Clusters (hierarchy/links.h): with cluster links, three steps run between
+// the element pull and the element push, isotropically (Smits, Arvo &
+// Greenberg 1994): a cluster's radiosity is the area-weighted mean of its
+// input triangles' (cluster pull, after the element pull); the cluster
+// links gather into element or cluster receivers; a cluster's gathered
+// irradiance is added to every input triangle in it (cluster push, before
+// the element push), so the flux it receives is conserved.
+//
 // Row normalisation: with exact (contour-integral) point form factors, the
 // unoccluded view sum U_p of a leaf, integrated at the leaf's own quadrature
 // points over the sources of its own and its ancestors' links (which
@@ -19,6 +27,8 @@
 // quadrature error. Scaling the leaf's gathered irradiance by U_p / S_p
 // removes it; that error would otherwise be multiplied by 1 / (1 - ρ) in a
 // highly reflective room. Cost: one form factor per (leaf, ancestor link).
+// Cluster links add their (Monte Carlo) unoccluded form factor to both U_p
+// and S_p, so they are neither corrected nor distorted by the ratio.
 //
 // Column balancing: rows being right makes a uniformly lit room right, but
 // energy conservation needs the columns: the light a leaf m sends, Σ_l A_l
@@ -43,6 +53,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "radiopt/hierarchy/cluster_tree.h"
 #include "radiopt/hierarchy/element_tree.h"
 #include "radiopt/hierarchy/links.h"
 
@@ -56,15 +67,20 @@ class TransportOperator {
   // balances the columns (above).
   TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                     bool normalize_rows, int quadrature_points, int threads,
-                    bool balance_columns = false);
+                    bool balance_columns = false, const ClusterTree* clusters = nullptr,
+                    const std::vector<Link>* cluster_links = nullptr);
 
   int leaf_count() const { return static_cast<int>(leaves_.size()); }
   int element_count() const { return static_cast<int>(leaf_slot_.size()); }
   // Element index of leaf slot k, and the slot of element e (-1 if not a leaf).
   const std::vector<int>& leaves() const { return leaves_; }
   int leaf_slot(int element) const { return leaf_slot_[element]; }
-  // Element links (fully occluded pairs have none).
-  int64_t link_count() const { return static_cast<int64_t>(sources_.size()); }
+  // Element and cluster links (fully occluded pairs have none).
+  int64_t link_count() const {
+    return static_cast<int64_t>(sources_.size() + cluster_sources_.size());
+  }
+  int64_t cluster_link_count() const { return static_cast<int64_t>(cluster_sources_.size()); }
+  int cluster_count() const { return static_cast<int>(cluster_area_.size()); }
   // Per-leaf row factor: U/S, times the balancing's d (all 1 without either).
   const Eigen::VectorXd& normalization() const { return normalization_; }
   // Per-leaf source factor s of the column balancing (all 1 without it).
@@ -98,6 +114,23 @@ class TransportOperator {
   // Its transpose: w (per leaf) -> K^T w (per leaf).
   Eigen::VectorXd ApplyUnscaledTranspose(const Eigen::VectorXd& leaf_weights) const;
   void NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points);
+  // Copies the tree, builds the cluster rows and cluster_row_sum_.
+  void SetUpClusters(const ClusterTree* clusters, const std::vector<Link>* cluster_links);
+  // Cluster transport (Smits, Arvo & Greenberg 1994), isotropic: on element
+  // values with `stride` doubles per element (the first `width` used).
+  // Pull: a cluster's radiosity is the area-weighted mean of its roots'.
+  void PullClusters(const double* radiosity, int stride, int width,
+                    double* cluster_radiosity) const;
+  // Gather along the cluster links: into `gathered` for element receivers,
+  // `cluster_gathered` for cluster receivers.
+  void GatherClusters(const double* radiosity, const double* cluster_radiosity, int stride,
+                      int width, double* gathered, double* cluster_gathered) const;
+  // Push: a cluster's irradiance reaches every root in it (added to `gathered`).
+  void PushClusters(double* cluster_gathered, int stride, int width, double* gathered) const;
+  // The three steps, adding the cluster links' irradiance to `gathered`.
+  void ApplyClusters(const double* radiosity, int stride, int width, double* gathered) const;
+  // Their transpose on element weights (collected) into `scattered`.
+  void ApplyClustersTranspose(const Eigen::VectorXd& collected, Eigen::VectorXd* scattered) const;
   void BalanceColumns();
 
   const ElementForest& forest_;
@@ -114,6 +147,17 @@ class TransportOperator {
   std::vector<double> form_factors_;  // F, unoccluded.
   std::vector<double> coefficients_;  // F V.
   std::vector<int> row_of_element_;   // Row index of an element, or -1.
+  // Clusters (copied from the ClusterTree) and cluster links in compressed
+  // rows; receivers and sources are node ids (links.h).
+  std::vector<int> cluster_first_child_, cluster_root_begin_, cluster_root_end_;
+  std::vector<double> cluster_area_;
+  std::vector<int> cluster_roots_;
+  std::vector<double> cluster_root_area_;
+  std::vector<int> cluster_receivers_, cluster_row_begin_, cluster_sources_;
+  std::vector<double> cluster_coefficients_;  // F V.
+  // Per leaf: the unoccluded cluster-link form factors it receives (pushed),
+  // the same on both sides of the row normalisation's U / S.
+  Eigen::VectorXd cluster_row_sum_;
   Eigen::VectorXd normalization_;
   Eigen::VectorXd source_scale_;
   bool balanced_ = false;

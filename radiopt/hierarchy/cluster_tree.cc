@@ -1,0 +1,103 @@
+#include "radiopt/hierarchy/cluster_tree.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace radiopt {
+
+ClusterTree::ClusterTree(const ElementForest& forest) {
+  const int n = forest.root_count();
+  roots_.resize(n);
+  leaf_of_root_.assign(n, -1);
+  if (n == 0) {
+    cumulative_area_.assign(1, 0.0);
+    return;
+  }
+  std::vector<Vec3> centroid(n);
+  for (int r = 0; r < n; ++r) {
+    roots_[r] = r;
+    centroid[r] = forest[r].triangle.Centroid();
+  }
+  clusters_.reserve(n);
+  clusters_.emplace_back();
+  clusters_[0].root_begin = 0;
+  clusters_[0].root_end = n;
+  // Clusters in creation order; children are created (and split) after
+  // their parent, so indices grow downwards.
+  for (int c = 0; c < static_cast<int>(clusters_.size()); ++c) {
+    const int begin = clusters_[c].root_begin, end = clusters_[c].root_end;
+    Vec3 lower = Vec3::Constant(std::numeric_limits<double>::infinity());
+    Vec3 upper = -lower;
+    Vec3 centre_lower = lower, centre_upper = upper;
+    double area = 0.0;
+    for (int k = begin; k < end; ++k) {
+      const Element& e = forest[roots_[k]];
+      for (int v = 0; v < 3; ++v) {
+        lower = lower.cwiseMin(e.triangle.vertex(v));
+        upper = upper.cwiseMax(e.triangle.vertex(v));
+      }
+      centre_lower = centre_lower.cwiseMin(centroid[roots_[k]]);
+      centre_upper = centre_upper.cwiseMax(centroid[roots_[k]]);
+      area += e.area_m2;
+    }
+    Vec3 normal = Vec3::Zero();
+    for (int k = begin; k < end; ++k)
+      normal += forest[roots_[k]].area_m2 * forest[roots_[k]].unit_normal;
+    double normal_cos = -1.0;
+    if (normal.norm() > 0.0) {
+      normal.normalize();
+      normal_cos = 1.0;
+      for (int k = begin; k < end; ++k)
+        normal_cos = std::min(normal_cos, normal.dot(forest[roots_[k]].unit_normal));
+    }
+    clusters_[c].normal_cos = normal_cos;
+    clusters_[c].lower = lower;
+    clusters_[c].upper = upper;
+    clusters_[c].area_m2 = area;
+    if (end - begin <= kLeafSize) {
+      for (int k = begin; k < end; ++k) leaf_of_root_[roots_[k]] = c;
+      continue;
+    }
+    int axis = 0;
+    (centre_upper - centre_lower).maxCoeff(&axis);
+    const int middle = begin + (end - begin) / 2;
+    std::nth_element(
+        roots_.begin() + begin, roots_.begin() + middle, roots_.begin() + end, [&](int a, int b) {
+          return centroid[a][axis] != centroid[b][axis] ? centroid[a][axis] < centroid[b][axis]
+                                                        : a < b;
+        });
+    const int first = static_cast<int>(clusters_.size());
+    clusters_[c].first_child = first;
+    Cluster left, right;
+    left.parent = right.parent = c;
+    left.root_begin = begin;
+    left.root_end = right.root_begin = middle;
+    right.root_end = end;
+    clusters_.push_back(left);
+    clusters_.push_back(right);
+  }
+  cumulative_area_.assign(n + 1, 0.0);
+  for (int k = 0; k < n; ++k)
+    cumulative_area_[k + 1] = cumulative_area_[k] + forest[roots_[k]].area_m2;
+}
+
+double BoxDistanceSquared(const Vec3& lower_a, const Vec3& upper_a, const Vec3& lower_b,
+                          const Vec3& upper_b) {
+  double d2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double gap = std::max({0.0, lower_b[i] - upper_a[i], lower_a[i] - upper_b[i]});
+    d2 += gap * gap;
+  }
+  return d2;
+}
+
+double ClusterTransferBound(const Vec3& receiver_lower, const Vec3& receiver_upper,
+                            double receiver_area_m2, const Vec3& source_lower,
+                            const Vec3& source_upper, double source_area_m2,
+                            double source_radiosity) {
+  const double d2 = BoxDistanceSquared(receiver_lower, receiver_upper, source_lower, source_upper);
+  if (!(d2 > 0.0)) return std::numeric_limits<double>::infinity();
+  return source_radiosity * source_area_m2 * std::min(1.0, receiver_area_m2 / (kPi * d2));
+}
+
+}  // namespace radiopt

@@ -1,0 +1,119 @@
+// Clustered refinement (hierarchy/cluster_tree.h) against analytic answers on
+// a closed box of many input triangles, where clusters carry part of the
+// light.
+#include <gtest/gtest.h>
+
+#include "radiopt/solve/internal/test_box.h"
+#include "radiopt/solve/radiosity.h"
+
+namespace radiopt {
+namespace {
+
+// The unit box with each face cut into k × k quads (12 k² triangles), every
+// face emitting 1 lm/m² with reflectance ρ.
+Scene SubdividedFurnace(int k, double rho) {
+  SceneBuilder b;
+  const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(1.0 / kPi));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(1, 1, 1))) {
+    std::vector<Triangle> triangles;
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < k; ++j) {
+        const Vec3 a =
+            f.o + f.u * (static_cast<double>(i) / k) + f.v * (static_cast<double>(j) / k);
+        const Vec3 du = f.u / k, dv = f.v / k;
+        triangles.push_back({a, a + du, a + du + dv});
+        triangles.push_back({a, a + du + dv, a + dv});
+      }
+    }
+    b.AddSurface(f.name, m, std::move(triangles));
+  }
+  return *std::move(b).Build();
+}
+
+// Both algorithms on the furnace. The clustered one does not reach the
+// tolerance yet (its Monte Carlo cluster coefficients put leaf radiosities
+// at -3.7 % .. +5.2 % for ρ = 0.5; hierarchy/links.h "Limitation"), which is
+// why clustering is off by default; its case runs only when asked for
+// (--gtest_also_run_disabled_tests) so the gap stays measurable.
+StatusOr<RadiositySolution> SolveFurnace(double rho, bool clustering, RadiositySummary* summary) {
+  RadiosityOptions options;
+  options.tolerance_relative = 1e-9;
+  options.refinement.clustering = clustering;
+  return SolveRadiosity(SubdividedFurnace(8, rho), options, summary);
+}
+
+void ExpectFurnace(double rho, bool clustering) {
+  const double expected = 1.0 / (1.0 - rho);
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveFurnace(rho, clustering, &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  EXPECT_EQ(summary.outcome, SolveOutcome::kConverged) << summary.FullReport();
+  if (clustering) {
+    // Else the test would not exercise the cluster transport.
+    EXPECT_GT(summary.cluster_links, 0) << summary.FullReport();
+    EXPECT_GT(summary.clusters, 0);
+  } else {
+    EXPECT_EQ(summary.cluster_links, 0);
+  }
+  const Eigen::VectorXd b = solution->leaf_radiosity().col(0);
+  EXPECT_NEAR(b.minCoeff(), expected, 1e-3 * expected)
+      << "rho " << rho << " clustering " << clustering << "\n"
+      << summary.FullReport();
+  EXPECT_NEAR(b.maxCoeff(), expected, 1e-3 * expected)
+      << "rho " << rho << " clustering " << clustering << "\n"
+      << summary.FullReport();
+}
+
+class ClusteredFurnaceTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(ClusteredFurnaceTest, UnclusteredManyTrianglesReachEOverOneMinusRho) {
+  ExpectFurnace(GetParam(), /*clustering=*/false);
+}
+
+TEST_P(ClusteredFurnaceTest, DISABLED_ClusteredManyTrianglesReachEOverOneMinusRho) {
+  ExpectFurnace(GetParam(), /*clustering=*/true);
+}
+
+INSTANTIATE_TEST_SUITE_P(Reflectances, ClusteredFurnaceTest, ::testing::Values(0.5, 0.99));
+
+// Clustered, the furnace conserves what the links carry: the area-weighted
+// mean radiosity (every leaf of a unit box) stays near E / (1 - ρ) even
+// where single leaves do not.
+TEST(ClusteredRadiosity, FurnaceMeanAndDefaultOff) {
+  EXPECT_FALSE(RefinementOptions().clustering);
+  const double rho = 0.5, expected = 1.0 / (1.0 - rho);
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveFurnace(rho, /*clustering=*/true, &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  EXPECT_GT(summary.cluster_links, 0) << summary.FullReport();
+  double flux = 0.0, area = 0.0;
+  const std::vector<int>& leaves = solution->transport().leaves();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const double a = solution->forest()[leaves[k]].area_m2;
+    flux += a * solution->leaf_radiosity()(static_cast<int>(k), 0);
+    area += a;
+  }
+  EXPECT_NEAR(flux / area, expected, 0.01 * expected) << summary.FullReport();
+}
+
+TEST(ClusteredRadiosity, MaxLinksIsReportedInTheSummary) {
+  RadiosityOptions options;
+  options.refinement.clustering = true;
+  RadiositySummary free;
+  ASSERT_TRUE(SolveRadiosity(SubdividedFurnace(8, 0.5), options, &free).ok());
+  EXPECT_FALSE(free.link_budget_reached);
+  options.refinement.max_links = free.links / 2;
+  RadiositySummary capped;
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(SubdividedFurnace(8, 0.5), options, &capped);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  EXPECT_TRUE(capped.link_budget_reached) << capped.FullReport();
+  EXPECT_LE(capped.links, options.refinement.max_links) << capped.FullReport();
+  EXPECT_NE(capped.BriefReport().find("link budget reached"), std::string::npos);
+  EXPECT_NE(capped.FullReport().find("link budget reached yes"), std::string::npos);
+  options.refinement.max_links = -1;
+  EXPECT_FALSE(SolveRadiosity(SubdividedFurnace(1, 0.5), options, nullptr).ok());
+}
+
+}  // namespace
+}  // namespace radiopt
