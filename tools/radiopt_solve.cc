@@ -50,6 +50,9 @@ DEFINE_int32(max_refinement_passes, 6, "Refinement passes after the first linkin
 DEFINE_bool(normalize_rows, true, "Normalise each leaf's row sum to its exact unoccluded value.");
 DEFINE_bool(balance_columns, true,
             "Balance the transport's columns to its rows (energy conservation).");
+DEFINE_int32(leaf_visibility_samples, 4,
+             "Rays per (leaf, partly occluded ancestor link) for the leaves' own visibility; "
+             "0 = leaves inherit the ancestor's; 0..1024.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
 DEFINE_bool(quiet, false, "No progress output (refinement passes, final solve).");
@@ -82,6 +85,9 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
   if (FLAGS_max_refinement_passes < 0 || FLAGS_max_refinement_passes > 100)
     return fail("--max_refinement_passes=" + std::to_string(FLAGS_max_refinement_passes) +
                 " must be in 0..100");
+  if (FLAGS_leaf_visibility_samples < 0 || FLAGS_leaf_visibility_samples > 1024)
+    return fail("--leaf_visibility_samples=" + std::to_string(FLAGS_leaf_visibility_samples) +
+                " must be in 0..1024");
   if (FLAGS_threads < 0 || FLAGS_threads > 1024)
     return fail("--threads=" + std::to_string(FLAGS_threads) + " must be in 0..1024");
   if (FLAGS_image_width < 16 || FLAGS_image_width > 8192)
@@ -90,6 +96,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
     return fail("--image_height=" + std::to_string(FLAGS_image_height) + " must be in 16..8192");
   options->normalize_rows = FLAGS_normalize_rows;
   options->balance_columns = FLAGS_balance_columns;
+  options->leaf_visibility_samples = FLAGS_leaf_visibility_samples;
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
   options->refinement.visibility.samples = FLAGS_visibility_samples;
@@ -111,7 +118,7 @@ const radiopt_tools::ToolHelp kHelp{
     {{"Inputs", {"scene", "points", "grids"}},
      {"Accuracy",
       {"bf_threshold", "min_element_area", "visibility_samples", "quadrature_points", "tolerance",
-       "max_refinement_passes", "normalize_rows", "balance_columns"}},
+       "max_refinement_passes", "normalize_rows", "balance_columns", "leaf_visibility_samples"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_solve --scene=room.glb --points=points.json --out=out/room",

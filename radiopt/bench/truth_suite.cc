@@ -41,10 +41,45 @@ struct TruthCase {
   std::string name;
   std::string source;  // File, or "optimised <goals>".
   Scene scene;
-  std::vector<ReferencePoint> points;  // Grid points (office).
+  std::vector<ReferencePoint> points;  // Grid points, then edge points (office).
   std::vector<Grid> grids;
+  std::vector<CalculationPoint> edge_points;
   std::string note;
 };
+
+// Points 0.125 m from the edges of the axis-aligned room [lo, hi] (walls,
+// ceiling and floor, and the wall corners), where a calculation point sees
+// the neighbouring surface at close range: the points an EN 12464-1 grid's
+// border leaves out and designers still read (the issue's +7 … +12 % against
+// Radiance on the top of an office's walls).
+std::vector<CalculationPoint> EdgePoints(const Vec3& lo, const Vec3& hi) {
+  constexpr double kInset = 0.125;
+  std::vector<CalculationPoint> points;
+  auto add = [&](const std::string& name, const Vec3& p, const Vec3& n) {
+    points.push_back({"Edge " + name, p, n});
+  };
+  const Vec3 mid = 0.5 * (lo + hi);
+  for (double y : {lo.y() + kInset, hi.y() - kInset}) {
+    const std::string level = y > mid.y() ? "top" : "bottom";
+    for (double z : {lo.z() + kInset, mid.z()}) {
+      add("x0 " + level + " z=" + FormatNumber(z, 3), {lo.x(), y, z}, {1, 0, 0});
+      add("x1 " + level + " z=" + FormatNumber(z, 3), {hi.x(), y, z}, {-1, 0, 0});
+    }
+    for (double x : {lo.x() + kInset, mid.x()}) {
+      add("z0 " + level + " x=" + FormatNumber(x, 3), {x, y, lo.z()}, {0, 0, 1});
+      add("z1 " + level + " x=" + FormatNumber(x, 3), {x, y, hi.z()}, {0, 0, -1});
+    }
+  }
+  for (double z : {lo.z() + kInset, mid.z()}) {
+    add("ceiling x0 z=" + FormatNumber(z, 3), {lo.x() + kInset, hi.y(), z}, {0, -1, 0});
+    add("floor x0 z=" + FormatNumber(z, 3), {lo.x() + kInset, lo.y(), z}, {0, 1, 0});
+  }
+  for (double x : {lo.x() + kInset, mid.x()}) {
+    add("ceiling z0 x=" + FormatNumber(x, 3), {x, hi.y(), lo.z() + kInset}, {0, -1, 0});
+    add("floor z0 x=" + FormatNumber(x, 3), {x, lo.y(), lo.z() + kInset}, {0, 1, 0});
+  }
+  return points;
+}
 
 // The reader's notes on coplanar overlaps it clipped (or could not).
 std::string CoplanarNotes(const Scene& scene) {
@@ -86,6 +121,11 @@ class TruthSuite final : public Suite {
     for (const Grid& grid : office.grids)
       for (const CalculationPoint& p : grid.points)
         office.points.push_back(ReferencePoint{p.name, p.position_m, p.normal});
+    // The office is the box [0, 4.8] × [0, 2.8] × [0, 3.6] m
+    // (testdata/generate_testdata.py).
+    office.edge_points = EdgePoints(Vec3(0, 0, 0), Vec3(4.8, 2.8, 3.6));
+    for (const CalculationPoint& p : office.edge_points)
+      office.points.push_back(ReferencePoint{p.name, p.position_m, p.normal});
     return OkStatus();
   }
 
@@ -151,6 +191,12 @@ class TruthSuite final : public Suite {
             << FormatNumber(
                    100 * row["points"]["reference_standard_error_rms_relative"].get<double>(), 2)
             << " % RMS)\n";
+      if (row.contains("edge_points"))
+        for (const json& p : row["edge_points"])
+          log << "    " << std::left << std::setw(30) << p["name"].get<std::string>() << std::right
+              << std::setw(10) << FormatNumber(p["reference_lux"].get<double>(), 4) << " lx ± "
+              << FormatNumber(p["reference_standard_error_lux"].get<double>(), 2) << std::setw(10)
+              << FormatNumber(100 * p["relative_error"].get<double>(), 3) << " %\n";
       if (!c.note.empty()) log << "    note: " << c.note << "\n";
       log << "    targets: " << row["verdict"].dump() << "\n";
       rows.push_back(std::move(row));
@@ -261,6 +307,12 @@ class TruthSuite final : public Suite {
       for (const GridResult& g : *grids)
         engine_points.insert(engine_points.end(), g.illuminance_lux.begin(),
                              g.illuminance_lux.end());
+      StatusOr<std::vector<PointIlluminance>> edges =
+          ComputePointIlluminance(*solution, c.edge_points, point_options);
+      if (!edges.ok())
+        return {{"case", c.name}, {"ok", false}, {"message", edges.status().message()}};
+      const size_t grid_points = engine_points.size();
+      for (const PointIlluminance& p : *edges) engine_points.push_back(p.illuminance_lux());
       StatusOr<PointComparison> points = ComparePointsWithReference(*truth, engine_points);
       if (!points.ok())
         return {{"case", c.name}, {"ok", false}, {"message", points.status().message()}};
@@ -270,6 +322,17 @@ class TruthSuite final : public Suite {
           {"max_abs_relative", points->max_abs_relative},
           {"max_point", points->max_point},
           {"reference_standard_error_rms_relative", points->reference_standard_error_rms_relative}};
+      // The edge points on their own, each with its error and the reference's.
+      json edge_rows = json::array();
+      for (size_t i = grid_points; i < engine_points.size(); ++i) {
+        const PointReference& r = truth->points[i];
+        edge_rows.push_back({{"name", r.name},
+                             {"reference_lux", r.illuminance_lux},
+                             {"reference_standard_error_lux", r.standard_error_lux},
+                             {"engine_lux", engine_points[i]},
+                             {"relative_error", engine_points[i] / r.illuminance_lux - 1.0}});
+      }
+      row["edge_points"] = std::move(edge_rows);
       verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
       verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
     }

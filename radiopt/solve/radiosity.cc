@@ -96,6 +96,7 @@ Status RadiosityOptions::Validate() const {
   check.AtLeast("max_solver_iterations", max_solver_iterations, 1);
   check.InRange("max_refinement_passes", max_refinement_passes, 0, 100);
   check.InRange("threads", threads, 1, 1024);
+  check.InRange("leaf_visibility_samples", leaf_visibility_samples, 0, 1024);
   return check.ToStatus();
 }
 
@@ -126,6 +127,7 @@ std::string RadiositySummary::FullReport() const {
      << "rows normalized     " << (rows_normalized ? "yes" : "no") << "\n"
      << "columns balanced    " << (columns_balanced ? "yes" : "no") << " (" << balance_iterations
      << " iterations, error " << balance_error << ")\n"
+     << "leaf visibility     " << leaf_visibility_pairs << " pairs\n"
      << "setup time s        " << setup_time_s << "\n"
      << "light time s        " << light_time_s << "\n"
      << "refine time s       " << refine_time_s << "\n"
@@ -370,9 +372,15 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
 
   const bool normalize = options.normalize_rows;
   auto final_start = std::chrono::steady_clock::now();
+  LeafVisibilityOptions leaf_visibility;
+  if (options.leaf_visibility_samples > 0) {
+    leaf_visibility.caster = solution.caster_.get();
+    leaf_visibility.visibility.samples = options.leaf_visibility_samples;
+    leaf_visibility.visibility.seed = refinement.visibility.seed;
+  }
   solution.transport_ = std::make_shared<TransportOperator>(
       *solution.forest_, refiner.links(), normalize, refinement.form_factor_quadrature_points,
-      options.threads, options.balance_columns);
+      options.threads, options.balance_columns, leaf_visibility);
   refine_time += SecondsSince(final_start);
   // The direct light of the final leaves: the kernel's quadrature, cast once.
   const auto direct_start = std::chrono::steady_clock::now();
@@ -402,7 +410,9 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   s.leaves = solution.transport_->leaf_count();
   s.links = solution.transport_->link_count();
   s.light_links = static_cast<int64_t>(solution.light_links_.size());
-  s.visibility_tests = r.visibility_tests + solution.direct_light_->shadow_rays();
+  s.visibility_tests = r.visibility_tests + solution.direct_light_->shadow_rays() +
+                       solution.transport_->leaf_visibility_rays();
+  s.leaf_visibility_pairs = solution.transport_->leaf_visibility_pairs();
   s.rows_normalized = normalize;
   s.columns_balanced = solution.transport_->balanced();
   s.balance_iterations = solution.transport_->balance_iterations();

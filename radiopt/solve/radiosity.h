@@ -69,6 +69,10 @@ struct RadiosityOptions {
   // the linear solve's tolerance whatever the refinement, where visibility
   // is reciprocal (summary.columns_balanced says whether it was applied).
   bool balance_columns = true;
+  // Rays per (leaf, partly occluded ancestor link) for the leaves' own
+  // visibility in the final operator (TransportOperator, "Leaf
+  // visibility"), 0..1024; 0 leaves them the ancestors' average.
+  int leaf_visibility_samples = 4;
   // Worker threads for refinement and gathering, >= 1 (results do not
   // depend on it).
   int threads = 1;
@@ -98,13 +102,14 @@ struct RadiositySummary {
   int sweeps = 0;                   // Transport applications, all channels, all passes.
   double relative_residual = -1.0;  // Final solve, worst channel.
   bool rows_normalized = false;
-  bool columns_balanced = false;  // Asked for and converged (TransportOperator).
-  int balance_iterations = 0;     // Sinkhorn iterations of the final operator.
-  double balance_error = 0.0;     // Worst relative column-sum error they reached.
-  double setup_time_s = -1.0;     // Ray-caster build.
-  double light_time_s = -1.0;     // Light links.
-  double refine_time_s = -1.0;    // Element links (form factors + visibility).
-  double solve_time_s = -1.0;     // Linear solves.
+  bool columns_balanced = false;      // Asked for and converged (TransportOperator).
+  int64_t leaf_visibility_pairs = 0;  // (Leaf, partial ancestor link) pairs re-cast.
+  int balance_iterations = 0;         // Sinkhorn iterations of the final operator.
+  double balance_error = 0.0;         // Worst relative column-sum error they reached.
+  double setup_time_s = -1.0;         // Ray-caster build.
+  double light_time_s = -1.0;         // Light links.
+  double refine_time_s = -1.0;        // Element links (form factors + visibility).
+  double solve_time_s = -1.0;         // Linear solves.
   double total_time_s = -1.0;
 
   // One line: "converged: 1234 leaves, 56789 links, 42 sweeps, residual 3e-8, 0.41 s".

@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <numeric>
+#include <tuple>
 
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
+#include "radiopt/hierarchy/visibility.h"
 
 namespace radiopt {
 
 TransportOperator::TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                                      bool normalize_rows, int quadrature_points, int threads,
-                                     bool balance_columns)
+                                     bool balance_columns,
+                                     const LeafVisibilityOptions& leaf_visibility)
     : forest_(forest), threads_(std::max(1, threads)) {
   const int n = forest.size();
   leaf_slot_.assign(n, -1);
@@ -24,34 +27,118 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
       leaves_.push_back(e);
     }
   }
-  // Rows sorted by receiver, then source, so gathering sums in a fixed order.
-  std::vector<int> order(links.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return links[a].receiver != links[b].receiver ? links[a].receiver < links[b].receiver
-                                                  : links[a].source < links[b].source;
-  });
-  Eigen::VectorXd unoccluded_sum = Eigen::VectorXd::Zero(n);
-  for (int k : order) {
-    const Link& link = links[k];
-    unoccluded_sum[link.receiver] += link.form_factor;
-    if (receivers_.empty() || receivers_.back() != link.receiver) {
-      receivers_.push_back(link.receiver);
-      row_begin_.push_back(static_cast<int>(sources_.size()));
+  std::vector<TableEntry> entries;
+  entries.reserve(links.size());
+  for (const Link& link : links)
+    entries.push_back(
+        {link.receiver, link.source, link.form_factor, link.form_factor * link.visibility});
+  Eigen::VectorXd unoccluded_sum = BuildTable(entries);
+  link_count_ = static_cast<int64_t>(sources_.size());
+  if (leaf_visibility.caster != nullptr) {
+    std::vector<TableEntry> corrections = LeafVisibilityCorrections(leaf_visibility);
+    if (!corrections.empty()) {
+      entries.insert(entries.end(), corrections.begin(), corrections.end());
+      unoccluded_sum = BuildTable(std::move(entries));
     }
-    sources_.push_back(link.source);
-    form_factors_.push_back(link.form_factor);
-    coefficients_.push_back(link.form_factor * link.visibility);
   }
-  row_begin_.push_back(static_cast<int>(sources_.size()));
-  row_of_element_.assign(n, -1);
-  for (size_t r = 0; r < receivers_.size(); ++r)
-    row_of_element_[receivers_[r]] = static_cast<int>(r);
 
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
   source_scale_ = Eigen::VectorXd::Ones(leaf_count());
   if (normalize_rows) NormalizeRows(unoccluded_sum, quadrature_points);
   if (balance_columns) BalanceColumns();
+}
+
+Eigen::VectorXd TransportOperator::BuildTable(std::vector<TableEntry> entries) {
+  const int n = forest_.size();
+  // Rows sorted by receiver, then source, so gathering sums in a fixed order.
+  std::stable_sort(entries.begin(), entries.end(), [](const TableEntry& a, const TableEntry& b) {
+    return a.receiver != b.receiver ? a.receiver < b.receiver : a.source < b.source;
+  });
+  receivers_.clear();
+  row_begin_.clear();
+  sources_.clear();
+  form_factors_.clear();
+  coefficients_.clear();
+  Eigen::VectorXd unoccluded_sum = Eigen::VectorXd::Zero(n);
+  for (const TableEntry& entry : entries) {
+    unoccluded_sum[entry.receiver] += entry.form_factor;
+    if (receivers_.empty() || receivers_.back() != entry.receiver) {
+      receivers_.push_back(entry.receiver);
+      row_begin_.push_back(static_cast<int>(sources_.size()));
+    }
+    sources_.push_back(entry.source);
+    form_factors_.push_back(entry.form_factor);
+    coefficients_.push_back(entry.coefficient);
+  }
+  row_begin_.push_back(static_cast<int>(sources_.size()));
+  row_of_element_.assign(n, -1);
+  for (size_t r = 0; r < receivers_.size(); ++r)
+    row_of_element_[receivers_[r]] = static_cast<int>(r);
+  return unoccluded_sum;
+}
+
+std::vector<TransportOperator::TableEntry> TransportOperator::LeafVisibilityCorrections(
+    const LeafVisibilityOptions& options) {
+  const ElementForest& forest = forest_;
+  const int n = forest.size();
+  // Every partly occluded link a <- s whose receiver a has children: its
+  // visibility is re-estimated on a's children, and on theirs where a child
+  // is still partly occluded, down to the leaves; a child found wholly
+  // visible or hidden passes that to its subtree. The entry at element c is
+  // F_as (V_c − V_parent(c)), so the push down the tree sums to F_as V_c at
+  // every leaf below the deepest c (the corrections telescope), and the
+  // rays follow the shadow edges rather than every leaf.
+  std::vector<int> partial;
+  for (size_t r = 0; r < receivers_.size(); ++r) {
+    const int receiver = receivers_[r];
+    if (receiver >= n || forest[receiver].is_leaf()) continue;
+    for (int j = row_begin_[r]; j < row_begin_[r + 1]; ++j) {
+      const double ff = form_factors_[j];
+      if (!(ff > 0.0) || sources_[j] >= n) continue;
+      const double v = coefficients_[j] / ff;
+      if (v > 0.0 && v < 1.0) partial.push_back(j);
+    }
+  }
+  std::vector<int> receiver_of(sources_.size());
+  for (size_t r = 0; r < receivers_.size(); ++r)
+    for (int j = row_begin_[r]; j < row_begin_[r + 1]; ++j) receiver_of[j] = receivers_[r];
+  std::vector<std::vector<TableEntry>> per_link(partial.size());
+  std::vector<int64_t> evaluations(partial.size(), 0);
+  ParallelFor(
+      static_cast<int>(partial.size()), threads_,
+      [&](int begin, int end) {
+        // (element, parent's visibility, levels below the link's receiver)
+        std::vector<std::tuple<int, double, int>> stack;
+        for (int k = begin; k < end; ++k) {
+          const int j = partial[k];
+          const double ff = form_factors_[j];
+          const Element& source = forest[sources_[j]];
+          const Element& receiver = forest[receiver_of[j]];
+          stack.clear();
+          for (int c = 0; c < 4; ++c)
+            stack.emplace_back(receiver.first_child + c, coefficients_[j] / ff, 1);
+          while (!stack.empty()) {
+            const auto [e, above, depth] = stack.back();
+            stack.pop_back();
+            const Element& el = forest[e];
+            const double v =
+                VisibilityFraction(*options.caster, el.triangle, el.input_triangle, source.triangle,
+                                   source.input_triangle, options.visibility);
+            ++evaluations[k];
+            if (v != above) per_link[k].push_back({e, sources_[j], 0.0, ff * (v - above)});
+            if (!el.is_leaf() && v > 0.0 && v < 1.0 && depth < options.max_levels)
+              for (int c = 0; c < 4; ++c) stack.emplace_back(el.first_child + c, v, depth + 1);
+          }
+        }
+      },
+      /*min_chunk=*/16);
+  std::vector<TableEntry> corrections;
+  for (size_t k = 0; k < partial.size(); ++k) {
+    leaf_visibility_pairs_ += evaluations[k];
+    corrections.insert(corrections.end(), per_link[k].begin(), per_link[k].end());
+  }
+  leaf_visibility_rays_ = leaf_visibility_pairs_ * std::max(1, options.visibility.samples);
+  return corrections;
 }
 
 void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
@@ -73,6 +160,7 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
             const int row = row_of_element_[a];
             if (row < 0) continue;
             for (int j = row_begin_[row]; j < row_begin_[row + 1]; ++j) {
+              if (form_factors_[j] == 0.0) continue;  // A leaf-visibility correction.
               const Element& source = forest[sources_[j]];
               exact +=
                   TriangleToTriangleFormFactor(leaf.triangle, leaf.unit_normal, source.triangle,
@@ -113,8 +201,12 @@ void TransportOperator::BalanceColumns() {
   const int n = leaf_count();
   Eigen::VectorXd area(n);
   for (int k = 0; k < n; ++k) area[k] = forest_[leaves_[k]].area_m2;
-  const Eigen::VectorXd target =
-      ApplyUnscaled(Eigen::VectorXd::Ones(n)).cwiseProduct(normalization_);
+  Eigen::VectorXd target = ApplyUnscaled(Eigen::VectorXd::Ones(n)).cwiseProduct(normalization_);
+  // A leaf whose every view is cancelled by leaf-visibility corrections sees
+  // nothing; rounding leaves it a row sum of ~1e-17, not 0.
+  const double tiny = 1e-12 * std::max(1e-300, target.maxCoeff());
+  for (int m = 0; m < n; ++m)
+    if (target[m] < tiny) target[m] = 0.0;
   const Eigen::VectorXd row_start = normalization_;
   auto clamped = [&](double factor, double start) {
     return std::clamp(factor, start / kMaxFactor, start * kMaxFactor);

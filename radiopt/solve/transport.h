@@ -35,6 +35,27 @@
 // room: the default scene's row sums range from 0.1 to 1.9), it does not
 // converge within bounded factors and the operator stays row-normalised.
 //
+// Leaf visibility: a leaf gathers through its ancestors' links with their
+// visibility, the average over the ancestor. Where that link is partly
+// occluded (0 < V < 1), the leaf's own share can be anything from 0 to 1
+// (the wall behind a television 3 cm in front of it inherits the wall's
+// average view of the ceiling): light leaks into gaps, and the leaf's row
+// describes its ancestor rather than itself, so visibility is not
+// reciprocal and column balancing cannot converge. With a ray caster in
+// LeafVisibilityOptions, each (leaf, partly occluded ancestor link) pair
+// gets the leaf's own visibility toward the link's source, estimated with
+// `visibility.samples` rays, and the leaf's row is corrected by
+// F_as (V_leaf − V_as) B_s: extra entries F_as (V_c − V_parent) in the rows
+// of the link receiver's descendants c, re-estimated level by level where
+// the parent is still partly occluded (`max_levels` deep), which the push
+// sums to F_as V at the leaves, so the gather is unchanged. Links wholly
+// visible or hidden at the ancestor are not re-examined (the probe rays
+// found no shadow edge across them), nor links with an end that is not an
+// element of the forest (clusters), so the cost is at most 4 + 16 ray sets
+// per partly occluded link (two levels). On the default room it takes the
+// area-weighted L1 error against the reference from 1.89 % to 1.03 % and
+// absorbed/emitted from 1.017 to 1.005 (true 0.999; bench/README.md).
+//
 // Thread safety: Apply is const and may run concurrently on distinct
 // outputs; it parallelises internally over `threads`.
 #ifndef RADIOPT_SOLVE_TRANSPORT_H_
@@ -48,15 +69,30 @@
 
 namespace radiopt {
 
+struct LeafVisibilityOptions {
+  // Null: leaves inherit their ancestors' visibility (no correction).
+  const RayCaster* caster = nullptr;
+  // Rays per (leaf, partly occluded ancestor link) pair.
+  VisibilityOptions visibility{/*samples=*/4, /*seed=*/1};
+  // Levels below a link's receiver that are re-estimated, >= 1; deeper
+  // leaves take the deepest estimate above them. On the default room
+  // (radiopt_reference --compare, 2 M photons) 1, 2, 3 and unbounded levels
+  // give 1.22 %, 1.03 %, 0.96 % and 0.92 % L1 (1.89 % without) for 0.05,
+  // 0.14, 0.25 and 0.45 M estimates: 2 keeps the solve within about 1.3×.
+  int max_levels = 2;
+};
+
 class TransportOperator {
  public:
   // Builds the compressed link table. With `normalize_rows`, computes the
   // leaves' normalisation factors, integrating with `quadrature_points`
   // (the rule the links were built with); with `balance_columns`, then
-  // balances the columns (above).
+  // balances the columns (above); with `leaf_visibility.caster`, corrects
+  // leaves' rows for their own visibility first (above).
   TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                     bool normalize_rows, int quadrature_points, int threads,
-                    bool balance_columns = false);
+                    bool balance_columns = false,
+                    const LeafVisibilityOptions& leaf_visibility = {});
 
   int leaf_count() const { return static_cast<int>(leaves_.size()); }
   int element_count() const { return static_cast<int>(leaf_slot_.size()); }
@@ -64,7 +100,11 @@ class TransportOperator {
   const std::vector<int>& leaves() const { return leaves_; }
   int leaf_slot(int element) const { return leaf_slot_[element]; }
   // Element links (fully occluded pairs have none).
-  int64_t link_count() const { return static_cast<int64_t>(sources_.size()); }
+  int64_t link_count() const { return link_count_; }
+  // (Leaf, partly occluded ancestor link) pairs given the leaf's own
+  // visibility, and the ray segments that cost (0 without a caster).
+  int64_t leaf_visibility_pairs() const { return leaf_visibility_pairs_; }
+  int64_t leaf_visibility_rays() const { return leaf_visibility_rays_; }
   // Per-leaf row factor: U/S, times the balancing's d (all 1 without either).
   const Eigen::VectorXd& normalization() const { return normalization_; }
   // Per-leaf source factor s of the column balancing (all 1 without it).
@@ -97,6 +137,17 @@ class TransportOperator {
   Eigen::VectorXd ApplyUnscaled(const Eigen::VectorXd& leaf_radiosity) const;
   // Its transpose: w (per leaf) -> K^T w (per leaf).
   Eigen::VectorXd ApplyUnscaledTranspose(const Eigen::VectorXd& leaf_weights) const;
+  struct TableEntry {
+    int receiver;
+    int source;
+    double form_factor;  // Unoccluded; 0 for a leaf-visibility correction.
+    double coefficient;  // F V, or the correction F_as (V_leaf - V_as).
+  };
+  // Fills the compressed rows from `entries`; returns each element's
+  // unoccluded row sum.
+  Eigen::VectorXd BuildTable(std::vector<TableEntry> entries);
+  // The corrections of "Leaf visibility", for the table as it stands.
+  std::vector<TableEntry> LeafVisibilityCorrections(const LeafVisibilityOptions& options);
   void NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points);
   void BalanceColumns();
 
@@ -116,6 +167,9 @@ class TransportOperator {
   std::vector<int> row_of_element_;   // Row index of an element, or -1.
   Eigen::VectorXd normalization_;
   Eigen::VectorXd source_scale_;
+  int64_t link_count_ = 0;  // Without the leaf-visibility corrections.
+  int64_t leaf_visibility_pairs_ = 0;
+  int64_t leaf_visibility_rays_ = 0;
   bool balanced_ = false;
   int balance_iterations_ = 0;
   double balance_error_ = 0.0;

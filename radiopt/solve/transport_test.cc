@@ -8,6 +8,8 @@
 
 #include <cstdio>
 
+#include "radiopt/hierarchy/form_factor.h"
+#include "radiopt/hierarchy/visibility.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
@@ -133,6 +135,91 @@ TEST(TransportBalance, FallsBackToRowNormalisationInTheFurnishedRoom) {
   EXPECT_EQ(b->transport().source_scale(), Eigen::VectorXd::Ones(b->transport().leaf_count()));
   EXPECT_EQ(b->transport().normalization(), a->transport().normalization());
   EXPECT_EQ(b->AbsorbedFluxLm(), a->AbsorbedFluxLm());
+}
+
+}  // namespace
+}  // namespace radiopt
+
+namespace radiopt {
+namespace {
+
+// A unit emitter above a unit receiver, a plate 5 cm above the receiver's
+// half x < 0.5 hiding it from the emitter. The receiver's roots link to the
+// emitter with V ≈ 0.5; their leaves (two levels down) gather through those
+// links. With leaf visibility the hidden leaves get nothing and the open ones
+// the full unoccluded transfer; inherited, both would get about half.
+TEST(TransportLeafVisibility, LeavesBehindAPlateGetTheirOwnVisibility) {
+  SceneBuilder b;
+  const int black = b.AddMaterial("black", Rgb::Zero());
+  b.AddQuad("Receiver", black, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  b.AddQuad("Emitter", black, Vec3(0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1));
+  b.AddQuad("Plate", black, Vec3(-0.5, 0.05, -0.5), Vec3(0, 0, 2), Vec3(1, 0, 0));
+  StatusOr<Scene> scene = std::move(b).Build();
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  StatusOr<std::unique_ptr<RayCaster>> caster =
+      MakeEmbreeRayCaster(FlattenTriangles(*scene), TwinTriangles(*scene));
+  ASSERT_TRUE(caster.ok()) << caster.status();
+  ElementForest forest(*scene);
+  // Roots 0, 1: receiver; 2, 3: emitter; 4, 5: plate.
+  std::vector<Link> links;
+  for (int r = 0; r < 2; ++r) {
+    for (int s = 2; s < 4; ++s) {
+      Link link;
+      link.receiver = r;
+      link.source = s;
+      link.form_factor = TriangleToTriangleFormFactor(forest[r].triangle, forest[s].triangle, 3);
+      link.visibility = static_cast<float>(VisibilityFraction(
+          **caster, forest[r].triangle, r, forest[s].triangle, s, VisibilityOptions{}));
+      EXPECT_GT(link.visibility, 0.2f);
+      EXPECT_LT(link.visibility, 0.8f);
+      links.push_back(link);
+    }
+  }
+  for (int r = 0; r < 2; ++r) {
+    const int first = forest.Subdivide(r);
+    for (int c = 0; c < 4; ++c) forest.Subdivide(first + c);
+  }
+  double unoccluded[2] = {0.0, 0.0};
+  for (const Link& link : links) unoccluded[link.receiver] += link.form_factor;
+
+  for (const bool own : {false, true}) {
+    LeafVisibilityOptions leaf_visibility;
+    if (own) leaf_visibility.caster = caster->get();
+    const TransportOperator t(forest, links, /*normalize_rows=*/false, 3, /*threads=*/1,
+                              /*balance_columns=*/false, leaf_visibility);
+    EXPECT_EQ(t.link_count(), 4);
+    EXPECT_EQ(t.leaf_visibility_pairs() > 0, own);
+    Eigen::VectorXd radiosity = Eigen::VectorXd::Zero(t.leaf_count()), irradiance;
+    for (int k = 0; k < t.leaf_count(); ++k)
+      if (forest.RootOf(t.leaves()[k]) >= 2 && forest.RootOf(t.leaves()[k]) < 4) radiosity[k] = 1;
+    t.Apply(radiosity, &irradiance);
+    int hidden = 0, open = 0;
+    for (int k = 0; k < t.leaf_count(); ++k) {
+      const Element& leaf = forest[t.leaves()[k]];
+      const int root = forest.RootOf(t.leaves()[k]);
+      if (root >= 2) continue;
+      double lo = 1e9, hi = -1e9;
+      for (int v = 0; v < 3; ++v) {
+        lo = std::min(lo, leaf.triangle.vertex(v).x());
+        hi = std::max(hi, leaf.triangle.vertex(v).x());
+      }
+      if (hi < 0.45) {
+        ++hidden;
+        if (own)
+          EXPECT_NEAR(irradiance[k], 0.0, 1e-12) << "leaf " << k;
+        else
+          EXPECT_GT(irradiance[k], 0.2 * unoccluded[root]) << "leaf " << k;
+      } else if (lo > 0.55) {
+        ++open;
+        if (own)
+          EXPECT_NEAR(irradiance[k], unoccluded[root], 1e-9) << "leaf " << k;
+        else
+          EXPECT_LT(irradiance[k], 0.8 * unoccluded[root]) << "leaf " << k;
+      }
+    }
+    EXPECT_GT(hidden, 4);
+    EXPECT_GT(open, 4);
+  }
 }
 
 }  // namespace
