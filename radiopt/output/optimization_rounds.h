@@ -47,9 +47,9 @@ struct RoundsOptions {
 struct OptimizationRounds {
   // Each round's problem; problems[0] is the first (the initial design's).
   std::vector<std::unique_ptr<DesignProblem>> problems;
-  OptimizerSummary summary;                  // The last round's.
+  OptimizerSummary summary;                       // The last round's.
   std::shared_ptr<const FinalDesignCheck> fresh;  // The last round's final design, solved afresh.
-  OptimizationReport report;                 // All rounds (CombineRoundReports).
+  OptimizationReport report;                      // All rounds (CombineRoundReports).
 };
 
 // Errors are Optimize's, CheckFinalDesign's and BuildDesignProblem's
