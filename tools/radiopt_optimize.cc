@@ -71,9 +71,9 @@ DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
 DEFINE_bool(clustering, false,
-            "Link from one cluster hierarchy over the input triangles (links grow ~ n log n; "
-            "Monte Carlo cluster coefficients, README); false pairs every facing pair of input "
-            "triangles first.");
+            "Link from one cluster hierarchy over the input triangles (far groups of flat "
+            "triangles share a link; Monte Carlo cluster coefficients; README \"Scaling\"); "
+            "false pairs every facing pair of input triangles first.");
 DEFINE_int64(max_links, 0,
              "Budget on element and cluster links; when reached, links stay coarser (a "
              "warning says so); 0 = none; >= 0.");
