@@ -35,10 +35,13 @@ std::string TempDir(const std::string& name) {
 
 TEST(ScalingTool, TinyLadderWritesRowsFitsAndTargets) {
   const std::string out = TempDir("suite");
-  const ToolRun run =
-      RunTool(kBench, {"--suite=scaling", "--scaling_sizes=1x2x1:1:4,1x1x1:1:4",
-                       "--scaling_threshold=1e-3", "--scaling_max_run_seconds=600",
-                       "--scaling_accuracy_max_triangles=500", "--plots=false", "--out=" + out});
+  // No address-space cap: under AddressSanitizer (the test command's
+  // hardening phase) the shadow memory alone is beyond any cap, and every
+  // row would fail; the cap has its own test below.
+  const ToolRun run = RunTool(
+      kBench, {"--suite=scaling", "--scaling_sizes=1x2x1:1:4,1x1x1:1:4", "--scaling_threshold=1e-3",
+               "--scaling_max_run_seconds=600", "--scaling_max_memory_mib=0",
+               "--scaling_accuracy_max_triangles=500", "--plots=false", "--out=" + out});
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("fitted exponents against input triangles"), std::string::npos) << run.out;
   const json doc = json::parse(Slurp(out + "/bench.json"));
