@@ -19,8 +19,8 @@ option(RADIOPT_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; imp
 # Sanitizers apply to every target, so the libraries, tools and tests all
 # carry the checks (README "Hardening"). UB stops the program instead of
 # printing and going on, so a test that triggers it fails. Optimisation and
-# debug-info level come from the build type (setup.sh uses -O1 with line
-# tables only: the lightest settings that still give usable stack traces).
+# debug-info level come from the build type (setup.sh uses -O2 with line
+# tables only: usable stack traces, and Eigen's small-vector code inlined).
 if(RADIOPT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "radiopt: RADIOPT_FUZZ needs clang (libFuzzer), not "
