@@ -553,19 +553,25 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
         std::vector<double> kernel;
         for (int k = begin; k < end; ++k) {
           const int ri = accepted[k].receiver, si = accepted[k].source;
+          // The pair's point samples depend on the unordered pair only, and
+          // every ray runs from its lower node to its higher one, so the
+          // links R <- S and S <- R see the same samples and rays: then
+          // A_R F_RS = A_S F_SR and V_RS = V_SR exactly (reciprocity, which
+          // column balancing in solve/ needs to converge).
+          const int lo = std::min(ri, si), hi = std::max(ri, si);
           SplitMix rng{options_.visibility.seed * 0x9e3779b97f4a7c15ull ^
-                       (static_cast<uint64_t>(static_cast<uint32_t>(ri)) << 32) ^
-                       static_cast<uint32_t>(si)};
+                       (static_cast<uint64_t>(static_cast<uint32_t>(lo)) << 32) ^
+                       static_cast<uint32_t>(hi)};
           segments.clear();
           kernel.clear();
           double unoccluded = 0.0;
           for (int q = 0; q < kClusterSamples; ++q) {
             // Triangles stratified by area on both ends, strata paired by a
             // permutation (7 is coprime with 16).
-            const double ur = (q + rng.Uniform()) / kClusterSamples;
-            const double us = ((q * 7 + 3) % kClusterSamples + rng.Uniform()) / kClusterSamples;
-            const Sample x = sample(ri, ur, &rng);
-            const Sample y = sample(si, us, &rng);
+            const double ulo = (q + rng.Uniform()) / kClusterSamples;
+            const double uhi = ((q * 7 + 3) % kClusterSamples + rng.Uniform()) / kClusterSamples;
+            const Sample x = sample(lo, ulo, &rng);
+            const Sample y = sample(hi, uhi, &rng);
             const Vec3 d = y.point - x.point;
             const double r2 = d.squaredNorm();
             if (!(r2 > 0.0)) continue;
@@ -594,9 +600,14 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
           }
           rays_cast[k] = static_cast<int>(segments.size());
           const double source_area = BoxOf(*forest_, tree, si).area_m2;
+          const double receiver_area = BoxOf(*forest_, tree, ri).area_m2;
           // The mean over the receiver of the point form factor to the
-          // source, at most 1 (sampling can overshoot near pairs).
-          const double form_factor = std::min(1.0, source_area * unoccluded / kClusterSamples);
+          // source. Every kernel value is at most 1 / (π d²) (d between the
+          // boxes), so A_R F <= A_R A_S / (π d²), within the bound that
+          // accepted the link; sampling can still overshoot the other half
+          // of the bound, A_R F <= A_S (and F <= 1), so it is clamped there.
+          const double form_factor = std::min({1.0, source_area / std::max(receiver_area, 1e-300),
+                                               source_area * unoccluded / kClusterSamples});
           Link link;
           link.receiver = ri;
           link.source = si;

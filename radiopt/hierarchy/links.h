@@ -22,7 +22,7 @@
 // between quadrature points is found and resolved.
 //
 // Clustering (Smits, Arvo & Greenberg 1994; Sillion 1995), off by default
-// for now (`clustering`; see "Limitation" below):
+// for now (`clustering`; see "Accuracy" below and the README's "Scaling"):
 // instead of first pairing every facing pair of input triangles (O(n²)
 // links), refinement starts from one self-link of the root cluster of a
 // ClusterTree (cluster_tree.h) over the input triangles. A cluster's
@@ -39,21 +39,26 @@
 // to the triangle code above (form factor, facing test, visibility, the
 // partial-visibility split). An accepted cluster link's coefficient is a
 // Monte Carlo estimate: 16 point pairs, stratified by area over both ends,
-// cos θ_R cos θ_S / (π r²) with one visibility ray each. Re-examination
-// passes apply the bound with the new estimate and split cluster links that
-// fail it. Transport through clusters is isotropic (solve/transport.h).
+// cos θ_R cos θ_S / (π r²) with one visibility ray each; the samples and rays
+// depend on the unordered pair only, so the links R <- S and S <- R are
+// exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the
+// estimate is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))).
+// Re-examination passes apply the bound with the new estimate and split
+// cluster links that fail it. Transport through clusters is isotropic
+// (solve/transport.h).
 //
-// Limitation, why clustering is not yet the default: the cluster-link
-// coefficients are Monte Carlo estimates, and row normalisation
-// (solve/transport.h) can only keep them as they are, so a leaf's row sum
-// carries their sampling error. In a closed furnace of 768 triangles
-// (ρ = 0.5; solve/clustered_radiosity_test.cc) half the links are cluster
-// links and leaf radiosities err by -3.7 % .. +5.2 % (unclustered: within
-// 0.1 %), more at higher ρ. On the default room the clustered answer is
-// within the unclustered one's own sampling noise (worst surface mean 0.54 %
-// against 1.1 % between two visibility seeds of the unclustered algorithm).
-// Exact cluster coefficients (e.g. contour integrals over flat clusters)
-// would lift this.
+// Accuracy: the estimates' sampling error and the isotropic push (a leaf
+// receives its cluster's mean view of a source, not its own) do not reach
+// the leaves' row sums: the row normalisation in solve/transport.h gives
+// every leaf its exact view of its cluster links' sources, so a closed
+// furnace of 768 triangles reaches E / (1 − ρ) at every leaf within 1e-3 at
+// ρ = 0.5 and 0.99 (solve/clustered_radiosity_test.cc; the estimates alone
+// gave −3.7 % .. +5.2 % at ρ = 0.5), and reciprocity lets column balancing
+// converge (the box absorbs what it emits). What remains is the
+// distribution of each row among its sources, bounded per link by the
+// oracle like the element links' (on the default room the clustered answer
+// is within the unclustered one's own sampling noise: worst surface mean
+// 0.54 % against 1.1 % between two visibility seeds).
 //
 // max_links: a link that would be split is kept where it is when the links
 // accepted and queued would pass the budget. Two things are never coarsened:

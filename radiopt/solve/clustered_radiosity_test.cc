@@ -10,10 +10,12 @@ namespace radiopt {
 namespace {
 
 // The unit box with each face cut into k × k quads (12 k² triangles), every
-// face emitting 1 lm/m² with reflectance ρ.
-Scene SubdividedFurnace(int k, double rho) {
+// face (or only the floor, with `floor_only`) emitting 1 lm/m², all with
+// reflectance ρ.
+Scene SubdividedFurnace(int k, double rho, bool floor_only = false) {
   SceneBuilder b;
   const int m = b.AddMaterial("furnace", Rgb::Constant(rho), Rgb::Constant(1.0 / kPi));
+  const int dark = b.AddMaterial("wall", Rgb::Constant(rho));
   for (const BoxFace& f : InwardBoxFaces(Vec3(1, 1, 1))) {
     std::vector<Triangle> triangles;
     for (int i = 0; i < k; ++i) {
@@ -25,21 +27,22 @@ Scene SubdividedFurnace(int k, double rho) {
         triangles.push_back({a, a + du + dv, a + dv});
       }
     }
-    b.AddSurface(f.name, m, std::move(triangles));
+    b.AddSurface(f.name, floor_only && f.name != "Floor" ? dark : m, std::move(triangles));
   }
   return *std::move(b).Build();
 }
 
-// Both algorithms on the furnace. The clustered one does not reach the
-// tolerance yet (its Monte Carlo cluster coefficients put leaf radiosities
-// at -3.7 % .. +5.2 % for ρ = 0.5; hierarchy/links.h "Limitation"), which is
-// why clustering is off by default; its case runs only when asked for
-// (--gtest_also_run_disabled_tests) so the gap stays measurable.
-StatusOr<RadiositySolution> SolveFurnace(double rho, bool clustering, RadiositySummary* summary) {
+// Both algorithms on the furnace: every leaf must reach E / (1 - ρ). With
+// clustering, that needs each leaf's row to sum to exactly 1, which the row
+// normalisation's exact view of the cluster links' sources provides
+// (solve/transport.h); their Monte Carlo estimates alone put leaves at
+// -3.7 % .. +5.2 % for ρ = 0.5.
+StatusOr<RadiositySolution> SolveFurnace(double rho, bool clustering, RadiositySummary* summary,
+                                         bool floor_only = false) {
   RadiosityOptions options;
   options.tolerance_relative = 1e-9;
   options.refinement.clustering = clustering;
-  return SolveRadiosity(SubdividedFurnace(8, rho), options, summary);
+  return SolveRadiosity(SubdividedFurnace(8, rho, floor_only), options, summary);
 }
 
 void ExpectFurnace(double rho, bool clustering) {
@@ -70,7 +73,7 @@ TEST_P(ClusteredFurnaceTest, UnclusteredManyTrianglesReachEOverOneMinusRho) {
   ExpectFurnace(GetParam(), /*clustering=*/false);
 }
 
-TEST_P(ClusteredFurnaceTest, DISABLED_ClusteredManyTrianglesReachEOverOneMinusRho) {
+TEST_P(ClusteredFurnaceTest, ClusteredManyTrianglesReachEOverOneMinusRho) {
   ExpectFurnace(GetParam(), /*clustering=*/true);
 }
 
@@ -94,6 +97,45 @@ TEST(ClusteredRadiosity, FurnaceMeanAndDefaultOff) {
     area += a;
   }
   EXPECT_NEAR(flux / area, expected, 0.01 * expected) << summary.FullReport();
+}
+
+// The transport's row sums, K 1: in a closed, unoccluded box every leaf sees
+// exactly all of it, clustered or not.
+TEST(ClusteredRadiosity, EveryLeafRowSumsToOneInAClosedBox) {
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveFurnace(0.5, /*clustering=*/true, &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  ASSERT_GT(summary.cluster_links, 0);
+  const TransportOperator& transport = solution->transport();
+  EXPECT_GT(transport.cluster_view_form_factors(), 0);
+  Eigen::VectorXd rows;
+  transport.Apply(Eigen::VectorXd::Ones(transport.leaf_count()), &rows);
+  EXPECT_NEAR(rows.minCoeff(), 1.0, 1e-9) << summary.FullReport();
+  EXPECT_NEAR(rows.maxCoeff(), 1.0, 1e-9) << summary.FullReport();
+}
+
+// Energy: with only the floor emitting, a closed box absorbs what it emits,
+// Σ A (1 - ρ) H = Σ A E with H = (B - E) / ρ, which needs the columns right
+// (column balancing, converging only on reciprocal cluster coefficients).
+TEST(ClusteredRadiosity, ClosedBoxWithOneEmittingFaceAbsorbsWhatItEmits) {
+  const double rho = 0.9;
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution =
+      SolveFurnace(rho, /*clustering=*/true, &summary, /*floor_only=*/true);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  ASSERT_GT(summary.cluster_links, 0);
+  double emitted = 0.0, absorbed = 0.0;
+  const std::vector<int>& leaves = solution->transport().leaves();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const Element& e = solution->forest()[leaves[k]];
+    const double emission = solution->scene().surfaces[e.surface].name == "Floor" ? 1.0 : 0.0;
+    const double b = solution->leaf_radiosity()(static_cast<int>(k), 0);
+    emitted += e.area_m2 * emission;
+    absorbed += e.area_m2 * (1.0 - rho) * (b - emission) / rho;
+  }
+  EXPECT_NEAR(emitted, 1.0, 1e-12);
+  EXPECT_TRUE(solution->transport().balanced()) << summary.FullReport();
+  EXPECT_NEAR(absorbed / emitted, 1.0, 1e-4) << summary.FullReport();
 }
 
 TEST(ClusteredRadiosity, MaxLinksIsReportedInTheSummary) {

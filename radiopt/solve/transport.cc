@@ -153,12 +153,14 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   // sources of a leaf's links and its ancestors' partition everything it
   // sees), at a cost of one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum) + cluster_row_sum_;
+  std::vector<int64_t> cluster_spent(leaf_count(), 0);
   ParallelFor(
       leaf_count(), threads_,
       [&](int begin, int end) {
         for (int k = begin; k < end; ++k) {
           const Element& leaf = forest[leaves_[k]];
-          double exact = unoccluded_sum[leaves_[k]] + cluster_row_sum_[k];
+          double exact = unoccluded_sum[leaves_[k]] +
+                         ClusterViewSum(leaves_[k], quadrature_points, &cluster_spent[k]);
           for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
             const int row = row_of_element_[a];
             if (row < 0) continue;
@@ -175,6 +177,8 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
         }
       },
       /*min_chunk=*/16);
+  cluster_view_form_factors_ =
+      std::accumulate(cluster_spent.begin(), cluster_spent.end(), int64_t{0});
 }
 
 void TransportOperator::BalanceColumns() {
@@ -441,6 +445,11 @@ void TransportOperator::SetUpClusters(const ClusterTree* clusters,
     cluster_root_end_[c] = cluster.root_end;
     cluster_area_[c] = cluster.area_m2;
   }
+  cluster_parent_.resize(count);
+  for (int c = 0; c < count; ++c) cluster_parent_[c] = (*clusters)[c].parent;
+  cluster_leaf_of_root_.resize(forest_.root_count());
+  for (int r = 0; r < forest_.root_count(); ++r)
+    cluster_leaf_of_root_[r] = clusters->LeafClusterOf(r);
   cluster_roots_ = clusters->roots();
   cluster_root_area_.resize(cluster_roots_.size());
   for (size_t k = 0; k < cluster_roots_.size(); ++k)
@@ -469,8 +478,88 @@ void TransportOperator::SetUpClusters(const ClusterTree* clusters,
     cluster_coefficients_.push_back(link.form_factor * link.visibility);
   }
   cluster_row_begin_.push_back(static_cast<int>(cluster_sources_.size()));
+  cluster_row_of_element_.assign(element_count(), -1);
+  cluster_row_of_cluster_.assign(count, -1);
+  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
+    const int receiver = cluster_receivers_[r];
+    if (IsClusterNode(receiver)) {
+      cluster_row_of_cluster_[ClusterOfNode(receiver)] = static_cast<int>(r);
+    } else {
+      cluster_row_of_element_[receiver] = static_cast<int>(r);
+    }
+  }
   PushClusters(cluster_sum.data(), 1, 1, element_sum.data());
   cluster_row_sum_ = PushToLeaves(element_sum);
+}
+
+LinkCensus TransportOperator::Census() const {
+  LinkCensus census;
+  auto count = [](std::vector<int64_t>* histogram, int bucket) {
+    if (static_cast<int>(histogram->size()) <= bucket) histogram->resize(bucket + 1, 0);
+    ++(*histogram)[bucket];
+  };
+  for (size_t r = 0; r < receivers_.size(); ++r) {
+    for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
+      if (form_factors_[k] == 0.0) continue;  // A leaf-visibility correction.
+      ++census.element_element;
+      count(&census.element_links_by_level,
+            std::max(forest_[receivers_[r]].level, forest_[sources_[k]].level));
+    }
+  }
+  auto triangles = [&](int node) {
+    if (!IsClusterNode(node)) return 1;
+    const int c = ClusterOfNode(node);
+    return cluster_root_end_[c] - cluster_root_begin_[c];
+  };
+  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
+    const int receiver = cluster_receivers_[r];
+    for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
+      const int source = cluster_sources_[k];
+      if (IsClusterNode(receiver)) {
+        ++(IsClusterNode(source) ? census.cluster_cluster : census.cluster_element);
+      } else {
+        ++census.element_cluster;
+      }
+      int bucket = 0;
+      for (int t = std::max(triangles(receiver), triangles(source)); t > 1; t /= 2) ++bucket;
+      count(&census.cluster_links_by_size, bucket);
+    }
+  }
+  return census;
+}
+
+double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const {
+  if (cluster_sources_.empty()) return 0.0;
+  const Element& receiver = forest_[leaf];
+  double sum = 0.0;
+  auto add = [&](const Element& source) {
+    sum += TriangleToTriangleFormFactor(receiver.triangle, receiver.unit_normal, source.triangle,
+                                        source.unit_normal, quadrature_points);
+    ++*spent;
+  };
+  auto add_row = [&](int row) {
+    if (row < 0) return;
+    for (int k = cluster_row_begin_[row]; k < cluster_row_begin_[row + 1]; ++k) {
+      const int source = cluster_sources_[k];
+      if (!IsClusterNode(source)) {
+        add(forest_[source]);
+        continue;
+      }
+      // A source cluster's roots: their triangles are the cluster, whatever
+      // their element trees below.
+      const int c = ClusterOfNode(source);
+      for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
+        add(forest_[cluster_roots_[j]]);
+    }
+  };
+  int root = leaf;
+  for (int e = leaf; e >= 0; e = parent_[e]) {
+    root = e;
+    add_row(cluster_row_of_element_[e]);
+  }
+  for (int c = cluster_leaf_of_root_[root]; c >= 0; c = cluster_parent_[c])
+    add_row(cluster_row_of_cluster_[c]);
+  return sum;
 }
 
 void TransportOperator::PullClusters(const double* radiosity, int stride, int width,

@@ -27,8 +27,14 @@
 // quadrature error. Scaling the leaf's gathered irradiance by U_p / S_p
 // removes it; that error would otherwise be multiplied by 1 / (1 - ρ) in a
 // highly reflective room. Cost: one form factor per (leaf, ancestor link).
-// Cluster links add their (Monte Carlo) unoccluded form factor to both U_p
-// and S_p, so they are neither corrected nor distorted by the ratio.
+// Cluster links add their (Monte Carlo, pushed) unoccluded form factor to
+// S_p, and to U_p the leaf's exact view of their sources: the sum of its
+// form factors to every input triangle of a source cluster, at the leaf's
+// own quadrature points (ClusterViewSum). So a leaf's row is exact however
+// far its cluster links' estimates and isotropic push are from its own view,
+// and a closed box of many triangles reaches E / (1 − ρ) at every leaf. Cost:
+// one triangle form factor per (leaf, cluster link above it, source
+// triangle), counted in cluster_view_form_factors().
 //
 // Column balancing: rows being right makes a uniformly lit room right, but
 // energy conservation needs the columns: the light a leaf m sends, Σ_l A_l
@@ -93,6 +99,19 @@ struct LeafVisibilityOptions {
   int max_levels = 2;
 };
 
+// Where the links go (radiopt_bench --suite=scaling): links by the kind of
+// their ends, receiver-source; element links by the level of their finer end
+// (0: both are input triangles); cluster links by the input triangles of
+// their larger end, bucket b holding [2^b, 2^(b+1)) (an element end counts 1).
+struct LinkCensus {
+  int64_t element_element = 0;
+  int64_t element_cluster = 0;  // Element receiver, cluster source.
+  int64_t cluster_element = 0;
+  int64_t cluster_cluster = 0;
+  std::vector<int64_t> element_links_by_level;
+  std::vector<int64_t> cluster_links_by_size;
+};
+
 class TransportOperator {
  public:
   // Builds the compressed link table. With `normalize_rows`, computes the
@@ -116,6 +135,10 @@ class TransportOperator {
   int64_t link_count() const { return link_count_ + static_cast<int64_t>(cluster_sources_.size()); }
   int64_t cluster_link_count() const { return static_cast<int64_t>(cluster_sources_.size()); }
   int cluster_count() const { return static_cast<int>(cluster_area_.size()); }
+  // The links counted by kind and level (LinkCensus).
+  LinkCensus Census() const;
+  // Triangle form factors the row normalisation spent on cluster links.
+  int64_t cluster_view_form_factors() const { return cluster_view_form_factors_; }
   // (Leaf, partly occluded ancestor link) pairs given the leaf's own
   // visibility, and the ray segments that cost (0 without a caster).
   int64_t leaf_visibility_pairs() const { return leaf_visibility_pairs_; }
@@ -177,6 +200,10 @@ class TransportOperator {
                       int width, double* gathered, double* cluster_gathered) const;
   // Push: a cluster's irradiance reaches every root in it (added to `gathered`).
   void PushClusters(double* cluster_gathered, int stride, int width, double* gathered) const;
+  // The leaf's exact unoccluded view of the sources of the cluster links
+  // that reach it (its own, its ancestors' and its clusters'), integrated
+  // at its `quadrature_points`; adds the form factors spent to `spent`.
+  double ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const;
   // The three steps, adding the cluster links' irradiance to `gathered`.
   void ApplyClusters(const double* radiosity, int stride, int width, double* gathered) const;
   // Their transpose on element weights (collected) into `scattered`.
@@ -200,6 +227,9 @@ class TransportOperator {
   // Clusters (copied from the ClusterTree) and cluster links in compressed
   // rows; receivers and sources are node ids (links.h).
   std::vector<int> cluster_first_child_, cluster_root_begin_, cluster_root_end_;
+  std::vector<int> cluster_parent_, cluster_leaf_of_root_;
+  // Row of a receiver in the cluster rows, by element and by cluster (-1: none).
+  std::vector<int> cluster_row_of_element_, cluster_row_of_cluster_;
   std::vector<double> cluster_area_;
   std::vector<int> cluster_roots_;
   std::vector<double> cluster_root_area_;
@@ -211,6 +241,7 @@ class TransportOperator {
   Eigen::VectorXd normalization_;
   Eigen::VectorXd source_scale_;
   int64_t link_count_ = 0;  // Without the leaf-visibility corrections.
+  int64_t cluster_view_form_factors_ = 0;
   int64_t leaf_visibility_pairs_ = 0;
   int64_t leaf_visibility_rays_ = 0;
   bool balanced_ = false;
