@@ -51,6 +51,7 @@ ClusterTree::ClusterTree(const ElementForest& forest) {
         normal_cos = std::min(normal_cos, normal.dot(forest[roots_[k]].unit_normal));
     }
     clusters_[c].normal_cos = normal_cos;
+    if (normal_cos > -1.0) clusters_[c].normal = normal;
     clusters_[c].lower = lower;
     clusters_[c].upper = upper;
     clusters_[c].area_m2 = area;
@@ -98,6 +99,43 @@ double ClusterTransferBound(const Vec3& receiver_lower, const Vec3& receiver_upp
   const double d2 = BoxDistanceSquared(receiver_lower, receiver_upper, source_lower, source_upper);
   if (!(d2 > 0.0)) return std::numeric_limits<double>::infinity();
   return source_radiosity * source_area_m2 * std::min(1.0, receiver_area_m2 / (kPi * d2));
+}
+
+namespace {
+
+// Largest cosine between a front normal within `cone_cos` of `normal` and a
+// direction within `beta` of unit `axis`.
+double MaxCosine(const Vec3& normal, double cone_cos, const Vec3& axis, double beta) {
+  if (!(cone_cos > -1.0) || normal.squaredNorm() == 0.0) return 1.0;
+  const double gamma = std::acos(std::clamp(normal.dot(axis), -1.0, 1.0));
+  const double alpha = std::acos(std::clamp(cone_cos, -1.0, 1.0));
+  const double gap = gamma - alpha - beta;
+  if (gap <= 0.0) return 1.0;
+  if (gap >= 0.5 * kPi) return 0.0;
+  return std::cos(gap);
+}
+
+}  // namespace
+
+double OrientedClusterTransferBound(const BoundedNode& receiver, const BoundedNode& source,
+                                    double source_radiosity) {
+  const double d2 = BoxDistanceSquared(receiver.lower, receiver.upper, source.lower, source.upper);
+  if (!(d2 > 0.0)) return std::numeric_limits<double>::infinity();
+  const Vec3 centre_r = 0.5 * (receiver.lower + receiver.upper);
+  const Vec3 centre_s = 0.5 * (source.lower + source.upper);
+  const double radii =
+      0.5 * ((receiver.upper - receiver.lower).norm() + (source.upper - source.lower).norm());
+  const Vec3 between = centre_r - centre_s;
+  const double length = between.norm();
+  double cos_s = 1.0, cos_r = 1.0;
+  if (length > radii) {
+    const Vec3 axis = between / length;
+    const double beta = std::asin(std::min(1.0, radii / length));
+    cos_s = MaxCosine(source.normal, source.normal_cos, axis, beta);
+    cos_r = MaxCosine(receiver.normal, receiver.normal_cos, -axis, beta);
+  }
+  return source_radiosity * source.area_m2 *
+         std::min(1.0, receiver.area_m2 * cos_s * cos_r / (kPi * d2));
 }
 
 }  // namespace radiopt

@@ -38,9 +38,10 @@ struct Cluster {
   // Smallest cosine between a triangle's normal and the area-weighted mean
   // normal (1: all parallel; -1 when the mean is zero).
   double normal_cos = -1.0;
-  int parent = -1;       // -1 for the root cluster.
-  int first_child = -1;  // -1 for a leaf cluster; else clusters first_child, +1.
-  int root_begin = 0;    // Its triangles: roots()[root_begin .. root_end).
+  Vec3 normal = Vec3::Zero();  // Area-weighted mean unit normal (0 if none).
+  int parent = -1;             // -1 for the root cluster.
+  int first_child = -1;        // -1 for a leaf cluster; else clusters first_child, +1.
+  int root_begin = 0;          // Its triangles: roots()[root_begin .. root_end).
   int root_end = 0;
 
   bool is_leaf() const { return first_child < 0; }
@@ -88,6 +89,28 @@ double ClusterTransferBound(const Vec3& receiver_lower, const Vec3& receiver_upp
                             double receiver_area_m2, const Vec3& source_lower,
                             const Vec3& source_upper, double source_area_m2,
                             double source_radiosity);
+
+// A link end for OrientedClusterTransferBound: its box, area and normal
+// cone (every front normal within the angle acos(normal_cos) of the unit
+// `normal`; normal_cos <= -1: any orientation).
+struct BoundedNode {
+  Vec3 lower, upper;
+  double area_m2 = 0.0;
+  Vec3 normal = Vec3::Zero();
+  double normal_cos = -1.0;
+};
+
+// ClusterTransferBound with the cosines bounded too (Sillion 1995; Gibson &
+// Hubbold 1996): every direction from a source point to a receiver point is
+// within β of the axis between the boxes' centres, sin β = (r_R + r_S) / L
+// (bounding-sphere radii, centre distance L), so the source cosine is at
+// most cos(max(0, γ_S − α_S − β)), γ_S the angle between the source's mean
+// normal and the axis, α_S its cone's half-angle; the same at the receiver.
+// Then F(y, R) <= A_R c_S c_R / (π d²) and the transfer is at most
+// B A_S min(1, A_R c_S c_R / (π d²)): never below the true transfer, 0 when
+// either end faces wholly away, never above ClusterTransferBound.
+double OrientedClusterTransferBound(const BoundedNode& receiver, const BoundedNode& source,
+                                    double source_radiosity);
 
 }  // namespace radiopt
 

@@ -184,25 +184,9 @@ TEST(ClusterLinks, GrowSubQuadratically) {
   EXPECT_FALSE(clustered_4n.budget_reached);
 }
 
-// Box and area of a link end (an element or a cluster node).
-struct End {
-  Vec3 lower, upper;
-  double area_m2;
-};
-
-End EndOf(const ElementForest& forest, const ClusterTree& tree, int node) {
-  if (IsClusterNode(node)) {
-    const Cluster& c = tree[ClusterOfNode(node)];
-    return {c.lower, c.upper, c.area_m2};
-  }
-  const Triangle& t = forest[node].triangle;
-  return {t.p0.cwiseMin(t.p1).cwiseMin(t.p2), t.p0.cwiseMax(t.p1).cwiseMax(t.p2),
-          forest[node].area_m2};
-}
-
 // A cluster link's coefficients are reciprocal with the link the other way
 // (A_R F_RS = A_S F_SR, the same visibility), and the flux it carries at
-// B = 1, A_R F_RS, is never above the bound that accepted it.
+// B = 1, A_R F_RS, is never above the (oriented) bound that accepted it.
 TEST(ClusterLinks, CoefficientsAreReciprocalAndWithinTheirBound) {
   const Scene scene = FacingPlates(16);
   ElementForest forest(scene);
@@ -218,9 +202,11 @@ TEST(ClusterLinks, CoefficientsAreReciprocalAndWithinTheirBound) {
   for (const Link& link : refiner.cluster_links()) by_pair[{link.receiver, link.source}] = &link;
   int pairs = 0;
   for (const Link& link : refiner.cluster_links()) {
-    const End r = EndOf(forest, tree, link.receiver), s = EndOf(forest, tree, link.source);
-    const double bound =
-        ClusterTransferBound(r.lower, r.upper, r.area_m2, s.lower, s.upper, s.area_m2, 1.0);
+    const BoundedNode r = NodeBounds(forest, tree, link.receiver);
+    const BoundedNode s = NodeBounds(forest, tree, link.source);
+    const double bound = OrientedClusterTransferBound(r, s, 1.0);
+    EXPECT_LE(bound,
+              ClusterTransferBound(r.lower, r.upper, r.area_m2, s.lower, s.upper, s.area_m2, 1.0));
     EXPECT_LE(r.area_m2 * link.form_factor, bound * (1.0 + 1e-12))
         << link.receiver << " <- " << link.source;
     const auto back = by_pair.find({link.source, link.receiver});

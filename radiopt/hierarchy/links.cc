@@ -247,6 +247,28 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
       }
       cluster_estimate_[c] = cluster.area_m2 > 0.0 ? flux / cluster.area_m2 : 0.0;
     }
+    // The brightest estimate below each root and in each cluster (TransferBound).
+    const int listed = std::min(forest_->size(), static_cast<int>(radiosity_y.size()));
+    std::vector<double> below(listed, 0.0);
+    for (int e = listed - 1; e >= 0; --e) {
+      below[e] = std::max(below[e], radiosity_y[e]);
+      const int parent = (*forest_)[e].parent;
+      if (parent >= 0) below[parent] = std::max(below[parent], below[e]);
+    }
+    root_brightest_.assign(forest_->root_count(), 0.0);
+    for (int r = 0; r < std::min(listed, forest_->root_count()); ++r) root_brightest_[r] = below[r];
+    cluster_brightest_.assign(clusters_->size(), 0.0);
+    for (int c = clusters_->size() - 1; c >= 0; --c) {
+      const Cluster& cluster = (*clusters_)[c];
+      double& brightest = cluster_brightest_[c];
+      if (cluster.is_leaf()) {
+        for (int k = cluster.root_begin; k < cluster.root_end; ++k)
+          brightest = std::max(brightest, root_brightest_[roots[k]]);
+      } else {
+        brightest = std::max(cluster_brightest_[cluster.first_child],
+                             cluster_brightest_[cluster.first_child + 1]);
+      }
+    }
   }
   if (!linked_ && clusters_) {
     linked_ = true;
@@ -317,7 +339,11 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
   cluster_links_ = std::move(kept_clusters);
   const int64_t refined = static_cast<int64_t>(refine.size() + refine_clusters.size());
   summary_.links_refined += refined;
+  // Each re-examined cluster link stays at least one link: the budget keeps
+  // room for them while the element links are refined.
+  queued_links_ = static_cast<int64_t>(refine_clusters.size());
   RefinePairs(std::move(refine), radiosity_y);
+  queued_links_ = 0;
   if (!refine_clusters.empty()) RefineClusterPairs(std::move(refine_clusters), radiosity_y);
   ++summary_.passes;
   return refined;
@@ -442,22 +468,6 @@ bool Refiner::OverBudget(int64_t committed, int children) {
 
 namespace {
 
-// Bounds of a node (element or cluster) and its area.
-struct NodeBox {
-  Vec3 lower, upper;
-  double area_m2;
-};
-
-NodeBox BoxOf(const ElementForest& forest, const ClusterTree& clusters, int node) {
-  if (IsClusterNode(node)) {
-    const Cluster& c = clusters[ClusterOfNode(node)];
-    return {c.lower, c.upper, c.area_m2};
-  }
-  const Element& e = forest[node];
-  const Triangle& t = e.triangle;
-  return {t.p0.cwiseMin(t.p1).cwiseMin(t.p2), t.p0.cwiseMax(t.p1).cwiseMax(t.p2), e.area_m2};
-}
-
 // Whether the whole box lies on or behind the plane of element `e` (its
 // front sees none of it).
 bool BoxBehind(const Element& e, const Vec3& lower, const Vec3& upper) {
@@ -487,30 +497,45 @@ constexpr int kClusterSamples = 16;
 
 // A cluster takes part in a link only when every triangle's normal is
 // within ~2.6° of their mean (above). Measured on the default room against
-// the unclustered answer (worst surface mean / area-weighted): any
-// orientation at both ends -1.5 % / 0.26 % (the ceiling 0.8 % low); flat
-// receivers only, 2.3 % / 0.37 %; sources within 45° (cos 0.7) 0.53 % /
-// 0.074 %; flat at both ends 0.54 % / 0.061 %.
+// the unclustered answer (worst surface mean / area-weighted), with the
+// mean-radiosity bound: any orientation at both ends -1.5 % / 0.26 % (the
+// ceiling 0.8 % low); flat receivers only, 2.3 % / 0.37 %; sources within
+// 45° (cos 0.7) 0.53 % / 0.074 %; flat at both ends 0.54 % / 0.061 %. With
+// the brightest-estimate, oriented bound on the scaling suite's 3k room
+// (4 006 triangles): flat 758 k links, 2.3 % / 0.084 %; sources of any
+// orientation 124 k links (3.6× faster) but 9.1 % / 0.26 % (a chair seat:
+// the oracle bounds each link's flux, not the error of sending its source's
+// mean, and a small seat gathers many such links); sources within 25°
+// 748 k links. Non-flat sources need an error bound of their own first.
 constexpr double kFlatClusterCos = 0.999;
 
 }  // namespace
 
+BoundedNode NodeBounds(const ElementForest& forest, const ClusterTree& clusters, int node) {
+  if (IsClusterNode(node)) {
+    const Cluster& c = clusters[ClusterOfNode(node)];
+    return {c.lower, c.upper, c.area_m2, c.normal, c.normal_cos};
+  }
+  const Element& e = forest[node];
+  const Triangle& t = e.triangle;
+  return {t.p0.cwiseMin(t.p1).cwiseMin(t.p2), t.p0.cwiseMax(t.p1).cwiseMax(t.p2), e.area_m2,
+          e.unit_normal, 1.0};
+}
+
 double Refiner::TransferBound(int receiver, int source,
-                              const std::vector<double>& radiosity_y) const {
-  const NodeBox r = BoxOf(*forest_, *clusters_, receiver);
-  const NodeBox s = BoxOf(*forest_, *clusters_, source);
+                              const std::vector<double>& /*radiosity_y*/) const {
+  const BoundedNode r = NodeBounds(*forest_, *clusters_, receiver);
+  const BoundedNode s = NodeBounds(*forest_, *clusters_, source);
   // A one-sided element sends (or receives) nothing from a box behind it.
   if (!IsClusterNode(receiver) && BoxBehind((*forest_)[receiver], s.lower, s.upper)) return 0.0;
   if (!IsClusterNode(source) && BoxBehind((*forest_)[source], r.lower, r.upper)) return 0.0;
-  double b = 0.0;
-  if (IsClusterNode(source)) {
-    b = cluster_estimate_[ClusterOfNode(source)];
-  } else {
-    int e = source;
-    while (e >= static_cast<int>(radiosity_y.size())) e = (*forest_)[e].parent;
-    b = e >= 0 ? radiosity_y[e] : 0.0;
-  }
-  return ClusterTransferBound(r.lower, r.upper, r.area_m2, s.lower, s.upper, s.area_m2, b);
+  // The brightest estimate in the source, not its mean: the link carries
+  // the mean, but the true transfer may come from its brightest part
+  // (a chair's lit seat, not its dark underside), so the bound holds for
+  // both and for their difference.
+  const double b = IsClusterNode(source) ? cluster_brightest_[ClusterOfNode(source)]
+                                         : root_brightest_[(*forest_).RootOf(source)];
+  return OrientedClusterTransferBound(r, s, b);
 }
 
 void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
@@ -599,8 +624,8 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
               if (!occluded[q]) visible += kernel[q];
           }
           rays_cast[k] = static_cast<int>(segments.size());
-          const double source_area = BoxOf(*forest_, tree, si).area_m2;
-          const double receiver_area = BoxOf(*forest_, tree, ri).area_m2;
+          const double source_area = NodeBounds(*forest_, tree, si).area_m2;
+          const double receiver_area = NodeBounds(*forest_, tree, ri).area_m2;
           // The mean over the receiver of the point form factor to the
           // source. Every kernel value is at most 1 / (π d²) (d between the
           // boxes), so A_R F <= A_R A_S / (π d²), within the bound that

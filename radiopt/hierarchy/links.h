@@ -28,24 +28,23 @@
 // ClusterTree (cluster_tree.h) over the input triangles. A cluster's
 // self-link is always split into the pairs of its children; any other link
 // with a cluster end is accepted while the conservative bound
-//     B_S A_S min(1, A_R / (π d²))       [lm]
-// (ClusterTransferBound; d the distance between the bounding boxes,
-// infinite when they touch; 0 when an element end faces away from the other
-// box) is below the same threshold as the BF oracle and its cluster ends are
-// flat (every triangle's normal within ~2.6° of their mean: transport
-// through a cluster is isotropic, so a cluster of a chair's bright seat and
-// dark underside must not send their mean to the ceiling); else a cluster
-// end is split (of two clusters, one that is not flat, else the larger). Pairs of two elements go
-// to the triangle code above (form factor, facing test, visibility, the
-// partial-visibility split). An accepted cluster link's coefficient is a
-// Monte Carlo estimate: 16 point pairs, stratified by area over both ends,
-// cos θ_R cos θ_S / (π r²) with one visibility ray each; the samples and rays
-// depend on the unordered pair only, so the links R <- S and S <- R are
-// exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the
-// estimate is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))).
-// Re-examination passes apply the bound with the new estimate and split
-// cluster links that fail it. Transport through clusters is isotropic
-// (solve/transport.h).
+//     B_S,max A_S min(1, A_R c_S c_R / (π d²))       [lm]
+// (OrientedClusterTransferBound; B_S,max the brightest estimate in the
+// source, so the bound also covers the error of sending the source's mean;
+// d the distance between the bounding boxes, infinite when they touch;
+// c_S, c_R bounds on the cosines from the normal cones; 0 when an element
+// end faces away from the other box) is below the same threshold as the BF oracle and its cluster
+// ends are flat (every triangle's normal within ~2.6° of their mean: transport through a cluster is
+// isotropic, so a cluster of a chair's bright seat and dark underside must not send their mean to
+// the ceiling); else a cluster end is split (of two clusters, one that is not flat, else the
+// larger). Pairs of two elements go to the triangle code above (form factor, facing test,
+// visibility, the partial-visibility split). An accepted cluster link's coefficient is a Monte
+// Carlo estimate: 16 point pairs, stratified by area over both ends, cos θ_R cos θ_S / (π r²) with
+// one visibility ray each; the samples and rays depend on the unordered pair only, so the links R
+// <- S and S <- R are exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the estimate
+// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). Re-examination passes apply the
+// bound with the new estimate and split cluster links that fail it. Transport through clusters is
+// isotropic (solve/transport.h).
 //
 // Accuracy: the estimates' sampling error and the isotropic push (a leaf
 // receives its cluster's mean view of a source, not its own) do not reach
@@ -152,6 +151,10 @@ inline bool IsClusterNode(int node) { return node <= -2; }
 inline int ClusterNode(int cluster) { return -2 - cluster; }
 inline int ClusterOfNode(int node) { return -2 - node; }
 
+// Box, area and normal cone of node `node` (an element of `forest` or a
+// cluster of `clusters`).
+BoundedNode NodeBounds(const ElementForest& forest, const ClusterTree& clusters, int node);
+
 struct LightLink {
   int light = -1;
   int receiver = -1;
@@ -233,6 +236,8 @@ class Refiner {
   std::vector<Link> cluster_links_;
   // Area-weighted mean of the roots' estimates per cluster (this call's).
   std::vector<double> cluster_estimate_;
+  // The largest estimate below each root and in each cluster (this call's).
+  std::vector<double> root_brightest_, cluster_brightest_;
   // Links queued by RefineClusterPairs while RefinePairs runs (budget).
   int64_t queued_links_ = 0;
   std::vector<LightLink> light_links_;
