@@ -56,8 +56,9 @@
 // converge (the box absorbs what it emits). What remains is the
 // distribution of each row among its sources, bounded per link by the
 // oracle like the element links' (on the default room the clustered answer
-// is within the unclustered one's own sampling noise: worst surface mean
-// 0.54 % against 1.1 % between two visibility seeds).
+// is within 0.13 % of the unclustered one per surface mean, 0.024 %
+// area-weighted, well inside the unclustered answer's own noise of 1.1 %
+// between two visibility seeds).
 //
 // max_links: a link that would be split is kept where it is when the links
 // accepted and queued would pass the budget. Two things are never coarsened:
