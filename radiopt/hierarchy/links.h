@@ -22,38 +22,43 @@
 // between quadrature points is found and resolved.
 //
 // Clustering (Smits, Arvo & Greenberg 1994; Sillion 1995), off by default
-// for now (`clustering`; see "Limitation" below):
+// for now (`clustering`; see "Accuracy" below and the README's "Scaling"):
 // instead of first pairing every facing pair of input triangles (O(n²)
 // links), refinement starts from one self-link of the root cluster of a
 // ClusterTree (cluster_tree.h) over the input triangles. A cluster's
 // self-link is always split into the pairs of its children; any other link
 // with a cluster end is accepted while the conservative bound
-//     B_S A_S min(1, A_R / (π d²))       [lm]
-// (ClusterTransferBound; d the distance between the bounding boxes,
-// infinite when they touch; 0 when an element end faces away from the other
-// box) is below the same threshold as the BF oracle and its cluster ends are
-// flat (every triangle's normal within ~2.6° of their mean: transport
-// through a cluster is isotropic, so a cluster of a chair's bright seat and
-// dark underside must not send their mean to the ceiling); else a cluster
-// end is split (of two clusters, one that is not flat, else the larger). Pairs of two elements go
-// to the triangle code above (form factor, facing test, visibility, the
-// partial-visibility split). An accepted cluster link's coefficient is a
-// Monte Carlo estimate: 16 point pairs, stratified by area over both ends,
-// cos θ_R cos θ_S / (π r²) with one visibility ray each. Re-examination
-// passes apply the bound with the new estimate and split cluster links that
-// fail it. Transport through clusters is isotropic (solve/transport.h).
+//     B_S,max A_S min(1, A_R c_S c_R / (π d²))       [lm]
+// (OrientedClusterTransferBound; B_S,max the brightest estimate in the
+// source, so the bound also covers the error of sending the source's mean;
+// d the distance between the bounding boxes, infinite when they touch;
+// c_S, c_R bounds on the cosines from the normal cones; 0 when an element
+// end faces away from the other box) is below the same threshold as the BF oracle and its cluster
+// ends are flat (every triangle's normal within ~2.6° of their mean: transport through a cluster is
+// isotropic, so a cluster of a chair's bright seat and dark underside must not send their mean to
+// the ceiling); else a cluster end is split (of two clusters, one that is not flat, else the
+// larger). Pairs of two elements go to the triangle code above (form factor, facing test,
+// visibility, the partial-visibility split). An accepted cluster link's coefficient is a Monte
+// Carlo estimate: 16 point pairs, stratified by area over both ends, cos θ_R cos θ_S / (π r²) with
+// one visibility ray each; the samples and rays depend on the unordered pair only, so the links R
+// <- S and S <- R are exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the estimate
+// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). Re-examination passes apply the
+// bound with the new estimate and split cluster links that fail it. Transport through clusters is
+// isotropic (solve/transport.h).
 //
-// Limitation, why clustering is not yet the default: the cluster-link
-// coefficients are Monte Carlo estimates, and row normalisation
-// (solve/transport.h) can only keep them as they are, so a leaf's row sum
-// carries their sampling error. In a closed furnace of 768 triangles
-// (ρ = 0.5; solve/clustered_radiosity_test.cc) half the links are cluster
-// links and leaf radiosities err by -3.7 % .. +5.2 % (unclustered: within
-// 0.1 %), more at higher ρ. On the default room the clustered answer is
-// within the unclustered one's own sampling noise (worst surface mean 0.54 %
-// against 1.1 % between two visibility seeds of the unclustered algorithm).
-// Exact cluster coefficients (e.g. contour integrals over flat clusters)
-// would lift this.
+// Accuracy: the estimates' sampling error and the isotropic push (a leaf
+// receives its cluster's mean view of a source, not its own) do not reach
+// the leaves' row sums: the row normalisation in solve/transport.h gives
+// every leaf its exact view of its cluster links' sources, so a closed
+// furnace of 768 triangles reaches E / (1 − ρ) at every leaf within 1e-3 at
+// ρ = 0.5 and 0.99 (solve/clustered_radiosity_test.cc; the estimates alone
+// gave −3.7 % .. +5.2 % at ρ = 0.5), and reciprocity lets column balancing
+// converge (the box absorbs what it emits). What remains is the
+// distribution of each row among its sources, bounded per link by the
+// oracle like the element links' (on the default room the clustered answer
+// is within 0.13 % of the unclustered one per surface mean, 0.024 %
+// area-weighted, well inside the unclustered answer's own noise of 1.1 %
+// between two visibility seeds).
 //
 // max_links: a link that would be split is kept where it is when the links
 // accepted and queued would pass the budget. Two things are never coarsened:
@@ -147,6 +152,10 @@ inline bool IsClusterNode(int node) { return node <= -2; }
 inline int ClusterNode(int cluster) { return -2 - cluster; }
 inline int ClusterOfNode(int node) { return -2 - node; }
 
+// Box, area and normal cone of node `node` (an element of `forest` or a
+// cluster of `clusters`).
+BoundedNode NodeBounds(const ElementForest& forest, const ClusterTree& clusters, int node);
+
 struct LightLink {
   int light = -1;
   int receiver = -1;
@@ -228,6 +237,8 @@ class Refiner {
   std::vector<Link> cluster_links_;
   // Area-weighted mean of the roots' estimates per cluster (this call's).
   std::vector<double> cluster_estimate_;
+  // The largest estimate below each root and in each cluster (this call's).
+  std::vector<double> root_brightest_, cluster_brightest_;
   // Links queued by RefineClusterPairs while RefinePairs runs (budget).
   int64_t queued_links_ = 0;
   std::vector<LightLink> light_links_;
