@@ -60,6 +60,10 @@ DEFINE_bool(balance_columns, true,
 DEFINE_int32(leaf_visibility_samples, 4,
              "Rays per (leaf, partly occluded ancestor link) for the leaves' own visibility; "
              "0 = leaves inherit the ancestor's; 0..1024.");
+DEFINE_double(point_near_field_ratio, 1.0,
+              "Calculation points and grids: split an element whose longest edge exceeds this "
+              "multiple of its distance and gather its pieces' radiosity; 0 = off; >= 0.");
+DEFINE_int32(point_near_field_levels, 2, "Most splits of a near element (4^levels pieces); 0..8.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(verbose, false, "Print the full solver summary.");
 DEFINE_bool(quiet, false, "No progress output (refinement passes, final solve).");
@@ -70,7 +74,8 @@ DEFINE_int32(image_height, 480, "Image height in pixels; 16..8192.");
 namespace {
 
 // Every flag check, so a bad command line fails before any work is done.
-bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
+bool ValidateFlags(radiopt::RadiosityOptions* options,
+                   radiopt::CalculationPointOptions* point_options, std::string* error) {
   auto fail = [&](const std::string& message) {
     *error = message;
     return false;
@@ -97,6 +102,12 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
   if (FLAGS_leaf_visibility_samples < 0 || FLAGS_leaf_visibility_samples > 1024)
     return fail("--leaf_visibility_samples=" + std::to_string(FLAGS_leaf_visibility_samples) +
                 " must be in 0..1024");
+  if (!(FLAGS_point_near_field_ratio >= 0) || !std::isfinite(FLAGS_point_near_field_ratio))
+    return fail("--point_near_field_ratio=" + std::to_string(FLAGS_point_near_field_ratio) +
+                " must be a finite number >= 0");
+  if (FLAGS_point_near_field_levels < 0 || FLAGS_point_near_field_levels > 8)
+    return fail("--point_near_field_levels=" + std::to_string(FLAGS_point_near_field_levels) +
+                " must be in 0..8");
   if (FLAGS_threads < 0 || FLAGS_threads > 1024)
     return fail("--threads=" + std::to_string(FLAGS_threads) + " must be in 0..1024");
   if (FLAGS_image_width < 16 || FLAGS_image_width > 8192)
@@ -115,6 +126,9 @@ bool ValidateFlags(radiopt::RadiosityOptions* options, std::string* error) {
   options->tolerance_relative = FLAGS_tolerance;
   options->max_refinement_passes = FLAGS_max_refinement_passes;
   options->threads = FLAGS_threads == 0 ? radiopt::HardwareThreads() : FLAGS_threads;
+  point_options->near_field_ratio = FLAGS_point_near_field_ratio;
+  point_options->near_field_levels = FLAGS_point_near_field_levels;
+  point_options->threads = options->threads;
   return true;
 }
 
@@ -130,7 +144,8 @@ const radiopt_tools::ToolHelp kHelp{
      {"Accuracy",
       {"bf_threshold", "min_element_area", "clustering", "max_links", "visibility_samples",
        "quadrature_points", "tolerance", "max_refinement_passes", "normalize_rows",
-       "balance_columns", "leaf_visibility_samples"}},
+       "balance_columns", "leaf_visibility_samples", "point_near_field_ratio",
+       "point_near_field_levels"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_solve --scene=room.glb --points=points.json --out=out/room",
@@ -150,8 +165,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   radiopt::RadiosityOptions options;
+  radiopt::CalculationPointOptions point_options;
   std::string flag_error;
-  if (!ValidateFlags(&options, &flag_error)) {
+  if (!ValidateFlags(&options, &point_options, &flag_error)) {
     std::cerr << "radiopt_solve: " << flag_error << "\n";
     return 2;
   }
@@ -203,8 +219,6 @@ int main(int argc, char** argv) {
   }
   std::vector<radiopt::PointIlluminance> illuminance;
   if (!points.empty()) {
-    radiopt::CalculationPointOptions point_options;
-    point_options.threads = options.threads;
     radiopt::StatusOr<std::vector<radiopt::PointIlluminance>> computed =
         radiopt::ComputePointIlluminance(*solution, points, point_options);
     if (!computed.ok()) {
@@ -216,8 +230,6 @@ int main(int argc, char** argv) {
 
   std::vector<radiopt::GridResult> grid_results;
   if (!grids.empty()) {
-    radiopt::CalculationPointOptions point_options;
-    point_options.threads = options.threads;
     radiopt::StatusOr<std::vector<radiopt::GridResult>> computed =
         radiopt::EvaluateGrids(*solution, grids, point_options);
     if (!computed.ok()) {

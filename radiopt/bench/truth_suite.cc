@@ -190,7 +190,13 @@ class TruthSuite final : public Suite {
             << row["points"]["max_point"].get<std::string>() << " (reference σ "
             << FormatNumber(
                    100 * row["points"]["reference_standard_error_rms_relative"].get<double>(), 2)
-            << " % RMS)\n";
+            << " % RMS), " << FormatNumber(row["points"]["time_s"].get<double>(), 3) << " s\n";
+      if (row.contains("edge_points_summary"))
+        log << "    edge points: RMS "
+            << FormatNumber(100 * row["edge_points_summary"]["rms_relative"].get<double>(), 3)
+            << " %, max "
+            << FormatNumber(100 * row["edge_points_summary"]["max_abs_relative"].get<double>(), 3)
+            << " %\n";
       if (row.contains("edge_points"))
         for (const json& p : row["edge_points"])
           log << "    " << std::left << std::setw(30) << p["name"].get<std::string>() << std::right
@@ -300,6 +306,7 @@ class TruthSuite final : public Suite {
     if (!c.points.empty()) {
       CalculationPointOptions point_options;
       point_options.threads = options.threads;
+      const auto points_start = std::chrono::steady_clock::now();
       StatusOr<std::vector<GridResult>> grids = EvaluateGrids(*solution, c.grids, point_options);
       if (!grids.ok())
         return {{"case", c.name}, {"ok", false}, {"message", grids.status().message()}};
@@ -311,6 +318,7 @@ class TruthSuite final : public Suite {
           ComputePointIlluminance(*solution, c.edge_points, point_options);
       if (!edges.ok())
         return {{"case", c.name}, {"ok", false}, {"message", edges.status().message()}};
+      const double points_s = SecondsSince(points_start);
       const size_t grid_points = engine_points.size();
       for (const PointIlluminance& p : *edges) engine_points.push_back(p.illuminance_lux());
       StatusOr<PointComparison> points = ComparePointsWithReference(*truth, engine_points);
@@ -321,18 +329,28 @@ class TruthSuite final : public Suite {
           {"rms_relative", points->rms_relative},
           {"max_abs_relative", points->max_abs_relative},
           {"max_point", points->max_point},
-          {"reference_standard_error_rms_relative", points->reference_standard_error_rms_relative}};
+          {"reference_standard_error_rms_relative", points->reference_standard_error_rms_relative},
+          {"time_s", points_s}};
       // The edge points on their own, each with its error and the reference's.
       json edge_rows = json::array();
+      double edge_square_sum = 0.0, edge_max = 0.0;
       for (size_t i = grid_points; i < engine_points.size(); ++i) {
         const PointReference& r = truth->points[i];
+        const double error = engine_points[i] / r.illuminance_lux - 1.0;
+        edge_square_sum += error * error;
+        edge_max = std::max(edge_max, std::abs(error));
         edge_rows.push_back({{"name", r.name},
                              {"reference_lux", r.illuminance_lux},
                              {"reference_standard_error_lux", r.standard_error_lux},
                              {"engine_lux", engine_points[i]},
-                             {"relative_error", engine_points[i] / r.illuminance_lux - 1.0}});
+                             {"relative_error", error}});
       }
       row["edge_points"] = std::move(edge_rows);
+      const size_t edges_compared = engine_points.size() - grid_points;
+      if (edges_compared > 0)
+        row["edge_points_summary"] = {
+            {"rms_relative", std::sqrt(edge_square_sum / static_cast<double>(edges_compared))},
+            {"max_abs_relative", edge_max}};
       verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
       verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
     }

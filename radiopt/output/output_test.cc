@@ -64,6 +64,10 @@ TEST(SolutionJson, HasEverySchemaFieldAndBalancesEnergy) {
   EXPECT_NEAR(j["totals"]["absorbed_flux_lm"].get<double>(), 6.0, 6e-3);
   for (const char* key : {"setup", "lights", "refine", "solve", "total"})
     EXPECT_TRUE(j["totals"]["time_s"].contains(key)) << key;
+  // The summary's counters are copied, not recomputed.
+  summary.leaf_visibility_pairs = 12345;
+  j = nlohmann::json::parse(SolutionToJson(*solution, summary, {}));
+  EXPECT_EQ(j["totals"]["leaf_visibility_pairs"].get<int64_t>(), 12345);
 }
 
 }  // namespace

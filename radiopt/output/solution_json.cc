@@ -80,6 +80,7 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
                     {"relative_residual", summary.relative_residual},
                     {"rows_normalized", summary.rows_normalized},
                     {"columns_balanced", summary.columns_balanced},
+                    {"leaf_visibility_pairs", summary.leaf_visibility_pairs},
                     {"time_s",
                      {{"setup", summary.setup_time_s},
                       {"lights", summary.light_time_s},

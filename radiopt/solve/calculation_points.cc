@@ -1,7 +1,10 @@
 #include "radiopt/solve/calculation_points.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+#include <unordered_map>
 
 #include "radiopt/base/option_check.h"
 #include "radiopt/base/parallel.h"
@@ -15,6 +18,8 @@ Status CalculationPointOptions::Validate() const {
   check.FiniteGreater("threshold_relative", threshold_relative, 0);
   check.InRange("visibility_samples", visibility_samples, 1, 1024);
   check.FiniteAtLeast("surface_offset_m", surface_offset_m, 0);
+  check.FiniteAtLeast("near_field_ratio", near_field_ratio, 0);
+  check.InRange("near_field_levels", near_field_levels, 0, 8);
   check.InRange("threads", threads, 1, 1024);
   return check.ToStatus();
 }
@@ -35,6 +40,49 @@ Status ValidatePoints(const std::vector<CalculationPoint>& points,
     }
   }
   return OkStatus();
+}
+
+// Closest point of triangle t to p (Ericson, Real-Time Collision Detection,
+// 5.1.5).
+Vec3 ClosestPointOnTriangle(const Vec3& p, const Triangle& t) {
+  const Vec3 ab = t.p1 - t.p0, ac = t.p2 - t.p0, ap = p - t.p0;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return t.p0;
+  const Vec3 bp = p - t.p1;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return t.p1;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return t.p0 + d1 / (d1 - d3) * ab;
+  const Vec3 cp = p - t.p2;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return t.p2;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return t.p0 + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return t.p1 + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (t.p2 - t.p1);
+  const double denom = 1.0 / (va + vb + vc);
+  return t.p0 + ab * (vb * denom) + ac * (vc * denom);
+}
+
+double LongestEdgeM(const Triangle& t) {
+  return std::sqrt(std::max(
+      {(t.p1 - t.p0).squaredNorm(), (t.p2 - t.p1).squaredNorm(), (t.p0 - t.p2).squaredNorm()}));
+}
+
+// Child c of a midpoint split (the corner triangles, then the middle one).
+Triangle ChildTriangle(const Triangle& t, int c) {
+  const Vec3 m01 = 0.5 * (t.p0 + t.p1), m12 = 0.5 * (t.p1 + t.p2), m20 = 0.5 * (t.p2 + t.p0);
+  switch (c) {
+    case 0:
+      return {t.p0, m01, m20};
+    case 1:
+      return {m01, t.p1, m12};
+    case 2:
+      return {m20, m12, t.p2};
+    default:
+      return {m01, m12, m20};
+  }
 }
 
 // What the walk over the element trees needs, shared by the points.
@@ -79,6 +127,162 @@ struct IndirectWalk {
   }
 };
 
+// An element a point takes whole, with the weight its radiosity B_e gets.
+struct Take {
+  int element = -1;
+  double weight = 0.0;
+};
+
+// A piece of a near element seen from one point: its key in the shared
+// piece table and its F V from that point.
+struct PieceView {
+  uint64_t key = 0;
+  double weight = 0.0;
+};
+
+struct NearTake {
+  int element = -1;
+  double unsplit_weight = 0.0;  // F V of the element whole (the fallback).
+  std::vector<PieceView> pieces;
+};
+
+// Every point's takes, the near field's second gather folded into their
+// weights (the header's "Near field"): the one computation behind both
+// ComputePointIlluminance and ComputePointIndirectMap, so that the map
+// reproduces the points exactly.
+std::vector<std::vector<Take>> PointTakes(const RadiositySolution& solution,
+                                          const std::vector<CalculationPoint>& points,
+                                          const CalculationPointOptions& options,
+                                          const IndirectWalk& walk) {
+  const ElementForest& forest = solution.forest();
+  const bool near_field = options.near_field_ratio > 0.0 && options.near_field_levels > 0;
+  std::vector<std::vector<Take>> takes(points.size());
+  std::vector<std::vector<NearTake>> near(points.size());
+  ParallelFor(
+      static_cast<int>(points.size()), options.threads,
+      [&](int begin, int end) {
+        std::vector<int> stack;
+        for (int i = begin; i < end; ++i) {
+          const CalculationPoint& p = points[i];
+          const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
+          walk.Walk(p, x, &stack, [&](int e, double weight) {
+            const Element& el = forest[e];
+            const auto is_near = [&](const Triangle& t) {
+              return LongestEdgeM(t) >
+                     options.near_field_ratio * (ClosestPointOnTriangle(x, t) - x).norm();
+            };
+            if (!near_field || !is_near(el.triangle)) {
+              takes[i].push_back({e, weight});
+              return;
+            }
+            NearTake n{e, weight, {}};
+            // Depth-first over the pieces; a piece's code is 1 followed by
+            // two bits per level (its child indices).
+            struct Piece {
+              Triangle triangle;
+              uint32_t code;
+              int level;
+            };
+            std::vector<Piece> pieces = {{el.triangle, 1u, 0}};
+            while (!pieces.empty()) {
+              const Piece piece = pieces.back();
+              pieces.pop_back();
+              if (piece.level < options.near_field_levels && is_near(piece.triangle)) {
+                for (int c = 0; c < 4; ++c)
+                  pieces.push_back({ChildTriangle(piece.triangle, c),
+                                    (piece.code << 2) | static_cast<uint32_t>(c), piece.level + 1});
+                continue;
+              }
+              const double ff =
+                  PointToTriangleFormFactor(p.position_m, p.normal, piece.triangle, el.unit_normal);
+              if (!(ff > 0.0)) continue;
+              const double v = PointVisibilityFraction(walk.caster, x, piece.triangle,
+                                                       el.input_triangle, walk.visibility);
+              if (ff * v > 0.0)
+                n.pieces.push_back({(static_cast<uint64_t>(e) << 32) | piece.code, ff * v});
+            }
+            near[i].push_back(std::move(n));
+          });
+        }
+      },
+      /*min_chunk=*/1);
+  if (!near_field) return takes;
+
+  // The pieces' table, shared by the points that see the same piece.
+  std::unordered_map<uint64_t, int> piece_index;
+  std::vector<CalculationPoint> samples;
+  std::vector<int> sample_surface;
+  for (const auto& point_near : near) {
+    for (const NearTake& n : point_near) {
+      for (const PieceView& v : n.pieces) {
+        if (piece_index.count(v.key)) continue;
+        piece_index.emplace(v.key, static_cast<int>(samples.size()));
+        const Element& el = forest[static_cast<int>(v.key >> 32)];
+        Triangle t = el.triangle;
+        const uint32_t code = static_cast<uint32_t>(v.key & 0xffffffffu);
+        int levels = 0;
+        while ((code >> (2 * (levels + 1))) != 0) ++levels;
+        for (int l = levels - 1; l >= 0; --l) t = ChildTriangle(t, (code >> (2 * l)) & 3u);
+        samples.push_back({"", t.Centroid(), el.unit_normal});
+        sample_surface.push_back(el.surface);
+      }
+    }
+  }
+  if (samples.empty()) return takes;
+
+  // Each piece's radiosity at its centre, B(y) = E + ρ H(y), with H(y) the
+  // exact direct light and the walk's one-level gather from the leaves.
+  const Scene& scene = solution.scene();
+  const LightingParameters& parameters = solution.parameters();
+  std::vector<Vec3> positions, normals;
+  for (const CalculationPoint& s : samples) {
+    positions.push_back(s.position_m);
+    normals.push_back(s.normal);
+  }
+  const Eigen::MatrixX3d direct =
+      DirectLightQuadrature::ForPoints(scene, walk.caster, positions, normals,
+                                       options.surface_offset_m, options.threads)
+          .Illuminance(scene, parameters.light_flux_lm);
+  std::vector<double> sample_radiosity_y(samples.size(), 0.0);
+  // The pieces' own gather opens elements 100x less finely: its error is
+  // weighted by ρ and by the pieces' share of the point's light (on the
+  // EN 12464-1 office's edge points a finer one changed nothing measurable;
+  // bench/README.md) and it is most of the near field's cost.
+  CalculationPointOptions second = options;
+  second.threshold_relative *= 100.0;
+  const IndirectWalk second_walk(solution, second);
+  ParallelFor(
+      static_cast<int>(samples.size()), options.threads,
+      [&](int begin, int end) {
+        std::vector<int> stack;
+        for (int j = begin; j < end; ++j) {
+          const CalculationPoint& s = samples[j];
+          Rgb h = direct.row(j).transpose().array();
+          second_walk.Walk(s, s.position_m + options.surface_offset_m * s.normal, &stack,
+                           [&](int e, double weight) {
+                             h += weight * walk.element_radiosity.row(e).transpose().array();
+                           });
+          const int surface = sample_surface[j];
+          sample_radiosity_y[j] = Luminance(parameters.surface_exitance_lm_per_m2[surface] +
+                                            parameters.surface_reflectance[surface] * h);
+        }
+      },
+      /*min_chunk=*/1);
+
+  // One factor per near element, on all channels (the map is one matrix for
+  // every channel): the pieces' gathered radiosity over the element's mean.
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (const NearTake& n : near[i]) {
+      const double mean_y = Luminance(walk.element_radiosity.row(n.element).transpose().array());
+      double gathered = 0.0;
+      for (const PieceView& v : n.pieces)
+        gathered += v.weight * sample_radiosity_y[piece_index.at(v.key)];
+      takes[i].push_back({n.element, mean_y > 0.0 ? gathered / mean_y : n.unsplit_weight});
+    }
+  }
+  return takes;
+}
+
 }  // namespace
 
 StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
@@ -100,23 +304,15 @@ StatusOr<std::vector<PointIlluminance>> ComputePointIlluminance(
                                        options.threads)
           .Illuminance(scene, solution.parameters().light_flux_lm);
 
+  const std::vector<std::vector<Take>> takes = PointTakes(solution, points, options, walk);
   std::vector<PointIlluminance> results(points.size());
-  ParallelFor(
-      static_cast<int>(points.size()), options.threads,
-      [&](int begin, int end) {
-        std::vector<int> stack;
-        for (int i = begin; i < end; ++i) {
-          const CalculationPoint& p = points[i];
-          const Vec3 x = p.position_m + options.surface_offset_m * p.normal;
-          PointIlluminance& out = results[i];
-          out.name = p.name;
-          out.direct_lux = direct.row(i).transpose().array();
-          walk.Walk(p, x, &stack, [&](int e, double weight) {
-            out.indirect_lux += weight * walk.element_radiosity.row(e).transpose().array();
-          });
-        }
-      },
-      /*min_chunk=*/1);
+  for (size_t i = 0; i < points.size(); ++i) {
+    PointIlluminance& out = results[i];
+    out.name = points[i].name;
+    out.direct_lux = direct.row(i).transpose().array();
+    for (const Take& t : takes[i])
+      out.indirect_lux += t.weight * walk.element_radiosity.row(t.element).transpose().array();
+  }
   return results;
 }
 
@@ -127,33 +323,25 @@ StatusOr<Eigen::SparseMatrix<double, Eigen::RowMajor>> ComputePointIndirectMap(
   const IndirectWalk walk(solution, options);
   const ElementForest& forest = solution.forest();
   const TransportOperator& transport = solution.transport();
-  std::vector<std::vector<Eigen::Triplet<double>>> rows(points.size());
-  ParallelFor(
-      static_cast<int>(points.size()), options.threads,
-      [&](int begin, int end) {
-        std::vector<int> stack, below;
-        for (int i = begin; i < end; ++i) {
-          const CalculationPoint& p = points[i];
-          walk.Walk(p, p.position_m + options.surface_offset_m * p.normal, &stack,
-                    [&](int e, double weight) {
-                      below.assign(1, e);
-                      while (!below.empty()) {
-                        const int k = below.back();
-                        below.pop_back();
-                        const Element& el = forest[k];
-                        if (!el.is_leaf()) {
-                          for (int c = 0; c < 4; ++c) below.push_back(el.first_child + c);
-                          continue;
-                        }
-                        rows[i].emplace_back(i, transport.leaf_slot(k),
-                                             weight * el.area_m2 / forest[e].area_m2);
-                      }
-                    });
-        }
-      },
-      /*min_chunk=*/1);
+  const std::vector<std::vector<Take>> takes = PointTakes(solution, points, options, walk);
   std::vector<Eigen::Triplet<double>> all;
-  for (const auto& row : rows) all.insert(all.end(), row.begin(), row.end());
+  std::vector<int> below;
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (const Take& t : takes[i]) {
+      below.assign(1, t.element);
+      while (!below.empty()) {
+        const int k = below.back();
+        below.pop_back();
+        const Element& el = forest[k];
+        if (!el.is_leaf()) {
+          for (int c = 0; c < 4; ++c) below.push_back(el.first_child + c);
+          continue;
+        }
+        all.emplace_back(static_cast<int>(i), transport.leaf_slot(k),
+                         t.weight * el.area_m2 / forest[t.element].area_m2);
+      }
+    }
+  }
   Eigen::SparseMatrix<double, Eigen::RowMajor> map(static_cast<Eigen::Index>(points.size()),
                                                    transport.leaf_count());
   map.setFromTriplets(all.begin(), all.end());

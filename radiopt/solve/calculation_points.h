@@ -9,6 +9,21 @@
 // lying on a surface is lifted by `surface_offset_m` along its normal before
 // rays are cast, so the surface it lies on cannot shadow it.
 //
+// Near field. A leaf's radiosity is its mean, but next to an edge the
+// radiosity of the neighbouring surface changes within the leaf (it falls
+// into a corner), and a point close to it sees that change at a large solid
+// angle. So an element the walk takes whole whose longest edge exceeds
+// `near_field_ratio` × its distance from the point is integrated in pieces
+// (midpoint splits while a piece is still that close, at most
+// `near_field_levels` times), each piece at the radiosity gathered at its
+// centre y, B(y) = E + ρ H(y), H(y) the exact direct light plus a walk from
+// y over the leaves at 100 × the threshold (a second, one-level final
+// gather; pieces are shared by the points that see them). The element then counts with the
+// weight Σ F_j V_j Y(B(y_j)) / Y(B_e) on all channels, so the indirect part
+// stays a linear map of the leaf radiosities (ComputePointIndirectMap): the
+// map holds these factors fixed at the solution's radiosity, as it holds the
+// walk's opened elements.
+//
 // Thread safety: reentrant; the solution is only read.
 #ifndef RADIOPT_SOLVE_CALCULATION_POINTS_H_
 #define RADIOPT_SOLVE_CALCULATION_POINTS_H_
@@ -36,6 +51,13 @@ struct CalculationPointOptions {
   int visibility_samples = 4;
   // Lift along the normal before casting rays, in metres, >= 0.
   double surface_offset_m = 1e-6;
+  // Near field (above): split an element taken whole while its longest edge
+  // exceeds this multiple of its distance from the point, >= 0 (0: off,
+  // each element at its mean radiosity).
+  double near_field_ratio = 1.0;
+  // Most splits of a near element (up to 4^levels pieces), 0..8. On the
+  // EN 12464-1 office's edge points 3 gave the same errors as 2.
+  int near_field_levels = 2;
   int threads = 1;
 
   Status Validate() const;
