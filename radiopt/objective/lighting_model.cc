@@ -61,9 +61,11 @@ struct LightingModel::Impl {
   Eigen::SparseMatrix<double, Eigen::RowMajor> receiver_indirect;
   Eigen::MatrixXd d_receiver_direct;
   std::vector<std::vector<int>> surface_leaves;
-  // Warm starts: previous radiosity (leaves × channels) and influence
+  // Warm starts: previous radiosity (leaves × channels) and K times it
+  // (the channels' block solve returns it: H = K B + H^lights without a
+  // traversal, and the next solve starts without one), and the influence
   // vectors (one leaves × entries block per channel).
-  Eigen::MatrixXd previous_radiosity;
+  Eigen::MatrixXd previous_radiosity, previous_k_radiosity;
   // Leaves × (channels · solve columns): the solved block, before Tᵀ, and
   // K times it (the block solver's last traversal: it warm-starts the next
   // solve without a traversal and gives ∂H = K ∂B without one).
@@ -76,6 +78,7 @@ struct LightingModel::Impl {
   Eigen::MatrixXd tangent_map, reduced_shots;
   // Scratch blocks reused across evaluations (same shapes every time).
   Eigen::MatrixXd shots, d_direct, d_h, rho_block, h_block, influence_y, k_influence_y;
+  Eigen::MatrixXd channel_rhs, channel_direct;
   // Affine problems: the state at x0 and its constant derivatives.
   bool linear = false;
   bool linear_ready = false;
@@ -194,7 +197,7 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   }
   // Warm start from the solution: at the initial design the first solve
   // then only confirms it.
-  impl.previous_radiosity = m.solution_.leaf_radiosity();
+  impl.previous_radiosity = m.solution_.leaf_radiosity().leftCols(impl.channels);
 
   impl.linear = m.space_.IsLinear();
   const Eigen::VectorXd x0 = m.space_.InitialPoint();
@@ -341,36 +344,51 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     d_illuminance_y.resize(0, 0);
     state_.d_receiver_illuminance.resize(0, 0);
   }
-  if (impl.previous_radiosity.rows() != n) impl.previous_radiosity = Eigen::MatrixX3d::Zero(n, 3);
+  if (impl.previous_radiosity.rows() != n || impl.previous_radiosity.cols() != channels)
+    impl.previous_radiosity = Eigen::MatrixXd::Zero(n, channels);
   // Per channel: reflectance, and the irradiance the reflectance shots need.
   Eigen::MatrixXd& rho_block = impl.rho_block;
   Eigen::MatrixXd& h_block = impl.h_block;
   rho_block.resize(n, channels);
   h_block.resize(n, channels);
 
+  // The channels' systems (I − diag ρ_c K) B_c = E_c + ρ_c H^lights_c
+  // (SolveChannel's) as one block: one traversal of the links per sweep for
+  // all channels, and H = K B + H^lights from the solver's last traversal.
+  Eigen::MatrixXd& channel_rhs = impl.channel_rhs;
+  Eigen::MatrixXd& channel_direct = impl.channel_direct;
+  channel_rhs.resize(n, channels);
+  channel_direct.setZero(n, channels);
+  for (int c = 0; c < channels; ++c) {
+    for (int k = 0; k < n; ++k) {
+      rho_block(k, c) = rho[leaf_surface_[k]][c];
+      channel_rhs(k, c) = exitance[leaf_surface_[k]][c];
+    }
+    for (size_t l = 0; l < lights; ++l)
+      channel_direct.col(c) += flux[l] * scene.lights[l].color[c] * at_leaves[l].lux_per_lm;
+    channel_rhs.col(c) += rho_block.col(c).cwiseProduct(channel_direct.col(c));
+  }
+  std::vector<int> channel_of(channels);
+  for (int c = 0; c < channels; ++c) channel_of[c] = c;
+  const BlockSolveResult solved =
+      SolveTransportSystems(transport, rho_block, channel_of, channel_rhs,
+                            options_.tolerance_relative, options_.max_solver_iterations,
+                            &impl.previous_radiosity, options_.threads, &impl.previous_k_radiosity);
+  counters_.radiosity_solves += channels;
+  counters_.radiosity_iterations += solved.iterations;
+  for (int c = 0; c < channels; ++c)
+    if (!(solved.relative_residuals[c] <= options_.tolerance_relative))
+      ++counters_.unconverged_radiosity_solves;
+  if (!impl.previous_radiosity.allFinite())
+    return InternalError("LightingModel: radiosity solve produced non-finite values");
   for (int c = 0; c < channels; ++c) {
     // A grey solve stands for all three channels: Y of a grey value is itself.
     const double y_weight = channels == 1 ? 1.0 : weights[c];
-    Eigen::VectorXd leaf_emission(n), direct = Eigen::VectorXd::Zero(n);
-    for (int k = 0; k < n; ++k) {
-      rho_block(k, c) = rho[leaf_surface_[k]][c];
-      leaf_emission[k] = exitance[leaf_surface_[k]][c];
-    }
-    for (size_t l = 0; l < lights; ++l)
-      direct += flux[l] * scene.lights[l].color[c] * at_leaves[l].lux_per_lm;
-    Eigen::VectorXd b = impl.previous_radiosity.col(c), h;
-    RADIOPT_ASSIGN_OR_RETURN(
-        const ChannelSolveResult solved,
-        SolveChannel(transport, rho_block.col(c), leaf_emission, direct,
-                     options_.tolerance_relative, options_.max_solver_iterations, &b, &h));
-    ++counters_.radiosity_solves;
-    counters_.radiosity_iterations += solved.iterations;
-    if (!solved.converged) ++counters_.unconverged_radiosity_solves;
-    impl.previous_radiosity.col(c) = b;
+    const auto b = impl.previous_radiosity.col(c);
+    h_block.col(c) = impl.previous_k_radiosity.col(c) + channel_direct.col(c);
     state_.radiosity_rgb_lm_per_m2.col(c) = b;
-    h_block.col(c) = h;
     radiosity_y += y_weight * b;
-    illuminance_y += y_weight * h;
+    illuminance_y += y_weight * h_block.col(c);
     if (receivers > 0) {
       Eigen::VectorXd e = impl.receiver_indirect * b;
       for (size_t l = 0; l < lights; ++l)

@@ -19,7 +19,8 @@
 // computes no influence vectors.
 //
 // The lighting kernel is solve/'s, shared with SolveRadiosity: each colour
-// channel is solved by SolveChannel (radiosity.h), and direct light is the
+// channel's system is SolveChannel's (radiosity.h), the channels solved as
+// one block (solve/block_solver.h), and direct light is the
 // solution's DirectLightQuadrature (direct_light.h) on the same leaves —
 // quadrature points whose shadow rays were cast once by SolveRadiosity (the
 // lights do not move) — so a spot's direction and exponent change H^lights
@@ -98,8 +99,8 @@ struct LightingCounters {
   int64_t cost_only_evaluations = 0;  // ... of which without gradient.
   int64_t radiosity_solves = 0;       // Linear solves for B (per channel).
   int64_t influence_solves = 0;       // Influence right-hand sides solved.
-  // BiCGSTAB iterations (two transport applications each): of the
-  // radiosity solves, and lockstep iterations of the influence blocks.
+  // BiCGSTAB iterations (two transport applications each): lockstep
+  // iterations of the channels' radiosity blocks and of the influence blocks.
   int64_t radiosity_iterations = 0;
   int64_t influence_iterations = 0;
   int64_t setup_radiosity_solves = 0;  // During Create (also in the above).

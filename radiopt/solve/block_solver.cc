@@ -1,11 +1,37 @@
 #include "radiopt/solve/block_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "radiopt/base/parallel.h"
 
 namespace radiopt {
+namespace {
+
+// The per-column vector updates run in chunks that stay in the L1 cache,
+// so each fused step reads and writes a column once (and Eigen vectorises
+// the chunk's arithmetic and dot products).
+constexpr int kChunk = 256;
+
+using Column = Eigen::Ref<Eigen::VectorXd>;
+using ConstColumn = Eigen::Ref<const Eigen::VectorXd>;
+
+// res = rhs − (x − ρ ∘ kx); returns res·res.
+double Residual(ConstColumn rho, ConstColumn rhs, ConstColumn x, ConstColumn kx, Column res) {
+  const Eigen::Index n = rhs.size();
+  double rr = 0.0;
+  for (Eigen::Index k = 0; k < n; k += kChunk) {
+    const Eigen::Index len = std::min<Eigen::Index>(kChunk, n - k);
+    auto out = res.segment(k, len);
+    out = rhs.segment(k, len) -
+          (x.segment(k, len) - rho.segment(k, len).cwiseProduct(kx.segment(k, len)));
+    rr += out.squaredNorm();
+  }
+  return rr;
+}
+
+}  // namespace
 
 BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
                                        const Eigen::VectorXd& rho, const Eigen::MatrixXd& rhs,
@@ -32,144 +58,172 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
     result.converged = true;
     return result;
   }
-  // Work blocks are kept per thread: influence solves repeat with the same
-  // shape every optimiser iteration, and fresh multi-megabyte blocks cost
-  // more in page faults than the arithmetic.
-  // The pool threads below must see the caller's blocks, not their own
-  // thread-local ones: bind references first and capture those.
-  thread_local Eigen::MatrixXd buffers[9];
-  Eigen::MatrixXd &ax = buffers[0], &r = buffers[1], &r0 = buffers[2], &p = buffers[3],
-                  &v = buffers[4], &s = buffers[5], &t = buffers[6], &packed = buffers[7],
-                  &packed_k = buffers[8];
-  std::vector<bool> active(m, true);
-  // av = (I - diag ρ_j K) v for the active columns (all when `all`); the
-  // inactive columns of av are left alone. Converged columns are packed out
-  // so that the traversal only carries the columns still iterating.
-  auto apply = [&](const Eigen::MatrixXd& vin, Eigen::MatrixXd* av, bool all) {
-    std::vector<int> columns;
-    for (int j = 0; j < m; ++j)
-      if (all || active[j]) columns.push_back(j);
-    const int a = static_cast<int>(columns.size());
-    if (a == 0) return;
-    av->resize(n, m);
-    if (a == m) {
-      transport.ApplyMulti(vin, &packed_k);
-    } else {
-      packed.resize(n, a);
-      for (int i = 0; i < a; ++i) packed.col(i) = vin.col(columns[i]);
-      transport.ApplyMulti(packed, &packed_k);
-    }
-    ParallelFor(
-        a, threads,
-        [&](int begin, int end) {
-          for (int i = begin; i < end; ++i) {
-            const int j = columns[i];
-            av->col(j) = vin.col(j) - rho.col(rho_column[j]).cwiseProduct(packed_k.col(i));
-          }
-        },
-        /*min_chunk=*/1);
+  // The iteration works on packed blocks: their first `a` columns are the
+  // systems still iterating (column i solves system active[i]), which the
+  // traversals read in place; a converged system's X is written back and
+  // the last active column takes its place. Work blocks are kept per
+  // thread: influence solves repeat with the same shape every optimiser
+  // iteration, and fresh multi-megabyte blocks cost more in page faults
+  // than the arithmetic. The pool threads below must see the caller's
+  // blocks, not their own thread-local ones: bind references first and
+  // capture those.
+  thread_local Eigen::MatrixXd buffers[8];
+  Eigen::MatrixXd &xa = buffers[0], &r = buffers[1], &r0 = buffers[2], &p = buffers[3],
+                  &v = buffers[4], &s = buffers[5], &t = buffers[6], &k_out = buffers[7];
+  for (Eigen::MatrixXd& b : buffers) b.resize(n, m);
+  // Per packed column: its system, its scalars, and r0·r and r·r of its
+  // current residual.
+  std::vector<int> active(m);
+  std::vector<double> rho_old(m, 1.0), alpha(m, 1.0), omega(m, 1.0), r0_r(m), r_r(m);
+  const Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
+  auto rho_of = [&](int system) { return rho.col(rho_column[system]); };
+  auto relative = [&](int system, double norm) {
+    return rhs_norm[system] > 0.0 ? norm / rhs_norm[system] : norm;
+  };
+  auto traverse = [&](const Eigen::MatrixXd& in, int columns) {
+    transport.ApplyMulti(in.leftCols(columns), k_out.leftCols(columns));
     ++result.traversals;
   };
-  // r = rhs - (I - diag ρ_j K) X, given K X (the same arithmetic as apply).
-  auto residual_from_kx = [&](const Eigen::MatrixXd& k_of_x) {
-    r.resize(n, m);
-    ParallelFor(
-        m, threads,
-        [&](int begin, int end) {
-          for (int j = begin; j < end; ++j)
-            r.col(j) =
-                rhs.col(j) - (x->col(j) - rho.col(rho_column[j]).cwiseProduct(k_of_x.col(j)));
-        },
-        /*min_chunk=*/1);
-  };
   // Column loops run on `threads`; each column's work depends on it alone.
-  auto for_active = [&](auto&& body) {
+  auto for_columns = [&](int columns, auto&& body) {
     ParallelFor(
-        m, threads,
+        columns, threads,
         [&](int begin, int end) {
-          for (int j = begin; j < end; ++j)
-            if (active[j]) body(j);
+          for (int i = begin; i < end; ++i) body(i);
         },
         /*min_chunk=*/1);
   };
-  Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
-  if (kx_given) {
-    residual_from_kx(*kx);
-  } else {
-    apply(*x, &ax, true);
-    r = rhs - ax;
-    if (kx != nullptr) *kx = packed_k;
+
+  // Start: r = rhs − (X − ρ K X), K X given or from one traversal.
+  if (!kx_given) {
+    traverse(*x, m);
+    if (kx != nullptr) *kx = k_out;
   }
-  r0 = r;
-  p.setZero(n, m);
-  v.setZero(n, m);
-  s.resize(n, m);
-  t.resize(n, m);
-  std::vector<double> rho_old(m, 1.0), alpha(m, 1.0), omega(m, 1.0);
-  auto relative = [&](int j) {
-    return rhs_norm[j] > 0.0 ? r.col(j).norm() / rhs_norm[j] : r.col(j).norm();
-  };
-  auto update_active = [&]() {
-    bool any = false;
-    result.worst_relative_residual = 0.0;
-    for (int j = 0; j < m; ++j) {
-      if (!active[j]) continue;
-      const double res = relative(j);
-      result.worst_relative_residual = std::max(result.worst_relative_residual, res);
-      active[j] = rhs_norm[j] > 0.0 ? res > tolerance_relative : false;
-      if (rhs_norm[j] == 0.0) {
-        x->col(j).setZero();
-        if (kx != nullptr) kx->col(j).setZero();
-      }
-      any = any || active[j];
+  const Eigen::MatrixXd& k_start = kx_given ? *kx : k_out;
+  int a = 0;
+  result.worst_relative_residual = 0.0;
+  result.relative_residuals.assign(m, 0.0);
+  for (int j = 0; j < m; ++j) {
+    if (rhs_norm[j] == 0.0) {
+      // Solved exactly by X = 0.
+      x->col(j).setZero();
+      if (kx != nullptr) kx->col(j).setZero();
+      continue;
     }
-    return any;
-  };
-  if (!update_active()) {
+    const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_start.col(j), r.col(a));
+    const double res = relative(j, std::sqrt(rr));
+    result.relative_residuals[j] = res;
+    result.worst_relative_residual = std::max(result.worst_relative_residual, res);
+    if (res <= tolerance_relative) continue;
+    active[a] = j;
+    xa.col(a) = x->col(j);
+    r0.col(a) = r.col(a);
+    p.col(a).setZero();
+    v.col(a).setZero();
+    r0_r[a] = r_r[a] = rr;
+    ++a;
+  }
+  if (a == 0) {
     result.converged = true;
     return result;
   }
-  {
-    for (int it = 0; it < max_iterations; ++it) {
-      ++result.iterations;
-      for_active([&](int j) {
-        double rho_new = r0.col(j).dot(r.col(j));
-        if (std::abs(rho_new) < 1e-300) {
-          // Breakdown: restart this column's shadow residual.
-          r0.col(j) = r.col(j);
-          p.col(j).setZero();
-          v.col(j).setZero();
-          rho_old[j] = alpha[j] = omega[j] = 1.0;
-          rho_new = r0.col(j).dot(r.col(j));
-        }
-        const double beta = (rho_new / rho_old[j]) * (alpha[j] / omega[j]);
-        p.col(j) = r.col(j) + beta * (p.col(j) - omega[j] * v.col(j));
-        rho_old[j] = rho_new;
-      });
-      apply(p, &v, false);
-      for_active([&](int j) {
-        const double denominator = r0.col(j).dot(v.col(j));
-        alpha[j] = std::abs(denominator) > 1e-300 ? rho_old[j] / denominator : 0.0;
-        s.col(j) = r.col(j) - alpha[j] * v.col(j);
-      });
-      apply(s, &t, false);
-      for_active([&](int j) {
-        const double tt = t.col(j).squaredNorm();
-        omega[j] = tt > 0.0 ? t.col(j).dot(s.col(j)) / tt : 0.0;
-        x->col(j) += alpha[j] * p.col(j) + omega[j] * s.col(j);
-        r.col(j) = s.col(j) - omega[j] * t.col(j);
-        if (omega[j] == 0.0) omega[j] = 1.0;  // Keeps beta finite next time.
-      });
-      if (!update_active()) break;
+  // p = r + β (p − ω v), an iteration's first step.
+  auto update_direction = [&](int i) {
+    if (std::abs(r0_r[i]) < 1e-300) {
+      // Breakdown: restart this column's shadow residual.
+      r0.col(i) = r.col(i);
+      p.col(i).setZero();
+      v.col(i).setZero();
+      rho_old[i] = alpha[i] = omega[i] = 1.0;
+      r0_r[i] = r_r[i];
     }
+    const double beta = (r0_r[i] / rho_old[i]) * (alpha[i] / omega[i]);
+    p.col(i) = r.col(i) + beta * (p.col(i) - omega[i] * v.col(i));
+    rho_old[i] = r0_r[i];
+  };
+  for_columns(a, update_direction);
+  for (int it = 0; it < max_iterations; ++it) {
+    ++result.iterations;
+    traverse(p, a);
+    // v = (I − ρ K) p, α = r0·r / r0·v, s = r − α v.
+    for_columns(a, [&](int i) {
+      const auto rj = rho_of(active[i]);
+      double denominator = 0.0;
+      for (int k = 0; k < n; k += kChunk) {
+        const int len = std::min(kChunk, n - k);
+        auto vi = v.col(i).segment(k, len);
+        vi = p.col(i).segment(k, len) -
+             rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
+        denominator += r0.col(i).segment(k, len).dot(vi);
+      }
+      alpha[i] = std::abs(denominator) > 1e-300 ? rho_old[i] / denominator : 0.0;
+      s.col(i) = r.col(i) - alpha[i] * v.col(i);
+    });
+    traverse(s, a);
+    // t = (I − ρ K) s, ω = t·s / t·t, X += α p + ω s, r = s − ω t, and
+    // r0·r and r·r for the next step and the convergence test.
+    for_columns(a, [&](int i) {
+      const auto rj = rho_of(active[i]);
+      double tt = 0.0, ts = 0.0;
+      for (int k = 0; k < n; k += kChunk) {
+        const int len = std::min(kChunk, n - k);
+        auto ti = t.col(i).segment(k, len);
+        const auto si = s.col(i).segment(k, len);
+        ti = si - rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
+        tt += ti.squaredNorm();
+        ts += ti.dot(si);
+      }
+      const double al = alpha[i];
+      const double om = tt > 0.0 ? ts / tt : 0.0;
+      double r0r = 0.0, rr = 0.0;
+      for (int k = 0; k < n; k += kChunk) {
+        const int len = std::min(kChunk, n - k);
+        const auto si = s.col(i).segment(k, len);
+        auto ri = r.col(i).segment(k, len);
+        xa.col(i).segment(k, len) += al * p.col(i).segment(k, len) + om * si;
+        ri = si - om * t.col(i).segment(k, len);
+        r0r += r0.col(i).segment(k, len).dot(ri);
+        rr += ri.squaredNorm();
+      }
+      r0_r[i] = r0r;
+      r_r[i] = rr;
+      omega[i] = om == 0.0 ? 1.0 : om;  // 1 keeps β finite next time.
+    });
+    // Converged systems leave the block; the last active column moves in.
+    result.worst_relative_residual = 0.0;
+    for (int i = 0; i < a;) {
+      const int j = active[i];
+      const double res = relative(j, std::sqrt(r_r[i]));
+      result.worst_relative_residual = std::max(result.worst_relative_residual, res);
+      if (res > tolerance_relative) {
+        ++i;
+        continue;
+      }
+      x->col(j) = xa.col(i);
+      const int last = --a;
+      if (i == last) continue;
+      for (Eigen::MatrixXd* block : {&xa, &r, &r0, &p, &v}) block->col(i) = block->col(last);
+      active[i] = active[last];
+      rho_old[i] = rho_old[last];
+      alpha[i] = alpha[last];
+      omega[i] = omega[last];
+      r0_r[i] = r0_r[last];
+      r_r[i] = r_r[last];
+    }
+    if (a == 0) break;
+    for_columns(a, update_direction);
   }
+  for (int i = 0; i < a; ++i) x->col(active[i]) = xa.col(i);
   // The recursive residual drifts: report the true one.
-  apply(*x, &ax, true);
-  r = rhs - ax;
-  if (kx != nullptr) *kx = packed_k;
+  traverse(*x, m);
+  if (kx != nullptr) *kx = k_out;
   result.worst_relative_residual = 0.0;
-  for (int j = 0; j < m; ++j)
-    result.worst_relative_residual = std::max(result.worst_relative_residual, relative(j));
+  for (int j = 0; j < m; ++j) {
+    const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_out.col(j), r.col(0));
+    result.relative_residuals[j] = relative(j, std::sqrt(rr));
+    result.worst_relative_residual =
+        std::max(result.worst_relative_residual, result.relative_residuals[j]);
+  }
   result.converged = result.worst_relative_residual <= tolerance_relative * 10.0;
   return result;
 }

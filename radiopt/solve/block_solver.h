@@ -5,7 +5,10 @@
 // (TransportOperator::ApplyMulti). Each column keeps its own scalars
 // (van der Vorst 1992) and its own reflectance (so the three colour
 // channels' systems share one block), and stops when its own relative
-// residual is met; converged columns leave the traversals.
+// residual is met; converged columns leave the traversals. The per-column
+// vector updates are fused (five passes over a column per iteration, in
+// cache-sized chunks, instead of a dozen vector operations), and the
+// traversals read the still-active columns in place.
 //
 // Thread safety: reentrant.
 #ifndef RADIOPT_SOLVE_BLOCK_SOLVER_H_
@@ -22,6 +25,9 @@ struct BlockSolveResult {
   int iterations = 0;  // Lockstep iterations (2 traversals each).
   int traversals = 0;  // Applications of K to the block (or its active columns).
   double worst_relative_residual = 0.0;
+  // Per column: the true relative residual at the returned X (0 for a
+  // zero right-hand side, whose X is 0).
+  std::vector<double> relative_residuals;
   bool converged = false;
 };
 

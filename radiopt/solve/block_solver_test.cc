@@ -102,6 +102,66 @@ TEST(BlockSolver, ReturnsAndReusesKTimesX) {
   EXPECT_EQ((kx_small - expected).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// Each column's reported residual is its own true one, a zero right-hand
+// side is solved exactly, and the columns that converge first (their
+// systems are easier) leave the block without changing the others' answers.
+TEST(BlockSolver, ReportsEachColumnsTrueResidual) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  // Column 0 sees reflectance 0.1 (converges in a few iterations), the
+  // others 0.8.
+  Eigen::MatrixXd rho(n, 2);
+  rho.col(0).setConstant(0.1);
+  rho.col(1).setConstant(0.8);
+  const std::vector<int> rho_column = {0, 1, 1, 1};
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, 4).cwiseAbs();
+  rhs.col(3).setZero();
+  Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, 4), kx;
+  const BlockSolveResult result =
+      SolveTransportSystems(t, rho, rho_column, rhs, 1e-9, 500, &x, 2, &kx);
+  ASSERT_TRUE(result.converged);
+  ASSERT_EQ(result.relative_residuals.size(), 4u);
+  Eigen::MatrixXd k_of_x;
+  t.ApplyMulti(x, &k_of_x);
+  double worst = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::VectorXd residual =
+        rhs.col(j) - (x.col(j) - rho.col(rho_column[j]).cwiseProduct(k_of_x.col(j)));
+    const double relative = j == 3 ? residual.norm() : residual.norm() / rhs.col(j).norm();
+    EXPECT_NEAR(result.relative_residuals[j], relative, 1e-6 * std::max(relative, 1e-12))
+        << "column " << j;
+    EXPECT_LE(result.relative_residuals[j], 1e-8) << "column " << j;
+    worst = std::max(worst, result.relative_residuals[j]);
+  }
+  EXPECT_EQ(result.worst_relative_residual, worst);
+  EXPECT_EQ(x.col(3).cwiseAbs().maxCoeff(), 0.0);
+  // Each column alone reaches the same answer.
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd single = Eigen::VectorXd::Zero(n);
+    double residual = 0.0;
+    SolveTransportSystem(t, rho.col(rho_column[j]), rhs.col(j), 1e-12, 500, &single, &residual);
+    EXPECT_LT((x.col(j) - single).norm(), 1e-7 * single.norm()) << "column " << j;
+  }
+}
+
+// ApplyMulti into the first columns of a larger block, in place, is
+// ApplyMulti of those columns.
+TEST(TransportOperator, ApplyMultiIntoLeadingColumnsOfABlock) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.5);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, 11);
+  Eigen::MatrixXd whole;
+  t.ApplyMulti(Eigen::MatrixXd(x.leftCols(9)), &whole);
+  Eigen::MatrixXd block = Eigen::MatrixXd::Constant(n, 11, 7.0);
+  t.ApplyMulti(x.leftCols(9), block.leftCols(9));
+  EXPECT_EQ((block.leftCols(9) - whole).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((block.rightCols(2).array() - 7.0).abs().maxCoeff(), 0.0);
+}
+
 TEST(TransportOperator, ApplyMultiIsTheSameOnTwoThreads) {
   SceneBuilder b;
   const int m = b.AddMaterial("grey", Rgb::Constant(0.6), Rgb::Constant(1.0 / kPi));

@@ -49,15 +49,18 @@ void DirectLightPattern::Compute(const Light& light, const std::vector<DirectLig
     }
     const double c = beam.axis.dot(sample.direction);
     if (!(c > 0.0)) continue;
-    const double c_n = std::pow(c, n);
+    // One log and one exp give c^n, its derivatives' log c and c^(n-1)
+    // (three pows and a log were a tenth of an optimiser evaluation).
+    const double log_c = std::log(c);
+    const double c_n = std::exp(n * log_c);
     lux_per_lm[sample.receiver] += sample.geometry * (n + 1.0) / (2.0 * kPi) * c_n;
     if (want_exponent)
       d_exponent[sample.receiver] +=
-          sample.geometry / (2.0 * kPi) * c_n * (1.0 + (n + 1.0) * std::log(c));
+          sample.geometry / (2.0 * kPi) * c_n * (1.0 + (n + 1.0) * log_c);
     if (want_axis && n > 0.0) {
       // ∂c/∂V for c = V·d/|V|: tangent to the sphere.
       const Vec3 dc = (sample.direction - c * beam.axis) / beam.axis_length;
-      const double df_dc = (n + 1.0) / (2.0 * kPi) * n * std::pow(c, n - 1.0);
+      const double df_dc = (n + 1.0) / (2.0 * kPi) * n * (c_n / c);
       d_axis.row(sample.receiver) += sample.geometry * df_dc * dc.transpose();
     }
   }

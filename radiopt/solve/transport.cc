@@ -346,10 +346,16 @@ namespace radiopt {
 
 void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
                                    Eigen::MatrixXd* leaf_irradiance) const {
+  leaf_irradiance->resize(leaf_count(), leaf_radiosity.cols());
+  ApplyMulti(Eigen::Ref<const Eigen::MatrixXd>(leaf_radiosity),
+             Eigen::Ref<Eigen::MatrixXd>(*leaf_irradiance));
+}
+
+void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf_radiosity,
+                                   Eigen::Ref<Eigen::MatrixXd> leaf_irradiance) const {
   const int n = element_count();
   const int leaves = leaf_count();
   const int m = static_cast<int>(leaf_radiosity.cols());
-  leaf_irradiance->resize(leaves, m);
   // Columns are taken in tiles of kTile: within a tile, an element's values
   // are one contiguous run (a cache line), so each link reads one line, and
   // a tile's element buffer (elements × kTile doubles, about 1 MB for the
@@ -360,10 +366,11 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
   // fresh multi-megabyte allocations cost more in page faults than the
   // gathering).
   constexpr int kTile = 8;
-  constexpr int kBlock = 64;
   const int tiles = (m + kTile - 1) / kTile;
   const double* in = leaf_radiosity.data();
-  double* out = leaf_irradiance->data();
+  double* out = leaf_irradiance.data();
+  const size_t in_stride = static_cast<size_t>(leaf_radiosity.outerStride());
+  const size_t out_stride = static_cast<size_t>(leaf_irradiance.outerStride());
   ParallelFor(
       tiles, threads_,
       [&](int tile_begin, int tile_end) {
@@ -373,15 +380,13 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
         for (int tile = tile_begin; tile < tile_end; ++tile) {
           const int j0 = tile * kTile;
           const int w = std::min(kTile, m - j0);
-          // Leaves: a transpose in blocks of leaves, reading each column's run.
-          for (int k0 = 0; k0 < leaves; k0 += kBlock) {
-            const int k1 = std::min(leaves, k0 + kBlock);
-            for (int j = 0; j < w; ++j) {
-              const double* column = in + static_cast<size_t>(j0 + j) * leaves;
-              for (int k = k0; k < k1; ++k)
-                radiosity[static_cast<size_t>(leaves_[k]) * kTile + j] =
-                    column[k] * source_scale_[k];
-            }
+          // Leaves: a transpose, each leaf's run written once from the
+          // tile's columns (read as w sequential streams).
+          const double* tile_in = in + static_cast<size_t>(j0) * in_stride;
+          for (int k = 0; k < leaves; ++k) {
+            double* run = radiosity.data() + static_cast<size_t>(leaves_[k]) * kTile;
+            const double scale = source_scale_[k];
+            for (int j = 0; j < w; ++j) run[j] = tile_in[j * in_stride + k] * scale;
           }
           // Interior elements: the mean of their four equal-area children.
           for (int e = n - 1; e >= 0; --e) {
@@ -395,12 +400,17 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
           std::fill(accumulated.begin(), accumulated.end(), 0.0);
           const int rows = static_cast<int>(receivers_.size());
           for (int r = 0; r < rows; ++r) {
-            double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
+            // A row is summed in registers: summed through `sum` it was
+            // stored after every link (the compiler cannot rule out that
+            // it aliases the sources), and that was most of a traversal.
+            double row_sum[kTile] = {};
             for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
               const double coefficient = coefficients_[k];
               const double* source = radiosity.data() + static_cast<size_t>(sources_[k]) * kTile;
-              for (int j = 0; j < kTile; ++j) sum[j] += coefficient * source[j];
+              for (int j = 0; j < kTile; ++j) row_sum[j] += coefficient * source[j];
             }
+            double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
+            for (int j = 0; j < kTile; ++j) sum[j] += row_sum[j];
           }
           ApplyClusters(radiosity.data(), kTile, w, accumulated.data());
           // Push down each tree, then read the leaves.
@@ -411,14 +421,11 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
             const double* above = accumulated.data() + static_cast<size_t>(parent) * kTile;
             for (int j = 0; j < kTile; ++j) row[j] += above[j];
           }
-          for (int k0 = 0; k0 < leaves; k0 += kBlock) {
-            const int k1 = std::min(leaves, k0 + kBlock);
-            for (int j = 0; j < w; ++j) {
-              double* column = out + static_cast<size_t>(j0 + j) * leaves;
-              for (int k = k0; k < k1; ++k)
-                column[k] =
-                    accumulated[static_cast<size_t>(leaves_[k]) * kTile + j] * normalization_[k];
-            }
+          double* tile_out = out + static_cast<size_t>(j0) * out_stride;
+          for (int k = 0; k < leaves; ++k) {
+            const double* run = accumulated.data() + static_cast<size_t>(leaves_[k]) * kTile;
+            const double scale = normalization_[k];
+            for (int j = 0; j < w; ++j) tile_out[j * out_stride + k] = run[j] * scale;
           }
         }
       },

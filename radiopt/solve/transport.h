@@ -141,6 +141,10 @@ class TransportOperator {
   // H = K B for several right-hand sides at once (columns), sharing one
   // traversal of the links.
   void ApplyMulti(const Eigen::MatrixXd& leaf_radiosity, Eigen::MatrixXd* leaf_irradiance) const;
+  // The same into a block of the right shape (leaves × the input's
+  // columns), e.g. the first columns of a solver's work blocks in place.
+  void ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf_radiosity,
+                  Eigen::Ref<Eigen::MatrixXd> leaf_irradiance) const;
 
   // Area-weighted means of leaf values on every element (pull).
   Eigen::VectorXd PullToElements(const Eigen::VectorXd& leaf_values) const;
