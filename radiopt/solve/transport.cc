@@ -400,17 +400,19 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
           std::fill(accumulated.begin(), accumulated.end(), 0.0);
           const int rows = static_cast<int>(receivers_.size());
           for (int r = 0; r < rows; ++r) {
-            // A row is summed in registers: summed through `sum` it was
-            // stored after every link (the compiler cannot rule out that
-            // it aliases the sources), and that was most of a traversal.
-            double row_sum[kTile] = {};
-            for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k) {
-              const double coefficient = coefficients_[k];
-              const double* source = radiosity.data() + static_cast<size_t>(sources_[k]) * kTile;
-              for (int j = 0; j < kTile; ++j) row_sum[j] += coefficient * source[j];
-            }
-            double* sum = accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile;
-            for (int j = 0; j < kTile; ++j) sum[j] += row_sum[j];
+            // A row is summed in registers, a tile's run as SIMD packets:
+            // summed through the tile buffer it was stored after every link
+            // (the compiler cannot rule out that it aliases the sources),
+            // and that was most of a traversal. Each column's sum keeps its
+            // order, so the result is the same to the bit.
+            using Run = Eigen::Matrix<double, kTile, 1>;
+            Run row_sum = Run::Zero();
+            for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+              row_sum += coefficients_[k] *
+                         Eigen::Map<const Run>(radiosity.data() +
+                                               static_cast<size_t>(sources_[k]) * kTile);
+            Eigen::Map<Run>(accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile) +=
+                row_sum;
           }
           ApplyClusters(radiosity.data(), kTile, w, accumulated.data());
           // Push down each tree, then read the leaves.
