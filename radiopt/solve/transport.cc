@@ -399,21 +399,33 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
           }
           std::fill(accumulated.begin(), accumulated.end(), 0.0);
           const int rows = static_cast<int>(receivers_.size());
-          for (int r = 0; r < rows; ++r) {
-            // A row is summed in registers, a tile's run as SIMD packets:
-            // summed through the tile buffer it was stored after every link
-            // (the compiler cannot rule out that it aliases the sources),
-            // and that was most of a traversal. Each column's sum keeps its
-            // order, so the result is the same to the bit.
-            using Run = Eigen::Matrix<double, kTile, 1>;
-            Run row_sum = Run::Zero();
-            for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
-              row_sum += coefficients_[k] *
-                         Eigen::Map<const Run>(radiosity.data() +
-                                               static_cast<size_t>(sources_[k]) * kTile);
-            Eigen::Map<Run>(accumulated.data() + static_cast<size_t>(receivers_[r]) * kTile) +=
-                row_sum;
-          }
+          // Rows write disjoint receivers: a lone tile (the colour
+          // channels' block) shares its rows among the threads; with more
+          // tiles this runs inline on the tile's thread. The pool's threads
+          // must use this thread's buffers, not their own thread-local ones.
+          const double* tile_radiosity = radiosity.data();
+          double* tile_accumulated = accumulated.data();
+          ParallelFor(
+              rows, tiles == 1 ? threads_ : 1,
+              [&](int row_begin, int row_end) {
+                for (int r = row_begin; r < row_end; ++r) {
+                  // A row is summed in registers, a tile's run as SIMD
+                  // packets: summed through the tile buffer it was stored
+                  // after every link (the compiler cannot rule out that it
+                  // aliases the sources), and that was most of a traversal.
+                  // Each column's sum keeps its order, so the result is the
+                  // same to the bit.
+                  using Run = Eigen::Matrix<double, kTile, 1>;
+                  Run row_sum = Run::Zero();
+                  for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+                    row_sum += coefficients_[k] *
+                               Eigen::Map<const Run>(tile_radiosity +
+                                                     static_cast<size_t>(sources_[k]) * kTile);
+                  Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kTile) +=
+                      row_sum;
+                }
+              },
+              /*min_chunk=*/256);
           ApplyClusters(radiosity.data(), kTile, w, accumulated.data());
           // Push down each tree, then read the leaves.
           for (int e = 0; e < n; ++e) {
