@@ -333,24 +333,27 @@ class TruthSuite final : public Suite {
           {"time_s", points_s}};
       // The edge points on their own, each with its error and the reference's.
       json edge_rows = json::array();
-      double edge_square_sum = 0.0, edge_max = 0.0;
       for (size_t i = grid_points; i < engine_points.size(); ++i) {
         const PointReference& r = truth->points[i];
-        const double error = engine_points[i] / r.illuminance_lux - 1.0;
-        edge_square_sum += error * error;
-        edge_max = std::max(edge_max, std::abs(error));
         edge_rows.push_back({{"name", r.name},
                              {"reference_lux", r.illuminance_lux},
                              {"reference_standard_error_lux", r.standard_error_lux},
                              {"engine_lux", engine_points[i]},
-                             {"relative_error", error}});
+                             {"relative_error", engine_points[i] / r.illuminance_lux - 1.0}});
       }
       row["edge_points"] = std::move(edge_rows);
-      const size_t edges_compared = engine_points.size() - grid_points;
-      if (edges_compared > 0)
-        row["edge_points_summary"] = {
-            {"rms_relative", std::sqrt(edge_square_sum / static_cast<double>(edges_compared))},
-            {"max_abs_relative", edge_max}};
+      if (engine_points.size() > grid_points) {
+        // The same comparison as the points', on the edge points alone.
+        ReferenceResult edge_truth;
+        edge_truth.points.assign(truth->points.begin() + grid_points, truth->points.end());
+        StatusOr<PointComparison> edge = ComparePointsWithReference(
+            edge_truth,
+            std::vector<double>(engine_points.begin() + grid_points, engine_points.end()));
+        if (!edge.ok())
+          return {{"case", c.name}, {"ok", false}, {"message", edge.status().message()}};
+        row["edge_points_summary"] = {{"rms_relative", edge->rms_relative},
+                                      {"max_abs_relative", edge->max_abs_relative}};
+      }
       verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
       verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
     }
