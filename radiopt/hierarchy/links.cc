@@ -330,7 +330,7 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
   std::vector<Candidate> refine_clusters;
   std::vector<Link> kept_clusters;
   for (const Link& link : cluster_links_) {
-    if (TransferBound(link.receiver, link.source, radiosity_y) > threshold_lm_) {
+    if (TransferBound(link.receiver, link.source) > threshold_lm_) {
       refine_clusters.push_back({link.receiver, link.source});
     } else {
       kept_clusters.push_back(link);
@@ -522,8 +522,7 @@ BoundedNode NodeBounds(const ElementForest& forest, const ClusterTree& clusters,
           e.unit_normal, 1.0};
 }
 
-double Refiner::TransferBound(int receiver, int source,
-                              const std::vector<double>& /*radiosity_y*/) const {
+double Refiner::TransferBound(int receiver, int source) const {
   const BoundedNode r = NodeBounds(*forest_, *clusters_, receiver);
   const BoundedNode s = NodeBounds(*forest_, *clusters_, source);
   // A one-sided element sends (or receives) nothing from a box behind it.
@@ -698,7 +697,7 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
         continue;
       }
       ++summary_.cluster_bounds;
-      const double bound = TransferBound(c.receiver, c.source, radiosity_y);
+      const double bound = TransferBound(c.receiver, c.source);
       if (bound == 0.0) continue;
       // A cluster receives only when its triangles face (nearly) one way:
       // its irradiance is pushed to all of them alike. It sends only then

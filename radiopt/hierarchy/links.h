@@ -220,7 +220,7 @@ class Refiner {
   // pairs of elements they split into go to RefinePairs.
   void RefineClusterPairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y);
   // Upper bound on the flux (lm) `source` sends to `receiver`.
-  double TransferBound(int receiver, int source, const std::vector<double>& radiosity_y) const;
+  double TransferBound(int receiver, int source) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
   void EstimateClusterLinks(const std::vector<Candidate>& accepted);
   // Whether splitting one more link into `children` would pass max_links,
