@@ -141,7 +141,9 @@ TEST(BlockSolver, ReportsEachColumnsTrueResidual) {
   for (int j = 0; j < 3; ++j) {
     Eigen::VectorXd single = Eigen::VectorXd::Zero(n);
     double residual = 0.0;
-    SolveTransportSystem(t, rho.col(rho_column[j]), rhs.col(j), 1e-12, 500, &single, &residual);
+    const int iterations =
+        SolveTransportSystem(t, rho.col(rho_column[j]), rhs.col(j), 1e-12, 500, &single, &residual);
+    ASSERT_LE(residual, 1e-12) << "column " << j << " alone, after " << iterations << " iterations";
     EXPECT_LT((x.col(j) - single).norm(), 1e-7 * single.norm()) << "column " << j;
   }
 }
