@@ -70,6 +70,9 @@ struct LightingModel::Impl {
   // K times it (the block solver's last traversal: it warm-starts the next
   // solve without a traversal and gives ∂H = K ∂B without one).
   Eigen::MatrixXd previous_influence, previous_k_influence;
+  // The last solves' blocks, whose least-residual combination starts the
+  // next solve (solve/block_solver.h).
+  WarmStartHistory radiosity_history, influence_history;
   // Per entry its solve column; a direction's first entry holds -(q + 1)
   // for its two tangent columns q, q + 1 and its other entries -1.
   std::vector<int> solve_column;
@@ -336,8 +339,9 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   state_.radiosity_rgb_lm_per_m2.setZero(n, 3);
   state_.receiver_illuminance_lux.setZero(receivers);
   if (with_gradient) {
-    d_radiosity_y.setZero(n, dim);
-    d_illuminance_y.setZero(n, dim);
+    // Every column is written below (ApplyTangentMap).
+    d_radiosity_y.resize(n, dim);
+    d_illuminance_y.resize(n, dim);
     state_.d_receiver_illuminance.setZero(receivers, dim);
   } else {
     d_radiosity_y.resize(0, 0);
@@ -370,10 +374,19 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   }
   std::vector<int> channel_of(channels);
   for (int c = 0; c < channels; ++c) channel_of[c] = c;
+  // Not for a cost-only evaluation (finite differences, a cost-only line
+  // search): started from the last solution alone, as before, the solve
+  // errors of nearby points are alike and cancel in their differences; from
+  // the history's prediction they do not (a central difference of step 1e-6
+  // then saw the 1e-12 solve tolerance as 2e-4 relative gradient error).
+  if (with_gradient && impl.previous_k_radiosity.rows() == n)
+    impl.radiosity_history.Improve(rho_block, channel_of, channel_rhs, options_.threads,
+                                   &impl.previous_radiosity, &impl.previous_k_radiosity);
   const BlockSolveResult solved =
       SolveTransportSystems(transport, rho_block, channel_of, channel_rhs,
                             options_.tolerance_relative, options_.max_solver_iterations,
                             &impl.previous_radiosity, options_.threads, &impl.previous_k_radiosity);
+  impl.radiosity_history.Record(impl.previous_radiosity, impl.previous_k_radiosity);
   counters_.radiosity_solves += channels;
   counters_.radiosity_iterations += solved.iterations;
   for (int c = 0; c < channels; ++c)
@@ -389,13 +402,13 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     state_.radiosity_rgb_lm_per_m2.col(c) = b;
     radiosity_y += y_weight * b;
     illuminance_y += y_weight * h_block.col(c);
-    if (receivers > 0) {
-      Eigen::VectorXd e = impl.receiver_indirect * b;
+    if (receivers > 0)
       for (size_t l = 0; l < lights; ++l)
-        e += flux[l] * scene.lights[l].color[c] * at_receivers[l].lux_per_lm;
-      state_.receiver_illuminance_lux += y_weight * e;
-    }
+        state_.receiver_illuminance_lux +=
+            (y_weight * flux[l] * scene.lights[l].color[c]) * at_receivers[l].lux_per_lm;
   }
+  // M is the same for every channel: applied once, to B in Y.
+  if (receivers > 0) state_.receiver_illuminance_lux += impl.receiver_indirect * radiosity_y;
 
   if (with_gradient && dim > 0) {
     // Delta shots, one column per design entry and channel (channel c's
@@ -417,8 +430,10 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
             shots_c(k, r) = space_.ReflectanceChroma(s)[c] * h_block(k, c) * space_.entry_scale(r);
         }
       }
+      // The light entries' columns are rewritten for each channel, the
+      // others stay zero.
       Eigen::MatrixXd& d_direct_c = impl.d_direct;
-      d_direct_c.setZero(n, dim);
+      if (c == 0) d_direct_c.setZero(n, dim);
       direct_derivative(at_leaves, c, &d_direct_c);
       shots_c += rho_block.col(c).asDiagonal() * d_direct_c;
       d_direct_y += (channels == 1 ? 1.0 : weights[c]) * d_direct_c;
@@ -441,7 +456,11 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       Vec3& reference = impl.tangent_reference[l];
       // The basis follows the aim continuously (warm starts stay valid);
       // a new reference only if the aim has turned nearly onto it.
-      if ((reference - reference.dot(axis) * axis).norm() < 0.3) reference = axis.unitOrthogonal();
+      if ((reference - reference.dot(axis) * axis).norm() < 0.3) {
+        reference = axis.unitOrthogonal();
+        // Earlier blocks hold this aim's columns in the old basis.
+        impl.influence_history.Clear();
+      }
       const Vec3 b1 = (reference - reference.dot(axis) * axis).normalized();
       const Vec3 b2 = axis.cross(b1);
       const int q = impl.solve_column[d] < 0 ? -impl.solve_column[d] - 1 : impl.solve_column[d];
@@ -457,9 +476,12 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     std::vector<int> rho_column(solve_columns);
     for (int q = 0; q < solve_columns; ++q) rho_column[q] = q / impl.solve_columns;
     Eigen::MatrixXd& influence = impl.previous_influence;
+    impl.influence_history.Improve(rho_block, rho_column, reduced, options_.threads, &influence,
+                                   &impl.previous_k_influence);
     const BlockSolveResult influence_result = SolveTransportSystems(
         transport, rho_block, rho_column, reduced, options_.influence_tolerance_relative,
         options_.max_solver_iterations, &influence, options_.threads, &impl.previous_k_influence);
+    impl.influence_history.Record(influence, impl.previous_k_influence);
     counters_.influence_solves += solve_columns;
     counters_.influence_iterations += influence_result.iterations;
     if (!influence_result.converged) counters_.unconverged_influence_solves += solve_columns;
@@ -492,7 +514,10 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       // so each stored entry of M reads one contiguous row.
       const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> y_rows =
           influence_y;
-      const Eigen::MatrixXd indirect = impl.receiver_indirect * y_rows;
+      // Row-major too, so each entry's row update is contiguous.
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> indirect_rows =
+          impl.receiver_indirect * y_rows;
+      const Eigen::MatrixXd indirect = indirect_rows;
       ApplyTangentMap(tangent, TangentSide::kToEntries, indirect, state_.d_receiver_illuminance);
       for (int c = 0; c < channels; ++c) {
         const double y_weight = channels == 1 ? 1.0 : weights[c];

@@ -63,6 +63,56 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
   EXPECT_GT(model->counters().influence_solves, 0);
 }
 
+// Each solve starts from a combination of the last few points' solutions
+// (solve/block_solver.h WarmStartHistory): after a path of evaluations the
+// state and the influence vectors are those of a model that jumps straight
+// to the point, and still match central differences there.
+TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> walked = MakeModel(scene, EveryKind(scene));
+  const DesignSpace& space = walked->space();
+  const Eigen::VectorXd x0 = space.InitialPoint();
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(space.size());
+  step[0] = 0.05;   // Emission.
+  step[1] = -0.04;  // Reflectance.
+  step[2] = 0.03;   // Flux.
+  step[3] = 0.02;   // Aim.
+  step[6] = -0.03;  // Exponent.
+  Eigen::VectorXd x = x0;
+  for (int i = 1; i <= 4; ++i) {
+    x = x0 + i * step + 0.3 * i * i * step.cwiseProduct(step);
+    space.Project(x.data());
+    ASSERT_TRUE(walked->Evaluate(x.data(), true).ok()) << "point " << i;
+  }
+  const LightingState walked_state = **walked->Evaluate(x.data(), true);
+  std::unique_ptr<LightingModel> direct = MakeModel(scene, EveryKind(scene));
+  const LightingState& direct_state = **direct->Evaluate(x.data(), true);
+  auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return (a - b).norm() / std::max(b.norm(), 1e-300);
+  };
+  EXPECT_LT(relative(walked_state.radiosity_lm_per_m2, direct_state.radiosity_lm_per_m2), 1e-9);
+  EXPECT_LT(relative(walked_state.illuminance_lux, direct_state.illuminance_lux), 1e-9);
+  EXPECT_LT(relative(walked_state.d_radiosity, direct_state.d_radiosity), 1e-9);
+  EXPECT_LT(relative(walked_state.d_illuminance, direct_state.d_illuminance), 1e-9);
+  // Central differences at the walked-to point, through the walked model
+  // (its cost-only solves start from the history too).
+  const Eigen::VectorXd area = walked->leaf_area_m2();
+  auto norm = [&](const Eigen::VectorXd& v) {
+    return std::sqrt((area.array() * v.array().square()).sum());
+  };
+  for (int j = 0; j < space.size(); ++j) {
+    const double h = 1e-4;
+    Eigen::VectorXd plus = x, minus = x;
+    plus[j] += h;
+    minus[j] -= h;
+    const Eigen::VectorXd b_plus = (*walked->Evaluate(plus.data(), false))->radiosity_lm_per_m2;
+    const Eigen::VectorXd b_minus = (*walked->Evaluate(minus.data(), false))->radiosity_lm_per_m2;
+    const Eigen::VectorXd fd = (b_plus - b_minus) / (2 * h);
+    EXPECT_LT(norm(fd - walked_state.d_radiosity.col(j)), 1e-4 * std::max(norm(fd), 1e-9))
+        << "entry " << j << " (" << space.Describe(space.variable_of_entry(j)) << ")";
+  }
+}
+
 TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =

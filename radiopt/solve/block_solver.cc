@@ -1,5 +1,6 @@
 #include "radiopt/solve/block_solver.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -13,6 +14,9 @@ namespace {
 // so each fused step reads and writes a column once (and Eigen vectorises
 // the chunk's arithmetic and dot products).
 constexpr int kChunk = 256;
+
+// Most solutions WarmStartHistory::Improve combines.
+constexpr int kMaxHistory = 4;
 
 using Column = Eigen::Ref<Eigen::VectorXd>;
 using ConstColumn = Eigen::Ref<const Eigen::VectorXd>;
@@ -226,6 +230,115 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   }
   result.converged = result.worst_relative_residual <= tolerance_relative * 10.0;
   return result;
+}
+
+void WarmStartHistory::Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx) {
+  if (!entries_.empty() &&
+      (entries_.back().x.rows() != x.rows() || entries_.back().x.cols() != x.cols() ||
+       kx.rows() != x.rows() || kx.cols() != x.cols()))
+    entries_.clear();
+  if (kx.rows() != x.rows() || kx.cols() != x.cols()) return;
+  if (static_cast<int>(entries_.size()) >= std::clamp(capacity_, 1, kMaxHistory)) {
+    // Reuse the oldest entry's storage (multi-megabyte blocks).
+    Entry oldest = std::move(entries_.front());
+    entries_.erase(entries_.begin());
+    oldest.x = x;
+    oldest.kx = kx;
+    entries_.push_back(std::move(oldest));
+  } else {
+    entries_.push_back({x, kx});
+  }
+}
+
+namespace {
+
+// One column of WarmStartHistory::Improve with H directions X − X_i, whose
+// images A (X − X_i) = (X − X_i) − ρ ∘ K (X − X_i) need no traversal:
+// the normal equations of the least residual, then the move. Returns
+// whether it moved.
+template <int H>
+bool ImproveColumn(Eigen::Index n, const double* rho, const double* rhs, const double* const* xi,
+                   const double* const* kxi, double* x, double* kx) {
+  Eigen::Matrix<double, H, H> gram = Eigen::Matrix<double, H, H>::Zero();
+  Eigen::Matrix<double, H, 1> b = Eigen::Matrix<double, H, 1>::Zero();
+  double rr = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double r = rhs[k] - (x[k] - rho[k] * kx[k]);
+    Eigen::Matrix<double, H, 1> ad;
+    for (int i = 0; i < H; ++i) ad[i] = (x[k] - xi[i][k]) - rho[k] * (kx[k] - kxi[i][k]);
+    gram.noalias() += ad * ad.transpose();
+    b += r * ad;
+    rr += r * r;
+  }
+  if (!(rr > 0.0)) return false;
+  // Rank-revealing: directions that coincide or vanish get no weight.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, H, H>> cod;
+  cod.setThreshold(1e-12);
+  cod.compute(gram);
+  const Eigen::Matrix<double, H, 1> gamma = cod.solve(b);
+  // ‖r − A D γ‖² = rr − 2 γ·b + γᵀ G γ: move only if it falls.
+  const double predicted = rr - 2.0 * gamma.dot(b) + gamma.dot(gram * gamma);
+  if (!gamma.allFinite() || !(predicted < rr)) return false;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double dx = 0.0, dkx = 0.0;
+    for (int i = 0; i < H; ++i) {
+      dx += gamma[i] * (x[k] - xi[i][k]);
+      dkx += gamma[i] * (kx[k] - kxi[i][k]);
+    }
+    x[k] += dx;
+    kx[k] += dkx;
+  }
+  return true;
+}
+
+}  // namespace
+
+int WarmStartHistory::Improve(const Eigen::MatrixXd& rho, const std::vector<int>& rho_column,
+                              const Eigen::MatrixXd& rhs, int threads, Eigen::MatrixXd* x,
+                              Eigen::MatrixXd* kx) const {
+  const Eigen::Index n = rhs.rows(), m = rhs.cols();
+  if (x->rows() != n || x->cols() != m || kx->rows() != n || kx->cols() != m) return 0;
+  // The directions X − X_i from the entries before the latest (X itself,
+  // whose direction would be zero).
+  std::vector<const Entry*> entries;
+  for (int e = static_cast<int>(entries_.size()) - 2; e >= 0; --e)
+    if (entries_[e].x.rows() == n && entries_[e].x.cols() == m) entries.push_back(&entries_[e]);
+  const int h = std::min(static_cast<int>(entries.size()), kMaxHistory - 1);
+  if (h == 0) return 0;
+  std::vector<int> moved(m, 0);
+  ParallelFor(
+      static_cast<int>(m), threads,
+      [&](int begin, int end) {
+        for (int j = begin; j < end; ++j) {
+          const double* xi[kMaxHistory];
+          const double* kxi[kMaxHistory];
+          for (int i = 0; i < h; ++i) {
+            xi[i] = entries[i]->x.col(j).data();
+            kxi[i] = entries[i]->kx.col(j).data();
+          }
+          const double* rj = rho.col(rho_column[j]).data();
+          const double* sj = rhs.col(j).data();
+          double* xj = x->col(j).data();
+          double* kxj = kx->col(j).data();
+          bool m_j = false;
+          switch (h) {
+            case 1:
+              m_j = ImproveColumn<1>(n, rj, sj, xi, kxi, xj, kxj);
+              break;
+            case 2:
+              m_j = ImproveColumn<2>(n, rj, sj, xi, kxi, xj, kxj);
+              break;
+            default:
+              m_j = ImproveColumn<3>(n, rj, sj, xi, kxi, xj, kxj);
+              break;
+          }
+          moved[j] = m_j ? 1 : 0;
+        }
+      },
+      /*min_chunk=*/1);
+  int count = 0;
+  for (int v : moved) count += v;
+  return count;
 }
 
 }  // namespace radiopt

@@ -51,6 +51,45 @@ struct BlockSolveResult {
     const std::vector<int>& rho_column, const Eigen::MatrixXd& rhs, double tolerance_relative,
     int max_iterations, Eigen::MatrixXd* x, int threads = 1, Eigen::MatrixXd* kx = nullptr);
 
+// Warm starts from earlier solves of nearby systems (an optimiser's line
+// search and iterations): the solutions X_i of the last few solves are
+// smooth in the design, so a combination of them predicts the next one far
+// better than the last alone. Improve takes the latest solution X (and
+// K X, as the last Record got them) and replaces them column by column by
+// the point of least residual
+//     min over γ of ‖rhs − (I − diag ρ K)(X + Σ_i γ_i (X − X_i))‖
+// for the new ρ and right-hand side, X_i the earlier recorded solutions,
+// with K of it by linearity from the recorded K X_i (no traversal). It
+// only changes where the solve starts, never to a larger residual: the
+// solve still converges to its own tolerance, so its answer is as accurate
+// as before.
+//
+//   WarmStartHistory history;
+//   history.Improve(rho, rho_column, rhs, threads, &x, &kx);  // x, kx: last solve's
+//   SolveTransportSystems(transport, rho, rho_column, rhs, tol, max, &x, threads, &kx);
+//   history.Record(x, kx);
+class WarmStartHistory {
+ public:
+  // Solutions kept (the latest included), 1..4: capacity − 1 directions.
+  explicit WarmStartHistory(int capacity = 3) : capacity_(capacity) {}
+  // Remembers a solve's X and K X (a block of another shape clears first).
+  void Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx);
+  // See above. A no-op when *x, *kx or the history do not have rhs's shape.
+  // Returns the number of columns whose start it moved.
+  int Improve(const Eigen::MatrixXd& rho, const std::vector<int>& rho_column,
+              const Eigen::MatrixXd& rhs, int threads, Eigen::MatrixXd* x,
+              Eigen::MatrixXd* kx) const;
+  void Clear() { entries_.clear(); }
+  int size() const { return static_cast<int>(entries_.size()); }
+
+ private:
+  struct Entry {
+    Eigen::MatrixXd x, kx;
+  };
+  int capacity_;
+  std::vector<Entry> entries_;  // Oldest first.
+};
+
 }  // namespace radiopt
 
 #endif  // RADIOPT_SOLVE_BLOCK_SOLVER_H_

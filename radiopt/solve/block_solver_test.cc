@@ -148,6 +148,127 @@ TEST(BlockSolver, ReportsEachColumnsTrueResidual) {
   }
 }
 
+// A family of nearby systems, as an optimiser's steps give: reflectance
+// and right-hand sides change smoothly with t.
+struct NearbySystems {
+  Eigen::MatrixXd rho_at(double t) const {
+    Eigen::MatrixXd rho(n, 2);
+    rho.col(0).setConstant(0.6 + 0.05 * t);
+    rho.col(1) = (0.3 + 0.04 * t * t) * Eigen::VectorXd::Ones(n) + 0.1 * variation;
+    return rho;
+  }
+  Eigen::MatrixXd rhs_at(double t) const { return rhs0 + t * rhs1 + 0.1 * t * t * rhs2; }
+  int n = 0;
+  Eigen::VectorXd variation;
+  Eigen::MatrixXd rhs0, rhs1, rhs2;
+  std::vector<int> rho_column = {0, 1, 0, 1};
+};
+
+NearbySystems MakeNearbySystems(int n) {
+  NearbySystems f;
+  f.n = n;
+  f.variation = Eigen::VectorXd::Random(n).cwiseAbs();
+  f.rhs0 = Eigen::MatrixXd::Random(n, 4).cwiseAbs();
+  f.rhs1 = Eigen::MatrixXd::Random(n, 4);
+  f.rhs2 = Eigen::MatrixXd::Random(n, 4);
+  return f;
+}
+
+// Each column's relative residual ‖rhs − (I − diag ρ K) x‖ / ‖rhs‖, with
+// K x from a traversal (not from the warm start's own K x).
+std::vector<double> TrueResiduals(const TransportOperator& t, const Eigen::MatrixXd& rho,
+                                  const std::vector<int>& rho_column, const Eigen::MatrixXd& rhs,
+                                  const Eigen::MatrixXd& x) {
+  Eigen::MatrixXd kx;
+  t.ApplyMulti(x, &kx);
+  std::vector<double> out;
+  for (int j = 0; j < rhs.cols(); ++j)
+    out.push_back(
+        (rhs.col(j) - (x.col(j) - rho.col(rho_column[j]).cwiseProduct(kx.col(j)))).norm() /
+        rhs.col(j).norm());
+  return out;
+}
+
+// From the solutions at t = 0, 0.1, 0.2 the least-residual start for t = 0.3 is
+// far closer than the t = 2 solution alone, its K X is K of it (by
+// linearity, to rounding), and the solve from it reaches the same answer in
+// fewer iterations.
+TEST(WarmStartHistory, PredictsANearbySystemsSolution) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.7);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const NearbySystems f = MakeNearbySystems(t.leaf_count());
+  WarmStartHistory history(3);
+  Eigen::MatrixXd x, kx;
+  for (int step = 0; step < 3; ++step) {
+    const double at = 0.1 * step;
+    EXPECT_EQ(history.Improve(f.rho_at(at), f.rho_column, f.rhs_at(at), 1, &x, &kx),
+              step < 2 ? 0 : 4)
+        << "step " << step;  // Nothing before there are two solutions.
+    const BlockSolveResult r =
+        SolveTransportSystems(t, f.rho_at(at), f.rho_column, f.rhs_at(at), 1e-12, 500, &x, 1, &kx);
+    ASSERT_TRUE(r.converged) << "step " << step;
+    history.Record(x, kx);
+  }
+  EXPECT_EQ(history.size(), 3);
+  const Eigen::MatrixXd rho = f.rho_at(0.3), rhs = f.rhs_at(0.3);
+  const std::vector<double> plain = TrueResiduals(t, rho, f.rho_column, rhs, x);
+  Eigen::MatrixXd x_plain = x, kx_plain = kx;
+  EXPECT_EQ(history.Improve(rho, f.rho_column, rhs, 2, &x, &kx), 4);
+  Eigen::MatrixXd expected_kx;
+  t.ApplyMulti(x, &expected_kx);
+  EXPECT_LT((kx - expected_kx).cwiseAbs().maxCoeff(), 1e-12 * expected_kx.cwiseAbs().maxCoeff());
+  const std::vector<double> improved = TrueResiduals(t, rho, f.rho_column, rhs, x);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_LT(improved[j], 0.1 * plain[j])
+        << "column " << j << ": " << plain[j] << " -> " << improved[j];
+  const BlockSolveResult from_plain =
+      SolveTransportSystems(t, rho, f.rho_column, rhs, 1e-10, 500, &x_plain, 1, &kx_plain);
+  const BlockSolveResult from_improved =
+      SolveTransportSystems(t, rho, f.rho_column, rhs, 1e-10, 500, &x, 1, &kx);
+  ASSERT_TRUE(from_plain.converged);
+  ASSERT_TRUE(from_improved.converged);
+  EXPECT_LT(from_improved.iterations, from_plain.iterations);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_LT((x.col(j) - x_plain.col(j)).norm(), 1e-8 * x_plain.col(j).norm()) << "column " << j;
+}
+
+// Solutions of unrelated systems never make a start worse, and a block of
+// another shape is no history.
+TEST(WarmStartHistory, NeverRaisesTheResidualAndForgetsOtherShapes) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.7);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  const NearbySystems f = MakeNearbySystems(n);
+  WarmStartHistory history(3);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::MatrixXd noise = Eigen::MatrixXd::Random(n, 4);
+    Eigen::MatrixXd k_noise;
+    t.ApplyMulti(noise, &k_noise);
+    history.Record(noise, k_noise);
+  }
+  Eigen::MatrixXd x, kx;
+  ASSERT_TRUE(
+      SolveTransportSystems(t, f.rho_at(0), f.rho_column, f.rhs_at(0), 1e-6, 500, &x, 1, &kx)
+          .converged);
+  history.Record(x, kx);
+  const Eigen::MatrixXd rho = f.rho_at(0.5), rhs = f.rhs_at(0.5);
+  const std::vector<double> before = TrueResiduals(t, rho, f.rho_column, rhs, x);
+  history.Improve(rho, f.rho_column, rhs, 1, &x, &kx);
+  const std::vector<double> after = TrueResiduals(t, rho, f.rho_column, rhs, x);
+  for (int j = 0; j < 4; ++j) EXPECT_LE(after[j], before[j] * (1.0 + 1e-9)) << "column " << j;
+  // Another shape clears the history: nothing to combine.
+  Eigen::MatrixXd narrow = x.leftCols(2), k_narrow = kx.leftCols(2);
+  history.Record(narrow, k_narrow);
+  EXPECT_EQ(history.size(), 1);
+  const Eigen::MatrixXd narrow_before = narrow;
+  std::vector<int> narrow_rho = {0, 1};
+  EXPECT_EQ(
+      history.Improve(rho, narrow_rho, Eigen::MatrixXd(rhs.leftCols(2)), 1, &narrow, &k_narrow), 0);
+  EXPECT_EQ((narrow - narrow_before).cwiseAbs().maxCoeff(), 0.0);
+}
+
 // ApplyMulti into the first columns of a larger block, in place, is
 // ApplyMulti of those columns.
 TEST(TransportOperator, ApplyMultiIntoLeadingColumnsOfABlock) {
