@@ -13,7 +13,9 @@
 //   direction / exponent of L: ρ ∂H^L/∂V, ρ ∂H^L/∂n               (analytic)
 // All influence systems are solved together (one traversal of the links per
 // sweep for all right-hand sides, solve/block_solver.h), warm-started from
-// the previous point's vectors. When only emissions and fluxes are free the
+// the least-residual combination of the last three points' vectors
+// (WarmStartHistory; the radiosity block likewise, except in a cost-only
+// evaluation, which starts from the last solution alone). When only emissions and fluxes are free the
 // lighting is affine in x: the vectors are computed once and each later
 // evaluation is a weighted sum with no solve at all. A cost-only evaluation
 // computes no influence vectors.

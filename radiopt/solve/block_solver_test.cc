@@ -297,11 +297,16 @@ TEST(TransportOperator, ApplyMultiIsTheSameOnTwoThreads) {
   ASSERT_TRUE(a.ok() && c.ok());
   const int n = a->transport().leaf_count();
   ASSERT_EQ(n, c->transport().leaf_count());
-  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, 5);
-  Eigen::MatrixXd ha, hc;
-  a->transport().ApplyMulti(x, &ha);
-  c->transport().ApplyMulti(x, &hc);
-  EXPECT_EQ((ha - hc).cwiseAbs().maxCoeff(), 0.0);
+  // A lone tile (its rows shared), three tiles (two side by side, the
+  // third's rows shared) and four (two and two).
+  for (int columns : {5, 19, 32}) {
+    const Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, columns);
+    Eigen::MatrixXd ha, hc;
+    a->transport().ApplyMulti(x, &ha);
+    c->transport().ApplyMulti(x, &hc);
+    EXPECT_EQ((ha - hc).cwiseAbs().maxCoeff(), 0.0) << columns << " columns";
+    EXPECT_GT(ha.cwiseAbs().maxCoeff(), 0.0) << columns << " columns";
+  }
 }
 
 }  // namespace
