@@ -15,10 +15,9 @@
 // sweep for all right-hand sides, solve/block_solver.h), warm-started from
 // the least-residual combination of the last three points' vectors
 // (WarmStartHistory; the radiosity block likewise, except in a cost-only
-// evaluation, which starts from the last solution alone). When only emissions and fluxes are free the
-// lighting is affine in x: the vectors are computed once and each later
-// evaluation is a weighted sum with no solve at all. A cost-only evaluation
-// computes no influence vectors.
+// evaluation, which starts from the last solution alone). When only emissions and fluxes are free
+// the lighting is affine in x: the vectors are computed once and each later evaluation is a
+// weighted sum with no solve at all. A cost-only evaluation computes no influence vectors.
 //
 // The lighting kernel is solve/'s, shared with SolveRadiosity: each colour
 // channel's system is SolveChannel's (radiosity.h), the channels solved as
