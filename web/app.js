@@ -11,7 +11,7 @@ const TERMS = ['energy', 'brightness', 'non_uniform', 'peripheral', 'clear', 'pl
 const state = {
   scene: null,       // GET /api/scene
   geometry: null,    // GET /api/geometry
-  lighting: null,    // GET /api/lighting.bin (fetchLighting)
+  lighting: null,    // GET /api/lighting.bin on loading, then `lighting` events
   goals: {},         // the goals.json document being edited
   selected: -1,      // surface index
   shading: 'display',
@@ -32,17 +32,27 @@ async function api(method, path, body) {
   return json;
 }
 
-// The lighting of the latest design, packed (StudioSession::LightingBinary):
+// The lighting of a design, packed (StudioSession::LightingBinary):
 // int32 run, iteration, leaves, 0; float32 lux per leaf; 3 sRGB bytes per leaf.
+function unpackLighting(buffer, source) {
+  const view = new DataView(buffer);
+  const leaves = view.getInt32(8, true);
+  if (buffer.byteLength !== 16 + 7 * leaves) throw new Error(`${source}: ${buffer.byteLength} bytes for ${leaves} leaves`);
+  return {run: view.getInt32(0, true), iteration: view.getInt32(4, true), leaves,
+          illuminance_lux: new Float32Array(buffer, 16, leaves), display_srgb: new Uint8Array(buffer, 16 + 4 * leaves, 3 * leaves)};
+}
+
+// On loading; during a run the lighting comes in the event stream.
 async function fetchLighting() {
   const response = await fetch('/api/lighting.bin');
   if (!response.ok) throw new Error(`GET /api/lighting.bin: ${response.status}`);
-  const buffer = await response.arrayBuffer();
-  const view = new DataView(buffer);
-  const leaves = view.getInt32(8, true);
-  if (buffer.byteLength !== 16 + 7 * leaves) throw new Error(`GET /api/lighting.bin: ${buffer.byteLength} bytes for ${leaves} leaves`);
-  return {run: view.getInt32(0, true), iteration: view.getInt32(4, true), leaves,
-          illuminance_lux: new Float32Array(buffer, 16, leaves), display_srgb: new Uint8Array(buffer, 16 + 4 * leaves, 3 * leaves)};
+  return unpackLighting(await response.arrayBuffer(), 'GET /api/lighting.bin');
+}
+
+function base64Bytes(text) {
+  const s = atob(text), bytes = new Uint8Array(s.length);
+  for (let i = 0; i < s.length; ++i) bytes[i] = s.charCodeAt(i);
+  return bytes.buffer;
 }
 
 function showError(message) { $('error').textContent = message || ''; }
@@ -417,40 +427,55 @@ function showReport(report, start, warnings = []) {
     warnings.map((w) => `<div class="warning">warning: ${esc(w)}</div>`).join('');
 }
 
-// Fetches the lighting of the newest iteration and shows it; one fetch at
-// a time, so a slow client skips iterations instead of queueing them.
-let lightingInFlight = false, wantedIteration = null;
-async function refreshLighting(event) {
-  wantedIteration = event;
-  if (lightingInFlight) return;
-  lightingInFlight = true;
-  while (wantedIteration) {
-    const e = wantedIteration;
-    wantedIteration = null;
-    const t0 = performance.now();
-    state.lighting = await fetchLighting();
-    if (state.lighting.leaves !== state.geometry.leaves) {
-      state.geometry = await api('GET', '/api/geometry');
-      buildMesh();
+// Shows the newest `lighting` event (the server sends it with each
+// iteration, already packed: no request per iteration); one at a time, so a
+// slow client skips lightings instead of queueing them.
+let lightingBusy = false, pendingLighting = null;
+async function showLighting(packet) {
+  pendingLighting = packet;
+  if (lightingBusy) return;
+  lightingBusy = true;
+  try {
+    while (pendingLighting) {
+      const p = pendingLighting;
+      pendingLighting = null;
+      const t0 = performance.now();
+      state.lighting = unpackLighting(base64Bytes(p.packed), 'lighting event');
+      if (state.lighting.leaves !== state.geometry.leaves) {  // A new round's hierarchy.
+        state.geometry = await api('GET', '/api/geometry');
+        buildMesh();
+      }
+      const t1 = performance.now();
+      applyColours();
+      const t2 = performance.now();
+      // Shown: the frame drawn with the new colours has been produced once
+      // the second animation frame after them begins.
+      await new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve)));
+      if (!p.final) {
+        // From the iteration's end on the server (before its lighting is
+        // computed) to here; where the time goes: the server's work, the
+        // event's delivery, unpacking, recolour + draw, the next frames.
+        state.latencies_ms.push(Date.now() - p.wall_ms);
+        state.latency_parts_ms.push({wall_ms: p.wall_ms, server_ms: p.sent_ms - p.wall_ms, event_ms: p.received_ms - p.sent_ms,
+                                     unpack_ms: t1 - t0, colour_and_draw_ms: t2 - t1, frames_ms: performance.now() - t2});
+      }
+      state.lastShownIteration = state.lighting.iteration;
     }
-    const t1 = performance.now();
-    applyColours();
-    const t2 = performance.now();
-    await new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve)));
-    if (e.wall_ms && state.lighting.iteration === e.iteration) {
-      // Where the time goes: event delivery, lighting fetch, recolour + draw, next frames.
-      state.latencies_ms.push(Date.now() - e.wall_ms);
-      state.latency_parts_ms.push({event_ms: e.received_ms - e.wall_ms, fetch_ms: t1 - t0, colour_and_draw_ms: t2 - t1,
-                                   frames_ms: performance.now() - t2});
-    }
-    state.lastShownIteration = state.lighting.iteration;
+  } finally {
+    lightingBusy = false;
   }
-  lightingInFlight = false;
-  refreshScene();
+  // The selection's figures follow the lighting, at most once a second
+  // while a run goes on (done refreshes them at the end).
+  if (state.selected >= 0 && performance.now() - sceneAskedAt > 1000) refreshScene().catch((e) => showError(e.message));
 }
 
+let sceneAskedAt = -Infinity, sceneAsked = 0;
 async function refreshScene() {
-  state.scene = await api('GET', '/api/scene');
+  sceneAskedAt = performance.now();
+  const asked = ++sceneAsked;
+  const scene = await api('GET', '/api/scene');
+  if (asked !== sceneAsked) return;  // A later answer is on its way.
+  state.scene = scene;
   showSelection();
 }
 
@@ -473,7 +498,11 @@ function listen() {
     drawPlot();
     showGoals();
     showValues(e);
-    refreshLighting(e);
+  });
+  source.addEventListener('lighting', (m) => {
+    const p = JSON.parse(m.data);
+    p.received_ms = Date.now();
+    showLighting(p).catch((e) => showError(e.message));
   });
   source.addEventListener('done', (m) => {
     const d = JSON.parse(m.data);
@@ -482,7 +511,7 @@ function listen() {
     $('status').textContent = `done: ${d.outcome}, ${d.iterations} iterations from ${START_TEXT[d.start] || d.start}`;
     showReport(d.report, d.start, d.warnings || []);
     setHasResult(true);
-    refreshLighting({iteration: d.iterations});
+    refreshScene().catch((e) => showError(e.message));  // The final lighting came just before.
   });
 }
 

@@ -97,6 +97,10 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
   http.set_read_timeout(1);
   http.new_task_queue = [] { return new httplib::ThreadPool(32); };
   http.set_payload_max_length(16 << 20);
+  // TCP_NODELAY (httplib's default is off): a small write such as an event
+  // goes out at once instead of waiting, behind an unacknowledged segment,
+  // for the client's delayed ACK (Nagle's algorithm).
+  http.set_tcp_nodelay(true);
   auto json = [](httplib::Response& res, const std::string& body) {
     res.set_header("Cache-Control", "no-store");
     res.set_content(body, kJson);
@@ -195,9 +199,11 @@ StudioServer::StudioServer(StudioSession* session, std::string web_root)
     res.set_header("Cache-Control", "no-store");
     const size_t first = session->FirstEventOfCurrentRun();
     res.set_chunked_content_provider(
-        "text/event-stream", [session, next = first](size_t, httplib::DataSink& sink) mutable {
+        "text/event-stream", [session, next = first, lighting_seen = uint64_t{0}](
+                                 size_t, httplib::DataSink& sink) mutable {
           std::vector<std::string> events;
-          if (!session->WaitForEvents(&next, std::chrono::milliseconds(500), &events)) {
+          if (!session->WaitForEvents(&next, &lighting_seen, std::chrono::milliseconds(500),
+                                      &events)) {
             sink.done();
             return true;
           }

@@ -1,17 +1,18 @@
 // The HTTP side of radiopt_studio (studio/): the JSON API over a
 // StudioSession and the single-page app's static files (cpp-httplib).
 //
-//   GET  /api/scene        surfaces (area, mean/min/max illuminance and luminance), lights, cameras
-//   GET  /api/geometry     leaf triangles (positions_m, 9 per leaf) and their surface index
-//   GET  /api/lighting     per leaf: display sRGB (3 bytes) and illuminance of the latest design
-//   GET  /api/lighting.bin the same, packed (StudioSession::LightingBinary); the page's
-//   per-iteration fetch GET  /api/model.glb    baked.glb of the current design GET
-//   /api/optimized.gltf, /api/after.png  optimized.gltf and after.png of it GET  /api/goals the
-//   current goals.json;   PUT /api/goals  replaces it (validated) POST /api/run          starts an
-//   optimisation (202; 409 while one runs) POST /api/stop         asks the run to stop after its
-//   current iteration GET  /api/events       Server-Sent Events: status, iteration, done GET
-//   /api/report       report.json of the last run (404 before) GET  /...              files of the
-//   app folder only; anything resolving outside is 404
+//   GET  /api/scene         surfaces (area, mean/min/max lux and cd/m²), lights, cameras
+//   GET  /api/geometry      leaf triangles (positions_m, 9 per leaf), their surface index
+//   GET  /api/lighting      per leaf: display sRGB (3 bytes), lux of the latest design
+//   GET  /api/lighting.bin  the same, packed (StudioSession::LightingBinary)
+//   GET  /api/model.glb     baked.glb of the current design
+//   GET  /api/optimized.gltf, /api/after.png   optimized.gltf and after.png of it
+//   GET  /api/goals         the current goals.json; PUT replaces it (validated)
+//   POST /api/run           starts an optimisation (202; 409 while one runs)
+//   POST /api/stop          asks the run to stop after its current iteration
+//   GET  /api/events        Server-Sent Events: status, iteration, lighting, done
+//   GET  /api/report        report.json of the last run (404 before)
+//   GET  /...               files of the app folder only; anything outside is 404
 //
 // Errors are JSON {"error": "message"} with 400 (bad document), 404
 // (unknown path or nothing yet), 409 (a run is going on) or 500.

@@ -41,6 +41,49 @@ double EpochMilliseconds() {
       .count();
 }
 
+// Standard base64 with padding (RFC 4648 §4), as the page's atob reads it.
+std::string Base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve(4 * ((bytes.size() + 2) / 3));
+  const auto byte = [&bytes](size_t i) -> uint32_t {
+    return i < bytes.size() ? static_cast<unsigned char>(bytes[i]) : 0u;
+  };
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const uint32_t v = (byte(i) << 16) | (byte(i + 1) << 8) | byte(i + 2);
+    const size_t left = bytes.size() - i;
+    out.push_back(kAlphabet[(v >> 18) & 63]);
+    out.push_back(kAlphabet[(v >> 12) & 63]);
+    out.push_back(left > 1 ? kAlphabet[(v >> 6) & 63] : '=');
+    out.push_back(left > 2 ? kAlphabet[v & 63] : '=');
+  }
+  return out;
+}
+
+// StudioSession::LightingBinary's layout.
+std::string PackLighting(const StudioLighting& lighting) {
+  const size_t leaves = lighting.illuminance_lux.size();
+  std::string body;
+  body.reserve(16 + leaves * 7);
+  // Little-endian whatever the host, as the page's typed arrays read it.
+  auto put32 = [&body](uint32_t v) {
+    for (int b = 0; b < 4; ++b) body.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
+  };
+  put32(static_cast<uint32_t>(lighting.run));
+  put32(static_cast<uint32_t>(lighting.iteration));
+  put32(static_cast<uint32_t>(leaves));
+  put32(0);
+  for (float lux : lighting.illuminance_lux) {
+    uint32_t bits;
+    std::memcpy(&bits, &lux, sizeof bits);
+    put32(bits);
+  }
+  body.append(reinterpret_cast<const char*>(lighting.display_srgb.data()),
+              lighting.display_srgb.size());
+  return body;
+}
+
 std::shared_ptr<const StudioGeometry> GeometryOf(const RadiositySolution& solution) {
   auto geometry = std::make_shared<StudioGeometry>();
   const ElementForest& forest = solution.forest();
@@ -242,25 +285,7 @@ std::string StudioSession::LightingBinary() const {
     std::lock_guard<std::mutex> lock(mu_);
     lighting = lighting_;
   }
-  const size_t leaves = lighting->illuminance_lux.size();
-  std::string body;
-  body.reserve(16 + leaves * 7);
-  // Little-endian whatever the host, as the page's typed arrays read it.
-  auto put32 = [&body](uint32_t v) {
-    for (int b = 0; b < 4; ++b) body.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
-  };
-  put32(static_cast<uint32_t>(lighting->run));
-  put32(static_cast<uint32_t>(lighting->iteration));
-  put32(static_cast<uint32_t>(leaves));
-  put32(0);
-  for (float lux : lighting->illuminance_lux) {
-    uint32_t bits;
-    std::memcpy(&bits, &lux, sizeof bits);
-    put32(bits);
-  }
-  body.append(reinterpret_cast<const char*>(lighting->display_srgb.data()),
-              lighting->display_srgb.size());
-  return body;
+  return PackLighting(*lighting);
 }
 
 std::string StudioSession::GoalsText() const {
@@ -389,11 +414,20 @@ size_t StudioSession::FirstEventOfCurrentRun() const {
   return run_first_event_;
 }
 
-bool StudioSession::WaitForEvents(size_t* next, std::chrono::milliseconds timeout,
+bool StudioSession::WaitForEvents(size_t* next, uint64_t* lighting_seen,
+                                  std::chrono::milliseconds timeout,
                                   std::vector<std::string>* events) {
   std::unique_lock<std::mutex> lock(mu_);
-  events_changed_.wait_for(lock, timeout, [&] { return shutting_down_ || events_.size() > *next; });
+  events_changed_.wait_for(lock, timeout, [&] {
+    return shutting_down_ || events_.size() > *next || lighting_seq_ > *lighting_seen;
+  });
   if (shutting_down_) return false;
+  // The lighting first: the page draws it before the iteration's other
+  // figures, and the final design's comes before the done event.
+  if (lighting_seq_ > *lighting_seen) {
+    events->push_back(*lighting_event_);
+    *lighting_seen = lighting_seq_;
+  }
   for (; *next < events_.size(); ++*next) events->push_back(events_[*next]);
   return true;
 }
@@ -412,6 +446,30 @@ void StudioSession::Publish(const std::string& name, const std::string& json) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     events_.push_back("event: " + name + "\ndata: " + json + "\n\n");
+  }
+  events_changed_.notify_all();
+}
+
+void StudioSession::PublishLighting(StudioLighting lighting, double wall_ms, bool is_final) {
+  const std::string packed = Base64(PackLighting(lighting));
+  // sent_ms: the studio's own work on the iteration is done (the page
+  // reports it as a part of the latency).
+  const Json header = {{"run", lighting.run},
+                       {"iteration", lighting.iteration},
+                       {"leaves", lighting.illuminance_lux.size()},
+                       {"final", is_final},
+                       {"wall_ms", wall_ms},
+                       {"sent_ms", EpochMilliseconds()}};
+  // The header's closing brace makes room for the packed bytes.
+  std::string text = header.dump();
+  text.pop_back();
+  auto event = std::make_shared<std::string>("event: lighting\ndata: " + text + ",\"packed\":\"" +
+                                             packed + "\"}\n\n");
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    lighting_ = std::make_shared<const StudioLighting>(std::move(lighting));
+    lighting_event_ = std::move(event);
+    ++lighting_seq_;
   }
   events_changed_.notify_all();
 }
@@ -481,15 +539,14 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
   optimizer.cancel = &cancel_;
   Status callback_error;
   optimizer.callback = [&](const IterationReport& it) {
+    // The iteration's end, from which the page's latency counts (README
+    // "Interactive rates"): before the studio's own work on it.
+    const double wall_ms = EpochMilliseconds();
     const int iteration = iterations_before + it.iteration;
     StatusOr<StudioLighting> lighting = LightingAt(*problem, it.x, run, iteration);
     if (!lighting.ok()) {
       callback_error = lighting.status();
       return false;
-    }
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      lighting_ = std::make_shared<const StudioLighting>(std::move(lighting).value());
     }
     Json terms = Json::object();
     for (size_t t = 0; t < it.term_names.size(); ++t)
@@ -504,7 +561,10 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
                   {"elapsed_s", it.time_s},
                   {"goals", GoalProgressJson(*problem, it.x)},
                   {"variables", VariableValuesJson(problem->model->space(), it.x)},
-                  {"wall_ms", EpochMilliseconds()}};
+                  {"wall_ms", wall_ms}};
+    // The lighting first: a client that reads the iteration event and then
+    // GET /api/lighting gets this iteration's.
+    PublishLighting(std::move(lighting).value(), wall_ms, /*is_final=*/false);
     Publish("iteration", event.dump());
     return !cancel_.load();
   };
@@ -540,8 +600,9 @@ void StudioSession::RunOptimisation(int run, Goals goals, StudioStart start) {
     design_scene_ = std::shared_ptr<const Scene>(fresh, &fresh->design);
     design_solution_ = std::shared_ptr<const RadiositySolution>(fresh, &fresh->solution);
     last_run_dir_ = run_dir;
-    lighting_ = std::make_shared<const StudioLighting>(std::move(lighting).value());
   }
+  // Before the done event, so that a client has the final lighting with it.
+  PublishLighting(std::move(lighting).value(), EpochMilliseconds(), /*is_final=*/true);
   Json downloads = Json::array();
   for (const std::string& name : RunFiles()) downloads.push_back("/api/download/" + name);
   finish({{"run", run},

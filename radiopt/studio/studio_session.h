@@ -94,10 +94,11 @@ class StudioSession {
   std::string SceneJson() const;
   std::string GeometryJson() const;
   std::string LightingJson() const;
-  // The same lighting packed for a page that fetches it every iteration
-  // (a JSON of 13 000 leaves costs tens of ms to write and parse): four
-  // little-endian int32 (run, iteration, leaves, 0), then leaves float32
-  // illuminance_lux, then leaves × 3 uint8 display_srgb.
+  // The same lighting packed (a JSON of 13 000 leaves costs tens of ms to
+  // write and parse; PackLighting): four little-endian int32 (run,
+  // iteration, leaves, 0), then leaves float32 illuminance_lux, then
+  // leaves × 3 uint8 display_srgb. The page gets it in the event stream
+  // (`lighting` events, WaitForEvents) and fetches it only on loading.
   std::string LightingBinary() const;
   std::string GoalsText() const;
   // Validates `text` as goals.json for this scene; on success it becomes
@@ -131,10 +132,12 @@ class StudioSession {
   bool has_result() const;
 
   // Server-Sent Events: the index of the current run's first event, and a
-  // wait for events from *next on (advancing it). Returns false once the
-  // session is shutting down.
+  // wait for the newest `lighting` event if it is newer than *lighting_seen
+  // (advancing it; 0 = none seen; a slow client skips lightings instead of
+  // queueing them), followed by the events from *next on (advancing it).
+  // Returns false once the session is shutting down.
   size_t FirstEventOfCurrentRun() const;
-  bool WaitForEvents(size_t* next, std::chrono::milliseconds timeout,
+  bool WaitForEvents(size_t* next, uint64_t* lighting_seen, std::chrono::milliseconds timeout,
                      std::vector<std::string>* events);
   // Stops a run, joins it and releases every waiter (for Ctrl-C).
   void Shutdown();
@@ -143,6 +146,10 @@ class StudioSession {
   explicit StudioSession(const StudioOptions& options);
   void RunOptimisation(int run, Goals goals, StudioStart start);
   void Publish(const std::string& name, const std::string& json);
+  // Makes `lighting` the one shown and its `lighting` event the newest;
+  // wall_ms is when the iteration ended (the server's clock, ms since the
+  // epoch), is_final whether it is the final design's rather than an iteration's.
+  void PublishLighting(StudioLighting lighting, double wall_ms, bool is_final);
   StatusOr<StudioLighting> LightingAt(const DesignProblem& problem, const double* x, int run,
                                       int iteration) const;
 
@@ -155,6 +162,11 @@ class StudioSession {
   std::string goals_text_;
   std::optional<Goals> goals_;
   std::shared_ptr<const StudioLighting> lighting_;
+  // The `lighting` event of each iteration's lighting (and of the final
+  // design's), prepared once by the run thread: the lighting packed and
+  // base64-encoded in JSON. lighting_seq_ counts them (0 = none yet).
+  std::shared_ptr<const std::string> lighting_event_;
+  uint64_t lighting_seq_ = 0;
   std::shared_ptr<const Scene> design_scene_;  // The last finished design.
   // Its solution: the initial solve, then each run's fresh solve.
   std::shared_ptr<const RadiositySolution> design_solution_;

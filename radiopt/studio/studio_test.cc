@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -76,6 +77,39 @@ std::vector<Event> ReadEvents(httplib::Client& client,
     return true;
   });
   return events;
+}
+
+// A little-endian uint32 at `offset` (StudioSession::LightingBinary's layout).
+uint32_t Read32(const std::string& bytes, size_t offset) {
+  uint32_t v = 0;
+  for (int b = 0; b < 4; ++b)
+    v |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[offset + b])) << (8 * b);
+  return v;
+}
+
+// RFC 4648 base64 with padding; "!" marks a character outside the alphabet.
+std::string Base64Decode(const std::string& text) {
+  const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  if (text.size() % 4 != 0) return "!";
+  std::string out;
+  for (size_t i = 0; i < text.size(); i += 4) {
+    uint32_t v = 0;
+    int pad = 0;
+    for (int k = 0; k < 4; ++k) {
+      const char c = text[i + k];
+      const size_t d = alphabet.find(c);
+      if (c == '=' && i + 4 == text.size() && k >= 2) {
+        ++pad;
+      } else if (d == std::string::npos || pad > 0) {
+        return "!";
+      }
+      v = (v << 6) | (c == '=' ? 0u : static_cast<uint32_t>(d));
+    }
+    out.push_back(static_cast<char>(v >> 16));
+    if (pad < 2) out.push_back(static_cast<char>((v >> 8) & 0xff));
+    if (pad < 1) out.push_back(static_cast<char>(v & 0xff));
+  }
+  return out;
 }
 
 class StudioApi : public ::testing::Test {
@@ -195,12 +229,7 @@ TEST_F(StudioApi, PackedLightingHoldsTheSameValuesAsTheJson) {
   const std::string& body = packed->body;
   const size_t leaves = lighting["leaves"].get<size_t>();
   ASSERT_EQ(body.size(), 16 + 7 * leaves);
-  auto read32 = [&body](size_t offset) {
-    uint32_t v = 0;
-    for (int b = 0; b < 4; ++b)
-      v |= static_cast<uint32_t>(static_cast<unsigned char>(body[offset + b])) << (8 * b);
-    return v;
-  };
+  auto read32 = [&body](size_t offset) { return Read32(body, offset); };
   EXPECT_EQ(static_cast<int32_t>(read32(0)), lighting["run"].get<int>());
   EXPECT_EQ(static_cast<int32_t>(read32(4)), lighting["iteration"].get<int>());
   EXPECT_EQ(read32(8), leaves);
@@ -215,6 +244,51 @@ TEST_F(StudioApi, PackedLightingHoldsTheSameValuesAsTheJson) {
                 lighting["display_srgb"][3 * i + c].get<int>())
           << "leaf " << i;
   }
+}
+
+// Each iteration's lighting comes in the stream (the page makes no request
+// per iteration): a `lighting` event with /api/lighting.bin's bytes in
+// base64, stamped with its iteration event's end time; the last one, the
+// final design's, comes before the done event and is what
+// /api/lighting.bin serves after the run.
+TEST_F(StudioApi, LightingEventsCarryEachIterationsPackedLighting) {
+  httplib::Client client = Client();
+  ASSERT_EQ(client.Put("/api/goals", kEmissionGoals, "application/json")->status, 200);
+  ASSERT_EQ(client.Post("/api/run")->status, 202);
+  httplib::Client events_client = Client();
+  const std::vector<Event> events = ReadEvents(
+      events_client, [](const std::vector<Event>& e) { return e.back().name == "done"; });
+  ASSERT_EQ(events.back().name, "done");
+  std::map<int, double> wall_ms_of_iteration;
+  for (const Event& e : events)
+    if (e.name == "iteration")
+      wall_ms_of_iteration[e.data["iteration"].get<int>()] = e.data["wall_ms"].get<double>();
+  const Event* last = nullptr;
+  int iteration_lightings = 0;
+  for (const Event& e : events) {
+    if (e.name != "lighting") continue;
+    const std::string packed = Base64Decode(e.data["packed"].get<std::string>());
+    const size_t leaves = e.data["leaves"].get<size_t>();
+    ASSERT_EQ(packed.size(), 16 + 7 * leaves) << e.data["iteration"];
+    const int iteration = e.data["iteration"].get<int>();
+    EXPECT_EQ(static_cast<int32_t>(Read32(packed, 0)), e.data["run"].get<int>());
+    EXPECT_EQ(static_cast<int32_t>(Read32(packed, 4)), iteration);
+    EXPECT_EQ(Read32(packed, 8), leaves);
+    EXPECT_LE(e.data["wall_ms"].get<double>(), e.data["sent_ms"].get<double>());
+    if (!e.data["final"].get<bool>()) {
+      ++iteration_lightings;
+      ASSERT_EQ(wall_ms_of_iteration.count(iteration), 1u) << "lighting of iteration " << iteration;
+      EXPECT_EQ(e.data["wall_ms"].get<double>(), wall_ms_of_iteration[iteration]);
+    }
+    last = &e;
+  }
+  EXPECT_GE(iteration_lightings, 1);
+  ASSERT_NE(last, nullptr);
+  EXPECT_TRUE(last->data["final"].get<bool>());
+  EXPECT_EQ(last->data["iteration"].get<int>(), wall_ms_of_iteration.rbegin()->first);
+  const httplib::Result bin = client.Get("/api/lighting.bin");
+  ASSERT_EQ(bin->status, 200);
+  EXPECT_EQ(Base64Decode(last->data["packed"].get<std::string>()), bin->body);
 }
 
 TEST_F(StudioApi, GoalsRoundTripAndBadDocumentsAreRefusedWithTheReadersMessage) {

@@ -96,6 +96,15 @@ const canvasPixels = (page) => page.evaluate(() => {
   return grey;
 });
 
+// When the test itself reads the canvas or takes a screenshot ([start, end],
+// Date.now()): the page's frames then wait for it, so the latency summary
+// also gives the iterations shown while none was going on.
+const harnessBusy = [];
+const busy = async (f) => {
+  const t0 = Date.now();
+  try { return await f(); } finally { harnessBusy.push([t0, Date.now()]); }
+};
+
 let passed = false;
 try {
   const page = await browser.newPage();
@@ -107,9 +116,9 @@ try {
   page.on('request', (r) => { if (!r.url().startsWith(url) && !r.url().startsWith('data:')) foreign.push(r.url()); });
   await page.goto(url, {waitUntil: 'load'});
   await page.waitForSelector('body[data-ready="true"]', {timeout: 60000});
-  const loaded = await canvasPixels(page);
+  const loaded = await busy(() => canvasPixels(page));
   check(loaded.some((v) => v > 20), 'the 3-D view is black after loading (WebGL did not draw)');
-  await page.screenshot({path: join(artefactDir, 'loaded.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'loaded.png')}));
 
   // Click the desk where the page's camera projects it.
   const point = await page.evaluate(() => window.studio.clickPointOf('DeskTop'));
@@ -144,17 +153,17 @@ try {
 
   await page.click('#run');
   await page.waitForFunction(() => window.studio.state.lastShownIteration >= 0, {timeout: 90000, polling: 20});
-  const first = await canvasPixels(page);
+  const first = await busy(() => canvasPixels(page));
   const firstIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
-  await page.screenshot({path: join(artefactDir, 'first_iteration.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'first_iteration.png')}));
   await page.waitForFunction((f) => Number(document.getElementById('plot').dataset.iterations || 0) >= 4 &&
                                    window.studio.state.lastShownIteration >= f + 3, {timeout: 60000, polling: 20}, firstIteration);
-  const last = await canvasPixels(page);
+  const last = await busy(() => canvasPixels(page));
   const lastIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
-  await page.screenshot({path: join(artefactDir, 'mid_run.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'mid_run.png')}));
   await page.click('#stop');
   await page.waitForFunction(() => document.getElementById('report').textContent.includes('iterations'), {timeout: 30000});
-  await page.screenshot({path: join(artefactDir, 'stopped.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'stopped.png')}));
 
   const achieved = await page.evaluate((i) => {
     const li = document.querySelectorAll('#goals li')[i];
@@ -170,13 +179,13 @@ try {
   check(changed > 0.05 * first.length,
         `the canvas barely changed between iteration ${firstIteration} and ${lastIteration}: ${changed} of ${first.length} samples, mean |Δ| ${(sum / first.length).toFixed(2)}`);
   // False-colour lux with its legend.
-  const displayMapped = await canvasPixels(page);
+  const displayMapped = await busy(() => canvasPixels(page));
   await page.select('#shading', 'lux');
   const legend = await page.$eval('#legend', (e) => (e.hidden ? '' : e.textContent));
   check(/illuminance, lx/.test(legend), `no false-colour legend: '${legend}'`);
-  const falseColour = await canvasPixels(page);
+  const falseColour = await busy(() => canvasPixels(page));
   check(falseColour.some((v, i) => Math.abs(v - displayMapped[i]) > 10), 'false colour looks like the display-mapped view');
-  await page.screenshot({path: join(artefactDir, 'false_colour.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'false_colour.png')}));
 
   // The run's files, offered once it has ended, as radiopt_optimize writes them.
   check(await page.$eval('#downloads', (e) => !e.hidden), 'the downloads are not shown after the run');
@@ -197,7 +206,7 @@ try {
   const downloaded = await page.evaluate(async () => (await fetch('/api/download/report.json')).json());
   check(downloaded.constraints.length > 0 && downloaded.constraints.every((c) => 'model' in c && 'achieved' in c && 'satisfied' in c),
         `report.json lacks model/achieved/satisfied: ${JSON.stringify(downloaded.constraints)}`);
-  await page.screenshot({path: join(artefactDir, 'report_and_downloads.png')});
+  await busy(() => page.screenshot({path: join(artefactDir, 'report_and_downloads.png')}));
 
   // A second run from the last result: it starts where the first ended.
   check(await page.$eval('#start option[value="last"]', (e) => !e.disabled), '"the last result" cannot be chosen after a run');
@@ -263,14 +272,19 @@ try {
             iteration_s: h.slice(1).map((e, i) => e.elapsed_s - h[i].elapsed_s)};
   });
   const median = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
+  const undisturbed = timing.latencies_ms.filter((l, i) => {
+    const from = timing.latency_parts_ms[i].wall_ms, to = from + l;
+    return !harnessBusy.some(([a, b]) => a < to && b > from);
+  });
   const summary = {
     iterations_shown: timing.latencies_ms.length,
     latency_ms_median: median(timing.latencies_ms), latency_ms_max: Math.max(...timing.latencies_ms),
+    iterations_shown_undisturbed: undisturbed.length, latency_ms_median_undisturbed: median(undisturbed),
     iteration_s_median: median(timing.iteration_s), iteration_s_max: Math.max(...timing.iteration_s),
     first_iteration: firstIteration, last_iteration: lastIteration,
     canvas_samples_changed: changed, achieved,
   };
-  writeFileSync(join(artefactDir, 'timing.json'), JSON.stringify({...summary, ...timing}, null, 2));
+  writeFileSync(join(artefactDir, 'timing.json'), JSON.stringify({...summary, ...timing, harness_busy_ms: harnessBusy}, null, 2));
   console.log(`studio_browser: ${JSON.stringify(summary)}`);
   passed = true;
 } catch (e) {
