@@ -47,7 +47,7 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
     const Eigen::VectorXd fd_h = (h_plus - (*sm)->illuminance_lux) / (2 * step);
     // Area-weighted norms: what the objectives integrate.
     auto norm = [&](const Eigen::VectorXd& v) {
-      return std::sqrt((area.array() * v.array().square()).sum());
+      return testing_internal::AreaWeightedNorm(area, v);
     };
     const double scale_b = std::max(norm(fd_b), 1e-9), scale_h = std::max(norm(fd_h), 1e-9);
     const double err_b = norm(fd_b - d_b.col(j)) / scale_b;
@@ -97,17 +97,18 @@ TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
   // Central differences at the walked-to point, through the walked model
   // (its cost-only solves start from the history too).
   const Eigen::VectorXd area = walked->leaf_area_m2();
-  auto norm = [&](const Eigen::VectorXd& v) {
-    return std::sqrt((area.array() * v.array().square()).sum());
-  };
+  auto norm = [&](const Eigen::VectorXd& v) { return testing_internal::AreaWeightedNorm(area, v); };
   for (int j = 0; j < space.size(); ++j) {
     const double h = 1e-4;
     Eigen::VectorXd plus = x, minus = x;
     plus[j] += h;
     minus[j] -= h;
-    const Eigen::VectorXd b_plus = (*walked->Evaluate(plus.data(), false))->radiosity_lm_per_m2;
-    const Eigen::VectorXd b_minus = (*walked->Evaluate(minus.data(), false))->radiosity_lm_per_m2;
-    const Eigen::VectorXd fd = (b_plus - b_minus) / (2 * h);
+    StatusOr<const LightingState*> sp = walked->Evaluate(plus.data(), false);
+    ASSERT_TRUE(sp.ok()) << sp.status();
+    const Eigen::VectorXd b_plus = (*sp)->radiosity_lm_per_m2;
+    StatusOr<const LightingState*> sm = walked->Evaluate(minus.data(), false);
+    ASSERT_TRUE(sm.ok()) << sm.status();
+    const Eigen::VectorXd fd = (b_plus - (*sm)->radiosity_lm_per_m2) / (2 * h);
     EXPECT_LT(norm(fd - walked_state.d_radiosity.col(j)), 1e-4 * std::max(norm(fd), 1e-9))
         << "entry " << j << " (" << space.Describe(space.variable_of_entry(j)) << ")";
   }

@@ -54,9 +54,7 @@ TEST_P(PhotometricGradient, InfluenceVectorsMatchCentralDifferences) {
   ASSERT_TRUE(state.ok()) << state.status();
   const Eigen::MatrixXd d_h = (*state)->d_illuminance;
   const Eigen::VectorXd area = model->leaf_area_m2();
-  auto norm = [&](const Eigen::VectorXd& v) {
-    return std::sqrt((area.array() * v.array().square()).sum());
-  };
+  auto norm = [&](const Eigen::VectorXd& v) { return testing_internal::AreaWeightedNorm(area, v); };
   for (int j = 0; j < space.size(); ++j) {
     // Small against the table's 5-15° cells, so few samples cross a kink of
     // the bilinear interpolant.

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -30,6 +31,12 @@ struct TestRoomOptions {
   double spot_lm = 800.0;
   std::optional<double> spot_efficacy_lm_per_w;
 };
+
+// The area-weighted L2 norm of a per-leaf field, what the objectives
+// integrate: the gradient tests compare derivatives in it.
+inline double AreaWeightedNorm(const Eigen::VectorXd& area, const Eigen::VectorXd& v) {
+  return std::sqrt((area.array() * v.array().square()).sum());
+}
 
 inline Scene TestRoom(const TestRoomOptions& o) {
   SceneBuilder b;
