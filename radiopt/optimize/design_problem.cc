@@ -170,8 +170,17 @@ const std::string& VariableTargetName(const DesignSpace& space, int v) {
 StatusOr<std::unique_ptr<DesignProblem>> BuildDesignProblem(const Scene& scene, Goals goals,
                                                             const DesignProblemOptions& options) {
   auto problem = std::make_unique<DesignProblem>();
+  // The model keeps this solve's direct-light samples: they must resolve
+  // every beam the design may narrow to (direct_light.h), or a narrow beam
+  // aimed at a coarse leaf's sample gains light it does not have.
+  RadiosityOptions radiosity = options.radiosity;
+  radiosity.spot_exponents.resize(scene.lights.size(), 0.0);
+  for (const VariableSpec& v : goals.variables)
+    if (v.kind == VariableKind::kExponent && v.target >= 0 &&
+        v.target < static_cast<int>(scene.lights.size()))
+      radiosity.spot_exponents[v.target] = std::max(radiosity.spot_exponents[v.target], v.upper);
   RADIOPT_ASSIGN_OR_RETURN(RadiositySolution solution,
-                           SolveRadiosity(scene, options.radiosity, &problem->initial_solve));
+                           SolveRadiosity(scene, radiosity, &problem->initial_solve));
   RADIOPT_ASSIGN_OR_RETURN(DesignSpace space, DesignSpace::Create(scene, goals.variables));
   LightingModelOptions model_options = options.model;
   model_options.threads = options.radiosity.threads;

@@ -1,9 +1,12 @@
 #include "radiopt/solve/direct_light.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
+#include "radiopt/solve/internal/triangle_pieces.h"
 
 namespace radiopt {
 
@@ -66,11 +69,24 @@ void DirectLightPattern::Compute(const Light& light, const std::vector<DirectLig
   }
 }
 
+namespace {
+
+double SpotPieceAngle(double exponent) {
+  // acos(2^(-1/n)): where cos^n θ has fallen to half; n <= 1 (and a flat
+  // n = 0) are broad enough for the cap, which still resolves 1/r².
+  const double cap = kPi / 3.0;
+  if (!(exponent > 1.0)) return cap;
+  return std::min(cap, std::acos(std::exp(-std::log(2.0) / exponent)));
+}
+
+}  // namespace
+
 DirectLightQuadrature DirectLightQuadrature::ForLeaves(const Scene& scene,
                                                        const ElementForest& forest,
                                                        const TransportOperator& transport,
                                                        const RayCaster& caster,
-                                                       int quadrature_points, int threads) {
+                                                       int quadrature_points, int threads,
+                                                       const std::vector<double>& spot_exponents) {
   DirectLightQuadrature q;
   const int n = transport.leaf_count();
   q.receivers_ = n;
@@ -79,41 +95,64 @@ DirectLightQuadrature DirectLightQuadrature::ForLeaves(const Scene& scene,
   for (size_t l = 0; l < scene.lights.size(); ++l) {
     const Light& light = scene.lights[l];
     const Vec3 p = light.position_m;
+    const bool spot = light.type == LightType::kSpot;
+    const bool exact_solid_angle = spot || light.type == LightType::kPoint;
+    const double exponent =
+        std::max(light.exponent, l < spot_exponents.size() ? spot_exponents[l] : 0.0);
+    const double piece_angle = SpotPieceAngle(exponent);
     std::vector<std::vector<DirectLightSample>> per_leaf(n);
-    std::vector<int64_t> rays(n, 0);
+    std::vector<int64_t> rays(n, 0), pieces(n, 0), unresolved(n, 0);
     ParallelFor(
         n, threads,
         [&](int begin, int end) {
           std::vector<Segment> segments;
           std::vector<DirectLightSample> candidates;
           std::vector<bool> occluded;
+          std::vector<std::pair<Triangle, int>> stack;
           for (int k = begin; k < end; ++k) {
             const Element& e = forest[transport.leaves()[k]];
-            segments.clear();
-            candidates.clear();
-            double unshadowed = 0.0;
-            for (const TriangleQuadraturePoint& point : rule) {
-              const Vec3 x = PointOnTriangle(e.triangle, point.barycentric);
-              const Vec3 d = x - p;
-              const double r2 = d.squaredNorm();
-              const double r = std::sqrt(r2);
-              const double cos_receiver = -e.unit_normal.dot(d) / r;
-              if (!(cos_receiver > 0.0)) continue;
-              candidates.push_back({k, point.weight * cos_receiver / r2, d / r});
-              unshadowed += candidates.back().geometry;
-              segments.push_back(Segment{p, x, -1, e.input_triangle});
-            }
-            if (candidates.empty()) continue;
-            caster.Occluded(segments, &occluded);
-            rays[k] = static_cast<int64_t>(segments.size());
-            // A point light's visible fraction of the exact solid angle.
-            const double scale = light.type == LightType::kPoint
-                                     ? TriangleSolidAngle(p, e.triangle) / (e.area_m2 * unshadowed)
-                                     : 1.0;
-            for (size_t i = 0; i < candidates.size(); ++i) {
-              if (occluded[i]) continue;
-              candidates[i].geometry *= scale;
-              per_leaf[k].push_back(candidates[i]);
+            if (!(-e.unit_normal.dot(e.triangle.Centroid() - p) > 0.0)) continue;
+            stack.assign(1, {e.triangle, 0});
+            while (!stack.empty()) {
+              const auto [piece, level] = stack.back();
+              stack.pop_back();
+              const bool wide =
+                  spot &&
+                  solve_internal::LongestEdgeM(piece) >
+                      piece_angle * (solve_internal::ClosestPointOnTriangle(p, piece) - p).norm();
+              if (wide && level < kMaxSpotPieceLevels) {
+                for (int c = 0; c < 4; ++c)
+                  stack.push_back({solve_internal::ChildTriangle(piece, c), level + 1});
+                continue;
+              }
+              ++pieces[k];
+              if (wide) ++unresolved[k];
+              segments.clear();
+              candidates.clear();
+              double unshadowed = 0.0;
+              const double area_share = piece.AreaM2() / e.area_m2;
+              for (const TriangleQuadraturePoint& point : rule) {
+                const Vec3 x = PointOnTriangle(piece, point.barycentric);
+                const Vec3 d = x - p;
+                const double r2 = d.squaredNorm();
+                const double r = std::sqrt(r2);
+                const double cos_receiver = -e.unit_normal.dot(d) / r;
+                if (!(cos_receiver > 0.0)) continue;
+                candidates.push_back({k, area_share * point.weight * cos_receiver / r2, d / r});
+                unshadowed += candidates.back().geometry;
+                segments.push_back(Segment{p, x, -1, e.input_triangle});
+              }
+              if (candidates.empty()) continue;
+              caster.Occluded(segments, &occluded);
+              rays[k] += static_cast<int64_t>(segments.size());
+              // The piece's visible fraction of its exact solid angle.
+              const double scale =
+                  exact_solid_angle ? TriangleSolidAngle(p, piece) / (e.area_m2 * unshadowed) : 1.0;
+              for (size_t i = 0; i < candidates.size(); ++i) {
+                if (occluded[i]) continue;
+                candidates[i].geometry *= scale;
+                per_leaf[k].push_back(candidates[i]);
+              }
             }
           }
         },
@@ -121,6 +160,8 @@ DirectLightQuadrature DirectLightQuadrature::ForLeaves(const Scene& scene,
     for (int k = 0; k < n; ++k) {
       q.samples_[l].insert(q.samples_[l].end(), per_leaf[k].begin(), per_leaf[k].end());
       q.shadow_rays_ += rays[k];
+      q.pieces_ += pieces[k];
+      q.unresolved_pieces_ += unresolved[k];
     }
   }
   return q;

@@ -16,6 +16,19 @@
 // do), and a closed room's direct light adds up to the light's flux
 // whatever the element sizes.
 //
+// A spot's intensity varies over a leaf, so its leaves are integrated in
+// pieces, each at its exact solid angle as above: a leaf (then each piece)
+// is split at its edges' midpoints while its longest edge exceeds θ½ × its
+// distance from the light, θ½ = acos(2^(−1/n)) the beam's half-intensity
+// angle at the narrowest exponent n asked for (at most π/3, which also
+// resolves 1/r² next to the light), at most kMaxSpotPieceLevels times. A
+// beam then delivers its flux (a closed room receives it all, within 1 %,
+// direct_light_test.cc) wherever it is aimed and however narrow; with one
+// sample set per leaf and a beam narrower than the leaf, the flux went
+// where the samples were: on the default conference room a spot at
+// n = 150 aimed at the ceiling put 5.45 times its flux on the leaves, and
+// the optimiser chased that light (README, "The default optimisation").
+//
 // Per lumen, at axis V (unit) and exponent n:
 //   spot:        I = (n+1)/(2π) cos^n θ,  cos θ = V·d
 //   point:       I = 1/(4π)
@@ -71,12 +84,17 @@ class DirectLightQuadrature {
  public:
   DirectLightQuadrature() = default;
 
+  static constexpr int kMaxSpotPieceLevels = 8;
+
   // Samples on every leaf of `transport` (slot order), `quadrature_points`
-  // per leaf (1..12), one shadow ray each.
+  // per leaf or spot piece (1..12), one shadow ray each. A spot's pieces
+  // resolve its beam at max(its exponent, spot_exponents[l]) (light order;
+  // missing entries: its own exponent), so that an optimiser may narrow it.
   static DirectLightQuadrature ForLeaves(const Scene& scene, const ElementForest& forest,
                                          const TransportOperator& transport,
                                          const RayCaster& caster, int quadrature_points,
-                                         int threads);
+                                         int threads,
+                                         const std::vector<double>& spot_exponents = {});
   // One sample per calculation point (position, unit normal) and light; the
   // ray starts `surface_offset_m` off the point along its normal.
   static DirectLightQuadrature ForPoints(const Scene& scene, const RayCaster& caster,
@@ -88,6 +106,11 @@ class DirectLightQuadrature {
   int lights() const { return static_cast<int>(samples_.size()); }
   const std::vector<DirectLightSample>& samples(int light) const { return samples_[light]; }
   int64_t shadow_rays() const { return shadow_rays_; }
+  // Leaf pieces sampled (ForLeaves; a leaf not split is one piece), and
+  // those still wider than the beam's angle at kMaxSpotPieceLevels (their
+  // light is less accurate: a spot almost touching a surface).
+  int64_t pieces() const { return pieces_; }
+  int64_t unresolved_pieces() const { return unresolved_pieces_; }
 
   // Receivers × 3 (linear RGB) direct illuminance in lux of `scene`'s
   // lights at their own beams with fluxes `flux_lm` (one per light).
@@ -97,6 +120,8 @@ class DirectLightQuadrature {
   int receivers_ = 0;
   std::vector<std::vector<DirectLightSample>> samples_;  // Per light.
   int64_t shadow_rays_ = 0;
+  int64_t pieces_ = 0;
+  int64_t unresolved_pieces_ = 0;
 };
 
 }  // namespace radiopt

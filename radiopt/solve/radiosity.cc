@@ -97,6 +97,7 @@ Status RadiosityOptions::Validate() const {
   check.InRange("max_refinement_passes", max_refinement_passes, 0, 100);
   check.InRange("threads", threads, 1, 1024);
   check.InRange("leaf_visibility_samples", leaf_visibility_samples, 0, 1024);
+  for (double n : spot_exponents) check.FiniteAtLeast("spot_exponents[]", n, 0);
   return check.ToStatus();
 }
 
@@ -126,6 +127,8 @@ std::string RadiositySummary::FullReport() const {
      << "cluster links       " << cluster_links << "\n"
      << "link budget reached " << (link_budget_reached ? "yes" : "no") << "\n"
      << "visibility tests    " << visibility_tests << "\n"
+     << "direct light pieces " << direct_light_pieces << " (" << unresolved_direct_light_pieces
+     << " unresolved)\n"
      << "solver iterations   " << solver_iterations << "\n"
      << "sweeps              " << sweeps << "\n"
      << "relative residual   " << relative_residual << "\n"
@@ -414,8 +417,10 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
   solution.direct_light_ =
       std::make_shared<const DirectLightQuadrature>(DirectLightQuadrature::ForLeaves(
           solution.scene_, *solution.forest_, *solution.transport_, *solution.caster_,
-          refinement.light_quadrature_points, options.threads));
+          refinement.light_quadrature_points, options.threads, options.spot_exponents));
   const double direct_time = SecondsSince(direct_start);
+  s.direct_light_pieces = solution.direct_light_->pieces();
+  s.unresolved_direct_light_pieces = solution.direct_light_->unresolved_pieces();
   auto solve_start = std::chrono::steady_clock::now();
   if (options.progress)
     options.progress({"solve", 0, 1,

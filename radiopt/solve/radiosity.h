@@ -73,6 +73,11 @@ struct RadiosityOptions {
   // visibility in the final operator (TransportOperator, "Leaf
   // visibility"), 0..1024; 0 leaves them the ancestors' average.
   int leaf_visibility_samples = 4;
+  // Per light (scene order; empty or shorter: none), the narrowest beam, as
+  // a cos^n exponent >= 0, that a spot's direct light on the leaves must
+  // resolve besides its own (DirectLightQuadrature::ForLeaves): an optimiser
+  // that may narrow a beam passes its bound.
+  std::vector<double> spot_exponents;
   // Worker threads for refinement and gathering, >= 1 (results do not
   // depend on it).
   int threads = 1;
@@ -103,9 +108,13 @@ struct RadiositySummary {
   int64_t cluster_links = 0;         // Links with a cluster at one end (in `links`).
   bool link_budget_reached = false;  // max_links stopped refinement somewhere.
   int64_t visibility_tests = 0;      // Ray segments cast (links, light links, direct light).
-  int solver_iterations = 0;         // BiCGSTAB iterations, all channels, all passes.
-  int sweeps = 0;                    // Transport applications, all channels, all passes.
-  double relative_residual = -1.0;   // Final solve, worst channel.
+  // Leaf pieces of the direct light (direct_light.h) and those a spot's beam
+  // could not resolve within its level cap (less accurate; 0 expected).
+  int64_t direct_light_pieces = 0;
+  int64_t unresolved_direct_light_pieces = 0;
+  int solver_iterations = 0;        // BiCGSTAB iterations, all channels, all passes.
+  int sweeps = 0;                   // Transport applications, all channels, all passes.
+  double relative_residual = -1.0;  // Final solve, worst channel.
   bool rows_normalized = false;
   bool columns_balanced = false;      // Asked for and converged (TransportOperator).
   int64_t leaf_visibility_pairs = 0;  // (Leaf, partial ancestor link) pairs re-cast.
