@@ -27,7 +27,8 @@
 // sample set per leaf and a beam narrower than the leaf, the flux went
 // where the samples were: on the default conference room a spot at
 // n = 150 aimed at the ceiling put 5.45 times its flux on the leaves, and
-// the optimiser chased that light (README, "The default optimisation").
+// the optimiser chased that light (README, "The paper's experiments on the default
+// scene").
 //
 // Per lumen, at axis V (unit) and exponent n:
 //   spot:        I = (n+1)/(2π) cos^n θ,  cos θ = V·d

@@ -60,8 +60,7 @@ const std::vector<Vec3>& Aims() {
 // The scene's own exponent is the narrowest beam: its samples resolve it.
 TEST(DirectLight, NarrowSpotDeliversItsFluxWhereverAimed) {
   for (double n : {0.0, 1.0, 20.0, 200.0}) {
-    StatusOr<RadiositySolution> solution =
-        SolveRadiosity(BoxWithSpot(n), CoarseOptions(), nullptr);
+    StatusOr<RadiositySolution> solution = SolveRadiosity(BoxWithSpot(n), CoarseOptions(), nullptr);
     ASSERT_TRUE(solution.ok()) << solution.status();
     for (const Vec3& aim : Aims()) {
       const double fraction = ReceivedFraction(*solution, aim, n);
