@@ -105,9 +105,11 @@ struct OptimizationRun {
   OptimizerSummary summary;
 };
 OptimizationRun OptimizeChecked(SumFunction* objective, const DesignSpace& space,
-                                const Eigen::VectorXd& x0) {
+                                const Eigen::VectorXd& x0,
+                                double function_tolerance = OptimizerOptions().function_tolerance) {
   OptimizationRun run;
   OptimizerOptions options;
+  options.function_tolerance = function_tolerance;
   options.callback = [&](const IterationReport& it) {
     if (!std::isfinite(it.objective) || !std::isfinite(it.gradient_max_norm))
       ADD_FAILURE() << "iteration " << it.iteration << ": objective " << it.objective
@@ -418,9 +420,15 @@ TEST(StabilityStart, AllVariablesAtZeroLeaveTheBlackRoomAndMeetTheGoal) {
   SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1e-4},
                                       {goal, 1.0},
                                       {std::make_shared<BarrierTerm>(), 1e-4}});
-  const OptimizationRun from_zero = OptimizeChecked(&objective, model->space(), x0);
+  // Both run to the minimum: the panel's desk light per unit of energy is
+  // nearly the spot's, so the trade between them is almost flat, and the
+  // default relative cost change (1e-6) stopped the mid-range start 0.3 %
+  // above it with the panel at 0.0056 of its range (since spots' direct
+  // light counts each leaf's exact solid angle); at 1e-10 both end at the
+  // same objective to 1e-6.
+  const OptimizationRun from_zero = OptimizeChecked(&objective, model->space(), x0, 1e-10);
   const OptimizationRun from_middle =
-      OptimizeChecked(&objective, model->space(), Eigen::VectorXd::Constant(x0.size(), 0.5));
+      OptimizeChecked(&objective, model->space(), Eigen::VectorXd::Constant(x0.size(), 0.5), 1e-10);
   // What was minimised: the objective with the last barrier stage's weight
   // (Optimize leaves the caller's objective at its own weight).
   const double cost_zero = from_zero.summary.final_objective;
