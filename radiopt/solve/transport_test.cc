@@ -224,3 +224,43 @@ TEST(TransportLeafVisibility, LeavesBehindAPlateGetTheirOwnVisibility) {
 
 }  // namespace
 }  // namespace radiopt
+
+namespace radiopt {
+namespace {
+
+// A furnished room in miniature, closed so that absorbed = emitted exactly:
+// a 4 × 2.6 × 3 m room (ρ = 0.5), a closed block hanging 0.3 m below the
+// ceiling and 0.1 m from wall x = 0 (a shelf, a hanging panel), and a narrow
+// spot lighting the top of that wall beside the block, next to the
+// wall–ceiling edge. The spot's bright spot lies on the visible part of
+// elements the block partly hides from the floor and the ceiling.
+Scene SpotByAnEdgeRoom() {
+  SceneBuilder b;
+  const int wall = b.AddMaterial("wall", Rgb::Constant(0.5));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(4, 2.6, 3))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+  b.AddBox("Block", wall, Vec3(0.1, 1.6, 0.4), Vec3(0.6, 2.3, 1.6), /*inward=*/false);
+  b.AddSpotLight("Spot", Vec3(2.0, 2.4, 1.9), Vec3(-2.0, 0.05, -0.1).normalized(), 60.0, 5000.0);
+  StatusOr<Scene> scene = std::move(b).Build();
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  return *std::move(scene);
+}
+
+TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeBalancesColumns) {
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(SpotByAnEdgeRoom(), RadiosityOptions(), &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  std::printf("[ numbers  ] spot by an edge: absorbed/emitted %.5f, balanced %d, leaves %d\n",
+              solution->AbsorbedFluxLm() / solution->scene().EmittedFluxLm(),
+              summary.columns_balanced, summary.leaves);
+  // The accuracy goal is 0.3 % (README, "Truth suite"); the default
+  // settings lose 1.4 % here, so the test asserts what holds and prints the
+  // rest (README, "A closed test room, and a missing link": the spot-lit
+  // leaves' rows sum to 0.90 of what they see, with no link to the block's
+  // top).
+  EXPECT_TRUE(summary.columns_balanced) << summary.FullReport();
+  EXPECT_NEAR(RelativeEnergyError(*solution), 0.0, 0.02) << summary.FullReport();
+}
+
+}  // namespace
+}  // namespace radiopt
