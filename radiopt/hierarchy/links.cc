@@ -366,6 +366,14 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
         const Element& s = (*forest_)[pending[k].source];
         if (!TrianglesFaceEachOther(r.triangle, s.triangle)) continue;
         ff[k] = TriangleToTriangleFormFactor(r.triangle, s.triangle, quadrature);
+        // Where the receiver straddles the source's plane (a wall that a
+        // shelf top's plane cuts), its quadrature points may all lie behind
+        // the source while its front part sees it: F = 0 would drop the
+        // pair for good. The source's points then give F by reciprocity.
+        if (!(ff[k] > 0.0)) {
+          const double back = TriangleToTriangleFormFactor(s.triangle, r.triangle, quadrature);
+          if (back > 0.0) ff[k] = back * s.area_m2 / r.area_m2;
+        }
       }
     });
     summary_.form_factors_computed += static_cast<int64_t>(pending.size());

@@ -245,7 +245,7 @@ Scene SpotByAnEdgeRoom() {
   return *std::move(scene);
 }
 
-TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeBalancesColumns) {
+TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeConservesEnergy) {
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution =
       SolveRadiosity(SpotByAnEdgeRoom(), RadiosityOptions(), &summary);
@@ -253,13 +253,12 @@ TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeBalancesColumns) {
   std::printf("[ numbers  ] spot by an edge: absorbed/emitted %.5f, balanced %d, leaves %d\n",
               solution->AbsorbedFluxLm() / solution->scene().EmittedFluxLm(),
               summary.columns_balanced, summary.leaves);
-  // The accuracy goal is 0.3 % (README, "Truth suite"); the default
-  // settings lose 1.4 % here, so the test asserts what holds and prints the
-  // rest (README, "A closed test room, and a missing link": the spot-lit
-  // leaves' rows sum to 0.90 of what they see, with no link to the block's
-  // top).
-  EXPECT_TRUE(summary.columns_balanced) << summary.FullReport();
-  EXPECT_NEAR(RelativeEnergyError(*solution), 0.0, 0.02) << summary.FullReport();
+  // The accuracy goal (README, "Truth suite"). Before the refinement took
+  // F by reciprocity for pairs whose receiver points all lie behind the
+  // source's plane, the room absorbed 0.986: the spot-lit wall's coarse
+  // elements straddle the block top's plane, so their pair with it was
+  // dropped and the bright leaves' rows summed to 0.90 of what they see.
+  EXPECT_NEAR(RelativeEnergyError(*solution), 0.0, 3e-3) << summary.FullReport();
 }
 
 }  // namespace
