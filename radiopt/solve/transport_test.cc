@@ -224,3 +224,42 @@ TEST(TransportLeafVisibility, LeavesBehindAPlateGetTheirOwnVisibility) {
 
 }  // namespace
 }  // namespace radiopt
+
+namespace radiopt {
+namespace {
+
+// A furnished room in miniature, closed so that absorbed = emitted exactly:
+// a 4 × 2.6 × 3 m room (ρ = 0.5), a closed block hanging 0.3 m below the
+// ceiling and 0.1 m from wall x = 0 (a shelf, a hanging panel), and a narrow
+// spot lighting the top of that wall beside the block, next to the
+// wall–ceiling edge. The spot's bright spot lies on the visible part of
+// elements the block partly hides from the floor and the ceiling.
+Scene SpotByAnEdgeRoom() {
+  SceneBuilder b;
+  const int wall = b.AddMaterial("wall", Rgb::Constant(0.5));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(4, 2.6, 3))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+  b.AddBox("Block", wall, Vec3(0.1, 1.6, 0.4), Vec3(0.6, 2.3, 1.6), /*inward=*/false);
+  b.AddSpotLight("Spot", Vec3(2.0, 2.4, 1.9), Vec3(-2.0, 0.05, -0.1).normalized(), 60.0, 5000.0);
+  StatusOr<Scene> scene = std::move(b).Build();
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  return *std::move(scene);
+}
+
+TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeConservesEnergy) {
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(SpotByAnEdgeRoom(), RadiosityOptions(), &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  std::printf("[ numbers  ] spot by an edge: absorbed/emitted %.5f, balanced %d, leaves %d\n",
+              solution->AbsorbedFluxLm() / solution->scene().EmittedFluxLm(),
+              summary.columns_balanced, summary.leaves);
+  // The accuracy goal (README, "Truth suite"). Before the refinement took
+  // F by reciprocity for pairs whose receiver points all lie behind the
+  // source's plane, the room absorbed 0.986: the spot-lit wall's coarse
+  // elements straddle the block top's plane, so their pair with it was
+  // dropped and the bright leaves' rows summed to 0.90 of what they see.
+  EXPECT_NEAR(RelativeEnergyError(*solution), 0.0, 3e-3) << summary.FullReport();
+}
+
+}  // namespace
+}  // namespace radiopt
