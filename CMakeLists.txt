@@ -31,6 +31,11 @@ endif()
 if(RADIOPT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # Eigen exempt from UBSan only, so that its small functions still inline
+    # (the file says why and what stays checked).
+    add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer_ignorelist.txt)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -40,7 +40,9 @@ endif()
 # daemons cannot run.
 add_test(NAME slurm_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh
   $<TARGET_FILE_DIR:tool_radiopt_batch> ${PROJECT_SOURCE_DIR}/testdata)
-set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Started first (COST): it mostly waits on Slurm's scheduler, so it overlaps the
+# CPU-bound tests instead of running nearly alone at the end of a fresh run.
+set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 1000)
 # The Kubernetes Indexed Job radiopt_batch k8s writes: parsed with PyYAML and
 # round-tripped through the Kubernetes API's Python models (Debian's
 # python3-yaml, python3-kubernetes; no cluster).
