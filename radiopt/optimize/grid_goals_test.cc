@@ -10,6 +10,7 @@
 #include "radiopt/optimize/optimizer.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/grids.h"
+#include "radiopt/solve/internal/test_box.h"
 
 namespace radiopt {
 namespace {
@@ -108,7 +109,6 @@ TEST(DesignProblem, ModelSamplesResolveTheNarrowestBeamTheGoalsAllow) {
   EXPECT_GT((*problem)->initial_solve.direct_light_pieces, own_beams.direct_light_pieces);
   EXPECT_EQ((*problem)->initial_solve.unresolved_direct_light_pieces, 0);
   const RadiositySolution& solution = (*problem)->model->solution();
-  const TransportOperator& transport = solution.transport();
   for (int spot = 0; spot < static_cast<int>(scene->lights.size()); ++spot)
     for (const Vec3& aim :
          {Vec3(-0.69, 0.69, 0.23), Vec3(0.07, 0.71, 0.70), Vec3(0, 1, 0), Vec3(1, 0.2, 0)}) {
@@ -116,14 +116,8 @@ TEST(DesignProblem, ModelSamplesResolveTheNarrowestBeamTheGoalsAllow) {
         LightBeam beam = LightBeam::FromLight(scene->lights[spot]);
         beam.axis = aim.normalized();
         beam.exponent = n;
-        DirectLightPattern pattern;
-        pattern.Compute(scene->lights[spot], solution.direct_light().samples(spot),
-                        transport.leaf_count(), beam, false, false);
-        double received = 0.0;
-        for (int k = 0; k < transport.leaf_count(); ++k)
-          received += solution.forest()[transport.leaves()[k]].area_m2 * pattern.lux_per_lm[k];
         // The room is closed: its leaves receive the whole flux.
-        EXPECT_NEAR(received, 1.0, 0.01)
+        EXPECT_NEAR(ReceivedFluxFraction(solution, spot, beam), 1.0, 0.01)
             << scene->lights[spot].name << " n " << n << " aim " << aim.transpose();
       }
     }

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -35,18 +36,10 @@ RadiosityOptions CoarseOptions() {
 
 // Σ_k A_k H_k / Φ for the spot at `axis` and exponent n.
 double ReceivedFraction(const RadiositySolution& solution, const Vec3& axis, double n) {
-  const Light& light = solution.scene().lights[0];
-  LightBeam beam = LightBeam::FromLight(light);
+  LightBeam beam = LightBeam::FromLight(solution.scene().lights[0]);
   beam.axis = axis.normalized();
   beam.exponent = n;
-  const TransportOperator& transport = solution.transport();
-  DirectLightPattern pattern;
-  pattern.Compute(light, solution.direct_light().samples(0), transport.leaf_count(), beam, false,
-                  false);
-  double received = 0.0;
-  for (int k = 0; k < transport.leaf_count(); ++k)
-    received += solution.forest()[transport.leaves()[k]].area_m2 * pattern.lux_per_lm[k];
-  return received;
+  return ReceivedFluxFraction(solution, 0, beam);
 }
 
 const std::vector<Vec3>& Aims() {

@@ -222,12 +222,6 @@ TEST(TransportLeafVisibility, LeavesBehindAPlateGetTheirOwnVisibility) {
   }
 }
 
-}  // namespace
-}  // namespace radiopt
-
-namespace radiopt {
-namespace {
-
 // A furnished room in miniature, closed so that absorbed = emitted exactly:
 // a 4 × 2.6 × 3 m room (ρ = 0.5), a closed block hanging 0.3 m below the
 // ceiling and 0.1 m from wall x = 0 (a shelf, a hanging panel), and a narrow

@@ -1,7 +1,8 @@
 // Test kit for solve/ tests that build closed rooms with SceneBuilder: the
 // six inward-facing faces of an axis-aligned box with one corner at the
 // origin (each face as origin o and edges u, v with u × v pointing into the
-// room), and the lamp box built from them. Not installed.
+// room), the lamp box built from them, and the share of a light's flux that
+// lands on a solution's leaves (all of it, in a closed room). Not installed.
 #ifndef RADIOPT_SOLVE_INTERNAL_TEST_BOX_H_
 #define RADIOPT_SOLVE_INTERNAL_TEST_BOX_H_
 
@@ -10,6 +11,8 @@
 
 #include "radiopt/base/types.h"
 #include "radiopt/scene/scene.h"
+#include "radiopt/solve/direct_light.h"
+#include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
 
@@ -48,6 +51,20 @@ inline void AddLampBox(SceneBuilder* b, int wall, int lamp) {
     }
   }
   b->AddSurface("Ceiling", wall, ceiling);
+}
+
+// Σ_k A_k H_k per lumen of light `light` at `beam`, from `solution`'s own
+// direct-light samples on its leaves.
+inline double ReceivedFluxFraction(const RadiositySolution& solution, int light,
+                                   const LightBeam& beam) {
+  const TransportOperator& transport = solution.transport();
+  DirectLightPattern pattern;
+  pattern.Compute(solution.scene().lights[light], solution.direct_light().samples(light),
+                  transport.leaf_count(), beam, false, false);
+  double received = 0.0;
+  for (int k = 0; k < transport.leaf_count(); ++k)
+    received += solution.forest()[transport.leaves()[k]].area_m2 * pattern.lux_per_lm[k];
+  return received;
 }
 
 }  // namespace radiopt
