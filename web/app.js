@@ -67,8 +67,17 @@ const camera = new THREE.PerspectiveCamera(50, 1, 0.05, 200);
 const controls = new OrbitControls(camera, canvas);
 let mesh = null;
 
+// While a run goes on the view is drawn at half resolution unless the
+// designer asks otherwise: with software WebGL (SwiftShader, as on machines
+// without a GPU) drawing and compositing the frames are most of the time
+// from an iteration's end to its colours on screen, and they scale with the
+// pixels (README "Interactive rates").
+const RUN_PIXEL_SCALE = 0.5;
+const viewPixelRatio = () => window.devicePixelRatio * (state.running && !$('sharp-runs').checked ? RUN_PIXEL_SCALE : 1);
+
 function resize() {
   const w = canvas.clientWidth, h = canvas.clientHeight;
+  renderer.setPixelRatio(viewPixelRatio());
   renderer.setSize(w, h, false);
   camera.aspect = w / h;
   camera.updateProjectionMatrix();
@@ -368,7 +377,9 @@ $('run').onclick = async () => {
 $('stop').onclick = () => api('POST', '/api/stop').catch((e) => showError(e.message));
 
 function setRunning(running) {
+  const changed = running !== state.running;
   state.running = running;
+  if (changed) resize();
   $('run').disabled = running;
   $('stop').disabled = !running;
 }
@@ -516,6 +527,7 @@ function listen() {
 }
 
 $('shading').onchange = (e) => { state.shading = e.target.value; applyColours(); };
+$('sharp-runs').onchange = () => resize();
 
 async function start() {
   [state.scene, state.geometry, state.lighting, state.goals] = await Promise.all(

@@ -34,7 +34,8 @@ Status CheckKeys(const json& object, const std::set<std::string>& allowed, const
 
 StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& source) {
   RADIOPT_ASSIGN_OR_RETURN(const json doc, ParseJson<json>(text, source));
-  RADIOPT_RETURN_IF_ERROR(CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth", "scaling"}));
+  RADIOPT_RETURN_IF_ERROR(
+      CheckKeys(doc, {"accuracy", "optimizer"}, source, {"truth", "scaling", "studio"}));
   BenchTargets targets;
   if (doc.contains("scaling")) {
     const json& scaling = doc["scaling"];
@@ -68,6 +69,14 @@ StatusOr<BenchTargets> ParseTargets(const std::string& text, const std::string& 
       }
       targets.scaling.sizes.push_back(std::move(target));
     }
+  }
+  if (doc.contains("studio")) {
+    const json& studio = doc["studio"];
+    RADIOPT_RETURN_IF_ERROR(CheckKeys(studio, {"max_latency_ms_median"}, source + ": studio"));
+    const json& v = studio["max_latency_ms_median"];
+    if (!v.is_number() || !(v.get<double>() > 0) || !std::isfinite(v.get<double>()))
+      return InvalidArgumentError(source + ": studio.max_latency_ms_median must be a number > 0");
+    targets.studio.max_latency_ms_median = v.get<double>();
   }
   if (doc.contains("truth")) {
     const json& truth = doc["truth"];

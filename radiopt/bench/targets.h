@@ -40,6 +40,13 @@
 // peak RSS <= max_peak_rss_mib (> 0). max_links_exponent (> 0) bounds the
 // fitted exponent of links against input triangles.
 //
+// studio (optional; without it nothing judges the studio) is what the studio
+// latency bench (web/bench/studio_latency.mjs, which reads this file itself)
+// holds the page to:
+//   "studio": {"max_latency_ms_median": 100}
+// the median over a run's iterations of the time from an iteration's end on
+// the server to its colours on the browser's screen, in milliseconds (> 0).
+//
 // Every other key is required and an unknown key is an error naming the
 // file and the key. Values; thread-safe.
 #ifndef RADIOPT_BENCH_TARGETS_H_
@@ -81,10 +88,15 @@ struct ScalingTargets {
   double max_links_exponent = 0.0;  // 0: no "scaling" block in the file.
 };
 
+struct StudioTargets {
+  double max_latency_ms_median = 0.0;  // 0: no "studio" block in the file.
+};
+
 struct BenchTargets {
   double max_relative_error = 0.01;
   TruthTargets truth;
   ScalingTargets scaling;
+  StudioTargets studio;
   std::vector<OptimizerSpeedTarget> optimizer;
   std::string no_optimizer_target;
 };

@@ -33,6 +33,27 @@ TEST(Targets, ReadsTheRepositorysFile) {
   EXPECT_EQ(targets->truth.max_point_abs_relative, 0.03);
   EXPECT_EQ(targets->optimizer[0].iteration_limit_s, 0.0);
   EXPECT_EQ(targets->optimizer[1].iteration_limit_s, 0.08);
+  EXPECT_EQ(targets->studio.max_latency_ms_median, 100.0);
+}
+
+TEST(Targets, StudioTargetIsOptionalButCheckedWhenGiven) {
+  StatusOr<BenchTargets> without = ParseTargets(kTargets, "t.json");
+  ASSERT_TRUE(without.ok()) << without.status().ToString();
+  EXPECT_EQ(without->studio.max_latency_ms_median, 0.0);
+  std::string text = kTargets;
+  text.insert(text.rfind('}'), R"(, "studio": {"max_latency_ms_median": 120})");
+  StatusOr<BenchTargets> with = ParseTargets(text, "t.json");
+  ASSERT_TRUE(with.ok()) << with.status().ToString();
+  EXPECT_EQ(with->studio.max_latency_ms_median, 120.0);
+  for (const char* bad : {R"({"max_latency_ms_median": -1})", R"({"max_latency_ms_median": "1"})",
+                          R"({"max_latency_ms": 100})", R"({})"}) {
+    std::string bad_text = kTargets;
+    bad_text.insert(bad_text.rfind('}'), std::string(", \"studio\": ") + bad);
+    StatusOr<BenchTargets> parsed = ParseTargets(bad_text, "t.json");
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_NE(parsed.status().message().find("t.json: studio"), std::string::npos)
+        << parsed.status().message();
+  }
 }
 
 TEST(Targets, TruthTargetsAreOptionalButCheckedWhenGiven) {

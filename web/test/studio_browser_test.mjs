@@ -15,17 +15,15 @@
 //
 // Exit codes: 0 passed; 1 failed; 77 skipped (Chromium or puppeteer-core
 // missing or unable to start) — never skipped when CI is set.
-import { spawn } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync, writeFileSync, existsSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
+import { findBrowserDriver, launchChromium, quantile, startStudio, stopStudio } from './studio_harness.mjs';
 
 const [studioBinary, artefactDir] = process.argv.slice(2);
 if (!studioBinary || !artefactDir) {
   console.error('usage: node studio_browser_test.mjs RADIOPT_STUDIO ARTEFACT_DIR');
   process.exit(2);
 }
-const CHROMIUM = '/usr/bin/chromium';
 const inCI = !!process.env.CI;
 function skip(why) {
   if (inCI) {
@@ -41,46 +39,17 @@ function fail(why) {
 }
 const check = (ok, why) => { if (!ok) fail(why); };
 
-let puppeteer;
-try {
-  puppeteer = (await import('puppeteer-core')).default;
-} catch (e) {
-  skip(`puppeteer-core is not installed (run npm ci in web/): ${e.message}`);
-}
-if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} is missing (Debian package chromium)`);
+const {puppeteer, why} = await findBrowserDriver();
+if (!puppeteer) skip(why);
 mkdirSync(artefactDir, {recursive: true});
 
-// The server, on a free loopback port; its first stdout line has the URL.
-const server = spawn(studioBinary, ['--port=0', '--host=127.0.0.1'], {stdio: ['ignore', 'pipe', 'pipe']});
-let serverLog = '';
-server.stderr.on('data', (d) => { serverLog += d; });
-const exited = new Promise((resolve) => server.on('exit', (code, signal) => resolve({code, signal})));
-const url = await new Promise((resolve, reject) => {
-  let out = '';
-  server.stdout.on('data', (d) => {
-    out += d;
-    const m = out.match(/serving (http:\/\/\S+)/);
-    if (m) resolve(m[1]);
-  });
-  exited.then(({code}) => reject(new Error(`radiopt_studio exited (${code}) before serving:\n${serverLog}`)));
-  setTimeout(() => reject(new Error(`radiopt_studio did not print its URL in 60 s:\n${serverLog}`)), 60000);
-});
-
-const userDataDir = mkdtempSync(join(tmpdir(), 'studio-chromium-'));
-let browser;
+const studio = await startStudio(studioBinary);
+const url = studio.url;
+let browser, closeBrowser;
 try {
-  browser = await puppeteer.launch({
-    executablePath: CHROMIUM,
-    userDataDir,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-           '--disable-background-networking', '--disable-component-update', '--disable-sync',
-           '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--window-size=1280,800'],
-    defaultViewport: {width: 1280, height: 800},
-  });
+  ({browser, close: closeBrowser} = await launchChromium(puppeteer));
 } catch (e) {
-  server.kill('SIGINT');
-  rmSync(userDataDir, {recursive: true, force: true});
+  await stopStudio(studio);
   skip(`Chromium cannot start: ${e.message.split('\n')[0]}`);
 }
 
@@ -271,7 +240,7 @@ try {
     return {latencies_ms: window.studio.state.latencies_ms, latency_parts_ms: window.studio.state.latency_parts_ms,
             iteration_s: h.slice(1).map((e, i) => e.elapsed_s - h[i].elapsed_s)};
   });
-  const median = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
+  const median = (a) => quantile(a, 0.5);
   const undisturbed = timing.latencies_ms.filter((l, i) => {
     const from = timing.latency_parts_ms[i].wall_ms, to = from + l;
     return !harnessBusy.some(([a, b]) => a < to && b > from);
@@ -288,10 +257,9 @@ try {
   console.log(`studio_browser: ${JSON.stringify(summary)}`);
   passed = true;
 } catch (e) {
-  console.error(`studio_browser: ${e.stack || e}\nserver log:\n${serverLog}`);
+  console.error(`studio_browser: ${e.stack || e}\nserver log:\n${studio.log()}`);
 } finally {
-  await browser.close().catch(() => {});
-  rmSync(userDataDir, {recursive: true, force: true});
+  await closeBrowser();
 }
 
 // Ctrl-C in the middle of a run stops the run and the server cleanly.
@@ -311,15 +279,13 @@ if (passed) {
     passed = false;
   }
 }
-server.kill('SIGINT');
-const end = await Promise.race([exited, new Promise((r) => setTimeout(() => r(null), 15000))]);
+const end = await stopStudio(studio);
 if (!end) {
-  server.kill('SIGKILL');
   console.error('studio_browser: FAILED: radiopt_studio did not exit within 15 s of SIGINT');
   process.exit(1);
 }
 if (end.code !== 0) {
-  console.error(`studio_browser: FAILED: radiopt_studio exited with ${end.code} (${end.signal}) after SIGINT:\n${serverLog}`);
+  console.error(`studio_browser: FAILED: radiopt_studio exited with ${end.code} (${end.signal}) after SIGINT:\n${studio.log()}`);
   process.exit(1);
 }
 console.log(passed ? 'studio_browser: 1 passed, 0 failed' : 'studio_browser: 0 passed, 1 failed');
