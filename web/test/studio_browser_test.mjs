@@ -4,7 +4,8 @@
 // (its centre projected with the page's own camera), adds a "≥ 300 lx"
 // goal on it, runs, waits for ≥ 3 iterations in the plot, stops, and checks
 // that the page shows the goal's achieved value and that the canvas pixels
-// changed between the first and the last iteration shown; then that the
+// changed between the first and the last iteration shown (the view drawn at
+// half resolution during the run, in full after it); then that the
 // run's files download (report.json with model and fresh values, the
 // images, baked.glb), that a run from "the last result" starts where the
 // first ended, and that the weight sliders and the variables' bounds and
@@ -125,6 +126,10 @@ try {
   const first = await busy(() => canvasPixels(page));
   const firstIteration = await page.evaluate(() => window.studio.state.lastShownIteration);
   await busy(() => page.screenshot({path: join(artefactDir, 'first_iteration.png')}));
+  // While it runs the view is drawn at half resolution, at full once it ends.
+  const drawnScale = () => page.$eval('#scene-canvas', (c) => c.width / (c.clientWidth * window.devicePixelRatio));
+  const runScale = await drawnScale();
+  check(Math.abs(runScale - 0.5) < 0.01, `during the run the view is drawn at ${runScale} of its size, not half`);
   await page.waitForFunction((f) => Number(document.getElementById('plot').dataset.iterations || 0) >= 4 &&
                                    window.studio.state.lastShownIteration >= f + 3, {timeout: 60000, polling: 20}, firstIteration);
   const last = await busy(() => canvasPixels(page));
@@ -133,6 +138,8 @@ try {
   await page.click('#stop');
   await page.waitForFunction(() => document.getElementById('report').textContent.includes('iterations'), {timeout: 30000});
   await busy(() => page.screenshot({path: join(artefactDir, 'stopped.png')}));
+  const doneScale = await drawnScale();
+  check(Math.abs(doneScale - 1) < 0.01, `after the run the view is drawn at ${doneScale} of its size, not in full`);
 
   const achieved = await page.evaluate((i) => {
     const li = document.querySelectorAll('#goals li')[i];
