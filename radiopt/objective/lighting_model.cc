@@ -308,11 +308,11 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     }
     const bool want_direction = with_gradient && dir_entry >= 0;
     const bool want_exponent = with_gradient && impl.light_exponent_entry[l] >= 0;
-    at_leaves[l].Compute(light, leaf_light.samples(static_cast<int>(l)), n, beam, want_direction,
-                         want_exponent);
+    leaf_light.Pattern(static_cast<int>(l), light, beam, want_direction, want_exponent,
+                       options_.threads, &at_leaves[l]);
     if (receivers > 0)
-      at_receivers[l].Compute(light, impl.receiver_light.samples(static_cast<int>(l)), receivers,
-                              beam, want_direction, want_exponent);
+      impl.receiver_light.Pattern(static_cast<int>(l), light, beam, want_direction, want_exponent,
+                                  options_.threads, &at_receivers[l]);
   }
   // ∂(direct illuminance)/∂x of channel c, one column per design entry.
   auto direct_derivative = [&](const std::vector<DirectLightPattern>& patterns, int c,

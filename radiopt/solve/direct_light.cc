@@ -164,6 +164,7 @@ DirectLightQuadrature DirectLightQuadrature::ForLeaves(const Scene& scene,
       q.unresolved_pieces_ += unresolved[k];
     }
   }
+  q.BuildRuns();
   return q;
 }
 
@@ -205,7 +206,107 @@ DirectLightQuadrature DirectLightQuadrature::ForPoints(const Scene& scene, const
       if (visible[i]) q.samples_[l].push_back(per_point[i]);
     }
   }
+  q.BuildRuns();
   return q;
+}
+
+void DirectLightQuadrature::BuildRuns() {
+  runs_.assign(samples_.size(), {});
+  for (size_t l = 0; l < samples_.size(); ++l) {
+    const std::vector<DirectLightSample>& samples = samples_[l];
+    for (int begin = 0; begin < static_cast<int>(samples.size());) {
+      SampleRun run;
+      run.begin = begin;
+      run.receiver = samples[begin].receiver;
+      run.end = begin + 1;
+      while (run.end < static_cast<int>(samples.size()) &&
+             samples[run.end].receiver == run.receiver)
+        ++run.end;
+      Vec3 sum = Vec3::Zero();
+      for (int i = run.begin; i < run.end; ++i) sum += samples[i].direction;
+      if (sum.norm() > 1e-12) {
+        run.centre = sum.normalized();
+        // The sine from the cross product (accurate to rounding even for a
+        // narrow cone, where 1 − cos² is not); cones of 84° and more are
+        // never skipped.
+        double sin_spread = 0.0, cos_spread = 1.0;
+        for (int i = run.begin; i < run.end; ++i) {
+          sin_spread = std::max(sin_spread, run.centre.cross(samples[i].direction).norm());
+          cos_spread = std::min(cos_spread, run.centre.dot(samples[i].direction));
+        }
+        run.sin_spread = cos_spread > 0.1 ? sin_spread : 2.0;
+      }
+      runs_[l].push_back(run);
+      begin = run.end;
+    }
+  }
+}
+
+bool DirectLightQuadrature::SampleRun::Behind(const Vec3& axis) const {
+  // Every direction within the cone makes an angle of at least 90° with
+  // the axis when the centre's does at least 90° + the cone's half-angle;
+  // the margin keeps rounding on the side of evaluating.
+  return axis.dot(centre) < -sin_spread - 1e-9;
+}
+
+int DirectLightQuadrature::RunsBehind(int light, const LightBeam& beam) const {
+  int behind = 0;
+  for (const SampleRun& run : runs_[light]) behind += run.Behind(beam.axis) ? 1 : 0;
+  return behind;
+}
+
+void DirectLightQuadrature::Pattern(int light_index, const Light& light, const LightBeam& beam,
+                                    bool want_axis, bool want_exponent, int threads,
+                                    DirectLightPattern* pattern) const {
+  const std::vector<DirectLightSample>& samples = samples_[light_index];
+  if (light.type == LightType::kPhotometric) {
+    pattern->Compute(light, samples, receivers_, beam, want_axis, want_exponent);
+    return;
+  }
+  Eigen::VectorXd& lux = pattern->lux_per_lm;
+  lux = Eigen::VectorXd::Zero(receivers_);
+  if (want_axis) pattern->d_axis = Eigen::MatrixXd::Zero(receivers_, 3);
+  if (want_exponent) pattern->d_exponent = Eigen::VectorXd::Zero(receivers_);
+  const std::vector<SampleRun>& runs = runs_[light_index];
+  const bool spot = light.type == LightType::kSpot;
+  const double n = beam.exponent;
+  const double norm = (n + 1.0) / (2.0 * kPi);
+  const bool axis_terms = want_axis && n > 0.0;
+  ParallelFor(
+      static_cast<int>(runs.size()), threads,
+      [&](int run_begin, int run_end) {
+        for (int r = run_begin; r < run_end; ++r) {
+          const SampleRun& run = runs[r];
+          if (!spot) {
+            double sum = 0.0;
+            for (int i = run.begin; i < run.end; ++i) sum += samples[i].geometry;
+            lux[run.receiver] += sum / (4.0 * kPi);
+            continue;
+          }
+          if (run.Behind(beam.axis)) continue;
+          double sum = 0.0, sum_exponent = 0.0;
+          Vec3 sum_direction = Vec3::Zero();
+          for (int i = run.begin; i < run.end; ++i) {
+            const DirectLightSample& sample = samples[i];
+            const double c = beam.axis.dot(sample.direction);
+            if (!(c > 0.0)) continue;
+            // One log and one exp give c^n and its derivatives' log c and
+            // c^(n−1) (glibc's scalar ones beat Eigen's SSE2 packets here).
+            const double log_c = std::log(c);
+            const double g = sample.geometry * std::exp(n * log_c);
+            sum += g;
+            if (want_exponent) sum_exponent += g * (1.0 + (n + 1.0) * log_c);
+            if (axis_terms) sum_direction += (g / c) * sample.direction;
+          }
+          lux[run.receiver] += norm * sum;
+          if (want_exponent) pattern->d_exponent[run.receiver] += sum_exponent / (2.0 * kPi);
+          if (axis_terms)
+            // Σ g c^(n−1) (d − c V) n (n+1)/(2π) / |V|, with g c^(n−1) c = g c^n.
+            pattern->d_axis.row(run.receiver) +=
+                (norm * n / beam.axis_length) * (sum_direction - sum * beam.axis).transpose();
+        }
+      },
+      /*min_chunk=*/64);
 }
 
 Eigen::MatrixX3d DirectLightQuadrature::Illuminance(const Scene& scene,
@@ -214,7 +315,8 @@ Eigen::MatrixX3d DirectLightQuadrature::Illuminance(const Scene& scene,
   DirectLightPattern pattern;
   for (size_t l = 0; l < samples_.size(); ++l) {
     const Light& light = scene.lights[l];
-    pattern.Compute(light, samples_[l], receivers_, LightBeam::FromLight(light), false, false);
+    Pattern(static_cast<int>(l), light, LightBeam::FromLight(light), false, false, /*threads=*/1,
+            &pattern);
     for (int c = 0; c < 3; ++c) lux.col(c) += flux_lm[l] * light.color[c] * pattern.lux_per_lm;
   }
   return lux;

@@ -36,6 +36,16 @@
 //   photometric: the measured table aimed along V (scene.h's frame),
 // and, on request, ∂/∂V of the raw (unnormalised) axis and ∂/∂n.
 //
+// An optimiser re-weights every sample at every trial design (on the default
+// conference room about 280 000 per spot, the pieces resolving n = 200), so
+// DirectLightQuadrature::Pattern evaluates a receiver's run of samples at
+// once, its sums in registers and each receiver's values written once (the
+// axis derivative as Σ w d − (Σ w c) V), runs in parallel, and skips a run
+// whole when its directions' bounding cone lies behind the beam (every
+// c <= 0: its samples add exactly nothing).
+// DirectLightPattern::Compute is the sample-by-sample definition it is
+// tested against (direct_light_test.cc).
+//
 // Thread safety: a DirectLightQuadrature is an immutable value after
 // construction; DirectLightPattern::Compute writes only its own members.
 #ifndef RADIOPT_SOLVE_DIRECT_LIGHT_H_
@@ -77,6 +87,8 @@ struct DirectLightPattern {
   Eigen::MatrixXd d_axis;
   Eigen::VectorXd d_exponent;
 
+  // Sample by sample (the definition; DirectLightQuadrature::Pattern is
+  // the fast path).
   void Compute(const Light& light, const std::vector<DirectLightSample>& samples, int receivers,
                const LightBeam& beam, bool want_axis, bool want_exponent);
 };
@@ -113,13 +125,36 @@ class DirectLightQuadrature {
   int64_t pieces() const { return pieces_; }
   int64_t unresolved_pieces() const { return unresolved_pieces_; }
 
+  // `light`'s (the scene's light number `light_index`) pattern at `beam`
+  // into `pattern`: DirectLightPattern::Compute's to rounding, receiver runs
+  // on up to `threads` threads (bit-identical for any count).
+  void Pattern(int light_index, const Light& light, const LightBeam& beam, bool want_axis,
+               bool want_exponent, int threads, DirectLightPattern* pattern) const;
+  // Runs of one receiver's samples, and those `beam` skips because every
+  // sample lies behind it (for tests and counters).
+  int runs(int light) const { return static_cast<int>(runs_[light].size()); }
+  int RunsBehind(int light, const LightBeam& beam) const;
+
   // Receivers × 3 (linear RGB) direct illuminance in lux of `scene`'s
   // lights at their own beams with fluxes `flux_lm` (one per light).
   Eigen::MatrixX3d Illuminance(const Scene& scene, const std::vector<double>& flux_lm) const;
 
  private:
+  // Consecutive samples [begin, end) of one receiver, and the cone around
+  // `centre` (unit) that holds their directions: sin_spread is the sine of
+  // its half-angle when that is below 90°, else 2 (never behind a beam).
+  struct SampleRun {
+    int begin = 0, end = 0;
+    int receiver = -1;
+    Vec3 centre = Vec3::Zero();
+    double sin_spread = 2.0;
+    bool Behind(const Vec3& axis) const;
+  };
+  void BuildRuns();
+
   int receivers_ = 0;
   std::vector<std::vector<DirectLightSample>> samples_;  // Per light.
+  std::vector<std::vector<SampleRun>> runs_;             // Per light.
   int64_t shadow_rays_ = 0;
   int64_t pieces_ = 0;
   int64_t unresolved_pieces_ = 0;

@@ -4,7 +4,13 @@
 //   BM_TransportApply             one H = K B sweep on the refined hierarchy;
 //   BM_RefineFirstPass            light links plus the first element linking
 //                                 against the ambient estimate (ray caster and
-//                                 forest built outside the timed loop).
+//                                 forest built outside the timed loop);
+//   BM_SpotPattern/runs:R/threads:N  the three spots' direct light on the
+//                                 leaves with both derivatives, as the
+//                                 optimiser needs them at every evaluation
+//                                 (pieces resolving n = 200, the default
+//                                 goals' bound), sample by sample (R = 0) or
+//                                 by receiver runs (R = 1).
 // Run:
 //   build/<dir>/radiopt/solve/radiosity_benchmark --benchmark_min_time=2
 // The scene-level harness with error measurements is tools/radiopt_bench.
@@ -145,6 +151,46 @@ void BM_RefineFirstPass(benchmark::State& state) {
   state.counters["links"] = static_cast<double>(links);
 }
 BENCHMARK(BM_RefineFirstPass)->Unit(benchmark::kMillisecond);
+
+void BM_SpotPattern(benchmark::State& state) {
+  static const StatusOr<RadiositySolution>* const kSolution = [] {
+    const StatusOr<Scene>& scene = DefaultScene();
+    if (!scene.ok()) return new StatusOr<RadiositySolution>(scene.status());
+    RadiosityOptions options;
+    options.spot_exponents.assign(scene->lights.size(), 200.0);
+    return new StatusOr<RadiositySolution>(SolveRadiosity(*scene, options, nullptr));
+  }();
+  if (!kSolution->ok()) {
+    state.SkipWithError(kSolution->status().message().c_str());
+    return;
+  }
+  const RadiositySolution& solution = **kSolution;
+  const DirectLightQuadrature& q = solution.direct_light();
+  const bool runs = state.range(0) != 0;
+  const int threads = static_cast<int>(state.range(1));
+  DirectLightPattern pattern;
+  int64_t samples = 0;
+  for (int l = 0; l < q.lights(); ++l) samples += static_cast<int64_t>(q.samples(l).size());
+  for (auto _ : state) {
+    for (int l = 0; l < q.lights(); ++l) {
+      const Light& light = solution.scene().lights[l];
+      const LightBeam beam = LightBeam::FromLight(light);
+      if (runs)
+        q.Pattern(l, light, beam, true, true, threads, &pattern);
+      else
+        pattern.Compute(light, q.samples(l), q.receivers(), beam, true, true);
+      benchmark::DoNotOptimize(pattern.lux_per_lm.data());
+    }
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+  state.SetItemsProcessed(state.iterations() * samples);
+}
+BENCHMARK(BM_SpotPattern)
+    ->ArgNames({"runs", "threads"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace radiopt
