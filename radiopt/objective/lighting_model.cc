@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "radiopt/base/option_check.h"
+#include "radiopt/base/parallel.h"
 #include "radiopt/solve/block_solver.h"
 #include "radiopt/solve/calculation_points.h"
 
@@ -314,18 +315,21 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       impl.receiver_light.Pattern(static_cast<int>(l), light, beam, want_direction, want_exponent,
                                   options_.threads, &at_receivers[l]);
   }
-  // ∂(direct illuminance)/∂x of channel c, one column per design entry.
-  auto direct_derivative = [&](const std::vector<DirectLightPattern>& patterns, int c,
-                               Eigen::MatrixXd* d_direct) {
+  // ∂(direct illuminance)/∂x of channel c on `rows` receivers from `begin`,
+  // one column per design entry (the light entries' columns; the others
+  // are left as they are).
+  auto direct_derivative = [&](const std::vector<DirectLightPattern>& patterns, int c, int begin,
+                               int rows, Eigen::Ref<Eigen::MatrixXd> d_direct) {
     for (size_t l = 0; l < lights; ++l) {
       const double colour = scene.lights[l].color[c];
       if (const int f = impl.light_flux_entry[l]; f >= 0)
-        d_direct->col(f) = colour * space_.entry_scale(f) * patterns[l].lux_per_lm;
+        d_direct.col(f) =
+            colour * space_.entry_scale(f) * patterns[l].lux_per_lm.segment(begin, rows);
       if (const int d = impl.light_direction_entry[l]; d >= 0)
-        d_direct->middleCols(d, 3) = colour * flux[l] * patterns[l].d_axis;
+        d_direct.middleCols(d, 3) = colour * flux[l] * patterns[l].d_axis.middleRows(begin, rows);
       if (const int x_entry = impl.light_exponent_entry[l]; x_entry >= 0)
-        d_direct->col(x_entry) =
-            colour * flux[l] * space_.entry_scale(x_entry) * patterns[l].d_exponent;
+        d_direct.col(x_entry) = colour * flux[l] * space_.entry_scale(x_entry) *
+                                patterns[l].d_exponent.segment(begin, rows);
     }
   };
 
@@ -411,33 +415,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   if (receivers > 0) state_.receiver_illuminance_lux += impl.receiver_indirect * radiosity_y;
 
   if (with_gradient && dim > 0) {
-    // Delta shots, one column per design entry and channel (channel c's
-    // entries in columns c·dim ...), all channels solved as one block.
     const int columns = channels * dim;
-    Eigen::MatrixXd& shots = impl.shots;
-    // ∂H^lights/∂x in Y: the same for every channel's K (see below).
-    Eigen::MatrixXd& d_direct_y = impl.d_h;
-    shots.setZero(n, columns);
-    d_direct_y.setZero(n, dim);
-    for (int c = 0; c < channels; ++c) {
-      auto shots_c = shots.middleCols(c * dim, dim);
-      for (size_t s = 0; s < surfaces; ++s) {
-        const int e = impl.surface_emission_entry[s];
-        const int r = impl.surface_reflectance_entry[s];
-        for (int k : impl.surface_leaves[s]) {
-          if (e >= 0) shots_c(k, e) = space_.EmissionChroma(s)[c] * space_.entry_scale(e);
-          if (r >= 0)
-            shots_c(k, r) = space_.ReflectanceChroma(s)[c] * h_block(k, c) * space_.entry_scale(r);
-        }
-      }
-      // The light entries' columns are rewritten for each channel, the
-      // others stay zero.
-      Eigen::MatrixXd& d_direct_c = impl.d_direct;
-      if (c == 0) d_direct_c.setZero(n, dim);
-      direct_derivative(at_leaves, c, &d_direct_c);
-      shots_c += rho_block.col(c).asDiagonal() * d_direct_c;
-      d_direct_y += (channels == 1 ? 1.0 : weights[c]) * d_direct_c;
-    }
     // A spot's or luminaire's aim is a unit vector: ∂H/∂V is tangent to the
     // sphere (its component along V vanishes), so the three columns of a
     // direction span two dimensions. The block solves shots × T instead,
@@ -468,11 +446,44 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       tangent.block(d, q + 1, 3, 1) = b2;
     }
     const int solve_columns = channels * impl.solve_columns;
+    // Delta shots, one column per design entry and channel (channel c's
+    // entries in columns c·dim ...), all channels solved as one block, and
+    // shots × T: row by row, so in parallel chunks of leaves.
+    Eigen::MatrixXd& shots = impl.shots;
+    // ∂H^lights/∂x in Y: the same for every channel's K (see below).
+    Eigen::MatrixXd& d_direct_y = impl.d_h;
+    Eigen::MatrixXd& d_direct_c = impl.d_direct;  // One channel's, rewritten per channel.
     Eigen::MatrixXd& reduced = impl.reduced_shots;
+    shots.resize(n, columns);
+    d_direct_y.resize(n, dim);
+    d_direct_c.resize(n, dim);
     reduced.resize(n, solve_columns);
-    for (int c = 0; c < channels; ++c)
-      ApplyTangentMap(tangent, TangentSide::kToSolveColumns, shots.middleCols(c * dim, dim),
-                      reduced.middleCols(c * impl.solve_columns, impl.solve_columns));
+    ParallelFor(n, options_.threads, [&](int begin, int end) {
+      const int rows = end - begin;
+      shots.middleRows(begin, rows).setZero();
+      d_direct_y.middleRows(begin, rows).setZero();
+      d_direct_c.middleRows(begin, rows).setZero();
+      for (int c = 0; c < channels; ++c) {
+        auto shots_c = shots.block(begin, c * dim, rows, dim);
+        for (int k = begin; k < end; ++k) {
+          const int s = leaf_surface_[k];
+          const int e = impl.surface_emission_entry[s];
+          const int r = impl.surface_reflectance_entry[s];
+          if (e >= 0) shots_c(k - begin, e) = space_.EmissionChroma(s)[c] * space_.entry_scale(e);
+          if (r >= 0)
+            shots_c(k - begin, r) =
+                space_.ReflectanceChroma(s)[c] * h_block(k, c) * space_.entry_scale(r);
+        }
+        // The light entries' columns are rewritten for each channel, the
+        // others stay zero.
+        auto d_direct_rows = d_direct_c.middleRows(begin, rows);
+        direct_derivative(at_leaves, c, begin, rows, d_direct_rows);
+        shots_c += rho_block.col(c).segment(begin, rows).asDiagonal() * d_direct_rows;
+        d_direct_y.middleRows(begin, rows) += (channels == 1 ? 1.0 : weights[c]) * d_direct_rows;
+        ApplyTangentMap(tangent, TangentSide::kToSolveColumns, shots_c,
+                        reduced.block(begin, c * impl.solve_columns, rows, impl.solve_columns));
+      }
+    });
     std::vector<int> rho_column(solve_columns);
     for (int q = 0; q < solve_columns; ++q) rho_column[q] = q / impl.solve_columns;
     Eigen::MatrixXd& influence = impl.previous_influence;
@@ -498,17 +509,25 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     const Eigen::MatrixXd& k_influence = impl.previous_k_influence;
     Eigen::MatrixXd& influence_y = impl.influence_y;
     Eigen::MatrixXd& k_influence_y = impl.k_influence_y;
-    influence_y.setZero(n, impl.solve_columns);
-    k_influence_y.setZero(n, impl.solve_columns);
-    for (int c = 0; c < channels; ++c) {
-      const double y_weight = channels == 1 ? 1.0 : weights[c];
-      influence_y += y_weight * influence.middleCols(c * impl.solve_columns, impl.solve_columns);
-      k_influence_y +=
-          y_weight * k_influence.middleCols(c * impl.solve_columns, impl.solve_columns);
-    }
-    ApplyTangentMap(tangent, TangentSide::kToEntries, influence_y, d_radiosity_y);
-    ApplyTangentMap(tangent, TangentSide::kToEntries, k_influence_y, d_illuminance_y);
-    d_illuminance_y += d_direct_y;
+    influence_y.resize(n, impl.solve_columns);
+    k_influence_y.resize(n, impl.solve_columns);
+    ParallelFor(n, options_.threads, [&](int begin, int end) {
+      const int rows = end - begin;
+      auto y = influence_y.middleRows(begin, rows);
+      auto k_y = k_influence_y.middleRows(begin, rows);
+      y.setZero();
+      k_y.setZero();
+      for (int c = 0; c < channels; ++c) {
+        const double y_weight = channels == 1 ? 1.0 : weights[c];
+        y += y_weight * influence.block(begin, c * impl.solve_columns, rows, impl.solve_columns);
+        k_y +=
+            y_weight * k_influence.block(begin, c * impl.solve_columns, rows, impl.solve_columns);
+      }
+      ApplyTangentMap(tangent, TangentSide::kToEntries, y, d_radiosity_y.middleRows(begin, rows));
+      ApplyTangentMap(tangent, TangentSide::kToEntries, k_y,
+                      d_illuminance_y.middleRows(begin, rows));
+      d_illuminance_y.middleRows(begin, rows) += d_direct_y.middleRows(begin, rows);
+    });
     if (receivers > 0) {
       // M on the solve columns (fewer than the entries), then Tᵀ. Row-major,
       // so each stored entry of M reads one contiguous row.
@@ -522,7 +541,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       for (int c = 0; c < channels; ++c) {
         const double y_weight = channels == 1 ? 1.0 : weights[c];
         impl.d_receiver_direct.setZero(receivers, dim);
-        direct_derivative(at_receivers, c, &impl.d_receiver_direct);
+        direct_derivative(at_receivers, c, 0, receivers, impl.d_receiver_direct);
         state_.d_receiver_illuminance += y_weight * impl.d_receiver_direct;
       }
     }

@@ -63,6 +63,31 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
   EXPECT_GT(model->counters().influence_solves, 0);
 }
 
+// The evaluation's row-by-row work (direct light by receiver runs, shots,
+// the tangent map, the channels' Y) runs in chunks of leaves on several
+// threads: the state and the influence vectors are those of one thread.
+TEST(LightingModel, ThreadsGiveTheOneThreadStateAndGradient) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> one = MakeModel(scene, EveryKind(scene));
+  std::unique_ptr<LightingModel> two =
+      testing_internal::MakeTightTestModel(scene, EveryKind(scene), 1000, /*threads=*/2);
+  ASSERT_GT(one->leaf_area_m2().size(), 256);  // Several chunks per thread.
+  Eigen::VectorXd x = one->space().InitialPoint();
+  for (int i = 0; i < x.size(); ++i) x[i] += 0.01 * (i % 3 - 1);
+  one->space().Project(x.data());
+  const LightingState& a = **one->Evaluate(x.data(), true);
+  const LightingState& b = **two->Evaluate(x.data(), true);
+  auto relative = [](const Eigen::MatrixXd& u, const Eigen::MatrixXd& v) {
+    EXPECT_EQ(u.rows(), v.rows());
+    EXPECT_EQ(u.cols(), v.cols());
+    return (u - v).norm() / std::max(v.norm(), 1e-300);
+  };
+  EXPECT_LT(relative(b.radiosity_lm_per_m2, a.radiosity_lm_per_m2), 1e-12);
+  EXPECT_LT(relative(b.illuminance_lux, a.illuminance_lux), 1e-12);
+  EXPECT_LT(relative(b.d_radiosity, a.d_radiosity), 1e-12);
+  EXPECT_LT(relative(b.d_illuminance, a.d_illuminance), 1e-12);
+}
+
 // Each solve starts from a combination of the last few points' solutions
 // (solve/block_solver.h WarmStartHistory): after a path of evaluations the
 // state and the influence vectors are those of a model that jumps straight

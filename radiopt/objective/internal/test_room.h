@@ -77,7 +77,8 @@ inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::n
 // the tests of the unconverged-solve counters).
 inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
                                                          std::vector<VariableSpec> specs,
-                                                         int max_solver_iterations = 1000) {
+                                                         int max_solver_iterations = 1000,
+                                                         int threads = 1) {
   RadiosityOptions options;
   options.refinement.bf_threshold_relative = 1e-3;
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
@@ -88,6 +89,7 @@ inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
   model_options.tolerance_relative = 1e-12;
   model_options.influence_tolerance_relative = 1e-12;
   model_options.max_solver_iterations = max_solver_iterations;
+  model_options.threads = threads;
   StatusOr<std::unique_ptr<LightingModel>> model =
       LightingModel::Create(std::move(solution).value(), std::move(space).value(), model_options);
   EXPECT_TRUE(model.ok()) << model.status();
