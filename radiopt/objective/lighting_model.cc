@@ -61,7 +61,6 @@ struct LightingModel::Impl {
   DirectLightQuadrature receiver_light;
   Eigen::SparseMatrix<double, Eigen::RowMajor> receiver_indirect;
   Eigen::MatrixXd d_receiver_direct;
-  std::vector<std::vector<int>> surface_leaves;
   // Warm starts: previous radiosity (leaves × channels) and K times it
   // (the channels' block solve returns it: H = K B + H^lights without a
   // traversal, and the next solve starts without one), and the influence
@@ -129,13 +128,11 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   m.leaf_area_m2_.resize(n);
   m.leaf_surface_.resize(n);
   m.leaf_normal_.resize(n);
-  impl.surface_leaves.assign(scene.surfaces.size(), {});
   for (int k = 0; k < n; ++k) {
     const Element& e = forest[transport.leaves()[k]];
     m.leaf_area_m2_[k] = e.area_m2;
     m.leaf_surface_[k] = e.surface;
     m.leaf_normal_[k] = e.unit_normal;
-    impl.surface_leaves[e.surface].push_back(k);
   }
   const std::vector<std::vector<int>> neighbours = forest.LeafNeighbours();
   m.leaf_neighbours_.resize(n);
