@@ -66,8 +66,12 @@ TEST(SolutionJson, HasEverySchemaFieldAndBalancesEnergy) {
     EXPECT_TRUE(j["totals"]["time_s"].contains(key)) << key;
   // The summary's counters are copied, not recomputed.
   summary.leaf_visibility_pairs = 12345;
+  summary.direct_light_pieces = 678;
+  summary.unresolved_direct_light_pieces = 9;
   j = nlohmann::json::parse(SolutionToJson(*solution, summary, {}));
   EXPECT_EQ(j["totals"]["leaf_visibility_pairs"].get<int64_t>(), 12345);
+  EXPECT_EQ(j["totals"]["direct_light_pieces"].get<int64_t>(), 678);
+  EXPECT_EQ(j["totals"]["unresolved_direct_light_pieces"].get<int64_t>(), 9);
 }
 
 }  // namespace

@@ -81,6 +81,8 @@ std::string SolutionToJson(const RadiositySolution& solution, const RadiositySum
                     {"rows_normalized", summary.rows_normalized},
                     {"columns_balanced", summary.columns_balanced},
                     {"leaf_visibility_pairs", summary.leaf_visibility_pairs},
+                    {"direct_light_pieces", summary.direct_light_pieces},
+                    {"unresolved_direct_light_pieces", summary.unresolved_direct_light_pieces},
                     {"time_s",
                      {{"setup", summary.setup_time_s},
                       {"lights", summary.light_time_s},

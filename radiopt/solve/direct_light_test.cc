@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
+#include "radiopt/solve/energy_balance.h"
 #include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
 
@@ -81,6 +83,29 @@ TEST(DirectLight, SamplesResolveTheExponentBound) {
           << "n " << n << " aim " << aim.transpose();
   options.spot_exponents = {-1.0};
   EXPECT_FALSE(SolveRadiosity(BoxWithSpot(2.0), options, nullptr).ok());
+}
+
+// A narrow spot 5 mm below the ceiling: the ceiling's leaves next to it
+// stay wider than the beam resolves after the last split, and the solve
+// says so instead of passing the coarser light on silently.
+TEST(DirectLight, UnresolvedPiecesAreCountedAndWarned) {
+  SceneBuilder b;
+  const int grey = b.AddMaterial("grey", Rgb::Constant(0.5));
+  b.AddBox("Room", grey, Vec3(0, 0, 0), Vec3(4, 3, 4), /*inward=*/true);
+  b.AddSpotLight("Spot", Vec3(2.0, 2.995, 2.0), Vec3(0, -1, 0), 200.0, 1000.0);
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution =
+      SolveRadiosity(*std::move(b).Build(), CoarseOptions(), &summary);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  EXPECT_GT(summary.unresolved_direct_light_pieces, 0);
+  const std::vector<std::string> warnings =
+      SolveWarnings(*solution, summary, ComputeEnergyBalance(*solution));
+  const std::string expected = std::to_string(summary.unresolved_direct_light_pieces) + " of " +
+                               std::to_string(summary.direct_light_pieces) +
+                               " pieces of the leaves' direct light";
+  EXPECT_TRUE(std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
+    return w.find(expected) != std::string::npos;
+  })) << expected;
 }
 
 // Largest |a − b| over `scale`.

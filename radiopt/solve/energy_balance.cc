@@ -182,6 +182,15 @@ std::vector<std::string> SolveWarnings(const RadiositySolution& solution,
           "scene's emission values";
     warnings.push_back(os.str());
   }
+  if (summary.unresolved_direct_light_pieces > 0) {
+    std::ostringstream os;
+    os << summary.unresolved_direct_light_pieces << " of " << summary.direct_light_pieces
+       << " pieces of the leaves' direct light are still wider than a spot's beam resolves after "
+       << DirectLightQuadrature::kMaxSpotPieceLevels
+       << " splits (a spot within centimetres of a surface?): the direct light there is less "
+          "accurate";
+    warnings.push_back(os.str());
+  }
   if (!(energy.emitted_lm > 0.0)) {
     warnings.push_back(
         "the scene emits no light (no light and no emissive surface): every result is 0");

@@ -63,8 +63,9 @@ EnergyBalance ComputeEnergyBalance(const RadiositySolution& solution, int rays =
 // Plain-language warnings about a result that is probably not what the
 // user wants (one line each, no "warning:" prefix): first the scene's own
 // (Scene::warnings: renamed nodes, ignored extensions), then a solve that did not
-// converge; more than kBackFaceWarningFraction of the emitted flux on back
-// faces, naming the top surfaces; most of the light escaping; a scene that
+// converge; direct-light pieces a spot's beam could not resolve
+// (RadiositySummary::unresolved_direct_light_pieces); more than kBackFaceWarningFraction of the
+// emitted flux on back faces, naming the top surfaces; most of the light escaping; a scene that
 // emits nothing.
 std::vector<std::string> SolveWarnings(const RadiositySolution& solution,
                                        const RadiositySummary& summary,
