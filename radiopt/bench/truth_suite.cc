@@ -7,11 +7,14 @@
 // solved afresh) and the EN 12464-1 office's calculation grids. Per scene:
 // the area-weighted L1 error and its signed part, the reference's own
 // standard error, every surface with >= 1 % of the area, absorbed/emitted
-// of both, and (office) the grid points' RMS and largest error; each
-// against the targets in bench/targets.json ("truth").
+// of both, the grid points' RMS and largest error (the office's grids and
+// the designs' goal grids), each against the targets in bench/targets.json
+// ("truth"); and for the designs every goal as the optimiser's model, the
+// fresh solve and the reference judge it.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
 #include "radiopt/base/file_util.h"
@@ -45,7 +48,21 @@ struct TruthCase {
   std::vector<Grid> grids;
   std::vector<CalculationPoint> edge_points;
   std::string note;
+  // An optimised design: its problem, final design vector and the goals as
+  // the optimiser's model judged them there.
+  std::shared_ptr<const DesignProblem> problem;
+  Eigen::VectorXd x;
+  std::vector<GoalOutcome> model_goals;
 };
+
+// The grids' points, in order, as points for the reference to trace.
+std::vector<ReferencePoint> ReferencePointsOf(const std::vector<Grid>& grids) {
+  std::vector<ReferencePoint> points;
+  for (const Grid& grid : grids)
+    for (const CalculationPoint& p : grid.points)
+      points.push_back(ReferencePoint{p.name, p.position_m, p.normal});
+  return points;
+}
 
 // Points 0.125 m from the edges of the axis-aligned room [lo, hi] (walls,
 // ceiling and floor, and the wall corners), where a calculation point sees
@@ -118,9 +135,7 @@ class TruthSuite final : public Suite {
                              ReadGridsFile(dir + "/office/en12464_office_grids.json"));
     TruthCase& office = cases_.back();
     RADIOPT_ASSIGN_OR_RETURN(office.grids, LayOutGrids(office.scene, definitions));
-    for (const Grid& grid : office.grids)
-      for (const CalculationPoint& p : grid.points)
-        office.points.push_back(ReferencePoint{p.name, p.position_m, p.normal});
+    office.points = ReferencePointsOf(office.grids);
     // The office is the box [0, 4.8] × [0, 2.8] × [0, 3.6] m
     // (testdata/generate_testdata.py).
     office.edge_points = EdgePoints(Vec3(0, 0, 0), Vec3(4.8, 2.8, 3.6));
@@ -138,14 +153,12 @@ class TruthSuite final : public Suite {
       TruthCase c;
       c.name = "optimised " + Stem(path);
       c.source = path;
-      StatusOr<Scene> design = Optimised(goals, plan);
-      if (!design.ok()) {
-        log << "truth: " << c.name << ": " << design.status().message() << "\n";
-        (*doc)["truth"]["failed"].push_back(
-            {{"case", c.name}, {"message", design.status().message()}});
+      const Status optimised = Optimise(goals, plan, &c);
+      if (!optimised.ok()) {
+        log << "truth: " << c.name << ": " << optimised.message() << "\n";
+        (*doc)["truth"]["failed"].push_back({{"case", c.name}, {"message", optimised.message()}});
         continue;
       }
-      c.scene = std::move(design).value();
       designs.push_back(std::move(c));
     }
     cases_.insert(cases_.begin() + 2, std::make_move_iterator(designs.begin()),
@@ -203,6 +216,22 @@ class TruthSuite final : public Suite {
               << std::setw(10) << FormatNumber(p["reference_lux"].get<double>(), 4) << " lx ± "
               << FormatNumber(p["reference_standard_error_lux"].get<double>(), 2) << std::setw(10)
               << FormatNumber(100 * p["relative_error"].get<double>(), 3) << " %\n";
+      if (row.contains("goals"))
+        for (const json& g : row["goals"]) {
+          auto yes = [&](const char* key) { return g["holds"][key].get<bool>() ? "yes" : "no"; };
+          log << "    goal " << std::left << std::setw(36) << g["label"].get<std::string>()
+              << std::right << " model " << FormatNumber(g["model"].get<double>(), 4) << ", fresh "
+              << FormatNumber(g["fresh"].get<double>(), 4);
+          if (g["reference"].is_null()) {
+            log << ", reference n/a (" << g["reference_unavailable"].get<std::string>() << ")\n";
+            continue;
+          }
+          log << ", reference " << FormatNumber(g["reference"].get<double>(), 4) << " ± "
+              << FormatNumber(g["reference_standard_error"].get<double>(), 2) << " (fresh "
+              << FormatNumber(100 * g["fresh_relative_error"].get<double>(), 3)
+              << " %); holds in model/fresh/reference: " << yes("model") << "/" << yes("fresh")
+              << "/" << yes("reference") << "\n";
+        }
       if (!c.note.empty()) log << "    note: " << c.note << "\n";
       log << "    targets: " << row["verdict"].dump() << "\n";
       rows.push_back(std::move(row));
@@ -218,15 +247,47 @@ class TruthSuite final : public Suite {
 
  private:
   // The goals' optimised design of the optimizer scene: BuildDesignProblem,
-  // Optimize (the goals' own iteration limit), DesignSpace::Apply.
-  StatusOr<Scene> Optimised(const Goals& goals, const BenchPlan& plan) const {
+  // Optimize (the goals' own iteration limit), DesignSpace::Apply; the
+  // goals' grids become the case's points.
+  Status Optimise(const Goals& goals, const BenchPlan& plan, TruthCase* c) const {
     DesignProblemOptions options;
     options.radiosity.threads = plan.optimizer_threads;
     RADIOPT_ASSIGN_OR_RETURN(std::unique_ptr<DesignProblem> problem,
                              BuildDesignProblem(optimizer_scene_, goals, options));
     OptimizerSummary summary;
     RADIOPT_RETURN_IF_ERROR(Optimize(*problem, goals.optimizer, &summary));
-    return problem->model->space().Apply(summary.final_x.data());
+    c->x = summary.final_x;
+    c->scene = problem->model->space().Apply(c->x.data());
+    RADIOPT_ASSIGN_OR_RETURN(c->model_goals, problem->GoalsAt(c->x.data()));
+    c->grids = problem->goals.grids;
+    c->points = ReferencePointsOf(c->grids);
+    c->problem = std::move(problem);
+    return OkStatus();
+  }
+
+  // Each goal of a design as the model, the fresh solve and the reference
+  // judge it (parallel lists).
+  static json GoalRows(const std::vector<GoalOutcome>& model, const std::vector<GoalOutcome>& fresh,
+                       const std::vector<ReferenceGoal>& reference) {
+    json rows = json::array();
+    for (size_t k = 0; k < fresh.size() && k < model.size() && k < reference.size(); ++k) {
+      const ReferenceGoal& r = reference[k];
+      json row = {{"label", fresh[k].label},
+                  {"model", model[k].final_value},
+                  {"fresh", fresh[k].final_value},
+                  {"holds", {{"model", model[k].satisfied}, {"fresh", fresh[k].satisfied}}}};
+      if (r.available) {
+        row["reference"] = r.value;
+        row["reference_standard_error"] = r.standard_error;
+        row["fresh_relative_error"] = r.value != 0.0 ? fresh[k].final_value / r.value - 1.0 : 0.0;
+        row["holds"]["reference"] = r.satisfied;
+      } else {
+        row["reference"] = nullptr;
+        row["reference_unavailable"] = r.unavailable_reason;
+      }
+      rows.push_back(std::move(row));
+    }
+    return rows;
   }
 
   json Measure(const TruthCase& c, const BenchPlan& plan, const TruthTargets& targets) const {
@@ -234,7 +295,18 @@ class TruthSuite final : public Suite {
     options.threads = plan.optimizer_threads;
     RadiositySummary summary;
     const auto solve_start = std::chrono::steady_clock::now();
-    StatusOr<RadiositySolution> solution = SolveRadiosity(c.scene, options, &summary);
+    // A design is solved by CheckFinalDesign (the same solve, and its goals).
+    StatusOr<FinalDesignCheck> check = FailedPreconditionError("no design");
+    StatusOr<RadiositySolution> solution = FailedPreconditionError("not solved");
+    if (c.problem != nullptr) {
+      check = CheckFinalDesign(*c.problem, c.x, options);
+      if (!check.ok())
+        return {{"case", c.name}, {"ok", false}, {"message", check.status().message()}};
+      summary = check->solve_summary;
+      solution = std::move(check->solution);
+    } else {
+      solution = SolveRadiosity(c.scene, options, &summary);
+    }
     const double solve_s = SecondsSince(solve_start);
     if (!solution.ok())
       return {{"case", c.name}, {"ok", false}, {"message", solution.status().message()}};
@@ -314,8 +386,9 @@ class TruthSuite final : public Suite {
       for (const GridResult& g : *grids)
         engine_points.insert(engine_points.end(), g.illuminance_lux.begin(),
                              g.illuminance_lux.end());
-      StatusOr<std::vector<PointIlluminance>> edges =
-          ComputePointIlluminance(*solution, c.edge_points, point_options);
+      StatusOr<std::vector<PointIlluminance>> edges = std::vector<PointIlluminance>();
+      if (!c.edge_points.empty())
+        edges = ComputePointIlluminance(*solution, c.edge_points, point_options);
       if (!edges.ok())
         return {{"case", c.name}, {"ok", false}, {"message", edges.status().message()}};
       const double points_s = SecondsSince(points_start);
@@ -356,6 +429,12 @@ class TruthSuite final : public Suite {
       }
       verdict["points_rms"] = points->rms_relative <= targets.max_point_rms_relative;
       verdict["points_max"] = points->max_abs_relative <= targets.max_point_abs_relative;
+    }
+    if (c.problem != nullptr) {
+      StatusOr<std::vector<ReferenceGoal>> judged = GoalsOnReference(*c.problem, *truth, 0);
+      if (!judged.ok())
+        return {{"case", c.name}, {"ok", false}, {"message", judged.status().message()}};
+      row["goals"] = GoalRows(c.model_goals, check->goals, *judged);
     }
     row["verdict"] = std::move(verdict);
     if (!c.note.empty()) row["note"] = c.note;

@@ -66,6 +66,104 @@ StatusOr<double> DesignProblem::WorstViolation(const double* x) const {
   return worst;
 }
 
+StatusOr<std::vector<ReferenceGoal>> GoalsOnReference(const DesignProblem& problem,
+                                                      const ReferenceResult& reference,
+                                                      size_t first_grid_point) {
+  const Scene& scene = problem.model->solution().scene();
+  if (reference.surfaces.size() != scene.surfaces.size())
+    return InvalidArgumentError(
+        "GoalsOnReference: the reference has " + std::to_string(reference.surfaces.size()) +
+        " surfaces, the problem's scene " + std::to_string(scene.surfaces.size()));
+  size_t grid_points = 0;
+  for (const Grid& grid : problem.goals.grids) grid_points += grid.points.size();
+  if (first_grid_point + grid_points > reference.points.size())
+    return InvalidArgumentError("GoalsOnReference: the reference has " +
+                                std::to_string(reference.points.size()) + " points, the grids " +
+                                std::to_string(grid_points) + " from point " +
+                                std::to_string(first_grid_point));
+  std::vector<ReferenceGoal> goals;
+  auto add = [&](const std::string& label, double value, double standard_error, double violation) {
+    ReferenceGoal g;
+    g.label = label;
+    g.available = true;
+    g.value = value;
+    g.standard_error = standard_error;
+    g.violation = violation;
+    g.satisfied = GoalSatisfied(violation);
+    goals.push_back(std::move(g));
+  };
+  // One "leaf" per surface at its reference mean: the goal's own mean over
+  // its surfaces is then the area-weighted mean of theirs.
+  std::vector<int> surface(scene.surfaces.size());
+  Eigen::VectorXd area(surface.size()), illuminance(surface.size());
+  for (size_t s = 0; s < surface.size(); ++s) {
+    surface[s] = static_cast<int>(s);
+    area[s] = reference.surfaces[s].area_m2;
+    illuminance[s] = reference.surfaces[s].mean_illuminance_lux;
+  }
+  const Eigen::VectorXd no_radiosity = Eigen::VectorXd::Zero(surface.size());
+  const ConstraintTerm::Leaves leaves{surface, area, illuminance, no_radiosity};
+  for (size_t c = 0; c < problem.constraints.size(); ++c) {
+    const ConstraintTerm& term = *problem.constraints[c];
+    const ConstraintSpec& spec = term.spec();
+    if (spec.quantity != ConstraintQuantity::kIlluminance ||
+        spec.aggregate != ConstraintAggregate::kMean) {
+      ReferenceGoal g;
+      g.label = ConstraintLabel(problem, c);
+      g.unavailable_reason =
+          spec.quantity != ConstraintQuantity::kIlluminance
+              ? "the reference tallies illuminance, not radiosity"
+              : std::string("the reference tallies whole surfaces, not the elements of a ") +
+                    ToString(spec.aggregate) + " goal";
+      goals.push_back(std::move(g));
+      continue;
+    }
+    double total_area = 0.0, variance = 0.0;
+    for (int s : spec.surfaces) {
+      const SurfaceReference& r = reference.surfaces[s];
+      total_area += r.area_m2;
+      variance += r.area_m2 * r.area_m2 * r.standard_error_lux * r.standard_error_lux;
+    }
+    add(ConstraintLabel(problem, c), term.Achieved(leaves),
+        total_area > 0.0 ? std::sqrt(variance) / total_area : 0.0, term.Violation(leaves));
+  }
+  // Each grid's points in the reference, in the grids' order.
+  std::vector<size_t> first_point(problem.goals.grids.size());
+  for (size_t g = 0, next = first_grid_point; g < first_point.size(); ++g) {
+    first_point[g] = next;
+    next += problem.goals.grids[g].points.size();
+  }
+  for (size_t k = 0; k < problem.grid_goals.size(); ++k) {
+    const GridGoalTerm& term = *problem.grid_goals[k];
+    const size_t grid = static_cast<size_t>(problem.goals.grid_goals[k].grid);
+    const auto begin = reference.points.begin() + first_point[grid];
+    const std::vector<PointReference> points(begin,
+                                             begin + problem.goals.grids[grid].points.size());
+    std::vector<double> lux;
+    double sum_variance = 0.0;
+    size_t lowest = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      lux.push_back(points[i].illuminance_lux);
+      sum_variance += points[i].standard_error_lux * points[i].standard_error_lux;
+      if (points[i].illuminance_lux < points[lowest].illuminance_lux) lowest = i;
+    }
+    const double value = term.TrueValue(lux);
+    const double n = static_cast<double>(points.size());
+    double mean = 0.0;
+    for (double e : lux) mean += e / n;
+    const double mean_error = std::sqrt(sum_variance) / n;
+    double standard_error = term.spec().maintenance_factor * mean_error;
+    if (term.spec().quantity == GridQuantity::kUniformity) {
+      standard_error = 0.0;  // U0 = 0: Emin is 0.
+      if (value > 0.0)
+        standard_error =
+            value * std::hypot(points[lowest].standard_error_lux / lux[lowest], mean_error / mean);
+    }
+    add(GridGoalLabel(problem, k), value, standard_error, term.ViolationOf(value));
+  }
+  return goals;
+}
+
 bool NeedsRefinementRound(const std::vector<GoalOutcome>& model,
                           const std::vector<GoalOutcome>& fresh) {
   for (size_t k = 0; k < model.size() && k < fresh.size(); ++k)

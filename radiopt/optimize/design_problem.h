@@ -29,6 +29,7 @@
 #include "radiopt/objective/terms.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
+#include "radiopt/reference/light_tracer.h"
 #include "radiopt/solve/grids.h"
 #include "radiopt/solve/radiosity.h"
 
@@ -85,6 +86,33 @@ struct FinalDesignCheck {
 // Errors name the step that failed ("final solve", "final grids").
 StatusOr<FinalDesignCheck> CheckFinalDesign(const DesignProblem& problem, const Eigen::VectorXd& x,
                                             const RadiosityOptions& options);
+
+// Every goal judged on an unbiased reference of a design
+// (reference/light_tracer.h), parallel to DesignProblem::GoalsAt and
+// FinalDesignCheck::goals: the optimiser's numbers set beside the truth's.
+// A surface goal on the mean illuminance of its surfaces takes the
+// area-weighted mean of the reference's per-surface means, which is the
+// goal's value exactly; a grid goal takes its true value (Ē, MF Ē or U0)
+// from the reference's points, the points of problem.goals.grids in order
+// from reference.points[first_grid_point] on. The standard error is
+// propagated from the reference's own (surfaces and points as independent;
+// for U0 to first order through Emin and Ē). Goals on radiosity or on a
+// per-element aggregate (each / min / max) are not available: the
+// reference tallies whole surfaces' illuminance.
+struct ReferenceGoal {
+  std::string label;
+  bool available = false;
+  std::string unavailable_reason;  // When !available.
+  double value = 0.0;
+  double standard_error = 0.0;
+  double violation = 0.0;
+  bool satisfied = false;  // GoalSatisfied(violation).
+};
+// InvalidArgument if the reference does not have the problem's scene's
+// surfaces or the grids' points from first_grid_point on.
+StatusOr<std::vector<ReferenceGoal>> GoalsOnReference(const DesignProblem& problem,
+                                                      const ReferenceResult& reference,
+                                                      size_t first_grid_point);
 
 // Whether the final design deserves another optimisation on a hierarchy
 // refined for it: some goal holds in the optimiser's model (`model`, the

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
+#include "radiopt/base/file_util.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
+#include "radiopt/reference/light_tracer.h"
 #include "radiopt/scene/gltf_reader.h"
 #include "radiopt/solve/grids.h"
 #include "radiopt/solve/internal/test_box.h"
@@ -86,6 +89,81 @@ TEST(GridGoals, OptimisedOfficeMeetsTheGoalsOnAFreshSolve) {
   std::printf("power density %.3f -> %.3f W/m2\n", before, after);
   EXPECT_NEAR(before, 4 * 40.0 / (4.8 * 3.6), 1e-6);
   EXPECT_LT(after, 0.8 * before);
+}
+
+// The goals judged on the reference tracer's answer are radiopt's goals
+// where radiopt is accurate (the empty office: its grid points are
+// within 0.5 % of the reference, README "Truth suite"): goals on three of
+// the office's grids in another order than the grids (so a goal read from
+// the wrong grid's points, or a maintained mean without its MF, is 20-80 %
+// off), a surface-mean goal, and an `each` goal the reference's surface
+// tallies cannot judge.
+TEST(GoalsOnReference, AgreeWithRadioptOnTheOffice) {
+  StatusOr<Scene> scene = ReadGltfScene(kTestdata + "/office/en12464_office.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  const std::string path = kTestdata + "/goals/en12464_office.json";
+  StatusOr<std::string> text = ReadFileToString(path);
+  ASSERT_TRUE(text.ok()) << text.status();
+  nlohmann::json doc = nlohmann::json::parse(*text);
+  // Task, Surround and Wall_z0; the walls' and ceiling's other grids only
+  // add points to trace.
+  doc["grids"] = {doc["grids"][0], doc["grids"][1], doc["grids"][4]};
+  doc["constraints"] = nlohmann::json::parse(R"([
+    {"surfaces": ["Desk"], "min": 300},
+    {"surfaces": ["Desk"], "aggregate": "each", "min": 100},
+    {"grid": "Surround", "quantity": "maintained_mean", "min": 300, "maintenance_factor": 0.8},
+    {"grid": "Task", "quantity": "uniformity", "min": 0.6},
+    {"grid": "Wall_z0", "quantity": "mean", "min": 75},
+    {"grid": "Task", "quantity": "maintained_mean", "min": 500, "maintenance_factor": 0.8}])");
+  StatusOr<Goals> goals = ParseGoals(doc.dump(), path, *scene);
+  ASSERT_TRUE(goals.ok()) << goals.status();
+  DesignProblemOptions options;
+  StatusOr<std::unique_ptr<DesignProblem>> problem = BuildDesignProblem(*scene, *goals, options);
+  ASSERT_TRUE(problem.ok()) << problem.status();
+  const DesignProblem& p = **problem;
+  // The model's goals at its own start are those of a solve of that design.
+  const Eigen::VectorXd x = p.model->space().InitialPoint();
+  StatusOr<std::vector<GoalOutcome>> model = p.GoalsAt(x.data());
+  ASSERT_TRUE(model.ok()) << model.status();
+
+  std::vector<ReferencePoint> points;
+  for (const Grid& grid : p.goals.grids)
+    for (const CalculationPoint& c : grid.points)
+      points.push_back(ReferencePoint{c.name, c.position_m, c.normal});
+  LightTracerOptions tracer;
+  tracer.photons = 200'000;
+  tracer.paths_per_point = 2048;
+  StatusOr<ReferenceResult> truth =
+      TraceReference(p.model->space().Apply(x.data()), tracer, points);
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  StatusOr<std::vector<ReferenceGoal>> judged = GoalsOnReference(p, *truth, 0);
+  ASSERT_TRUE(judged.ok()) << judged.status();
+  ASSERT_EQ(judged->size(), model->size());
+  ASSERT_EQ(judged->size(), 6u);
+  for (size_t k = 0; k < judged->size(); ++k) {
+    const ReferenceGoal& r = (*judged)[k];
+    const GoalOutcome& solved = (*model)[k];
+    EXPECT_EQ(r.label, solved.label);
+    if (k == 1) {  // The `each` goal.
+      EXPECT_FALSE(r.available);
+      EXPECT_NE(r.unavailable_reason.find("elements of a each goal"), std::string::npos)
+          << r.unavailable_reason;
+      continue;
+    }
+    ASSERT_TRUE(r.available) << r.label << ": " << r.unavailable_reason;
+    std::printf("%-44s radiopt %.4g  reference %.4g ± %.2g\n", r.label.c_str(), solved.final_value,
+                r.value, r.standard_error);
+    EXPECT_GT(r.standard_error, 0.0) << r.label;
+    // The reference's noise, plus 1 % for radiopt's own error here.
+    EXPECT_NEAR(r.value, solved.final_value, 4 * r.standard_error + 0.01 * solved.final_value)
+        << r.label;
+    EXPECT_EQ(r.satisfied, GoalSatisfied(r.violation));
+  }
+  // A reference without the grids' points is refused, naming the counts.
+  StatusOr<std::vector<ReferenceGoal>> short_of_points = GoalsOnReference(p, *truth, 1);
+  ASSERT_FALSE(short_of_points.ok());
+  EXPECT_NE(short_of_points.status().message().find("from point 1"), std::string::npos)
+      << short_of_points.status();
 }
 
 // The model keeps its first solve's direct-light samples, so they must
