@@ -227,6 +227,22 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
     return InvalidArgumentError("LightingModel: design point outside its bounds");
   const Eigen::Map<const Eigen::VectorXd> xv(x, dim);
   if (state_valid_ && state_x_ == xv && (!with_gradient || state_.has_gradient)) return &state_;
+  if (earlier_valid_ && earlier_x_ == xv && (!with_gradient || earlier_.has_gradient)) {
+    // Back to the point before (a line search's best trial, a run's start
+    // after its end): the two states trade places, no solve.
+    std::swap(state_, earlier_);
+    std::swap(state_x_, earlier_x_);
+    std::swap(state_valid_, earlier_valid_);
+    return &state_;
+  }
+  // The current state becomes the earlier one; the new one is computed in
+  // the earlier one's storage (the same shapes, so no allocation).
+  if (state_valid_) {
+    std::swap(state_, earlier_);
+    std::swap(state_x_, earlier_x_);
+    earlier_valid_ = true;
+    state_valid_ = false;
+  }
   ++counters_.evaluations;
   if (!with_gradient) ++counters_.cost_only_evaluations;
   if (impl_->linear_ready) {
@@ -530,9 +546,18 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       // so each stored entry of M reads one contiguous row.
       const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> y_rows =
           influence_y;
-      // Row-major too, so each entry's row update is contiguous.
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> indirect_rows =
-          impl.receiver_indirect * y_rows;
+      // Row-major too, so each entry's row update is contiguous; receivers
+      // in parallel chunks, each row summed in the same order on any thread
+      // count (M is about half dense on the default goals' table grid).
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> indirect_rows(
+          receivers, impl.solve_columns);
+      ParallelFor(
+          receivers, options_.threads,
+          [&](int begin, int end) {
+            indirect_rows.middleRows(begin, end - begin).noalias() =
+                impl.receiver_indirect.middleRows(begin, end - begin) * y_rows;
+          },
+          /*min_chunk=*/4);
       const Eigen::MatrixXd indirect = indirect_rows;
       ApplyTangentMap(tangent, TangentSide::kToEntries, indirect, state_.d_receiver_illuminance);
       for (int c = 0; c < channels; ++c) {

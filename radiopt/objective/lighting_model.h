@@ -41,7 +41,10 @@
 //   E_p = (M B)_p + Σ_l I_l(θ_p) cos θ_r,p / r_p² V_p   (DirectLightQuadrature::ForPoints),
 //   ∂E/∂x_j = M ∂B/∂x_j + ∂E^lights/∂x_j.
 //
-// Evaluate is memoised on x: the terms of an objective all read one state.
+// Evaluate is memoised on x, for the last two points: the terms of an
+// objective all read one state, and an optimiser often goes back one point
+// (a line search's best trial before its last, the end of a run after an
+// evaluation elsewhere).
 // Thread safety: not thread-safe (it caches); use one model per thread.
 #ifndef RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
 #define RADIOPT_OBJECTIVE_LIGHTING_MODEL_H_
@@ -160,6 +163,10 @@ class LightingModel {
   LightingState state_;
   Eigen::VectorXd state_x_;
   bool state_valid_ = false;
+  // The state computed before state_ (kept by Evaluate, see there).
+  LightingState earlier_;
+  Eigen::VectorXd earlier_x_;
+  bool earlier_valid_ = false;
 };
 
 }  // namespace radiopt

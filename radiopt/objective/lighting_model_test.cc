@@ -139,6 +139,56 @@ TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
   }
 }
 
+// An optimiser often goes back one point (a line search's best trial, a
+// run's start after its end): the model keeps the last two states, and the
+// one it goes back to is the state computed there (reflectance changed
+// between the points, so every influence vector differs), its gradient
+// checked against central differences.
+TEST(LightingModel, GoingBackOnePointReusesItsStateAndGradient) {
+  const Scene scene = SmallRoom();
+  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const DesignSpace& space = model->space();
+  Eigen::VectorXd a = space.InitialPoint();
+  a[0] = 0.3;
+  Eigen::VectorXd b = a;
+  b[1] += 0.1;  // WallX0's reflectance.
+  const int64_t start = model->counters().evaluations;
+  ASSERT_TRUE(model->Evaluate(a.data(), true).ok());
+  const LightingState at_a = **model->Evaluate(a.data(), true);
+  const LightingState at_b = **model->Evaluate(b.data(), true);
+  EXPECT_EQ(model->counters().evaluations, start + 2);
+  EXPECT_GT((at_a.d_radiosity - at_b.d_radiosity).norm(), 0.0);
+  const LightingState& back = **model->Evaluate(a.data(), true);
+  EXPECT_EQ(model->counters().evaluations, start + 2) << "went back to a: no solve";
+  EXPECT_EQ(back.radiosity_lm_per_m2, at_a.radiosity_lm_per_m2);
+  EXPECT_EQ(back.d_radiosity, at_a.d_radiosity);
+  EXPECT_EQ(back.d_illuminance, at_a.d_illuminance);
+  // b holds a gradient, so a cost-only request is served too.
+  EXPECT_EQ((**model->Evaluate(b.data(), false)).d_illuminance, at_b.d_illuminance);
+  EXPECT_EQ(model->counters().evaluations, start + 2);
+  // The gradient it returned against central differences at a.
+  const Eigen::VectorXd area = model->leaf_area_m2();
+  auto norm = [&](const Eigen::VectorXd& v) { return testing_internal::AreaWeightedNorm(area, v); };
+  for (int j = 0; j < space.size(); ++j) {
+    const double h = 1e-4;
+    Eigen::VectorXd plus = a, minus = a;
+    plus[j] += h;
+    minus[j] -= h;
+    StatusOr<const LightingState*> sp = model->Evaluate(plus.data(), false);
+    ASSERT_TRUE(sp.ok()) << sp.status();
+    const Eigen::VectorXd h_plus = (*sp)->illuminance_lux;
+    StatusOr<const LightingState*> sm = model->Evaluate(minus.data(), false);
+    ASSERT_TRUE(sm.ok()) << sm.status();
+    const Eigen::VectorXd fd = (h_plus - (*sm)->illuminance_lux) / (2 * h);
+    EXPECT_LT(norm(fd - at_a.d_illuminance.col(j)), 1e-4 * std::max(norm(fd), 1e-9))
+        << "entry " << j << " (" << space.Describe(space.variable_of_entry(j)) << ")";
+  }
+  // Only two are kept: a, two points back now, is solved again.
+  const int64_t before = model->counters().evaluations;
+  ASSERT_TRUE(model->Evaluate(a.data(), true).ok());
+  EXPECT_EQ(model->counters().evaluations, before + 1);
+}
+
 TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =

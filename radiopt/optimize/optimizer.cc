@@ -430,7 +430,11 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
 
     ceres_summary = ceres::GradientProblemSolver::Summary();
     ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
-    space.Project(x.data());
+    // Ceres' point is feasible (the chart and the spheres keep it so);
+    // projecting it anyway renormalised its directions by rounding, and the
+    // model, memoised on the exact x, then evaluated the stage's last point
+    // twice more (the report's cost and the next stage's gradient).
+    if (!space.IsFeasible(x.data())) space.Project(x.data());
     iterations += std::max(static_cast<int>(ceres_summary.iterations.size()) - 1, 0);
     time_s += ceres_summary.total_time_in_seconds;
     s.cost_evaluations += ceres_summary.num_cost_evaluations;

@@ -390,6 +390,50 @@ TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
             << "; final: " << x->transpose() << "; " << summary.BriefReport() << "\n";
 }
 
+// 5b. A stage's last point is Ceres' own, feasible as it is: re-projecting
+// its spot direction changed it by rounding, and the memoised model then
+// solved that point twice more (the stage-end report's cost, the next
+// stage's gradient), and the final point once more after the start's cost.
+// Only the start is evaluated cost-only at the end.
+TEST(Optimizer, StageEndsAndTheFinalPointAreNotSolvedAgain) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+              {VariableKind::kDirection, scene.FindLight("Spot")},
+              {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.1, 0.9}});
+  ASSERT_NE(model, nullptr);
+  ConstraintSpec spec;
+  spec.surfaces = {scene.FindSurface("Desk")};
+  spec.min = 300.0;
+  std::shared_ptr<ConstraintTerm> goal = MakeConstraint(scene, spec);
+  ASSERT_NE(goal, nullptr);
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1e-4},
+                                      {goal, 10.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+  const int64_t setup_evaluations = model->counters().evaluations;
+  OptimizerOptions options;
+  options.max_iterations = 60;
+  OptimizerSummary summary;
+  const Eigen::VectorXd x0 = model->space().InitialPoint();
+  StatusOr<Eigen::VectorXd> x = Optimize(objective, model->space(), x0, options, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  EXPECT_GE(summary.stages, 2) << summary.FullReport();
+  const LightingCounters& counters = model->counters();
+  std::cout << "[ numbers  ] " << summary.BriefReport() << "; model evaluations "
+            << counters.evaluations - setup_evaluations << " (cost-only "
+            << counters.cost_only_evaluations << "), Ceres " << summary.gradient_evaluations
+            << " gradient evaluations\n";
+  EXPECT_LE(counters.cost_only_evaluations, 1) << summary.FullReport();
+  // Both ends are served from the model's memo now: no solve.
+  const int64_t after = counters.evaluations;
+  double cost = 0.0;
+  ASSERT_TRUE(objective.Evaluate(x0.data(), &cost, nullptr));
+  ASSERT_TRUE(objective.Evaluate(x->data(), &cost, nullptr));
+  EXPECT_EQ(counters.evaluations, after);
+  EXPECT_TRUE(model->space().IsFeasible(x->data()));
+}
+
 // 6. Emissions and fluxes only: the lighting is affine in x, so after
 // set-up no radiosity or influence solve runs, however many iterations.
 TEST(Optimizer, EmissionOnlyProblemsSolveNothingAfterSetUp) {

@@ -77,6 +77,9 @@ Eigen::VectorXd TransportOperator::BuildTable(std::vector<TableEntry> entries) {
   row_of_element_.assign(n, -1);
   for (size_t r = 0; r < receivers_.size(); ++r)
     row_of_element_[receivers_[r]] = static_cast<int>(r);
+  without_row_.clear();
+  for (int e = 0; e < n; ++e)
+    if (row_of_element_[e] < 0) without_row_.push_back(e);
   return unoccluded_sum;
 }
 
@@ -404,7 +407,11 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
         for (int j = 0; j < w; ++j)
           row[j] = 0.25 * (c0[j] + c0[kTile + j] + c0[2 * kTile + j] + c0[3 * kTile + j]);
       }
-      std::fill(accumulated.begin(), accumulated.end(), 0.0);
+      // Each row stores its receiver's run (rows write disjoint receivers),
+      // so only the elements without a row are cleared: clearing the whole
+      // buffer was a memset of about 1 MB per tile and traversal.
+      for (int e : without_row_)
+        std::fill_n(accumulated.data() + static_cast<size_t>(e) * kTile, kTile, 0.0);
       const int rows = static_cast<int>(receivers_.size());
       // Rows write disjoint receivers: a tile run alone shares its rows
       // among the threads; tiles run side by side run them inline. The
@@ -428,7 +435,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
                 row_sum += coefficients_[k] *
                            Eigen::Map<const Run>(tile_radiosity +
                                                  static_cast<size_t>(sources_[k]) * kTile);
-              Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kTile) +=
+              Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kTile) =
                   row_sum;
             }
           },

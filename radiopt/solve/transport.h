@@ -228,6 +228,7 @@ class TransportOperator {
   std::vector<double> form_factors_;  // F, unoccluded.
   std::vector<double> coefficients_;  // F V.
   std::vector<int> row_of_element_;   // Row index of an element, or -1.
+  std::vector<int> without_row_;      // Elements that receive no link.
   // Clusters (copied from the ClusterTree) and cluster links in compressed
   // rows; receivers and sources are node ids (links.h).
   std::vector<int> cluster_first_child_, cluster_root_begin_, cluster_root_end_;
