@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/hierarchy/links.h"
 #include "radiopt/hierarchy/visibility.h"
 
@@ -147,6 +149,48 @@ TEST(Refiner, PartlyOccludedLinksAreSplitFurther) {
   EXPECT_GT(off, 0.0) << "the table must half-hide some links";
   EXPECT_LT(on, 0.5 * off) << "partly occluded links were not split further";
   EXPECT_GT(links_on, links_off);
+}
+
+// A 0.7 × 1.2 m panel 2 cm in front of a 2.6 × 3 m wall (a television, a
+// painting): the panel's back fills most of the view of the wall behind it.
+// By reciprocity the links carry the same unoccluded transfer both ways,
+// Σ A_wall F_wall,back = Σ A_back F_back,wall, and the back sees at least
+// the opposed rectangle of the wall (Howell C-11). Judged by the wall's
+// quadrature points alone, the pair was accepted at the input triangles with
+// F near 0 (the back's light never reached the wall behind it, and the row
+// normalisation filled the gap with the room's light): Σ A F was 0.001 m²
+// against a bound of 0.78 m².
+TEST(Refiner, WallBehindANearPanelIsLinkedToItsBack) {
+  SceneBuilder b;
+  const int grey = b.AddMaterial("grey", Rgb::Constant(0.5));
+  b.AddQuad("Wall", grey, Vec3(0, 0, 0), Vec3(0, 2.6, 0), Vec3(0, 0, 3));           // Faces +x.
+  b.AddQuad("Back", grey, Vec3(0.02, 1.0, 0.9), Vec3(0, 0, 1.2), Vec3(0, 0.7, 0));  // Faces -x.
+  Scene scene = *std::move(b).Build();
+  StatusOr<std::unique_ptr<RayCaster>> caster = MakeEmbreeRayCaster(FlattenTriangles(scene));
+  ASSERT_TRUE(caster.ok());
+  ElementForest forest(scene);
+  Refiner refiner(scene, &forest, caster->get(), RefinementOptions());
+  // Both lit alike: the oracle's threshold is 1e-4 of their radiated flux.
+  refiner.LinkElements(std::vector<double>(forest.root_count(), 100.0));
+  const int wall = scene.FindSurface("Wall"), back = scene.FindSurface("Back");
+  double wall_from_back = 0.0, back_from_wall = 0.0;
+  for (const Link& link : refiner.links()) {
+    const Element& r = forest[link.receiver];
+    const double af = r.area_m2 * link.form_factor;
+    if (r.surface == wall && forest[link.source].surface == back) wall_from_back += af;
+    if (r.surface == back && forest[link.source].surface == wall) back_from_wall += af;
+  }
+  const double back_area = 0.7 * 1.2;
+  const double bound = back_area * ParallelRectanglesFormFactor(0.7, 1.2, 0.02);
+  std::printf(
+      "[ numbers  ] panel 2 cm from a wall: sum A F wall<-back %.4f, back<-wall %.4f, "
+      "bound %.4f m2\n",
+      wall_from_back, back_from_wall, bound);
+  // The quadrature of near elements (3 points each, to the threshold)
+  // stays within a tenth of the bound.
+  EXPECT_GT(back_from_wall, 0.9 * bound);
+  EXPECT_GT(wall_from_back, 0.9 * bound);
+  EXPECT_LT(wall_from_back, 1.05 * back_area);
 }
 
 }  // namespace

@@ -318,7 +318,7 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
     const Element& r = (*forest_)[link.receiver];
     const Element& s = (*forest_)[link.source];
     const bool splittable = std::max(r.area_m2, s.area_m2) > options_.min_element_area_m2;
-    const double bf = estimate(link.source) * link.form_factor * r.area_m2;
+    const double bf = estimate(link.source) * link.oracle_form_factor * r.area_m2;
     if (splittable && bf > threshold_lm_) {
       refine.push_back({link.receiver, link.source});
     } else {
@@ -359,21 +359,25 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     // Form factors for the whole batch, in parallel (the tree is read-only
     // here); pairs that cannot see each other's front get exactly 0.
     auto ff_start = std::chrono::steady_clock::now();
-    std::vector<double> ff(pending.size(), 0.0);
+    std::vector<double> ff(pending.size(), 0.0), oracle_ff(pending.size(), 0.0);
     ParallelFor(static_cast<int>(pending.size()), options_.threads, [&](int begin, int end) {
       for (int k = begin; k < end; ++k) {
         const Element& r = (*forest_)[pending[k].receiver];
         const Element& s = (*forest_)[pending[k].source];
         if (!TrianglesFaceEachOther(r.triangle, s.triangle)) continue;
-        ff[k] = TriangleToTriangleFormFactor(r.triangle, s.triangle, quadrature);
+        ff[k] = TriangleToTriangleFormFactor(r.triangle, r.unit_normal, s.triangle, s.unit_normal,
+                                             quadrature);
+        // The source's points, by reciprocity A_r F_rs = A_s F_sr: they see
+        // what the receiver's points miss (links.h, "Near field").
+        const double back = TriangleToTriangleFormFactor(s.triangle, s.unit_normal, r.triangle,
+                                                         r.unit_normal, quadrature) *
+                            s.area_m2 / r.area_m2;
         // Where the receiver straddles the source's plane (a wall that a
         // shelf top's plane cuts), its quadrature points may all lie behind
         // the source while its front part sees it: F = 0 would drop the
-        // pair for good. The source's points then give F by reciprocity.
-        if (!(ff[k] > 0.0)) {
-          const double back = TriangleToTriangleFormFactor(s.triangle, r.triangle, quadrature);
-          if (back > 0.0) ff[k] = back * s.area_m2 / r.area_m2;
-        }
+        // pair for good. The source's points then give F.
+        if (!(ff[k] > 0.0) && back > 0.0) ff[k] = back;
+        oracle_ff[k] = std::max(ff[k], back);
       }
     });
     summary_.form_factors_computed += static_cast<int64_t>(pending.size());
@@ -386,7 +390,7 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     for (size_t k = 0; k < pending.size(); ++k) {
       if (!(ff[k] > 0.0)) continue;
       const int ri = pending[k].receiver, si = pending[k].source;
-      const double bf = estimate(si) * ff[k] * (*forest_)[ri].area_m2;
+      const double bf = estimate(si) * oracle_ff[k] * (*forest_)[ri].area_m2;
       const double ra = (*forest_)[ri].area_m2, sa = (*forest_)[si].area_m2;
       const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
       const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
@@ -404,6 +408,7 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
         link.receiver = ri;
         link.source = si;
         link.form_factor = ff[k];
+        link.oracle_form_factor = static_cast<float>(oracle_ff[k]);
         accepted.push_back(link);
       }
     }
@@ -446,7 +451,7 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     for (const Link& link : accepted) {
       if (!(link.visibility > 0.0f)) continue;
       const double ra = (*forest_)[link.receiver].area_m2, sa = (*forest_)[link.source].area_m2;
-      const double bf = estimate(link.source) * link.form_factor * ra;
+      const double bf = estimate(link.source) * link.oracle_form_factor * ra;
       const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
       const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
       if (link.visibility < 1.0f && bf > options_.partial_visibility_bf_factor * threshold_lm_ &&

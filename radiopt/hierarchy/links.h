@@ -66,6 +66,18 @@
 // the unclustered algorithm's initial pairing of facing input triangles
 // (the budget then binds only on later splits).
 //
+// Near field: the BF oracle judges an element pair by both ends' quadrature,
+// B_j max(A_i F_ij, A_j F_ji). The receiver's few points alone miss a small
+// source a centimetre in front of part of a large receiver (a wall behind a
+// television or a painting): at the wall's points the set is seen edge-on
+// or from afar, F_ij is near 0, and the pair was accepted at the input
+// triangles, so the wall's leaves behind the set had almost no link to the
+// surface that fills their view; the row normalisation then scaled their
+// other links (the room, seen through the set with their ancestors'
+// visibility) up to the missing view, and the dark gap shone. The source's
+// points see the wall filling its view, so the pair is split until both
+// estimates are below the threshold. Cost: one more form factor per pair.
+//
 // Memory: sizeof(Link) = 24 bytes (its form factor double dominates), in
 // the refiner; the transport keeps 20 bytes per link (source id, F, F V).
 // sizeof(Element) = 128 bytes (the triangle's nine doubles and the normal
@@ -139,6 +151,10 @@ struct Link {
   double form_factor = 0.0;
   // Unoccluded fraction of the pair, in [0, 1].
   float visibility = 1.0f;
+  // The form factor the BF oracle judged the link by (element links):
+  // max(F_ij, F_ji A_j / A_i), the receiver's and the source's quadrature
+  // (hierarchy/links.cc, RefinePairs). Fits the record's padding.
+  float oracle_form_factor = 0.0f;
 };
 
 // Node ids of cluster links: an id >= 0 is an element of the forest, an id
