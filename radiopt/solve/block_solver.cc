@@ -18,6 +18,14 @@ constexpr int kChunk = 256;
 // Most solutions WarmStartHistory::Improve combines.
 constexpr int kMaxHistory = 4;
 
+// Largest Σ|γ_i| Improve uses. Its K X comes by linearity from traversals
+// each exact only to rounding, ε ‖K X_i‖, and those errors are multiplied
+// by the weights: nearly equal solutions (a line search's repeated points)
+// drew weights of 3e10 and a K X off by 1e-6 of the right-hand side, ten
+// times the influence tolerance, in the default optimisation. At 1e6 the
+// error stays near 1e-10, a hundredth of the tightest tolerance.
+constexpr double kMaxCombinationWeight = 1e6;
+
 using Column = Eigen::Ref<Eigen::VectorXd>;
 using ConstColumn = Eigen::Ref<const Eigen::VectorXd>;
 
@@ -98,39 +106,36 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         /*min_chunk=*/1);
   };
 
-  // Start: r = rhs − (X − ρ K X), K X given or from one traversal.
-  if (!kx_given) {
-    traverse(*x, m);
-    if (kx != nullptr) *kx = k_out;
-  }
-  const Eigen::MatrixXd& k_start = kx_given ? *kx : k_out;
+  // Measures each column's residual r = rhs − (X − ρ K X) from *x and
+  // k_of_x = K X, and packs the columns above the tolerance into the block
+  // with a fresh BiCGSTAB start from it (r0 = r, p = v = 0).
   int a = 0;
-  result.worst_relative_residual = 0.0;
-  result.relative_residuals.assign(m, 0.0);
-  for (int j = 0; j < m; ++j) {
-    if (rhs_norm[j] == 0.0) {
-      // Solved exactly by X = 0.
-      x->col(j).setZero();
-      if (kx != nullptr) kx->col(j).setZero();
-      continue;
+  auto start = [&](const Eigen::MatrixXd& k_of_x) {
+    a = 0;
+    result.worst_relative_residual = 0.0;
+    result.relative_residuals.assign(m, 0.0);
+    for (int j = 0; j < m; ++j) {
+      if (rhs_norm[j] == 0.0) {
+        // Solved exactly by X = 0.
+        x->col(j).setZero();
+        if (kx != nullptr) kx->col(j).setZero();
+        continue;
+      }
+      const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_of_x.col(j), r.col(a));
+      const double res = relative(j, std::sqrt(rr));
+      result.relative_residuals[j] = res;
+      result.worst_relative_residual = std::max(result.worst_relative_residual, res);
+      if (!(res > tolerance_relative)) continue;
+      active[a] = j;
+      xa.col(a) = x->col(j);
+      r0.col(a) = r.col(a);
+      p.col(a).setZero();
+      v.col(a).setZero();
+      rho_old[a] = alpha[a] = omega[a] = 1.0;
+      r0_r[a] = r_r[a] = rr;
+      ++a;
     }
-    const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_start.col(j), r.col(a));
-    const double res = relative(j, std::sqrt(rr));
-    result.relative_residuals[j] = res;
-    result.worst_relative_residual = std::max(result.worst_relative_residual, res);
-    if (res <= tolerance_relative) continue;
-    active[a] = j;
-    xa.col(a) = x->col(j);
-    r0.col(a) = r.col(a);
-    p.col(a).setZero();
-    v.col(a).setZero();
-    r0_r[a] = r_r[a] = rr;
-    ++a;
-  }
-  if (a == 0) {
-    result.converged = true;
-    return result;
-  }
+  };
   // p = r + β (p − ω v), an iteration's first step.
   auto update_direction = [&](int i) {
     if (std::abs(r0_r[i]) < 1e-300) {
@@ -145,90 +150,96 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
     p.col(i) = r.col(i) + beta * (p.col(i) - omega[i] * v.col(i));
     rho_old[i] = r0_r[i];
   };
-  for_columns(a, update_direction);
-  for (int it = 0; it < max_iterations; ++it) {
-    ++result.iterations;
-    traverse(p, a);
-    // v = (I − ρ K) p, α = r0·r / r0·v, s = r − α v.
-    for_columns(a, [&](int i) {
-      const auto rj = rho_of(active[i]);
-      double denominator = 0.0;
-      for (int k = 0; k < n; k += kChunk) {
-        const int len = std::min(kChunk, n - k);
-        auto vi = v.col(i).segment(k, len);
-        vi = p.col(i).segment(k, len) -
-             rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
-        denominator += r0.col(i).segment(k, len).dot(vi);
-      }
-      alpha[i] = std::abs(denominator) > 1e-300 ? rho_old[i] / denominator : 0.0;
-      s.col(i) = r.col(i) - alpha[i] * v.col(i);
-    });
-    traverse(s, a);
-    // t = (I − ρ K) s, ω = t·s / t·t, X += α p + ω s, r = s − ω t, and
-    // r0·r and r·r for the next step and the convergence test.
-    for_columns(a, [&](int i) {
-      const auto rj = rho_of(active[i]);
-      double tt = 0.0, ts = 0.0;
-      for (int k = 0; k < n; k += kChunk) {
-        const int len = std::min(kChunk, n - k);
-        auto ti = t.col(i).segment(k, len);
-        const auto si = s.col(i).segment(k, len);
-        ti = si - rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
-        tt += ti.squaredNorm();
-        ts += ti.dot(si);
-      }
-      const double al = alpha[i];
-      const double om = tt > 0.0 ? ts / tt : 0.0;
-      double r0r = 0.0, rr = 0.0;
-      for (int k = 0; k < n; k += kChunk) {
-        const int len = std::min(kChunk, n - k);
-        const auto si = s.col(i).segment(k, len);
-        auto ri = r.col(i).segment(k, len);
-        xa.col(i).segment(k, len) += al * p.col(i).segment(k, len) + om * si;
-        ri = si - om * t.col(i).segment(k, len);
-        r0r += r0.col(i).segment(k, len).dot(ri);
-        rr += ri.squaredNorm();
-      }
-      r0_r[i] = r0r;
-      r_r[i] = rr;
-      omega[i] = om == 0.0 ? 1.0 : om;  // 1 keeps β finite next time.
-    });
-    // Converged systems leave the block; the last active column moves in.
-    result.worst_relative_residual = 0.0;
-    for (int i = 0; i < a;) {
-      const int j = active[i];
-      const double res = relative(j, std::sqrt(r_r[i]));
-      result.worst_relative_residual = std::max(result.worst_relative_residual, res);
-      if (res > tolerance_relative) {
-        ++i;
-        continue;
-      }
-      x->col(j) = xa.col(i);
-      const int last = --a;
-      if (i == last) continue;
-      for (Eigen::MatrixXd* block : {&xa, &r, &r0, &p, &v}) block->col(i) = block->col(last);
-      active[i] = active[last];
-      rho_old[i] = rho_old[last];
-      alpha[i] = alpha[last];
-      omega[i] = omega[last];
-      r0_r[i] = r0_r[last];
-      r_r[i] = r_r[last];
-    }
-    if (a == 0) break;
+
+  // Start: K X given or from one traversal.
+  if (!kx_given) {
+    traverse(*x, m);
+    if (kx != nullptr) *kx = k_out;
+  }
+  start(kx_given ? *kx : k_out);
+  // BiCGSTAB's recursive residual drifts from the true one, and a given
+  // K X may be K of the start only to rounding (WarmStartHistory's comes by
+  // linearity): a pass ends when every column's recursive residual meets
+  // the tolerance, then measures the true ones (the traversal for K X at
+  // the answer, which the caller gets anyway) and restarts the columns that
+  // miss it from their true residual, within max_iterations in all.
+  while (a > 0) {
     for_columns(a, update_direction);
+    for (; a > 0 && result.iterations < max_iterations; ++result.iterations) {
+      traverse(p, a);
+      // v = (I − ρ K) p, α = r0·r / r0·v, s = r − α v.
+      for_columns(a, [&](int i) {
+        const auto rj = rho_of(active[i]);
+        double denominator = 0.0;
+        for (int k = 0; k < n; k += kChunk) {
+          const int len = std::min(kChunk, n - k);
+          auto vi = v.col(i).segment(k, len);
+          vi = p.col(i).segment(k, len) -
+               rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
+          denominator += r0.col(i).segment(k, len).dot(vi);
+        }
+        alpha[i] = std::abs(denominator) > 1e-300 ? rho_old[i] / denominator : 0.0;
+        s.col(i) = r.col(i) - alpha[i] * v.col(i);
+      });
+      traverse(s, a);
+      // t = (I − ρ K) s, ω = t·s / t·t, X += α p + ω s, r = s − ω t, and
+      // r0·r and r·r for the next step and the convergence test.
+      for_columns(a, [&](int i) {
+        const auto rj = rho_of(active[i]);
+        double tt = 0.0, ts = 0.0;
+        for (int k = 0; k < n; k += kChunk) {
+          const int len = std::min(kChunk, n - k);
+          auto ti = t.col(i).segment(k, len);
+          const auto si = s.col(i).segment(k, len);
+          ti = si - rj.segment(k, len).cwiseProduct(k_out.col(i).segment(k, len));
+          tt += ti.squaredNorm();
+          ts += ti.dot(si);
+        }
+        const double al = alpha[i];
+        const double om = tt > 0.0 ? ts / tt : 0.0;
+        double r0r = 0.0, rr = 0.0;
+        for (int k = 0; k < n; k += kChunk) {
+          const int len = std::min(kChunk, n - k);
+          const auto si = s.col(i).segment(k, len);
+          auto ri = r.col(i).segment(k, len);
+          xa.col(i).segment(k, len) += al * p.col(i).segment(k, len) + om * si;
+          ri = si - om * t.col(i).segment(k, len);
+          r0r += r0.col(i).segment(k, len).dot(ri);
+          rr += ri.squaredNorm();
+        }
+        r0_r[i] = r0r;
+        r_r[i] = rr;
+        omega[i] = om == 0.0 ? 1.0 : om;  // 1 keeps β finite next time.
+      });
+      // Converged systems leave the block; the last active column moves in.
+      for (int i = 0; i < a;) {
+        const int j = active[i];
+        if (relative(j, std::sqrt(r_r[i])) > tolerance_relative) {
+          ++i;
+          continue;
+        }
+        x->col(j) = xa.col(i);
+        const int last = --a;
+        if (i == last) continue;
+        for (Eigen::MatrixXd* block : {&xa, &r, &r0, &p, &v}) block->col(i) = block->col(last);
+        active[i] = active[last];
+        rho_old[i] = rho_old[last];
+        alpha[i] = alpha[last];
+        omega[i] = omega[last];
+        r0_r[i] = r0_r[last];
+        r_r[i] = r_r[last];
+      }
+      if (a > 0) for_columns(a, update_direction);
+    }
+    for (int i = 0; i < a; ++i) x->col(active[i]) = xa.col(i);
+    traverse(*x, m);
+    if (kx != nullptr) *kx = k_out;
+    const bool budget_left = result.iterations < max_iterations;
+    start(k_out);
+    if (!budget_left) break;
+    if (a > 0) ++result.restarts;
   }
-  for (int i = 0; i < a; ++i) x->col(active[i]) = xa.col(i);
-  // The recursive residual drifts: report the true one.
-  traverse(*x, m);
-  if (kx != nullptr) *kx = k_out;
-  result.worst_relative_residual = 0.0;
-  for (int j = 0; j < m; ++j) {
-    const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_out.col(j), r.col(0));
-    result.relative_residuals[j] = relative(j, std::sqrt(rr));
-    result.worst_relative_residual =
-        std::max(result.worst_relative_residual, result.relative_residuals[j]);
-  }
-  result.converged = result.worst_relative_residual <= tolerance_relative * 10.0;
+  result.converged = !(result.worst_relative_residual > tolerance_relative);
   return result;
 }
 
@@ -278,7 +289,8 @@ bool ImproveColumn(Eigen::Index n, const double* rho, const double* rhs, const d
   const Eigen::Matrix<double, H, 1> gamma = cod.solve(b);
   // ‖r − A D γ‖² = rr − 2 γ·b + γᵀ G γ: move only if it falls.
   const double predicted = rr - 2.0 * gamma.dot(b) + gamma.dot(gram * gamma);
-  if (!gamma.allFinite() || !(predicted < rr)) return false;
+  if (!gamma.allFinite() || !(gamma.cwiseAbs().sum() <= kMaxCombinationWeight) || !(predicted < rr))
+    return false;
   for (Eigen::Index k = 0; k < n; ++k) {
     double dx = 0.0, dkx = 0.0;
     for (int i = 0; i < H; ++i) {

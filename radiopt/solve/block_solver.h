@@ -10,6 +10,15 @@
 // cache-sized chunks, instead of a dozen vector operations), and the
 // traversals read the still-active columns in place.
 //
+// A column is done when its true residual meets the tolerance, not only
+// the recursive one BiCGSTAB updates: that drifts, and a warm start's K X
+// (handed in, or WarmStartHistory's by linearity) is K of the start only
+// to rounding, so the two can differ by more than the tolerance. After a
+// pass has brought every recursive residual under it, the solver measures
+// the true residuals in the traversal that gives K X at the answer, and
+// restarts the columns that miss from their true residual (counted in
+// `restarts`), within max_iterations in all.
+//
 // Thread safety: reentrant.
 #ifndef RADIOPT_SOLVE_BLOCK_SOLVER_H_
 #define RADIOPT_SOLVE_BLOCK_SOLVER_H_
@@ -24,10 +33,15 @@ namespace radiopt {
 struct BlockSolveResult {
   int iterations = 0;  // Lockstep iterations (2 traversals each).
   int traversals = 0;  // Applications of K to the block (or its active columns).
+  // Passes restarted from the true residual because a column's recursive
+  // residual had met the tolerance and its true one had not.
+  int restarts = 0;
   double worst_relative_residual = 0.0;
   // Per column: the true relative residual at the returned X (0 for a
-  // zero right-hand side, whose X is 0).
+  // zero right-hand side, whose X is 0), or, when the start already met
+  // the tolerance, the one from the K X handed in.
   std::vector<double> relative_residuals;
+  // Every column's relative residual <= tolerance_relative.
   bool converged = false;
 };
 
@@ -62,7 +76,10 @@ struct BlockSolveResult {
 // with K of it by linearity from the recorded K X_i (no traversal). It
 // only changes where the solve starts, never to a larger residual: the
 // solve still converges to its own tolerance, so its answer is as accurate
-// as before.
+// as before. Combinations with Σ|γ_i| > 1e6 are not used: the traversals'
+// rounding in the K X_i grows with the weights, and nearly equal X_i (a
+// line search's repeated points) call for weights of 1e10, whose K X is
+// K of the new start only to 1e-6.
 //
 //   WarmStartHistory history;
 //   history.Improve(rho, rho_column, rhs, threads, &x, &kx);  // x, kx: last solve's

@@ -189,6 +189,53 @@ std::vector<double> TrueResiduals(const TransportOperator& t, const Eigen::Matri
   return out;
 }
 
+// Two systems on one reflectance, 0.8 everywhere.
+struct TwoGreySystems {
+  explicit TwoGreySystems(const TransportOperator& t)
+      : n(t.leaf_count()), rho(Eigen::MatrixXd::Constant(n, 1, 0.8)) {}
+  int n;
+  Eigen::MatrixXd rho;
+  std::vector<int> rho_column = {0, 0};
+};
+
+// A warm start's K X that is K of the start only to 1e-5 of the right-hand
+// side (as WarmStartHistory's by linearity was, from nearly equal
+// solutions): BiCGSTAB's recursive residual starts from the wrong residual
+// and meets the tolerance while the true one stays at 1e-5. The solver
+// restarts the column from its true residual and returns an answer that
+// meets the tolerance.
+TEST(BlockSolver, RestartsFromTheTrueResidualWhenTheGivenKXIsOff) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const TwoGreySystems g(t);
+  const int n = g.n;
+  const Eigen::MatrixXd& rho = g.rho;
+  const std::vector<int>& rho_column = g.rho_column;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, 2).cwiseAbs();
+  Eigen::MatrixXd x, kx;
+  ASSERT_TRUE(SolveTransportSystems(t, rho, rho_column, rhs, 1e-8, 500, &x, 1, &kx).converged);
+  // A nearby problem, from that answer, with column 1's K X off.
+  rhs *= 1.05;
+  rhs.col(1) += 0.1 * Eigen::VectorXd::Random(n).cwiseAbs();
+  const Eigen::VectorXd error = Eigen::VectorXd::Random(n);
+  kx.col(1) += (1e-5 * rhs.col(1).norm() / (0.8 * error.norm())) * error;
+  const double tolerance = 1e-8;
+  const BlockSolveResult result =
+      SolveTransportSystems(t, rho, rho_column, rhs, tolerance, 500, &x, 1, &kx);
+  const std::vector<double> truth = TrueResiduals(t, rho, rho_column, rhs, x);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LE(truth[j], tolerance) << "column " << j << " after " << result.iterations
+                                   << " iterations, " << result.restarts << " restarts";
+    EXPECT_NEAR(result.relative_residuals[j], truth[j], 1e-3 * tolerance) << "column " << j;
+  }
+  EXPECT_TRUE(result.converged);
+  EXPECT_GE(result.restarts, 1);
+  Eigen::MatrixXd expected;
+  t.ApplyMulti(x, &expected);
+  EXPECT_EQ((kx - expected).cwiseAbs().maxCoeff(), 0.0);
+}
+
 // From the solutions at t = 0, 0.1, 0.2 the least-residual start for t = 0.3 is
 // far closer than the t = 2 solution alone, its K X is K of it (by
 // linearity, to rounding), and the solve from it reaches the same answer in
@@ -267,6 +314,50 @@ TEST(WarmStartHistory, NeverRaisesTheResidualAndForgetsOtherShapes) {
   EXPECT_EQ(
       history.Improve(rho, narrow_rho, Eigen::MatrixXd(rhs.leftCols(2)), 1, &narrow, &k_narrow), 0);
   EXPECT_EQ((narrow - narrow_before).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Nearly equal solutions (a line search's repeated points) call for a
+// combination with weight 1e10, whose K X by linearity would carry the
+// traversals' rounding times 1e10: K X of 1e-6 relative error, more than
+// the solves' tolerances. Whatever Improve returns, its K X is K of its X.
+TEST(WarmStartHistory, KeepsKXExactWhenTheSolutionsNearlyCoincide) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const TwoGreySystems g(t);
+  Eigen::MatrixXd x0, kx0;
+  ASSERT_TRUE(SolveTransportSystems(t, g.rho, g.rho_column,
+                                    Eigen::MatrixXd::Random(g.n, 2).cwiseAbs(), 1e-10, 500, &x0, 1,
+                                    &kx0)
+                  .converged);
+  const int n = g.n;
+  const Eigen::MatrixXd& rho = g.rho;
+  const std::vector<int>& rho_column = g.rho_column;
+  // x1 = x0 + d with ‖d‖ = 1e-12 ‖x0‖, each K X from its own traversal.
+  Eigen::MatrixXd d = Eigen::MatrixXd::Random(n, 2);
+  for (int j = 0; j < 2; ++j) d.col(j) *= 1e-12 * x0.col(j).norm() / d.col(j).norm();
+  const Eigen::MatrixXd x1 = x0 + d;
+  Eigen::MatrixXd kx1, kd;
+  t.ApplyMulti(x1, &kx1);
+  t.ApplyMulti(d, &kd);
+  WarmStartHistory history(2);
+  history.Record(x0, kx0);
+  history.Record(x1, kx1);
+  // The system whose solution is x1 + 1e10 d: the least residual start is
+  // 1e10 times the recorded difference away.
+  const double weight = 1e10;
+  const Eigen::MatrixXd rhs =
+      (x1 - rho.col(0).asDiagonal() * kx1) + weight * (d - rho.col(0).asDiagonal() * kd);
+  Eigen::MatrixXd x = x1, kx = kx1;
+  history.Improve(rho, rho_column, rhs, 1, &x, &kx);
+  Eigen::MatrixXd expected;
+  t.ApplyMulti(x, &expected);
+  for (int j = 0; j < 2; ++j)
+    EXPECT_LT((0.8 * (kx.col(j) - expected.col(j))).norm(), 1e-10 * rhs.col(j).norm())
+        << "column " << j;
+  const std::vector<double> before = TrueResiduals(t, rho, rho_column, rhs, x1);
+  const std::vector<double> after = TrueResiduals(t, rho, rho_column, rhs, x);
+  for (int j = 0; j < 2; ++j) EXPECT_LE(after[j], before[j] * (1.0 + 1e-9)) << "column " << j;
 }
 
 // ApplyMulti into the first columns of a larger block, in place, is
