@@ -236,6 +236,36 @@ TEST(BlockSolver, RestartsFromTheTrueResidualWhenTheGivenKXIsOff) {
   EXPECT_EQ((kx - expected).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// A start 1e9 times larger than the answer: the recursive residual loses
+// what rounding of the start's scale costs, ε ‖A‖ ‖x0‖ / ‖rhs‖ ≈ 1e-7,
+// and meets the tolerance while the true residual does not. Both solvers
+// restart from the true residual and meet it.
+TEST(BlockSolver, AFarStartStillMeetsTheToleranceInTheTrueResidual) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const TwoGreySystems g(t);
+  const Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(g.n, 2).cwiseAbs();
+  const Eigen::MatrixXd far = 1e9 * Eigen::MatrixXd::Random(g.n, 2);
+  const double tolerance = 1e-10;
+  Eigen::MatrixXd x = far;
+  const BlockSolveResult block =
+      SolveTransportSystems(t, g.rho, g.rho_column, rhs, tolerance, 1000, &x);
+  const std::vector<double> truth = TrueResiduals(t, g.rho, g.rho_column, rhs, x);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_LE(truth[j], tolerance) << "block column " << j << ", " << block.restarts << " restarts";
+    Eigen::VectorXd single = far.col(j);
+    double residual = 0.0;
+    const int iterations =
+        SolveTransportSystem(t, g.rho.col(0), rhs.col(j), tolerance, 1000, &single, &residual);
+    const std::vector<double> single_truth =
+        TrueResiduals(t, g.rho, {0}, Eigen::MatrixXd(rhs.col(j)), Eigen::MatrixXd(single));
+    EXPECT_LE(single_truth[0], tolerance)
+        << "single column " << j << ", " << iterations << " iterations";
+    EXPECT_NEAR(residual, single_truth[0], 1e-3 * tolerance);
+  }
+}
+
 // From the solutions at t = 0, 0.1, 0.2 the least-residual start for t = 0.3 is
 // far closer than the t = 2 solution alone, its K X is K of it (by
 // linearity, to rounding), and the solve from it reaches the same answer in

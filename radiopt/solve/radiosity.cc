@@ -174,13 +174,20 @@ int SolveTransportSystem(const TransportOperator& transport, const Eigen::Vector
   }
   Eigen::BiCGSTAB<TransportSystem, Eigen::IdentityPreconditioner> solver;
   solver.setTolerance(tolerance_relative);
-  solver.setMaxIterations(max_iterations);
   solver.compute(system);
-  *x = solver.solveWithGuess(rhs, *x);
-  // Eigen's error estimate is the recursive residual; recompute it.
-  system.Multiply(*x, &ax);
-  *relative_residual = (rhs - ax).norm() / rhs_norm;
-  return static_cast<int>(solver.iterations());
+  // Eigen stops on its recursive residual, which drifts from the true one:
+  // restart from the true residual until that meets the tolerance too.
+  int iterations = 0;
+  *relative_residual = start_residual;
+  while (iterations<max_iterations&& * relative_residual> tolerance_relative) {
+    solver.setMaxIterations(max_iterations - iterations);
+    *x = solver.solveWithGuess(rhs, *x);
+    iterations += static_cast<int>(solver.iterations());
+    system.Multiply(*x, &ax);
+    *relative_residual = (rhs - ax).norm() / rhs_norm;
+    if (solver.iterations() == 0) break;  // No progress possible.
+  }
+  return iterations;
 }
 
 Eigen::VectorXd RadiositySolution::ElementRadiosityY() const {

@@ -55,7 +55,9 @@ namespace radiopt {
 
 struct RadiosityOptions {
   RefinementOptions refinement;
-  // Stop when ||residual|| <= tolerance_relative × ||right-hand side||, in (0, 1).
+  // Stop when ||residual|| <= tolerance_relative × ||right-hand side||, in
+  // (0, 1): the true residual, not only BiCGSTAB's recursive one (see
+  // SolveTransportSystem).
   double tolerance_relative = 1e-7;
   // Upper bound on BiCGSTAB iterations per solve, >= 1.
   int max_solver_iterations = 1000;
@@ -197,7 +199,10 @@ StatusOr<RadiositySolution> SolveRadiosity(const Scene& scene, const RadiosityOp
 
 // Solves (I - diag(rho) K) x = rhs for one channel with BiCGSTAB, starting
 // from `x` (its size must be the leaf count). Returns the iteration count
-// and writes the relative residual.
+// and writes the relative residual: the true one, ‖rhs − A x‖ / ‖rhs‖. When
+// BiCGSTAB's recursive residual has met the tolerance and the true one has
+// not, it restarts from the true residual, within max_iterations in all
+// (as SolveTransportSystems, block_solver.h).
 [[nodiscard]] int SolveTransportSystem(const TransportOperator& transport,
                                        const Eigen::VectorXd& rho, const Eigen::VectorXd& rhs,
                                        double tolerance_relative, int max_iterations,
