@@ -155,7 +155,7 @@ TEST(Goals, DefaultFileResolvesNamesBoundsAndDefaults) {
   EXPECT_EQ(*uniformity.spec.min, 0.6);
   EXPECT_EQ(uniformity.spec.points, 66);
   EXPECT_EQ(uniformity.grid, 0);
-  EXPECT_EQ(goals->optimizer.max_iterations, 200);
+  EXPECT_EQ(goals->optimizer.max_iterations, 1000);
   EXPECT_EQ(goals->optimizer.max_time_s, 600.0);
   EXPECT_EQ(goals->barrier_weight, 1e-4);
   EXPECT_FALSE(goals->adaptation_varies);

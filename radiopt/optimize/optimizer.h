@@ -6,7 +6,9 @@
 // unit sphere (ceres::SphereManifold<3>, composed at run time for any
 // number of lights). ceres::GradientProblemSolver with
 // line_search_direction_type = BFGS minimises SumFunction, scaled per stage
-// so that its first steepest-descent step is O(1).
+// so that its gradient in the manifold's tangent coordinates (the steps
+// Ceres takes) has max norm 1 at the stage's start: its first
+// steepest-descent step is O(1) in every chart.
 //
 // Barrier continuation (an interior-point method): a log barrier of fixed
 // weight w biases the answer — a variable whose optimum is on a bound stops

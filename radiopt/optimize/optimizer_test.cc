@@ -22,6 +22,7 @@
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
 #include "radiopt/objective/terms.h"
+#include "radiopt/optimize/internal/design_manifold.h"
 #include "radiopt/optimize/internal/test_model.h"
 #include "radiopt/optimize/internal/unit_interval_search.h"
 #include "radiopt/solve/radiosity.h"
@@ -388,6 +389,60 @@ TEST(Optimizer, BarrierWeightFallsStageByStageAndFreesTheBounds) {
   }
   std::cout << "[ numbers  ] after stage 0: " << end_of_first_stage.transpose()
             << "; final: " << x->transpose() << "; " << summary.BriefReport() << "\n";
+}
+
+// 5b. Each stage is scaled by its gradient in the coordinates Ceres steps
+// in (the charts' and the spheres' tangents), so that its first step is a
+// unit one in every chart: TangentGradientMaxNorm against central
+// differences through the manifold's own Plus. The ambient gradient, which
+// scaled the stages before, is larger by 1/(du/dt) on entries near a bound
+// (here the panel, at 0.1 % of its range; on the default goals ~1e6, and a
+// stage's first line search failed: README, "Time per BFGS iteration").
+TEST(Optimizer, StagesAreScaledByTheGradientInCeresCoordinates) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+              {VariableKind::kDirection, scene.FindLight("Spot"), 0.0, 0.0}});
+  ASSERT_NE(model, nullptr);
+  const DesignSpace& space = model->space();
+  ConstraintSpec desk;
+  desk.surfaces = {scene.FindSurface("Desk")};
+  desk.equal = 150.0;
+  SumFunction objective(model.get(), {{std::make_shared<EnergyTerm>(), 1e-3},
+                                      {MakeConstraint(scene, desk), 1.0},
+                                      {std::make_shared<BarrierTerm>(), 1e-4}});
+  Eigen::VectorXd x = space.InitialPoint();
+  x[0] = 1e-3;  // The panel near its lower bound, where the chart is flat.
+  const optimize_internal::DesignManifold manifold(space);
+  ASSERT_EQ(manifold.TangentSize(), space.size() - 1);  // One sphere.
+  const double tangent_norm =
+      optimize_internal::TangentGradientMaxNorm(&objective, manifold, x.data());
+  double by_differences = 0.0;
+  // Above the solves' own noise (relative residual 1e-8 of a cost ~4).
+  const double h = 1e-4;
+  for (int k = 0; k < manifold.TangentSize(); ++k) {
+    Eigen::VectorXd delta = Eigen::VectorXd::Zero(manifold.TangentSize());
+    Eigen::VectorXd plus(space.size()), minus(space.size());
+    delta[k] = h;
+    ASSERT_TRUE(manifold.Plus(x.data(), delta.data(), plus.data()));
+    delta[k] = -h;
+    ASSERT_TRUE(manifold.Plus(x.data(), delta.data(), minus.data()));
+    double f_plus = 0.0, f_minus = 0.0;
+    ASSERT_TRUE(objective.Evaluate(plus.data(), &f_plus, nullptr));
+    ASSERT_TRUE(objective.Evaluate(minus.data(), &f_minus, nullptr));
+    by_differences = std::max(by_differences, std::abs(f_plus - f_minus) / (2 * h));
+  }
+  // The influence solves' tolerance (1e-7) leaves the gradient ~4e-5 off
+  // (lighting_model.h); the ambient norm would be 2.5 times off.
+  EXPECT_NEAR(tangent_norm, by_differences, 1e-4 * by_differences);
+  std::vector<double> ambient(space.size());
+  double cost = 0.0, ambient_norm = 0.0;
+  ASSERT_TRUE(objective.Evaluate(x.data(), &cost, ambient.data()));
+  for (double g : ambient) ambient_norm = std::max(ambient_norm, std::abs(g));
+  EXPECT_GT(ambient_norm, 2 * tangent_norm) << "the panel's entry should dominate the ambient norm";
+  std::cout << "[ numbers  ] tangent max norm " << tangent_norm << ", by differences "
+            << by_differences << ", ambient " << ambient_norm << "\n";
 }
 
 // 5b. A stage's last point is Ceres' own, feasible as it is: re-projecting
