@@ -258,7 +258,7 @@ class TruthSuite final : public Suite {
     RADIOPT_RETURN_IF_ERROR(Optimize(*problem, goals.optimizer, &summary));
     c->x = summary.final_x;
     c->scene = problem->model->space().Apply(c->x.data());
-    RADIOPT_ASSIGN_OR_RETURN(c->model_goals, problem->GoalsAt(c->x.data()));
+    c->model_goals = summary.goals;  // Optimize judged them at final_x.
     c->grids = problem->goals.grids;
     c->points = ReferencePointsOf(c->grids);
     c->problem = std::move(problem);
