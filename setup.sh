@@ -12,6 +12,7 @@
 #   (run and test also install the studio page's npm packages: web/, npm ci)
 #
 # Environment: RADIOPT_BUILD_DIR (default build/release), RADIOPT_JOBS,
+# RADIOPT_UNITY_BUILD (default ON: unity batches; OFF for a tree to edit in),
 # RADIOPT_SANITIZE_DIR (default build/sanitize), RADIOPT_FUZZ_SECONDS (per
 # fuzz target, default 60; 0 replays the corpus only), RADIOPT_FUZZ_SEED
 # (libFuzzer's -seed, default 1 so that a run repeats exactly what an
@@ -80,10 +81,15 @@ install_missing_packages() {
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
+# Both trees compile in unity batches (RADIOPT_UNITY_BUILD, CMakeLists.txt):
+# about half the CPU time of file-by-file compiles on these two cores.
+# RADIOPT_UNITY_BUILD=OFF configures a fresh tree file by file (for editing).
+unity="${RADIOPT_UNITY_BUILD:-ON}"
+
 configure_and_build() {
   local dir="$1"; shift
   if [ ! -f "$dir/build.ninja" ]; then
-    cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+    cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRADIOPT_UNITY_BUILD="$unity" "$@" >/dev/null
   fi
   cmake --build "$dir" -j "$jobs"
 }
@@ -98,7 +104,7 @@ configure_and_build_sanitized() {
   if [ ! -f "$sanitize_dir/build.ninja" ]; then
     cmake -S "$here" -B "$sanitize_dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
-      -DRADIOPT_BUILD_BENCHMARKS=OFF -DRADIOPT_FUZZ=ON >/dev/null
+      -DRADIOPT_BUILD_BENCHMARKS=OFF -DRADIOPT_FUZZ=ON -DRADIOPT_UNITY_BUILD="$unity" >/dev/null
   fi
   cmake --build "$sanitize_dir" -j "$jobs"
 }

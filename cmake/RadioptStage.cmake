@@ -33,6 +33,8 @@ function(radiopt_add_stage name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # File-local names must then be unique within the stage (per target).
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ${RADIOPT_UNITY_BUILD})
   set(RADIOPT_STAGES ${RADIOPT_STAGES} ${target} CACHE INTERNAL "")
 
   file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
@@ -44,6 +46,7 @@ function(radiopt_add_stage name)
       GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name}_test PRIVATE
       RADIOPT_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/testdata")
+    set_target_properties(${name}_test PROPERTIES UNITY_BUILD ${RADIOPT_UNITY_BUILD})
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60)
   endif()
   if(RADIOPT_BUILD_BENCHMARKS)

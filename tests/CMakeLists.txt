@@ -13,17 +13,20 @@ if(tool_test_sources)
 endif()
 
 # House rules (layering, no references outside the repository), and proof
-# that the check reports each kind of violation it knows.
-add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_house_rules.sh
-  ${PROJECT_SOURCE_DIR})
-add_test(NAME house_rules_reports_violations
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)
-# Formatting (clang-format 14 against .clang-format) over the files of
-# house_rules/format_scope.txt, and proof that it reports a planted file.
-add_test(NAME house_rules_format
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_format.sh --root ${PROJECT_SOURCE_DIR})
-add_test(NAME house_rules_format_reports_violations
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_format_violations.sh)
+# that the check reports each kind of violation it knows. They read the
+# sources, not the binaries, so the sanitizer tree does not repeat them.
+if(NOT RADIOPT_SANITIZE)
+  add_test(NAME house_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_house_rules.sh
+    ${PROJECT_SOURCE_DIR})
+  add_test(NAME house_rules_reports_violations
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_violations.sh)
+  # Formatting (clang-format 14 against .clang-format) over the files of
+  # house_rules/format_scope.txt, and proof that it reports a planted file.
+  add_test(NAME house_rules_format
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/check_format.sh --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME house_rules_format_reports_violations
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house_rules/expect_format_violations.sh)
+endif()
 
 # The studio in headless Chromium (web/test/studio_browser_test.mjs): exit 77
 # = skipped where Chromium or web/node_modules is missing, never under CI.

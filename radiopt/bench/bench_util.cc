@@ -1,5 +1,7 @@
 #include "radiopt/bench/internal/bench_util.h"
 
+#include <time.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -42,6 +44,14 @@ std::string Stem(const std::string& path) {
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double ValueOrNan(const StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
 
 double Number(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>()

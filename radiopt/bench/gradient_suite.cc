@@ -29,8 +29,6 @@ namespace {
 
 using nlohmann::json;
 
-double ValueOrNan(const StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
-
 // The gradient of `f` at x with the spot-direction blocks projected onto
 // their tangent planes (a radial component does nothing on the sphere).
 bool TangentGradient(const ceres::FirstOrderFunction& f, const radiopt::DesignSpace& space,

@@ -2,7 +2,6 @@
 // BuildDesignProblem + Optimize in a child, with the objective, each term and
 // the worst goal violation per iteration, set-up and optimisation time, solve
 // counters and the speed target's verdict (targets.h, bench/targets.json).
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,16 +24,6 @@ namespace bench_internal {
 namespace {
 
 using nlohmann::json;
-
-// CPU seconds used by this process, all threads.
-double ProcessCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-// A value that could not be computed is NaN in the results (null in JSON).
-double ValueOrNan(const StatusOr<double>& value) { return value.ok() ? *value : std::nan(""); }
 
 json CountersJson(const radiopt::LightingCounters& c) {
   return {{"evaluations", c.evaluations},

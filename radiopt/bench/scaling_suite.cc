@@ -6,7 +6,6 @@
 // "scaling"), accuracy rows against a finer threshold on the small sizes,
 // and a log-log plot (bench/plots/scaling.gp). bench/README.md "Scaling"
 // describes every key.
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -60,14 +59,6 @@ struct ScalingRow {
     return ok() && links > 0 ? mib * 1048576.0 / links : kNan;
   }
 };
-
-// User + system CPU seconds of this process, all its threads.
-double ProcessCpuSeconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
 
 json NullIfNan(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 

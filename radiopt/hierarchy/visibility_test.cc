@@ -16,8 +16,8 @@
 namespace radiopt {
 namespace {
 
-// A parallelogram o, o+u, o+u+v, o+v as two triangles facing along u × v.
-std::vector<Triangle> Quad(const Vec3& o, const Vec3& u, const Vec3& v) {
+// The parallelogram o, o+u, o+u+v, o+v as two triangles facing along u × v.
+std::vector<Triangle> Parallelogram(const Vec3& o, const Vec3& u, const Vec3& v) {
   return {Triangle{o, o + u, o + u + v}, Triangle{o, o + u + v, o + v}};
 }
 
@@ -26,7 +26,8 @@ std::vector<Triangle> Grid(const Vec3& o, const Vec3& u, const Vec3& v, int nu, 
   std::vector<Triangle> out;
   for (int i = 0; i < nu; ++i) {
     for (int j = 0; j < nv; ++j) {
-      for (const Triangle& t : Quad(o + u * i / nu + v * j / nv, u / nu, v / nv)) out.push_back(t);
+      for (const Triangle& t : Parallelogram(o + u * i / nu + v * j / nv, u / nu, v / nv))
+        out.push_back(t);
     }
   }
   return out;
@@ -74,8 +75,8 @@ int ContainingId(const std::vector<Triangle>& triangles, int first, int last, co
 constexpr int kBottom0 = 0, kTop0 = 2;
 
 std::vector<Triangle> FacingSquares() {
-  std::vector<Triangle> t = Quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0});  // Faces +y.
-  Append(&t, Quad({0, 1, 0}, {1, 0, 0}, {0, 0, 1}));                // Faces -y.
+  std::vector<Triangle> t = Parallelogram({0, 0, 0}, {0, 0, 1}, {1, 0, 0});  // Faces +y.
+  Append(&t, Parallelogram({0, 1, 0}, {1, 0, 0}, {0, 0, 1}));                // Faces -y.
   return t;
 }
 
@@ -96,7 +97,7 @@ TEST(VisibilityFraction, ParallelSquaresWithNothingBetweenAreFullyVisible) {
 TEST(VisibilityFraction, LargePlaneBetweenBlocksEverything) {
   std::vector<Triangle> t = FacingSquares();
   // Faces -y on purpose: the back of a surface occludes as well.
-  Append(&t, Quad({-10, 0.5, -10}, {20, 0, 0}, {0, 0, 20}));
+  Append(&t, Parallelogram({-10, 0.5, -10}, {20, 0, 0}, {0, 0, 20}));
   std::unique_ptr<RayCaster> caster = MakeCaster(t);
   ASSERT_NE(caster, nullptr);
   for (int samples : {1, 4, 16}) {
@@ -131,7 +132,7 @@ HalfShadowScene MakeHalfShadowScene(double edge_height_m, const Vec3* apex) {
   HalfShadowScene s;
   s.receiver = Triangle{{0, 0, 0}, {0, 0, 1}, {1, 0, 0}};  // Faces +y.
   s.triangles.push_back(s.receiver);
-  Append(&s.triangles, Quad({0, 1, 0}, {1, 0, 0}, {0, 0, 1}));  // Source, faces -y.
+  Append(&s.triangles, Parallelogram({0, 1, 0}, {1, 0, 0}, {0, 0, 1}));  // Source, faces -y.
   const Vec3 p0 = s.receiver.p0;
   const Vec3 mid = 0.5 * (s.receiver.p1 + s.receiver.p2);
   auto lift = [&](const Vec3& x) {
@@ -144,7 +145,7 @@ HalfShadowScene MakeHalfShadowScene(double edge_height_m, const Vec3* apex) {
   Vec3 across = Vec3(0, 1, 0).cross(along);
   if (across.dot(s.receiver.p1 - p0) < 0) across = -across;
   // The blocker's plane contains `along` and is horizontal across it.
-  Append(&s.triangles, Quad(e0 - 10 * along, 20 * along, 10 * across));
+  Append(&s.triangles, Parallelogram(e0 - 10 * along, 20 * along, 10 * across));
   return s;
 }
 
@@ -203,7 +204,7 @@ TEST(PointVisibilityFraction, HalfPlaneBlockerAlignedToStrataBlocksHalf) {
 TEST(PointVisibilityFraction, UnoccludedAndOccludedPoint) {
   std::vector<Triangle> t = FacingSquares();
   std::unique_ptr<RayCaster> open = MakeCaster(t);
-  Append(&t, Quad({-10, 0.5, -10}, {0, 0, 20}, {20, 0, 0}));
+  Append(&t, Parallelogram({-10, 0.5, -10}, {0, 0, 20}, {20, 0, 0}));
   std::unique_ptr<RayCaster> closed = MakeCaster(t);
   ASSERT_NE(open, nullptr);
   ASSERT_NE(closed, nullptr);
@@ -222,7 +223,7 @@ TEST(VisibilityFraction, SamplesBelowOneAreTreatedAsOne) {
   // the centroid ray is blocked, so 1 sample gives 0 while 16 give more.
   std::vector<Triangle> t = FacingSquares();
   const Vec3 c = t[kBottom0].Centroid();
-  Append(&t, Quad(c + Vec3(-0.02, 0.1, -0.02), {0.04, 0, 0}, {0, 0, 0.04}));
+  Append(&t, Parallelogram(c + Vec3(-0.02, 0.1, -0.02), {0.04, 0, 0}, {0, 0, 0.04}));
   std::unique_ptr<RayCaster> caster = MakeCaster(t);
   ASSERT_NE(caster, nullptr);
   const Vec3 light(c.x(), 0.9, c.z());  // Under the top square.
@@ -404,7 +405,7 @@ TEST(EmbreeRayCaster, SegmentsThroughASharedEdgeOrVertexAreBlocked) {
   // the occluder), must all be blocked. Without the robust flag Embree lets
   // about 1 % of them through (40 of these 3000 when this was written).
   const Eigen::Isometry3d pose = CornerPoses()[1];
-  std::vector<Triangle> local = Quad({0, 0, 0}, {1, 0, 0}, {0, 0, 1});
+  std::vector<Triangle> local = Parallelogram({0, 0, 0}, {1, 0, 0}, {0, 0, 1});
   const Vec3 centre_local(2.5, 0, 0.5);
   constexpr int kFan = 16;
   for (int k = 0; k < kFan; ++k) {

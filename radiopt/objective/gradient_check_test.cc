@@ -19,19 +19,7 @@ namespace radiopt {
 namespace {
 
 // The shared test room; the spot is rated 90 lm/W.
-Scene SmallRoom() { return testing_internal::SmallTestRoom(90.0); }
-
-std::vector<VariableSpec> EveryKind(const Scene& scene) {
-  return {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-          {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9},
-          {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-          {VariableKind::kDirection, scene.FindLight("Spot")},
-          {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}};
-}
-
-std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
-  return testing_internal::MakeTightTestModel(scene, std::move(specs));
-}
+Scene RoomWithSpotEfficacy() { return testing_internal::SmallTestRoom(90.0); }
 
 // f(x) = Σ_j c_j x_j² over scalars + a · d over a direction, with an
 // optionally wrong gradient; no lighting involved.
@@ -70,8 +58,9 @@ class Analytic : public ceres::FirstOrderFunction {
 };
 
 TEST(GradientCheck, AcceptsCorrectAndCatchesWrongGradients) {
-  const Scene scene = SmallRoom();
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, EveryKind(scene));
+  const Scene scene = RoomWithSpotEfficacy();
+  StatusOr<DesignSpace> space =
+      DesignSpace::Create(scene, testing_internal::EveryKindOfVariable(scene));
   ASSERT_TRUE(space.ok()) << space.status();
   Eigen::VectorXd x = space->InitialPoint();
   x[0] = 0.0;  // At a bound: one-sided difference, never below 0.
@@ -104,8 +93,10 @@ TEST(GradientCheck, AcceptsCorrectAndCatchesWrongGradients) {
 class TermGradientTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scene_ = new Scene(SmallRoom());
-    model_ = MakeModel(*scene_, EveryKind(*scene_)).release();
+    scene_ = new Scene(RoomWithSpotEfficacy());
+    model_ = testing_internal::MakeTightTestModel(*scene_,
+                                                  testing_internal::EveryKindOfVariable(*scene_))
+                 .release();
   }
   static void TearDownTestSuite() {
     delete model_;

@@ -5,14 +5,14 @@
 #include <limits>
 #include <sstream>
 
+#include "radiopt/objective/internal/goal_scale.h"
 #include "radiopt/objective/objective_terms.h"
 
 namespace radiopt {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double Normaliser(double target) { return target > 0.0 ? target : 1.0; }
+using objective_internal::kNaN;
+using objective_internal::Normaliser;
 
 }  // namespace
 

@@ -41,7 +41,7 @@ Scene RoomWithEveryLight() {
   return *scene;
 }
 
-std::vector<VariableSpec> EveryKind(const Scene& scene) {
+std::vector<VariableSpec> EveryKindWithLuminaire(const Scene& scene) {
   const int spot = scene.FindLight("Spot");
   const int lum = scene.FindLight("Lum");
   return {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
@@ -94,7 +94,7 @@ TEST(LightingKernel, ModelAtTheInitialDesignEqualsSolveRadiosityEveryLeaf) {
       ComputePointIlluminance(reference, points, CalculationPointOptions());
   ASSERT_TRUE(at_points.ok()) << at_points.status();
 
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, EveryKind(scene));
+  StatusOr<DesignSpace> space = DesignSpace::Create(scene, EveryKindWithLuminaire(scene));
   ASSERT_TRUE(space.ok()) << space.status();
   LightingModelOptions model_options;
   model_options.tolerance_relative = 1e-12;
@@ -133,7 +133,7 @@ TEST(LightingKernel, ModelAtAFarDesignAgreesWithAFreshSolveWithinTheRefinementEr
   const RadiosityOptions defaults;  // radiopt_optimize's, for the model and its re-solve.
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, defaults, nullptr);
   ASSERT_TRUE(solution.ok()) << solution.status();
-  StatusOr<DesignSpace> space = DesignSpace::Create(scene, EveryKind(scene));
+  StatusOr<DesignSpace> space = DesignSpace::Create(scene, EveryKindWithLuminaire(scene));
   ASSERT_TRUE(space.ok()) << space.status();
   StatusOr<std::unique_ptr<LightingModel>> model = LightingModel::Create(
       std::move(solution).value(), std::move(space).value(), LightingModelOptions());

@@ -10,23 +10,10 @@
 namespace radiopt {
 namespace {
 
-Scene SmallRoom() { return testing_internal::SmallTestRoom(); }
-
-std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
-  return testing_internal::MakeTightTestModel(scene, std::move(specs));
-}
-
-std::vector<VariableSpec> EveryKind(const Scene& scene) {
-  return {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-          {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9},
-          {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-          {VariableKind::kDirection, scene.FindLight("Spot")},
-          {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}};
-}
-
 TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> model =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   const DesignSpace& space = model->space();
   Eigen::VectorXd x = space.InitialPoint();
   StatusOr<const LightingState*> state = model->Evaluate(x.data(), true);
@@ -67,10 +54,11 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
 // the tangent map, the channels' Y) runs in chunks of leaves on several
 // threads: the state and the influence vectors are those of one thread.
 TEST(LightingModel, ThreadsGiveTheOneThreadStateAndGradient) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> one = MakeModel(scene, EveryKind(scene));
-  std::unique_ptr<LightingModel> two =
-      testing_internal::MakeTightTestModel(scene, EveryKind(scene), 1000, /*threads=*/2);
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> one =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
+  std::unique_ptr<LightingModel> two = testing_internal::MakeTightTestModel(
+      scene, testing_internal::EveryKindOfVariable(scene), 1000, /*threads=*/2);
   ASSERT_GT(one->leaf_area_m2().size(), 256);  // Several chunks per thread.
   Eigen::VectorXd x = one->space().InitialPoint();
   for (int i = 0; i < x.size(); ++i) x[i] += 0.01 * (i % 3 - 1);
@@ -93,8 +81,9 @@ TEST(LightingModel, ThreadsGiveTheOneThreadStateAndGradient) {
 // state and the influence vectors are those of a model that jumps straight
 // to the point, and still match central differences there.
 TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> walked = MakeModel(scene, EveryKind(scene));
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> walked =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   const DesignSpace& space = walked->space();
   const Eigen::VectorXd x0 = space.InitialPoint();
   Eigen::VectorXd step = Eigen::VectorXd::Zero(space.size());
@@ -110,7 +99,8 @@ TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
     ASSERT_TRUE(walked->Evaluate(x.data(), true).ok()) << "point " << i;
   }
   const LightingState walked_state = **walked->Evaluate(x.data(), true);
-  std::unique_ptr<LightingModel> direct = MakeModel(scene, EveryKind(scene));
+  std::unique_ptr<LightingModel> direct =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   const LightingState& direct_state = **direct->Evaluate(x.data(), true);
   auto relative = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
     return (a - b).norm() / std::max(b.norm(), 1e-300);
@@ -145,8 +135,9 @@ TEST(LightingModel, WarmStartsAlongAPathKeepTheStateAndGradient) {
 // between the points, so every influence vector differs), its gradient
 // checked against central differences.
 TEST(LightingModel, GoingBackOnePointReusesItsStateAndGradient) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> model =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   const DesignSpace& space = model->space();
   Eigen::VectorXd a = space.InitialPoint();
   a[0] = 0.3;
@@ -190,10 +181,10 @@ TEST(LightingModel, GoingBackOnePointReusesItsStateAndGradient) {
 }
 
 TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> model = testing_internal::MakeTightTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   const LightingCounters setup = model->counters();
   EXPECT_GT(setup.setup_radiosity_solves, 0);
   Eigen::VectorXd x = model->space().InitialPoint();
@@ -208,10 +199,10 @@ TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
   // Affine: the weighted sum equals a solve at the same point. A model that
   // also frees a reflectance (left at its value) must solve each time; the
   // same scene refines to the same hierarchy, so leaves correspond.
-  std::unique_ptr<LightingModel> solving =
-      MakeModel(scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
-                        {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-                        {VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}});
+  std::unique_ptr<LightingModel> solving = testing_internal::MakeTightTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+              {VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}});
   Eigen::VectorXd x_solving = solving->space().InitialPoint();
   x_solving.head(2) = x;
   const Eigen::VectorXd b_sum = (*model->Evaluate(x.data(), false))->radiosity_lm_per_m2;
@@ -224,9 +215,10 @@ TEST(LightingModel, EmissionOnlyProblemsNeverSolveAfterSetUp) {
 }
 
 TEST(LightingModel, CountsSolvesThatStopAboveTheirTolerance) {
-  const Scene scene = SmallRoom();
+  const Scene scene = testing_internal::SmallTestRoom();
   // Converged solves are not counted...
-  std::unique_ptr<LightingModel> converged = MakeModel(scene, EveryKind(scene));
+  std::unique_ptr<LightingModel> converged =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   Eigen::VectorXd x = converged->space().InitialPoint();
   x[0] = 0.4;
   ASSERT_TRUE(converged->Evaluate(x.data(), true).ok());
@@ -234,8 +226,8 @@ TEST(LightingModel, CountsSolvesThatStopAboveTheirTolerance) {
   EXPECT_EQ(converged->counters().unconverged_influence_solves, 0);
   // ... and one BiCGSTAB iteration cannot reach 1e-12 in a room with
   // inter-reflection: every solve is counted, none is dropped.
-  std::unique_ptr<LightingModel> stopped =
-      testing_internal::MakeTightTestModel(scene, EveryKind(scene), /*max_solver_iterations=*/1);
+  std::unique_ptr<LightingModel> stopped = testing_internal::MakeTightTestModel(
+      scene, testing_internal::EveryKindOfVariable(scene), /*max_solver_iterations=*/1);
   ASSERT_TRUE(stopped->Evaluate(x.data(), true).ok());
   const LightingCounters& c = stopped->counters();
   EXPECT_EQ(c.unconverged_radiosity_solves, c.radiosity_solves);
@@ -245,8 +237,9 @@ TEST(LightingModel, CountsSolvesThatStopAboveTheirTolerance) {
 }
 
 TEST(LightingModel, CostOnlyEvaluationComputesNoInfluence) {
-  const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model = MakeModel(scene, EveryKind(scene));
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> model =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
   const int64_t before = model->counters().influence_solves;
   Eigen::VectorXd x = model->space().InitialPoint();
   x[0] = 0.3;
@@ -261,7 +254,7 @@ TEST(LightingModel, CostOnlyEvaluationComputesNoInfluence) {
 }
 
 TEST(DesignSpace, RejectsImpossibleVariablesNamingThem) {
-  const Scene scene = SmallRoom();
+  const Scene scene = testing_internal::SmallTestRoom();
   StatusOr<DesignSpace> space = DesignSpace::Create(
       scene, {{VariableKind::kReflectance, scene.FindSurface("Floor"), 0.2, 1.5},
               {VariableKind::kFlux, scene.FindLight("Spot"), 10.0, 5.0},
@@ -274,7 +267,7 @@ TEST(DesignSpace, RejectsImpossibleVariablesNamingThem) {
 }
 
 TEST(DesignSpace, ApplyWritesPhysicalValuesAndSplitsSharedMaterials) {
-  const Scene scene = SmallRoom();
+  const Scene scene = testing_internal::SmallTestRoom();
   StatusOr<DesignSpace> space = DesignSpace::Create(
       scene, {{VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.1, 0.9},
               {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});

@@ -6,11 +6,13 @@
 #include <sstream>
 
 #include "radiopt/base/format.h"
+#include "radiopt/objective/internal/goal_scale.h"
 
 namespace radiopt {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using objective_internal::kNaN;
+using objective_internal::Normaliser;
 
 // Per-leaf membership of a surface class. False when the class vector does
 // not cover the model's scene (a caller bug, but inside a Ceres callback
@@ -120,10 +122,6 @@ bool EvaluatePattern(const TermInput& input, const std::vector<SurfaceClass>& cl
     return false;
   return std::isfinite(f);
 }
-
-// The normaliser of a target: the target itself, or 1 for a target of 0
-// (a violation of "<= 0 lux" is then measured in lux).
-double Normaliser(double target) { return target > 0.0 ? target : 1.0; }
 
 }  // namespace
 

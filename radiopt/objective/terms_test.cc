@@ -20,7 +20,8 @@ Scene SmallRoom(std::optional<double> spot_efficacy_lm_per_w = std::nullopt) {
   return testing_internal::SmallTestRoom(spot_efficacy_lm_per_w);
 }
 
-std::unique_ptr<LightingModel> MakeModel(const Scene& scene, std::vector<VariableSpec> specs) {
+std::unique_ptr<LightingModel> MakeCoarseModel(const Scene& scene,
+                                               std::vector<VariableSpec> specs) {
   RadiosityOptions options;
   options.refinement.bf_threshold_relative = 1e-3;
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
@@ -203,8 +204,8 @@ TEST(EnergyTerm, CountsLumensWattsAndEmitters) {
   const double panel_lm = kPi * 300.0 * 0.36;
   {
     const Scene scene = SmallRoom();
-    std::unique_ptr<LightingModel> model =
-        MakeModel(scene, {{VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}});
+    std::unique_ptr<LightingModel> model = MakeCoarseModel(
+        scene, {{VariableKind::kReflectance, scene.FindSurface("Floor"), 0.1, 0.9}});
     const Eigen::VectorXd x = model->space().InitialPoint();
     const LightingState empty;
     double f = 0.0;
@@ -218,9 +219,9 @@ TEST(EnergyTerm, CountsLumensWattsAndEmitters) {
     // u = 0.25 it is 5 W, and ∂f/∂u = 2000/100 W. The panel's exitance free
     // in [0, 3000] at u = 0.5: 1500 × 0.36 lm, ∂f/∂u = 3000 × 0.36.
     const Scene scene = SmallRoom(100.0);
-    std::unique_ptr<LightingModel> model =
-        MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-                          {VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0}});
+    std::unique_ptr<LightingModel> model = MakeCoarseModel(
+        scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+                {VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0}});
     const LightingState empty;
     double f = 0.0;
     Eigen::VectorXd x = model->space().InitialPoint();
@@ -240,7 +241,7 @@ TEST(BrightnessTerm, EvenlyLitRoomIsPoint37Brils) {
   // brightness.h: any evenly lit room maps to 10^-0.432 brils.
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+      MakeCoarseModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   const Eigen::VectorXd x = model->space().InitialPoint();
   for (double b : {1.0, 100.0, 1e4}) {
     const LightingState state = MakeState(
@@ -266,7 +267,7 @@ TEST(BrightnessTerm, EvenlyLitRoomIsPoint37Brils) {
 TEST(PatternTerms, RadiosityPartialsMatchCentralDifferences) {
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+      MakeCoarseModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   const Eigen::VectorXd x = model->space().InitialPoint();
   const std::vector<SurfaceClass> classes = ClassifySurfaces(scene);
   LightingState state = MakeState(
@@ -346,7 +347,7 @@ TEST(ImpressionTerm, IsTheStatedCombinationOfThePatternTerms) {
 
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
+      MakeCoarseModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0}});
   const Eigen::VectorXd x = model->space().InitialPoint();
   const LightingState& state = **model->Evaluate(x.data(), false);
   const TermInput input{*model, state, x.data()};
@@ -371,7 +372,8 @@ class ConstraintTermTest : public ::testing::Test {
  protected:
   void SetUp() override {
     scene_ = SmallRoom();
-    model_ = MakeModel(scene_, {{VariableKind::kFlux, scene_.FindLight("Spot"), 0.0, 2000.0}});
+    model_ =
+        MakeCoarseModel(scene_, {{VariableKind::kFlux, scene_.FindLight("Spot"), 0.0, 2000.0}});
     x_ = model_->space().InitialPoint();
     desk_ = scene_.FindSurface("Desk");
     floor_ = scene_.FindSurface("Floor");
@@ -576,9 +578,9 @@ TEST(ConstraintTermCreate, RejectsBadSpecsNamingTheField) {
 TEST(BarrierTerm, ZeroAtCentreFalseOutsideBounds) {
   const Scene scene = SmallRoom();
   std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-                        {VariableKind::kDirection, scene.FindLight("Spot")},
-                        {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}});
+      MakeCoarseModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+                              {VariableKind::kDirection, scene.FindLight("Spot")},
+                              {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}});
   const LightingState empty;
   Eigen::VectorXd x = model->space().InitialPoint();
   const BarrierTerm barrier;
@@ -654,9 +656,9 @@ class ProbeTerm : public ObjectiveTerm {
 
 TEST(SumFunction, SkipsZeroWeightTermsAndRemembersWeightedValues) {
   const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
-                        {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9}});
+  std::unique_ptr<LightingModel> model = MakeCoarseModel(
+      scene, {{VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+              {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9}});
   auto failing = std::make_shared<ProbeTerm>(/*fail=*/true);
   auto counting = std::make_shared<ProbeTerm>(/*fail=*/false, 2.5);
   auto energy = std::make_shared<EnergyTerm>();
@@ -700,8 +702,8 @@ TEST(SumFunction, SkipsZeroWeightTermsAndRemembersWeightedValues) {
 
 TEST(SumFunction, NonFiniteValuesAndCostOnlyCalls) {
   const Scene scene = SmallRoom();
-  std::unique_ptr<LightingModel> model =
-      MakeModel(scene, {{VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9}});
+  std::unique_ptr<LightingModel> model = MakeCoarseModel(
+      scene, {{VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9}});
   Eigen::VectorXd x = model->space().InitialPoint();
   double cost = 0.0;
   SumFunction nan(

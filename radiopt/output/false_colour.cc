@@ -38,7 +38,7 @@ constexpr int kFontScale = 2;
 constexpr int kAdvancePx = 6 * kFontScale;
 constexpr int kGlyphHeightPx = 7 * kFontScale;
 
-void DrawText(const std::string& text, int x, int y_top, const Rgb8& colour, Image* image) {
+void DrawGlyphText(const std::string& text, int x, int y_top, const Rgb8& colour, Image* image) {
   for (char c : text) {
     for (const Glyph& g : kGlyphs) {
       if (g.c != c) continue;
@@ -193,8 +193,8 @@ StatusOr<FalseColourImage> RenderFalseColour(const RasterImage& illuminance,
     const int y = static_cast<int>(std::lround(bottom - f * (bottom - top)));
     for (int x = bar_x + kBarWidthPx; x < bar_x + kBarWidthPx + kTickPx; ++x)
       out.image.SetClipped(x, y, options.text);
-    DrawText(legend.labels[k], bar_x + kBarWidthPx + kTickPx + 4, y - kGlyphHeightPx / 2,
-             options.text, &out.image);
+    DrawGlyphText(legend.labels[k], bar_x + kBarWidthPx + kTickPx + 4, y - kGlyphHeightPx / 2,
+                  options.text, &out.image);
   }
   out.legend = std::move(legend);
   return out;

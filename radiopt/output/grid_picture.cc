@@ -26,7 +26,7 @@ constexpr Rgb8 kPanel = {255, 255, 255};
 constexpr Rgb8 kText = {0, 0, 0};
 
 // stb_easy_font's quads, scaled and filled.
-void DrawText(const std::string& text, int x, int y, const Rgb8& colour, Image* image) {
+void DrawEasyFontText(const std::string& text, int x, int y, const Rgb8& colour, Image* image) {
   std::vector<char> buffer(64 * 1024);
   std::string copy = text;
   const int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer.data(),
@@ -156,7 +156,8 @@ StatusOr<Image> RenderGridPicture(const GridResult& result, const GridPictureOpt
   }
   const int text_y = plan_h + 2 * kMarginPx;
   for (size_t k = 0; k < lines.size(); ++k)
-    DrawText(lines[k], kMarginPx, text_y + static_cast<int>(k) * kLineHeightPx, kText, &image);
+    DrawEasyFontText(lines[k], kMarginPx, text_y + static_cast<int>(k) * kLineHeightPx, kText,
+                     &image);
   return image;
 }
 

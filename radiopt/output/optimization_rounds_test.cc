@@ -14,9 +14,10 @@
 namespace radiopt {
 namespace {
 
-const std::string kScene = std::string(RADIOPT_TESTDATA_DIR) + "/default/conference_room.gltf";
+const std::string kRoundsScene =
+    std::string(RADIOPT_TESTDATA_DIR) + "/default/conference_room.gltf";
 
-constexpr char kGoals[] = R"({
+constexpr char kRoundsGoals[] = R"({
   "variables": [
     {"surface": "CeilingLight1", "emission": {"min": 0, "max": 20000}},
     {"surface": "CeilingLight2", "emission": {"min": 0, "max": 20000}}
@@ -45,8 +46,8 @@ struct Fixture {
   DesignProblemOptions options;
 };
 
-void Load(Fixture* f, const std::string& goals_text = kGoals) {
-  StatusOr<Scene> scene = ReadGltfScene(kScene);
+void Load(Fixture* f, const std::string& goals_text = kRoundsGoals) {
+  StatusOr<Scene> scene = ReadGltfScene(kRoundsScene);
   ASSERT_TRUE(scene.ok()) << scene.status();
   f->scene = *scene;
   StatusOr<Goals> goals = ParseGoals(goals_text, "test goals", f->scene);

@@ -16,7 +16,7 @@
 namespace radiopt {
 namespace {
 
-constexpr double kSigmas = 4.0;
+constexpr double kPointSigmas = 4.0;
 
 LightTracerOptions PointOptions(int64_t paths_per_point) {
   LightTracerOptions options;
@@ -41,9 +41,9 @@ double CornerFormFactor(double x, double y, double h) {
 }
 
 void ExpectNearReference(const PointReference& p, double expected, double bound_relative) {
-  EXPECT_NEAR(p.illuminance_lux, expected, kSigmas * p.standard_error_lux) << p.name;
+  EXPECT_NEAR(p.illuminance_lux, expected, kPointSigmas * p.standard_error_lux) << p.name;
   EXPECT_NEAR(p.illuminance_lux, expected, bound_relative * expected) << p.name;
-  EXPECT_LT(p.standard_error_lux, bound_relative * expected / kSigmas) << p.name;
+  EXPECT_LT(p.standard_error_lux, bound_relative * expected / kPointSigmas) << p.name;
 }
 
 // A black-backed luminous 2a × 2b rectangle facing down at height h, nothing

@@ -21,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kDir = std::string(RADIOPT_TESTDATA_DIR) + "/photometry/";
-const std::string kExample = kDir + "conference_room_deko.gltf";
+const std::string kPhotometryDir = std::string(RADIOPT_TESTDATA_DIR) + "/photometry/";
+const std::string kExample = kPhotometryDir + "conference_room_deko.gltf";
 const char kLdt[] = "DekoLight_acrux_565315.ldt";
 
 json ReadJson(const std::string& path) {
@@ -38,7 +38,7 @@ class Variant {
              ("radiopt_photometric_light_test_" + name + "_" + std::to_string(::getpid()))) {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    for (const char* f : {kLdt, "RAB_3.ies"}) fs::copy_file(kDir + f, dir_ / f);
+    for (const char* f : {kLdt, "RAB_3.ies"}) fs::copy_file(kPhotometryDir + f, dir_ / f);
     gltf_ = ReadJson(kExample);
   }
   ~Variant() {
@@ -69,7 +69,7 @@ class Variant {
 TEST(PhotometricGltf, ExampleReadsThreeDownlights) {
   StatusOr<Scene> scene = ReadGltfScene(kExample);
   ASSERT_TRUE(scene.ok()) << scene.status();
-  StatusOr<PhotometricTable> table = ReadPhotometryFile(kDir + kLdt);
+  StatusOr<PhotometricTable> table = ReadPhotometryFile(kPhotometryDir + kLdt);
   ASSERT_TRUE(table.ok()) << table.status();
   ASSERT_EQ(scene->lights.size(), 3u);
   for (const Light& l : scene->lights) {
@@ -122,7 +122,7 @@ TEST(PhotometricGltf, IntensityIsAMultiplierAndFrameFollowsTheNode) {
 // what the node says.
 TEST(PhotometricGltf, TiltTableScalesByTheAimsAngleFromDown) {
   const std::shared_ptr<const PhotometricTable> untilted = [] {
-    StatusOr<PhotometricTable> t = ReadPhotometryFile(kDir + "RAB_7.ies");
+    StatusOr<PhotometricTable> t = ReadPhotometryFile(kPhotometryDir + "RAB_7.ies");
     EXPECT_TRUE(t.ok()) << t.status();
     return std::make_shared<const PhotometricTable>(*t);
   }();
@@ -134,7 +134,7 @@ TEST(PhotometricGltf, TiltTableScalesByTheAimsAngleFromDown) {
     for (const Case& c : {Case{0.0, 1.0}, Case{45.0, 0.825}, Case{70.0, 0.7}, Case{120.0, 0.6}}) {
       Variant v(std::string("tilt_") + std::to_string(static_cast<int>(c.tilt_deg)));
       for (const char* f : {"RAB_7_tilt_include.ies", "RAB_7_tilt_file.ies", "RAB_7_tilt.tlt"})
-        fs::copy_file(kDir + f, fs::path(v.dir()) / f);
+        fs::copy_file(kPhotometryDir + f, fs::path(v.dir()) / f);
       v.gltf()["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = 0.5;
       json& node = v.light_node();
       node["extras"]["radiopt"]["photometry"] = file;
@@ -181,8 +181,8 @@ TEST(PhotometricGltf, BadReferencesNameTheNodeAndTheFile) {
        StatusCode::kInvalidArgument},
       {"escape", "../RAB_3.ies", "", "must be a relative path inside the glTF's folder",
        StatusCode::kInvalidArgument},
-      {"absolute", kDir + "RAB_3.ies", "", "must be a relative path inside the glTF's folder",
-       StatusCode::kInvalidArgument},
+      {"absolute", kPhotometryDir + "RAB_3.ies", "",
+       "must be a relative path inside the glTF's folder", StatusCode::kInvalidArgument},
       {"not_string", 7, "", "extras.radiopt.photometry must be a file name",
        StatusCode::kInvalidArgument},
       {"extension", "room.gltf", "", "must end in .ies (IES LM-63) or .ldt",

@@ -13,20 +13,20 @@
 namespace radiopt {
 namespace {
 
-struct Parsed {
+struct ParsedBuildingName {
   int s = -1, i = -1, j = -1;
   std::string part;  // "Floor", "Chair1_Seat", ...
 };
 
-Parsed ParseName(const std::string& name) {
-  Parsed p;
+ParsedBuildingName ParseBuildingName(const std::string& name) {
+  ParsedBuildingName p;
   int consumed = 0;
   if (std::sscanf(name.c_str(), "S%d_R%d_%d_%n", &p.s, &p.i, &p.j, &consumed) == 3 && consumed > 0)
     p.part = name.substr(consumed);
   return p;
 }
 
-bool IsShell(const std::string& part) {
+bool IsBuildingShell(const std::string& part) {
   return part == "Floor" || part == "Ceiling" || part.rfind("Wall", 0) == 0;
 }
 
@@ -55,7 +55,7 @@ int ExpectedPartTriangles(const std::string& part, const ProceduralBuildingOptio
   return -1;
 }
 
-void Bounds(const Surface& s, Vec3* lo, Vec3* hi) {
+void BuildingSurfaceBounds(const Surface& s, Vec3* lo, Vec3* hi) {
   *lo = Vec3::Constant(1e300);
   *hi = Vec3::Constant(-1e300);
   for (const Triangle& t : s.triangles) {
@@ -95,7 +95,7 @@ TEST(MakeFurnishedBuilding, TriangleCountsFollowTheHeaderFormula) {
     std::map<std::string, int> parts_per_room;
     int64_t total = 0;
     for (const Surface& s : scene->surfaces) {
-      const Parsed p = ParseName(s.name);
+      const ParsedBuildingName p = ParseBuildingName(s.name);
       ASSERT_FALSE(p.part.empty()) << s.name;
       EXPECT_EQ(static_cast<int>(s.triangles.size()), ExpectedPartTriangles(p.part, o, p.i, p.j))
           << s.name;
@@ -126,8 +126,8 @@ TEST(MakeFurnishedBuilding, RoomShellsAreClosedBoxesFacingIn) {
     std::map<std::string, double> shell_area;
     std::map<std::string, int> doors;
     for (const Surface& s : scene->surfaces) {
-      const Parsed p = ParseName(s.name);
-      if (!IsShell(p.part)) continue;
+      const ParsedBuildingName p = ParseBuildingName(s.name);
+      if (!IsBuildingShell(p.part)) continue;
       const Vec3 lo(p.i * w, p.s * (h + o.slab_m), p.j * d);
       const Vec3 centre = lo + 0.5 * Vec3(w, h, d);
       const std::string room =
@@ -162,12 +162,12 @@ TEST(MakeFurnishedBuilding, FurnitureStaysInsideItsRoomAndLuminairesFaceDown) {
     ASSERT_TRUE(scene.ok()) << scene.status();
     const double w = o.room_width_m, d = o.room_depth_m, h = o.room_height_m;
     for (const Surface& s : scene->surfaces) {
-      const Parsed p = ParseName(s.name);
-      if (IsShell(p.part)) continue;
+      const ParsedBuildingName p = ParseBuildingName(s.name);
+      if (IsBuildingShell(p.part)) continue;
       const Vec3 room_lo(p.i * w, p.s * (h + o.slab_m), p.j * d);
       const Vec3 room_hi = room_lo + Vec3(w, h, d);
       Vec3 lo, hi;
-      Bounds(s, &lo, &hi);
+      BuildingSurfaceBounds(s, &lo, &hi);
       for (int c = 0; c < 3; ++c) {
         EXPECT_GE(lo[c], room_lo[c] + 0.005) << s.name << " axis " << c;
         EXPECT_LE(hi[c], room_hi[c] - 0.005) << s.name << " axis " << c;
@@ -215,7 +215,7 @@ TEST(MakeFurnishedBuilding, SameOptionsSameSceneAndDeskTopsWhereTheHeaderSays) {
         const int index = scene->FindSurface(name);
         ASSERT_GE(index, 0) << name;
         Vec3 lo, hi;
-        Bounds(scene->surfaces[index], &lo, &hi);
+        BuildingSurfaceBounds(scene->surfaces[index], &lo, &hi);
         const DeskTop top = BuildingDeskTop(layout, 0, i, 1, w);
         EXPECT_NEAR(lo.x(), top.x0, 1e-12) << name;
         EXPECT_NEAR(hi.x(), top.x1, 1e-12) << name;

@@ -30,7 +30,7 @@ Scene BoxWithSpot(double exponent) {
   return *std::move(b).Build();
 }
 
-RadiosityOptions CoarseOptions() {
+RadiosityOptions CoarseDirectLightOptions() {
   RadiosityOptions options;
   options.refinement.bf_threshold_relative = 1e-2;
   options.max_refinement_passes = 1;
@@ -56,7 +56,8 @@ const std::vector<Vec3>& Aims() {
 // The scene's own exponent is the narrowest beam: its samples resolve it.
 TEST(DirectLight, NarrowSpotDeliversItsFluxWhereverAimed) {
   for (double n : {0.0, 1.0, 20.0, 200.0}) {
-    StatusOr<RadiositySolution> solution = SolveRadiosity(BoxWithSpot(n), CoarseOptions(), nullptr);
+    StatusOr<RadiositySolution> solution =
+        SolveRadiosity(BoxWithSpot(n), CoarseDirectLightOptions(), nullptr);
     ASSERT_TRUE(solution.ok()) << solution.status();
     for (const Vec3& aim : Aims()) {
       const double fraction = ReceivedFraction(*solution, aim, n);
@@ -70,7 +71,7 @@ TEST(DirectLight, NarrowSpotDeliversItsFluxWhereverAimed) {
 // resolve the bound (RadiosityOptions::spot_exponents), so the narrowed
 // beam keeps its flux, and the unresolved pieces are counted (none here).
 TEST(DirectLight, SamplesResolveTheExponentBound) {
-  RadiosityOptions options = CoarseOptions();
+  RadiosityOptions options = CoarseDirectLightOptions();
   options.spot_exponents = {200.0};
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution = SolveRadiosity(BoxWithSpot(2.0), options, &summary);
@@ -95,7 +96,7 @@ TEST(DirectLight, UnresolvedPiecesAreCountedAndWarned) {
   b.AddSpotLight("Spot", Vec3(2.0, 2.995, 2.0), Vec3(0, -1, 0), 200.0, 1000.0);
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution =
-      SolveRadiosity(*std::move(b).Build(), CoarseOptions(), &summary);
+      SolveRadiosity(*std::move(b).Build(), CoarseDirectLightOptions(), &summary);
   ASSERT_TRUE(solution.ok()) << solution.status();
   EXPECT_GT(summary.unresolved_direct_light_pieces, 0);
   const std::vector<std::string> warnings =
@@ -146,7 +147,7 @@ TEST(DirectLight, PatternOfRunsEqualsSampleBySample) {
   b.AddSpotLight("Spot", Vec3(0.3, 2.5, 2.0), Vec3(0, -1, 0), 2.0, 1000.0);
   b.AddPointLight("Bulb", Vec3(2.0, 1.5, 1.0), 500.0);
   const Scene scene = *std::move(b).Build();
-  RadiosityOptions options = CoarseOptions();
+  RadiosityOptions options = CoarseDirectLightOptions();
   options.spot_exponents = {200.0};
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
   ASSERT_TRUE(solution.ok()) << solution.status();

@@ -28,6 +28,10 @@ bool ParseDouble(const std::string& s, double* value);
 // "path/to/room.gltf" -> "room".
 std::string Stem(const std::string& path);
 double SecondsSince(std::chrono::steady_clock::time_point start);
+// CPU seconds used by this process so far, all threads.
+double ProcessCpuSeconds();
+// A value that could not be computed is NaN in the results (null in JSON).
+double ValueOrNan(const StatusOr<double>& value);
 // A JSON number, NaN when the key is absent, null or not a number.
 double Number(const nlohmann::json& j, const char* key);
 // One CSV cell: strings quoted when needed, booleans 1/0, doubles with 6 digits.

@@ -71,6 +71,16 @@ inline Scene SmallTestRoom(std::optional<double> spot_efficacy_lm_per_w = std::n
   return TestRoom(options);
 }
 
+// One free variable of every kind on the small room: the panel's emission,
+// WallX0's reflectance, the spot's flux, aim and exponent.
+inline std::vector<VariableSpec> EveryKindOfVariable(const Scene& scene) {
+  return {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+          {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.05, 0.9},
+          {VariableKind::kFlux, scene.FindLight("Spot"), 0.0, 2000.0},
+          {VariableKind::kDirection, scene.FindLight("Spot")},
+          {VariableKind::kExponent, scene.FindLight("Spot"), 1.0, 50.0}};
+}
+
 // A lighting model on a coarsely refined `scene` whose solves are far
 // tighter than any finite-difference step the tests take.
 // `max_solver_iterations` below the default makes solves stop early (for
