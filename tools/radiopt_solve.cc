@@ -60,6 +60,11 @@ DEFINE_bool(balance_columns, true,
 DEFINE_int32(leaf_visibility_samples, 4,
              "Rays per (leaf, partly occluded ancestor link) for the leaves' own visibility; "
              "0 = leaves inherit the ancestor's; 0..1024.");
+DEFINE_double(near_occluder_bf_factor, 0.0,
+              "Split a link's end that something covers in part within 0.1 m in front of it "
+              "(a wall behind a painting, a ceiling above a lamp) while its BF, with the "
+              "source's brightest estimate, exceeds this fraction of the threshold; 0 = off; "
+              "0..1.");
 DEFINE_double(point_near_field_ratio, 1.0,
               "Calculation points and grids: split an element whose longest edge exceeds this "
               "multiple of its distance and gather its pieces' radiosity; 0 = off; >= 0.");
@@ -102,6 +107,9 @@ bool ValidateFlags(radiopt::RadiosityOptions* options,
   if (FLAGS_leaf_visibility_samples < 0 || FLAGS_leaf_visibility_samples > 1024)
     return fail("--leaf_visibility_samples=" + std::to_string(FLAGS_leaf_visibility_samples) +
                 " must be in 0..1024");
+  if (!(FLAGS_near_occluder_bf_factor >= 0 && FLAGS_near_occluder_bf_factor <= 1))
+    return fail("--near_occluder_bf_factor=" + std::to_string(FLAGS_near_occluder_bf_factor) +
+                " must be in [0, 1]");
   if (!(FLAGS_point_near_field_ratio >= 0) || !std::isfinite(FLAGS_point_near_field_ratio))
     return fail("--point_near_field_ratio=" + std::to_string(FLAGS_point_near_field_ratio) +
                 " must be a finite number >= 0");
@@ -120,6 +128,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options,
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
   options->refinement.clustering = FLAGS_clustering;
+  options->refinement.near_occluder_bf_factor = FLAGS_near_occluder_bf_factor;
   options->refinement.max_links = FLAGS_max_links;
   options->refinement.visibility.samples = FLAGS_visibility_samples;
   options->refinement.form_factor_quadrature_points = FLAGS_quadrature_points;
@@ -144,8 +153,8 @@ const radiopt_tools::ToolHelp kHelp{
      {"Accuracy",
       {"bf_threshold", "min_element_area", "clustering", "max_links", "visibility_samples",
        "quadrature_points", "tolerance", "max_refinement_passes", "normalize_rows",
-       "balance_columns", "leaf_visibility_samples", "point_near_field_ratio",
-       "point_near_field_levels"}},
+       "balance_columns", "leaf_visibility_samples", "near_occluder_bf_factor",
+       "point_near_field_ratio", "point_near_field_levels"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_solve --scene=room.glb --points=points.json --out=out/room",

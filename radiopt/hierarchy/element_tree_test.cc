@@ -105,6 +105,12 @@ TEST(RefinementOptions, ValidateNamesTheField) {
   options = RefinementOptions();
   options.partial_visibility_bf_factor = 0.0;
   EXPECT_NE(options.Validate().message().find("partial_visibility_bf_factor"), std::string::npos);
+  options = RefinementOptions();
+  options.near_occluder_bf_factor = 1.5;
+  EXPECT_NE(options.Validate().message().find("near_occluder_bf_factor"), std::string::npos);
+  options = RefinementOptions();
+  options.near_occluder_distance_m = 0.0;
+  EXPECT_NE(options.Validate().message().find("near_occluder_distance_m"), std::string::npos);
 }
 
 // A luminous ceiling over a floor with a table-sized blocker between: links

@@ -55,6 +55,8 @@ void AxisAngleRange(const Vec3& origin, const Vec3& axis, const Triangle& t, dou
 
 // Rays that first probe a link's visibility.
 constexpr int kProbeRays = 4;
+// Rays along an element's normal that look for a near occluder.
+constexpr int kCoverProbes = 15;
 
 }  // namespace
 
@@ -65,6 +67,9 @@ Status RefinementOptions::Validate() const {
   check.InRange("form_factor_quadrature_points", form_factor_quadrature_points, 1, 12);
   check.Require(partial_visibility_bf_factor > 0.0 && partial_visibility_bf_factor <= 1.0,
                 "partial_visibility_bf_factor", partial_visibility_bf_factor, "must be in (0, 1]");
+  check.Require(near_occluder_bf_factor >= 0.0 && near_occluder_bf_factor <= 1.0,
+                "near_occluder_bf_factor", near_occluder_bf_factor, "must be in [0, 1]");
+  check.FiniteGreater("near_occluder_distance_m", near_occluder_distance_m, 0);
   check.InRange("visibility.samples", visibility.samples, 1, 1024);
   check.FiniteGreater("light_threshold_relative", light_threshold_relative, 0);
   check.FiniteGreater("min_light_element_area_m2", min_light_element_area_m2, 0);
@@ -228,6 +233,16 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
     radiated_lm += radiosity_y[r] * (*forest_)[r].area_m2;
   threshold_lm_ =
       options_.bf_threshold_relative * std::max({radiated_lm, scene_.EmittedFluxLm(), 1e-12});
+  // The brightest estimate below each element (children follow their
+  // parents in the forest, so one backward sweep).
+  const int listed = std::min(forest_->size(), static_cast<int>(radiosity_y.size()));
+  brightest_below_.assign(listed, 0.0);
+  for (int e = listed - 1; e >= 0; --e) {
+    brightest_below_[e] = std::max(brightest_below_[e], radiosity_y[e]);
+    const int parent = (*forest_)[e].parent;
+    if (parent >= 0)
+      brightest_below_[parent] = std::max(brightest_below_[parent], brightest_below_[e]);
+  }
   if (clusters_) {
     // Cluster estimates, children before parents.
     cluster_estimate_.assign(clusters_->size(), 0.0);
@@ -248,13 +263,8 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
       cluster_estimate_[c] = cluster.area_m2 > 0.0 ? flux / cluster.area_m2 : 0.0;
     }
     // The brightest estimate below each root and in each cluster (TransferBound).
-    const int listed = std::min(forest_->size(), static_cast<int>(radiosity_y.size()));
-    std::vector<double> below(listed, 0.0);
-    for (int e = listed - 1; e >= 0; --e) {
-      below[e] = std::max(below[e], radiosity_y[e]);
-      const int parent = (*forest_)[e].parent;
-      if (parent >= 0) below[parent] = std::max(below[parent], below[e]);
-    }
+    const int listed = static_cast<int>(brightest_below_.size());
+    const std::vector<double>& below = brightest_below_;
     root_brightest_.assign(forest_->root_count(), 0.0);
     for (int r = 0; r < std::min(listed, forest_->root_count()); ++r) root_brightest_[r] = below[r];
     cluster_brightest_.assign(clusters_->size(), 0.0);
@@ -440,6 +450,42 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
         },
         /*min_chunk=*/16);
     for (int rays : rays_cast) summary_.visibility_tests += rays;
+    // Near occluders (links.h): the ends of accepted links that may be split
+    // for them, probed once per element.
+    const bool near_split = options_.near_occluder_bf_factor > 0.0;
+    // The source's brightest estimate, not its mean: the part an occluder
+    // leaves uncovered may be all of its light (a spot's beam beside a lamp).
+    auto brightest = [&](int e) {
+      while (e >= static_cast<int>(brightest_below_.size())) e = (*forest_)[e].parent;
+      return e >= 0 ? brightest_below_[e] : 0.0;
+    };
+    auto near_candidate = [&](const Link& link) {
+      if (!near_split) return false;
+      const double bf =
+          brightest(link.source) * link.oracle_form_factor * (*forest_)[link.receiver].area_m2;
+      return bf > options_.near_occluder_bf_factor * threshold_lm_;
+    };
+    if (near_split) {
+      covered_in_part_.resize(forest_->size(), -1);
+      std::vector<int> probe;
+      for (const Link& link : accepted) {
+        if (!near_candidate(link)) continue;
+        for (int end : {link.receiver, link.source})
+          if (covered_in_part_[end] < 0 && (*forest_)[end].area_m2 > options_.min_element_area_m2)
+            probe.push_back(end);
+      }
+      std::sort(probe.begin(), probe.end());
+      probe.erase(std::unique(probe.begin(), probe.end()), probe.end());
+      std::vector<int8_t> covered(probe.size(), 0);
+      ParallelFor(
+          static_cast<int>(probe.size()), options_.threads,
+          [&](int begin, int end) {
+            for (int k = begin; k < end; ++k) covered[k] = CoveredInPart(probe[k]) ? 1 : 0;
+          },
+          /*min_chunk=*/16);
+      for (size_t k = 0; k < probe.size(); ++k) covered_in_part_[probe[k]] = covered[k];
+      summary_.visibility_tests += static_cast<int64_t>(probe.size()) * kCoverProbes;
+    }
     summary_.visibility_time_s += SecondsSince(vis_start);
     // Fully occluded links carry nothing; solve/'s row normalisation sums
     // over the same (visible) sources on both sides, so it needs them not.
@@ -448,22 +494,33 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     // the elements rather than averaged into one visibility fraction that a
     // receiver's children would inherit (light leaking behind a set 3 cm
     // from a wall; energy lost where visibility is not reciprocal).
+    // Replaces `link` by the links of one end's four children.
+    auto split_end = [&](const Link& link, bool receiver_end) {
+      committed += 3;
+      const int first = forest_->Subdivide(receiver_end ? link.receiver : link.source);
+      for (int c = 0; c < 4; ++c)
+        next.push_back(receiver_end ? Candidate{first + c, link.source}
+                                    : Candidate{link.receiver, first + c});
+    };
     for (const Link& link : accepted) {
-      if (!(link.visibility > 0.0f)) continue;
       const double ra = (*forest_)[link.receiver].area_m2, sa = (*forest_)[link.source].area_m2;
+      if (near_candidate(link)) {
+        const bool receiver_covered =
+            ra > options_.min_element_area_m2 && covered_in_part_[link.receiver] == 1;
+        const bool source_covered =
+            sa > options_.min_element_area_m2 && covered_in_part_[link.source] == 1;
+        if ((receiver_covered || source_covered) && !OverBudget(committed, 4)) {
+          split_end(link, receiver_covered && (!source_covered || ra >= sa));
+          continue;
+        }
+      }
+      if (!(link.visibility > 0.0f)) continue;
       const double bf = estimate(link.source) * link.oracle_form_factor * ra;
       const bool split_receiver = ra >= sa && ra > options_.min_element_area_m2;
       const bool split_source = !split_receiver && sa > options_.min_element_area_m2;
       if (link.visibility < 1.0f && bf > options_.partial_visibility_bf_factor * threshold_lm_ &&
           (split_receiver || split_source) && !OverBudget(committed, 4)) {
-        committed += 3;
-        if (split_receiver) {
-          const int first = forest_->Subdivide(link.receiver);
-          for (int c = 0; c < 4; ++c) next.push_back({first + c, link.source});
-        } else {
-          const int first = forest_->Subdivide(link.source);
-          for (int c = 0; c < 4; ++c) next.push_back({link.receiver, first + c});
-        }
+        split_end(link, split_receiver);
         continue;
       }
       links_.push_back(link);
@@ -471,6 +528,35 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
     pending = std::move(next);
     if (batch_callback_) batch_callback_();
   }
+}
+
+bool Refiner::CoveredInPart(int element) const {
+  const Element& e = (*forest_)[element];
+  const double reach = std::min(std::sqrt(e.area_m2), options_.near_occluder_distance_m);
+  // A barycentric grid over the triangle, its vertices and edges included
+  // (inset by 2 %): an occluder that covers all but a sliver along an edge
+  // (where a spot's light falls beside a lamp) must not pass for covering
+  // the whole element.
+  std::vector<Segment> segments;
+  segments.reserve(kCoverProbes);
+  const Triangle& t = e.triangle;
+  constexpr int kSteps = 4;  // (kSteps + 1)(kSteps + 2) / 2 == kCoverProbes points.
+  for (int i = 0; i <= kSteps; ++i) {
+    for (int j = 0; i + j <= kSteps; ++j) {
+      const double u = 0.02 + 0.96 * i / kSteps, v = 0.02 + 0.96 * j / kSteps;
+      const double scale = u + v > 0.98 ? 0.98 / (u + v) : 1.0;
+      const Vec3 x = t.p0 + scale * u * (t.p1 - t.p0) + scale * v * (t.p2 - t.p0);
+      Segment segment;
+      segment.from = x + 1e-4 * reach * e.unit_normal;
+      segment.to = x + reach * e.unit_normal;
+      segment.ignore_a = e.input_triangle;
+      segments.push_back(segment);
+    }
+  }
+  std::vector<bool> occluded;
+  caster_->Occluded(segments, &occluded);
+  const int hits = static_cast<int>(std::count(occluded.begin(), occluded.end(), true));
+  return hits > 0 && hits < static_cast<int>(segments.size());
 }
 
 bool Refiner::OverBudget(int64_t committed, int children) {

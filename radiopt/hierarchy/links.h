@@ -78,6 +78,21 @@
 // points see the wall filling its view, so the pair is split until both
 // estimates are below the threshold. Cost: one more form factor per pair.
 //
+// Near occluders (`near_occluder_bf_factor`, off by default): a lamp 2 cm
+// below the ceiling, a painting 1 cm in front of a wall cover part of the
+// element behind them. Every link to such an element is partly occluded
+// the same way (the covered part sees almost nothing), and a leaf takes its
+// ancestor's visibility both as a receiver and, uncorrected, as a source: a
+// bright leaf beside the lamp sends with the mean over the dark part above
+// it (ceiling leaves of the privacy design sent 0.66 of what they see, and
+// the design lost 3.5 % of its light). With the option, an end of an
+// accepted link that rays along its normal find covered in part (some of 15
+// points have an occluder within reach, not all) is split while the link's
+// BF with the source's brightest estimate exceeds the fraction of the
+// threshold, whatever the probes' visibility (all probes blocked by the lamp
+// does not make the sliver beside it dark). CoveredInPart costs 15 short
+// rays per element, once.
+//
 // Memory: sizeof(Link) = 24 bytes (its form factor double dominates), in
 // the refiner; the transport keeps 20 bytes per link (source id, F, F V).
 // sizeof(Element) = 128 bytes (the triangle's nine doubles and the normal
@@ -117,6 +132,20 @@ struct RefinementOptions {
   // room from 1.38 % to 1.79 %, and it costs the default room 1.7x the links
   // and about 2x the time on one thread (over the 1.5x budget), hence off.
   double partial_visibility_bf_factor = 1.0;
+  // Near occluders (above): a link with an end that something covers in
+  // part within `near_occluder_distance_m` in front of it has that end split
+  // while its BF, taken with the source's brightest estimate, exceeds this
+  // fraction of the threshold, in [0, 1]; 0 (the default) is off. Measured
+  // at 0.1 (README, "Truth suite"): default room L1 0.86 % -> 0.72 %
+  // (Television +15.5 % -> -0.7 %, Painting +5.6 % -> +0.6 %), the privacy
+  // design 3.1 % -> 2.1 % (absorbed/emitted 0.965 -> 0.976, true 0.997),
+  // SPLASH-2 energy 0.962 -> 0.972 (true 0.973) but L1 1.82 % -> 1.96 %,
+  // and the default room's energy 0.9993 -> 0.9953 (true 0.9990) in 1.9x
+  // the solve time, over the 1.5x budget: hence off.
+  double near_occluder_bf_factor = 0.0;
+  // How far in front of an element (along its normal, at most its size
+  // sqrt(A)) an occluder counts as covering it, > 0.
+  double near_occluder_distance_m = 0.1;
   // Elements smaller than this are not split, > 0.
   double min_element_area_m2 = 1e-3;
   // Quadrature points on the receiver for element form factors (1..12).
@@ -239,6 +268,9 @@ class Refiner {
   double TransferBound(int receiver, int source) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
   void EstimateClusterLinks(const std::vector<Candidate>& accepted);
+  // Whether something lies within reach in front of part of element `e`, but
+  // not of all of it (rays along its normal from a few points).
+  bool CoveredInPart(int e) const;
   // Whether splitting one more link into `children` would pass max_links,
   // with `committed` links already accepted or queued.
   bool OverBudget(int64_t committed, int children);
@@ -258,6 +290,10 @@ class Refiner {
   // Links queued by RefineClusterPairs while RefinePairs runs (budget).
   int64_t queued_links_ = 0;
   std::vector<LightLink> light_links_;
+  // The largest estimate below each element listed in this call's estimate.
+  std::vector<double> brightest_below_;
+  // CoveredInPart per element: -1 not yet known, else 0 or 1.
+  std::vector<int8_t> covered_in_part_;
   RefinementSummary summary_;
   bool linked_ = false;
   std::function<void()> batch_callback_;

@@ -255,5 +255,44 @@ TEST(TransportLeafVisibility, ClosedRoomWithASpotByAnEdgeConservesEnergy) {
   EXPECT_NEAR(RelativeEnergyError(*solution), 0.0, 3e-3) << summary.FullReport();
 }
 
+// A closed 4 × 2.6 × 3 m room (ρ = 0.5) with a 1 × 0.6 m panel hanging 2 cm
+// below the ceiling (a ceiling lamp, closed) and a wide spot on the floor
+// lighting the ceiling around it: the ceiling's elements that the panel
+// covers in part are bright beside it and dark above it.
+Scene PanelUnderACeilingRoom() {
+  SceneBuilder b;
+  const int wall = b.AddMaterial("wall", Rgb::Constant(0.5));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(4, 2.6, 3))) b.AddQuad(f.name, wall, f.o, f.u, f.v);
+  b.AddBox("Panel", wall, Vec3(1.5, 2.55, 1.2), Vec3(2.5, 2.58, 1.8), /*inward=*/false);
+  b.AddSpotLight("Spot", Vec3(2.2, 0.3, 1.4), Vec3(0.0, 1.0, 0.0), 20.0, 5000.0);
+  StatusOr<Scene> scene = std::move(b).Build();
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  return *std::move(scene);
+}
+
+TEST(TransportLeafVisibility, CeilingAboveAHangingPanelLosesLessWithNearOccluderSplits) {
+  double error[2];
+  for (const bool split : {false, true}) {
+    RadiosityOptions options;
+    options.refinement.near_occluder_bf_factor = split ? 0.1 : 0.0;
+    RadiositySummary summary;
+    StatusOr<RadiositySolution> solution =
+        SolveRadiosity(PanelUnderACeilingRoom(), options, &summary);
+    ASSERT_TRUE(solution.ok()) << solution.status();
+    error[split] = RelativeEnergyError(*solution);
+    std::printf(
+        "[ numbers  ] panel under a ceiling, near-occluder splits %d: energy error %.5f, "
+        "links %lld\n",
+        split, error[split], static_cast<long long>(summary.links));
+  }
+  // The room is closed: absorbed = emitted. Without the splits it loses
+  // 2.1 % (the ceiling beside the panel sends with the mean visibility of
+  // elements the panel covers in part), with them 1.1 %; the rest is in
+  // leaves the spot's light refinement made 50x finer than the links reach
+  // (README, "Truth suite"), so the goal of 0.3 % is not met yet.
+  EXPECT_GT(std::abs(error[0]), 3e-3);  // The defect, beyond the goal.
+  EXPECT_LT(std::abs(error[1]), 0.6 * std::abs(error[0]));
+}
+
 }  // namespace
 }  // namespace radiopt
