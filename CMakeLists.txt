@@ -17,8 +17,8 @@ option(RADIOPT_SANITIZE "Instrument everything with AddressSanitizer + Undefined
 option(RADIOPT_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; implies RADIOPT_SANITIZE)" OFF)
 # Unity builds compile each stage's library and test sources in batches of 8
 # files (the Eigen, Ceres and JSON headers parsed once per batch): the test
-# command's trees build in about half the CPU time (README "Building"). Off
-# for trees one edits in, where a change would recompile its whole batch.
+# command's trees build about a third faster (README "Hardening"). Off for
+# trees one edits in, where a change would recompile its whole batch.
 option(RADIOPT_UNITY_BUILD "Compile each stage's sources in unity batches" OFF)
 
 # Sanitizers apply to every target, so the libraries, tools and tests all

@@ -82,7 +82,7 @@ install_missing_packages() {
 }
 
 # Both trees compile in unity batches (RADIOPT_UNITY_BUILD, CMakeLists.txt):
-# about half the CPU time of file-by-file compiles on these two cores.
+# about a third faster on a fresh clone (README "Hardening").
 # RADIOPT_UNITY_BUILD=OFF configures a fresh tree file by file (for editing).
 unity="${RADIOPT_UNITY_BUILD:-ON}"
 
