@@ -17,7 +17,8 @@ option(RADIOPT_SANITIZE "Instrument everything with AddressSanitizer + Undefined
 option(RADIOPT_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; implies RADIOPT_SANITIZE)" OFF)
 # Unity builds compile each stage's library and test sources in batches of 8
 # files (the Eigen, Ceres and JSON headers parsed once per batch): the test
-# command's trees build about a third faster (README "Hardening"). Off for
+# command's sanitizer tree builds about a third faster (README "Hardening";
+# the Release tree was not timed apart). Off for
 # trees one edits in, where a change would recompile its whole batch.
 option(RADIOPT_UNITY_BUILD "Compile each stage's sources in unity batches" OFF)
 

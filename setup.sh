@@ -82,7 +82,8 @@ install_missing_packages() {
 }
 
 # Both trees compile in unity batches (RADIOPT_UNITY_BUILD, CMakeLists.txt):
-# about a third faster on a fresh clone (README "Hardening").
+# the sanitizer tree about a third faster on a fresh clone (README
+# "Hardening"; the Release tree was not timed apart).
 # RADIOPT_UNITY_BUILD=OFF configures a fresh tree file by file (for editing).
 unity="${RADIOPT_UNITY_BUILD:-ON}"
 
