@@ -74,6 +74,7 @@ class GridGoalTerm : public ObjectiveTerm {
 
   // "grid Task maintained_mean >= 500".
   std::string name() const override { return name_; }
+  bool ReadsLeafLighting() const override { return false; }
   bool Evaluate(const TermInput& input, double* value, TermGradient* gradient) const override;
 
   // The smooth value v, its worst normalised violation (0 = met), and the

@@ -168,6 +168,44 @@ TEST_F(GridTermsTest, GoalGradientsPassTheChecker) {
   Check(*GridGoalTerm::Create(upper));
 }
 
+// Grid goals read only the receivers: their gradient leaves the leaves'
+// ∂B/∂x and ∂H/∂x out, equals the one beside a term that reads leaves, and
+// a later request for the leaves' derivatives at the same point gets them.
+TEST_F(GridTermsTest, GridGoalsAloneLeaveTheLeafDerivativesOut) {
+  GridGoalSpec s = Spec(0, GridQuantity::kMean);
+  s.min = 5000.0;
+  StatusOr<std::shared_ptr<GridGoalTerm>> grid = GridGoalTerm::Create(s);
+  ASSERT_TRUE(grid.ok()) << grid.status();
+  EXPECT_FALSE((*grid)->ReadsLeafLighting());
+  Eigen::VectorXd x = InteriorPoint();
+  x[0] = 0.55;  // A point no other test evaluated.
+  const int dim = model_->space().size();
+  TermFunction alone(model_, *grid, 1.0);
+  double cost_alone = 0.0;
+  Eigen::VectorXd gradient_alone(dim);
+  ASSERT_TRUE(alone.Evaluate(x.data(), &cost_alone, gradient_alone.data()));
+  const StatusOr<const LightingState*> receivers_only =
+      model_->Evaluate(x.data(), /*with_gradient=*/true, /*leaf_gradient=*/false);
+  ASSERT_TRUE(receivers_only.ok()) << receivers_only.status();
+  EXPECT_TRUE((*receivers_only)->has_gradient);
+  EXPECT_FALSE((*receivers_only)->has_leaf_gradient);
+  EXPECT_EQ((*receivers_only)->d_radiosity.size(), 0);
+
+  const StatusOr<const LightingState*> with_leaves =
+      model_->Evaluate(x.data(), /*with_gradient=*/true, /*leaf_gradient=*/true);
+  ASSERT_TRUE(with_leaves.ok()) << with_leaves.status();
+  EXPECT_TRUE((*with_leaves)->has_leaf_gradient);
+  EXPECT_EQ((*with_leaves)->d_radiosity.rows(), model_->leaf_count());
+  EXPECT_EQ((*with_leaves)->d_illuminance.cols(), dim);
+  // The same receivers' derivatives, computed with the leaves' (a new
+  // solve, so equal to the solver's 1e-12 tolerance, not to the bit).
+  double cost_again = 0.0;
+  Eigen::VectorXd gradient_again(dim);
+  ASSERT_TRUE(alone.Evaluate(x.data(), &cost_again, gradient_again.data()));
+  EXPECT_NEAR(cost_again, cost_alone, 1e-9 * std::abs(cost_alone));
+  EXPECT_LT((gradient_again - gradient_alone).norm(), 1e-9 * gradient_alone.norm());
+}
+
 TEST_F(GridTermsTest, PowerDensityValueAndGradient) {
   StatusOr<std::shared_ptr<PowerDensityTerm>> term = PowerDensityTerm::Create(*scene_, 12.0);
   ASSERT_TRUE(term.ok()) << term.status();

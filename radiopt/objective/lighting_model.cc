@@ -204,7 +204,7 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   const Eigen::VectorXd x0 = m.space_.InitialPoint();
   const LightingCounters before = m.counters_;
   impl.in_setup = true;
-  const Status computed = m.Compute(x0.data(), /*with_gradient=*/true);
+  const Status computed = m.Compute(x0.data(), /*with_gradient=*/true, /*leaf_gradient=*/true);
   impl.in_setup = false;
   RADIOPT_RETURN_IF_ERROR(computed);
   m.counters_.setup_radiosity_solves = m.counters_.radiosity_solves - before.radiosity_solves;
@@ -221,13 +221,19 @@ StatusOr<std::unique_ptr<LightingModel>> LightingModel::Create(
   return model;
 }
 
-StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool with_gradient) {
+StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool with_gradient,
+                                                       bool leaf_gradient) {
   const int dim = space_.size();
   if (!space_.IsFeasible(x))
     return InvalidArgumentError("LightingModel: design point outside its bounds");
   const Eigen::Map<const Eigen::VectorXd> xv(x, dim);
-  if (state_valid_ && state_x_ == xv && (!with_gradient || state_.has_gradient)) return &state_;
-  if (earlier_valid_ && earlier_x_ == xv && (!with_gradient || earlier_.has_gradient)) {
+  // Whether a stored state answers this call: its gradient, and the
+  // leaves' if asked for.
+  auto serves = [&](const LightingState& s) {
+    return !with_gradient || (s.has_gradient && (!leaf_gradient || s.has_leaf_gradient));
+  };
+  if (state_valid_ && state_x_ == xv && serves(state_)) return &state_;
+  if (earlier_valid_ && earlier_x_ == xv && serves(earlier_)) {
     // Back to the point before (a line search's best trial, a run's start
     // after its end): the two states trade places, no solve.
     std::swap(state_, earlier_);
@@ -265,17 +271,17 @@ StatusOr<const LightingState*> LightingModel::Evaluate(const double* x, bool wit
             impl_->previous_influence.middleCols(c * dim, dim) * dx;
     for (int c = impl_->channels; c < 3; ++c)
       state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);
-    state_.has_gradient = true;
+    state_.has_gradient = state_.has_leaf_gradient = true;
   } else {
     state_valid_ = false;
-    RADIOPT_RETURN_IF_ERROR(Compute(x, with_gradient));
+    RADIOPT_RETURN_IF_ERROR(Compute(x, with_gradient, leaf_gradient));
   }
   state_x_ = xv;
   state_valid_ = true;
   return &state_;
 }
 
-Status LightingModel::Compute(const double* x, bool with_gradient) {
+Status LightingModel::Compute(const double* x, bool with_gradient, bool leaf_gradient) {
   Impl& impl = *impl_;
   const Scene& scene = space_.scene();
   const TransportOperator& transport = solution_.transport();
@@ -350,21 +356,19 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   Eigen::VectorXd& illuminance_y = state_.illuminance_lux;
   Eigen::MatrixXd& d_radiosity_y = state_.d_radiosity;
   Eigen::MatrixXd& d_illuminance_y = state_.d_illuminance;
-  state_.has_gradient = false;
+  state_.has_gradient = state_.has_leaf_gradient = false;
+  const bool leaf_derivatives = with_gradient && leaf_gradient;
   radiosity_y.setZero(n);
   illuminance_y.setZero(n);
   state_.radiosity_rgb_lm_per_m2.setZero(n, 3);
   state_.receiver_illuminance_lux.setZero(receivers);
-  if (with_gradient) {
-    // Every column is written below (ApplyTangentMap).
-    d_radiosity_y.resize(n, dim);
-    d_illuminance_y.resize(n, dim);
+  // Every leaf column is written below (ApplyTangentMap).
+  d_radiosity_y.resize(leaf_derivatives ? n : 0, leaf_derivatives ? dim : 0);
+  d_illuminance_y.resize(leaf_derivatives ? n : 0, leaf_derivatives ? dim : 0);
+  if (with_gradient)
     state_.d_receiver_illuminance.setZero(receivers, dim);
-  } else {
-    d_radiosity_y.resize(0, 0);
-    d_illuminance_y.resize(0, 0);
+  else
     state_.d_receiver_illuminance.resize(0, 0);
-  }
   if (impl.previous_radiosity.rows() != n || impl.previous_radiosity.cols() != channels)
     impl.previous_radiosity = Eigen::MatrixXd::Zero(n, channels);
   // Per channel: reflectance, and the irradiance the reflectance shots need.
@@ -403,7 +407,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
       SolveTransportSystems(transport, rho_block, channel_of, channel_rhs,
                             options_.tolerance_relative, options_.max_solver_iterations,
                             &impl.previous_radiosity, options_.threads, &impl.previous_k_radiosity);
-  impl.radiosity_history.Record(impl.previous_radiosity, impl.previous_k_radiosity);
+  impl.radiosity_history.Record(impl.previous_radiosity, impl.previous_k_radiosity,
+                                options_.threads);
   counters_.radiosity_solves += channels;
   counters_.radiosity_iterations += solved.iterations;
   for (int c = 0; c < channels; ++c)
@@ -468,13 +473,13 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::MatrixXd& d_direct_c = impl.d_direct;  // One channel's, rewritten per channel.
     Eigen::MatrixXd& reduced = impl.reduced_shots;
     shots.resize(n, columns);
-    d_direct_y.resize(n, dim);
+    d_direct_y.resize(leaf_derivatives ? n : 0, dim);
     d_direct_c.resize(n, dim);
     reduced.resize(n, solve_columns);
     ParallelFor(n, options_.threads, [&](int begin, int end) {
       const int rows = end - begin;
       shots.middleRows(begin, rows).setZero();
-      d_direct_y.middleRows(begin, rows).setZero();
+      if (leaf_derivatives) d_direct_y.middleRows(begin, rows).setZero();
       d_direct_c.middleRows(begin, rows).setZero();
       for (int c = 0; c < channels; ++c) {
         auto shots_c = shots.block(begin, c * dim, rows, dim);
@@ -492,7 +497,8 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
         auto d_direct_rows = d_direct_c.middleRows(begin, rows);
         direct_derivative(at_leaves, c, begin, rows, d_direct_rows);
         shots_c += rho_block.col(c).segment(begin, rows).asDiagonal() * d_direct_rows;
-        d_direct_y.middleRows(begin, rows) += (channels == 1 ? 1.0 : weights[c]) * d_direct_rows;
+        if (leaf_derivatives)
+          d_direct_y.middleRows(begin, rows) += (channels == 1 ? 1.0 : weights[c]) * d_direct_rows;
         ApplyTangentMap(tangent, TangentSide::kToSolveColumns, shots_c,
                         reduced.block(begin, c * impl.solve_columns, rows, impl.solve_columns));
       }
@@ -505,7 +511,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     const BlockSolveResult influence_result = SolveTransportSystems(
         transport, rho_block, rho_column, reduced, options_.influence_tolerance_relative,
         options_.max_solver_iterations, &influence, options_.threads, &impl.previous_k_influence);
-    impl.influence_history.Record(influence, impl.previous_k_influence);
+    impl.influence_history.Record(influence, impl.previous_k_influence, options_.threads);
     counters_.influence_solves += solve_columns;
     counters_.influence_iterations += influence_result.iterations;
     if (!influence_result.converged) counters_.unconverged_influence_solves += solve_columns;
@@ -523,16 +529,21 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
     Eigen::MatrixXd& influence_y = impl.influence_y;
     Eigen::MatrixXd& k_influence_y = impl.k_influence_y;
     influence_y.resize(n, impl.solve_columns);
-    k_influence_y.resize(n, impl.solve_columns);
+    k_influence_y.resize(leaf_derivatives ? n : 0, impl.solve_columns);
     ParallelFor(n, options_.threads, [&](int begin, int end) {
       const int rows = end - begin;
       auto y = influence_y.middleRows(begin, rows);
-      auto k_y = k_influence_y.middleRows(begin, rows);
       y.setZero();
-      k_y.setZero();
       for (int c = 0; c < channels; ++c) {
         const double y_weight = channels == 1 ? 1.0 : weights[c];
         y += y_weight * influence.block(begin, c * impl.solve_columns, rows, impl.solve_columns);
+      }
+      // The receivers need only the Y influence vectors (M ∂B below).
+      if (!leaf_derivatives) return;
+      auto k_y = k_influence_y.middleRows(begin, rows);
+      k_y.setZero();
+      for (int c = 0; c < channels; ++c) {
+        const double y_weight = channels == 1 ? 1.0 : weights[c];
         k_y +=
             y_weight * k_influence.block(begin, c * impl.solve_columns, rows, impl.solve_columns);
       }
@@ -571,6 +582,7 @@ Status LightingModel::Compute(const double* x, bool with_gradient) {
   for (int c = channels; c < 3; ++c)
     state_.radiosity_rgb_lm_per_m2.col(c) = state_.radiosity_rgb_lm_per_m2.col(0);
   state_.has_gradient = with_gradient;
+  state_.has_leaf_gradient = leaf_derivatives;
   return OkStatus();
 }
 

@@ -77,6 +77,9 @@ struct LightingState {
   Eigen::VectorXd receiver_illuminance_lux;
   Eigen::MatrixXd d_receiver_illuminance;
   bool has_gradient = false;
+  // With has_gradient: whether d_radiosity and d_illuminance were computed
+  // (Evaluate's leaf_gradient); without them they are empty.
+  bool has_leaf_gradient = false;
 };
 
 struct LightingModelOptions {
@@ -127,9 +130,12 @@ class LightingModel {
       const std::vector<CalculationPoint>& receivers = {});
 
   // The state at x (size space().size()); recomputed only when x changed
-  // or a gradient is newly needed. InvalidArgument if x is infeasible;
-  // Internal if the solve produced non-finite values.
-  StatusOr<const LightingState*> Evaluate(const double* x, bool with_gradient);
+  // or a gradient is newly needed. Without `leaf_gradient` a gradient
+  // covers the receivers only (terms that read no leaf: the grid goals),
+  // which skips forming the leaves' ∂B/∂x and ∂H/∂x. InvalidArgument if x
+  // is infeasible; Internal if the solve produced non-finite values.
+  StatusOr<const LightingState*> Evaluate(const double* x, bool with_gradient,
+                                          bool leaf_gradient = true);
 
   const DesignSpace& space() const { return space_; }
   const RadiositySolution& solution() const { return solution_; }
@@ -148,7 +154,7 @@ class LightingModel {
  private:
   struct Impl;
   LightingModel(RadiositySolution solution, DesignSpace space, const LightingModelOptions& options);
-  Status Compute(const double* x, bool with_gradient);
+  Status Compute(const double* x, bool with_gradient, bool leaf_gradient);
 
   RadiositySolution solution_;
   DesignSpace space_;

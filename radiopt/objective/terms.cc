@@ -14,19 +14,20 @@ const LightingState& EmptyState() {
 
 bool AllFinite(const Eigen::VectorXd& v) { return v.allFinite(); }
 
-// Asks the model for the state only when a term needs it, and for the
+// Asks the model for the state only when a term needs it, for the
 // influence vectors only when a gradient is wanted (a cost-only call must
-// not pay for them).
-bool ObtainState(LightingModel* model, const double* x, bool need_lighting, bool with_gradient,
-                 const LightingState** state) {
+// not pay for them), and for the leaves' only when a term reads leaves.
+bool ObtainState(LightingModel* model, const double* x, bool need_lighting, bool need_leaves,
+                 bool with_gradient, const LightingState** state) {
   if (!need_lighting) {
     *state = &EmptyState();
     return true;
   }
-  StatusOr<const LightingState*> result = model->Evaluate(x, with_gradient);
+  StatusOr<const LightingState*> result = model->Evaluate(x, with_gradient, need_leaves);
   if (!result.ok()) return false;
   *state = *result;
   if (with_gradient && !(*state)->has_gradient) return false;
+  if (with_gradient && need_leaves && !(*state)->has_leaf_gradient) return false;
   return true;
 }
 
@@ -43,10 +44,13 @@ TermGradient ZeroGradient(const LightingModel& model, bool need_lighting) {
 // all terms; skipped when a partial is identically zero, e.g. an
 // illuminance goal has no ∂f/∂B).
 bool Assemble(const LightingState& state, const TermGradient& partials, bool need_lighting,
-              double* gradient) {
+              bool need_leaves, double* gradient) {
   Eigen::Map<Eigen::VectorXd> g(gradient, partials.d_x.size());
   g = partials.d_x;
-  if (need_lighting) {
+  if (need_lighting && !need_leaves) {
+    // The terms promised not to read leaves: partials there would be lost.
+    if (!partials.d_radiosity.isZero(0.0) || !partials.d_illuminance.isZero(0.0)) return false;
+  } else if (need_lighting) {
     const Eigen::Index leaves = partials.d_radiosity.size();
     if (state.d_radiosity.rows() != leaves || state.d_illuminance.rows() != leaves ||
         state.d_radiosity.cols() != g.size() || state.d_illuminance.cols() != g.size()) {
@@ -78,8 +82,10 @@ bool TermFunction::Evaluate(const double* parameters, double* cost, double* grad
     return true;
   }
   const bool need_lighting = term_->NeedsLighting();
+  const bool need_leaves = need_lighting && term_->ReadsLeafLighting();
   const LightingState* state = nullptr;
-  if (!ObtainState(model_, parameters, need_lighting, gradient != nullptr, &state)) return false;
+  if (!ObtainState(model_, parameters, need_lighting, need_leaves, gradient != nullptr, &state))
+    return false;
   const TermInput input{*model_, *state, parameters};
   double value = 0.0;
   TermGradient partials;
@@ -91,7 +97,7 @@ bool TermFunction::Evaluate(const double* parameters, double* cost, double* grad
         !AllFinite(partials.d_x)) {
       return false;
     }
-    if (!Assemble(*state, partials, need_lighting, gradient)) return false;
+    if (!Assemble(*state, partials, need_lighting, need_leaves, gradient)) return false;
     Eigen::Map<Eigen::VectorXd>(gradient, n) *= weight_;
   }
   *cost = weight_ * value;
@@ -104,12 +110,15 @@ SumFunction::SumFunction(LightingModel* model, std::vector<WeightedTerm> terms)
 int SumFunction::NumParameters() const { return model_->space().size(); }
 
 bool SumFunction::Evaluate(const double* parameters, double* cost, double* gradient) const {
-  bool need_lighting = false;
+  bool need_lighting = false, need_leaves = false;
   for (const WeightedTerm& t : terms_) {
-    if (t.weight != 0.0 && t.term->NeedsLighting()) need_lighting = true;
+    if (t.weight == 0.0 || !t.term->NeedsLighting()) continue;
+    need_lighting = true;
+    if (t.term->ReadsLeafLighting()) need_leaves = true;
   }
   const LightingState* state = nullptr;
-  if (!ObtainState(model_, parameters, need_lighting, gradient != nullptr, &state)) return false;
+  if (!ObtainState(model_, parameters, need_lighting, need_leaves, gradient != nullptr, &state))
+    return false;
   const TermInput input{*model_, *state, parameters};
 
   // Weighted partials of all terms are accumulated first, so the chain
@@ -147,7 +156,7 @@ bool SumFunction::Evaluate(const double* parameters, double* cost, double* gradi
     if (!AllFinite(total.d_radiosity) || !AllFinite(total.d_illuminance) || !AllFinite(total.d_x)) {
       return false;
     }
-    if (!Assemble(*state, total, need_lighting, gradient)) return false;
+    if (!Assemble(*state, total, need_lighting, need_leaves, gradient)) return false;
   }
   *cost = sum;
   last_values_ = std::move(values);

@@ -51,6 +51,11 @@ class ObjectiveTerm {
   // when no evaluated term needs lighting, TermFunction/SumFunction do not
   // ask the model for a state at all (input.state is then empty).
   virtual bool NeedsLighting() const { return true; }
+  // False for a term that reads only the receivers' (calculation points')
+  // illuminance: when no evaluated term reads the leaves, the model skips
+  // the leaves' ∂B/∂x and ∂H/∂x (their influence solves are still needed,
+  // for the receivers).
+  virtual bool ReadsLeafLighting() const { return NeedsLighting(); }
   // True for the bound barrier, whose weight the optimiser lowers stage by
   // stage (optimize/optimizer.h, barrier continuation).
   virtual bool IsBoundBarrier() const { return false; }

@@ -86,6 +86,10 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   // Per packed column: its system, its scalars, and r0·r and r·r of its
   // current residual.
   std::vector<int> active(m);
+  // Compaction's plan: per packed column, where its data comes from, and
+  // the systems that leave with the packed column they leave from.
+  std::vector<int> from(m), leaving_system(m), leaving_from(m);
+  for (int i = 0; i < m; ++i) from[i] = i;
   std::vector<double> rho_old(m, 1.0), alpha(m, 1.0), omega(m, 1.0), r0_r(m), r_r(m);
   const Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
   auto rho_of = [&](int system) { return rho.col(rho_column[system]); };
@@ -108,33 +112,45 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
 
   // Measures each column's residual r = rhs − (X − ρ K X) from *x and
   // k_of_x = K X, and packs the columns above the tolerance into the block
-  // with a fresh BiCGSTAB start from it (r0 = r, p = v = 0).
+  // with a fresh BiCGSTAB start from it (r0 = r, p = v = 0). The residuals
+  // go to t first (free between iterations), column by column on the
+  // threads; only the packing order is decided in turn.
   int a = 0;
+  std::vector<double> start_rr(m);
   auto start = [&](const Eigen::MatrixXd& k_of_x) {
-    a = 0;
-    result.worst_relative_residual = 0.0;
-    result.relative_residuals.assign(m, 0.0);
-    for (int j = 0; j < m; ++j) {
+    for_columns(m, [&](int j) {
       if (rhs_norm[j] == 0.0) {
         // Solved exactly by X = 0.
         x->col(j).setZero();
         if (kx != nullptr) kx->col(j).setZero();
-        continue;
+        start_rr[j] = 0.0;
+        return;
       }
-      const double rr = Residual(rho_of(j), rhs.col(j), x->col(j), k_of_x.col(j), r.col(a));
-      const double res = relative(j, std::sqrt(rr));
+      start_rr[j] = Residual(rho_of(j), rhs.col(j), x->col(j), k_of_x.col(j), t.col(j));
+    });
+    a = 0;
+    result.worst_relative_residual = 0.0;
+    result.relative_residuals.assign(m, 0.0);
+    for (int j = 0; j < m; ++j) {
+      if (rhs_norm[j] == 0.0) continue;
+      const double res = relative(j, std::sqrt(start_rr[j]));
       result.relative_residuals[j] = res;
       result.worst_relative_residual = std::max(result.worst_relative_residual, res);
       if (!(res > tolerance_relative)) continue;
       active[a] = j;
-      xa.col(a) = x->col(j);
-      r0.col(a) = r.col(a);
-      p.col(a).setZero();
-      v.col(a).setZero();
       rho_old[a] = alpha[a] = omega[a] = 1.0;
-      r0_r[a] = r_r[a] = rr;
+      r0_r[a] = r_r[a] = start_rr[j];
       ++a;
     }
+    for (int i = 0; i < m; ++i) from[i] = i;
+    for_columns(a, [&](int i) {
+      const int j = active[i];
+      r.col(i) = t.col(j);
+      r0.col(i) = t.col(j);
+      xa.col(i) = x->col(j);
+      p.col(i).setZero();
+      v.col(i).setZero();
+    });
   };
   // p = r + β (p − ω v), an iteration's first step.
   auto update_direction = [&](int i) {
@@ -152,9 +168,13 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   };
 
   // Start: K X given or from one traversal.
+  // K X out: the traversal's block, column by column on the threads.
+  auto copy_kx = [&] {
+    if (kx != nullptr) for_columns(m, [&](int j) { kx->col(j) = k_out.col(j); });
+  };
   if (!kx_given) {
     traverse(*x, m);
-    if (kx != nullptr) *kx = k_out;
+    copy_kx();
   }
   start(kx_given ? *kx : k_out);
   // BiCGSTAB's recursive residual drifts from the true one, and a given
@@ -212,16 +232,20 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         omega[i] = om == 0.0 ? 1.0 : om;  // 1 keeps β finite next time.
       });
       // Converged systems leave the block; the last active column moves in.
+      // The moves are planned on indices (from[i]: the packed column that
+      // ends up in column i), then copied on the threads: the systems'
+      // answers first, as a move may overwrite a converged column.
+      int left = 0;
       for (int i = 0; i < a;) {
-        const int j = active[i];
-        if (relative(j, std::sqrt(r_r[i])) > tolerance_relative) {
+        if (relative(active[i], std::sqrt(r_r[i])) > tolerance_relative) {
           ++i;
           continue;
         }
-        x->col(j) = xa.col(i);
+        leaving_system[left] = active[i];
+        leaving_from[left++] = from[i];
         const int last = --a;
         if (i == last) continue;
-        for (Eigen::MatrixXd* block : {&xa, &r, &r0, &p, &v}) block->col(i) = block->col(last);
+        from[i] = from[last];
         active[i] = active[last];
         rho_old[i] = rho_old[last];
         alpha[i] = alpha[last];
@@ -229,11 +253,20 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         r0_r[i] = r0_r[last];
         r_r[i] = r_r[last];
       }
+      if (left > 0) {
+        for_columns(left, [&](int q) { x->col(leaving_system[q]) = xa.col(leaving_from[q]); });
+        // Sources are at or past the new `a`, destinations before it.
+        for_columns(a, [&](int i) {
+          if (from[i] == i) return;
+          for (Eigen::MatrixXd* block : {&xa, &r, &r0, &p, &v}) block->col(i) = block->col(from[i]);
+        });
+        for (int i = 0; i < m; ++i) from[i] = i;
+      }
       if (a > 0) for_columns(a, update_direction);
     }
-    for (int i = 0; i < a; ++i) x->col(active[i]) = xa.col(i);
+    for_columns(a, [&](int i) { x->col(active[i]) = xa.col(i); });
     traverse(*x, m);
-    if (kx != nullptr) *kx = k_out;
+    copy_kx();
     const bool budget_left = result.iterations < max_iterations;
     start(k_out);
     if (!budget_left) break;
@@ -243,22 +276,30 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   return result;
 }
 
-void WarmStartHistory::Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx) {
+void WarmStartHistory::Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx, int threads) {
   if (!entries_.empty() &&
       (entries_.back().x.rows() != x.rows() || entries_.back().x.cols() != x.cols() ||
        kx.rows() != x.rows() || kx.cols() != x.cols()))
     entries_.clear();
   if (kx.rows() != x.rows() || kx.cols() != x.cols()) return;
+  Entry entry;
   if (static_cast<int>(entries_.size()) >= std::clamp(capacity_, 1, kMaxHistory)) {
     // Reuse the oldest entry's storage (multi-megabyte blocks).
-    Entry oldest = std::move(entries_.front());
+    entry = std::move(entries_.front());
     entries_.erase(entries_.begin());
-    oldest.x = x;
-    oldest.kx = kx;
-    entries_.push_back(std::move(oldest));
-  } else {
-    entries_.push_back({x, kx});
   }
+  entry.x.resize(x.rows(), x.cols());
+  entry.kx.resize(x.rows(), x.cols());
+  ParallelFor(
+      static_cast<int>(x.cols()), threads,
+      [&](int begin, int end) {
+        for (int j = begin; j < end; ++j) {
+          entry.x.col(j) = x.col(j);
+          entry.kx.col(j) = kx.col(j);
+        }
+      },
+      /*min_chunk=*/1);
+  entries_.push_back(std::move(entry));
 }
 
 namespace {

@@ -84,13 +84,14 @@ struct BlockSolveResult {
 //   WarmStartHistory history;
 //   history.Improve(rho, rho_column, rhs, threads, &x, &kx);  // x, kx: last solve's
 //   SolveTransportSystems(transport, rho, rho_column, rhs, tol, max, &x, threads, &kx);
-//   history.Record(x, kx);
+//   history.Record(x, kx, threads);
 class WarmStartHistory {
  public:
   // Solutions kept (the latest included), 1..4: capacity − 1 directions.
   explicit WarmStartHistory(int capacity = 3) : capacity_(capacity) {}
-  // Remembers a solve's X and K X (a block of another shape clears first).
-  void Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx);
+  // Remembers a solve's X and K X (a block of another shape clears first),
+  // copied column by column on `threads`.
+  void Record(const Eigen::MatrixXd& x, const Eigen::MatrixXd& kx, int threads = 1);
   // See above. A no-op when *x, *kx or the history do not have rhs's shape.
   // Returns the number of columns whose start it moved.
   int Improve(const Eigen::MatrixXd& rho, const std::vector<int>& rho_column,

@@ -52,6 +52,27 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   EXPECT_EQ(again.iterations, 0);
 }
 
+// ApplyMulti runs tiles of 8 columns and a last tile of at most 4 columns
+// 4 wide: every width and remainder agrees with Apply column by column.
+TEST(TransportOperator, ApplyMultiAgreesWithApplyForEveryTileWidth) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.6);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  for (int m : {1, 3, 4, 5, 7, 8, 9, 12, 13, 17}) {
+    const Eigen::MatrixXd x = Eigen::MatrixXd::Random(n, m).cwiseAbs();
+    Eigen::MatrixXd multi;
+    t.ApplyMulti(x, &multi);
+    ASSERT_EQ(multi.cols(), m);
+    for (int j = 0; j < m; ++j) {
+      Eigen::VectorXd one;
+      t.Apply(x.col(j), &one);
+      EXPECT_LT((multi.col(j) - one).norm(), 1e-12 * std::max(1.0, one.norm()))
+          << m << " columns, column " << j;
+    }
+  }
+}
+
 // With `kx` the solver returns K X, and a warm start handed X and K X
 // takes the same iterations to the same answer as one that traverses for
 // K X itself, with one traversal fewer.

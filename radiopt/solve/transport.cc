@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 #include <tuple>
+#include <type_traits>
 
 #include "radiopt/base/parallel.h"
 #include "radiopt/hierarchy/form_factor.h"
@@ -383,78 +384,89 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
   // one thread would run 4) run one by one with their link rows shared, as
   // a lone tile's (the colour channels' block) are.
   const int spread = threads_ > 1 && tiles > 1 ? tiles - tiles % threads_ : 0;
-  auto run_tiles = [&](int tile_begin, int tile_end, int row_threads) {
+  // A tile of at most 4 columns (the colour channels' block, the 51
+  // influence columns' last) runs 4 wide: half an 8-wide tile's buffers
+  // and gathering, where the other half would be padding.
+  constexpr int kNarrow = 4;
+  auto run_tile = [&](auto width, int tile, int row_threads) {
+    constexpr int kWidth = decltype(width)::value;
     thread_local std::vector<double> radiosity, accumulated;
-    radiosity.resize(static_cast<size_t>(n) * kTile);
-    accumulated.resize(static_cast<size_t>(n) * kTile);
+    radiosity.resize(static_cast<size_t>(n) * kWidth);
+    accumulated.resize(static_cast<size_t>(n) * kWidth);
+    const int j0 = tile * kTile;
+    const int w = std::min(kTile, m - j0);
+    // Leaves: a transpose, each leaf's run written once from the
+    // tile's columns (read as w sequential streams).
+    const double* tile_in = in + static_cast<size_t>(j0) * in_stride;
+    for (int k = 0; k < leaves; ++k) {
+      double* run = radiosity.data() + static_cast<size_t>(leaves_[k]) * kWidth;
+      const double scale = source_scale_[k];
+      for (int j = 0; j < w; ++j) run[j] = tile_in[j * in_stride + k] * scale;
+    }
+    // Interior elements: the mean of their four equal-area children.
+    for (int e = n - 1; e >= 0; --e) {
+      const int first_child = first_child_[e];
+      if (first_child < 0) continue;
+      double* row = radiosity.data() + static_cast<size_t>(e) * kWidth;
+      const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kWidth;
+      for (int j = 0; j < w; ++j)
+        row[j] = 0.25 * (c0[j] + c0[kWidth + j] + c0[2 * kWidth + j] + c0[3 * kWidth + j]);
+    }
+    // Each row stores its receiver's run (rows write disjoint receivers),
+    // so only the elements without a row are cleared: clearing the whole
+    // buffer was a memset of about 1 MB per tile and traversal.
+    for (int e : without_row_)
+      std::fill_n(accumulated.data() + static_cast<size_t>(e) * kWidth, kWidth, 0.0);
+    const int rows = static_cast<int>(receivers_.size());
+    // Rows write disjoint receivers: a tile run alone shares its rows
+    // among the threads; tiles run side by side run them inline. The
+    // pool's threads must use this thread's buffers, not their own
+    // thread-local ones.
+    const double* tile_radiosity = radiosity.data();
+    double* tile_accumulated = accumulated.data();
+    ParallelFor(
+        rows, row_threads,
+        [&](int row_begin, int row_end) {
+          for (int r = row_begin; r < row_end; ++r) {
+            // A row is summed in registers, a tile's run as SIMD
+            // packets: summed through the tile buffer it was stored
+            // after every link (the compiler cannot rule out that it
+            // aliases the sources), and that was most of a traversal.
+            // Each column's sum keeps its order, so the result is the
+            // same to the bit.
+            using Run = Eigen::Matrix<double, kWidth, 1>;
+            Run row_sum = Run::Zero();
+            for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
+              row_sum +=
+                  coefficients_[k] *
+                  Eigen::Map<const Run>(tile_radiosity + static_cast<size_t>(sources_[k]) * kWidth);
+            Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kWidth) =
+                row_sum;
+          }
+        },
+        /*min_chunk=*/256);
+    ApplyClusters(radiosity.data(), kWidth, w, accumulated.data());
+    // Push down each tree, then read the leaves.
+    for (int e = 0; e < n; ++e) {
+      const int parent = parent_[e];
+      if (parent < 0) continue;
+      double* row = accumulated.data() + static_cast<size_t>(e) * kWidth;
+      const double* above = accumulated.data() + static_cast<size_t>(parent) * kWidth;
+      for (int j = 0; j < kWidth; ++j) row[j] += above[j];
+    }
+    double* tile_out = out + static_cast<size_t>(j0) * out_stride;
+    for (int k = 0; k < leaves; ++k) {
+      const double* run = accumulated.data() + static_cast<size_t>(leaves_[k]) * kWidth;
+      const double scale = normalization_[k];
+      for (int j = 0; j < w; ++j) tile_out[j * out_stride + k] = run[j] * scale;
+    }
+  };
+  auto run_tiles = [&](int tile_begin, int tile_end, int row_threads) {
     for (int tile = tile_begin; tile < tile_end; ++tile) {
-      const int j0 = tile * kTile;
-      const int w = std::min(kTile, m - j0);
-      // Leaves: a transpose, each leaf's run written once from the
-      // tile's columns (read as w sequential streams).
-      const double* tile_in = in + static_cast<size_t>(j0) * in_stride;
-      for (int k = 0; k < leaves; ++k) {
-        double* run = radiosity.data() + static_cast<size_t>(leaves_[k]) * kTile;
-        const double scale = source_scale_[k];
-        for (int j = 0; j < w; ++j) run[j] = tile_in[j * in_stride + k] * scale;
-      }
-      // Interior elements: the mean of their four equal-area children.
-      for (int e = n - 1; e >= 0; --e) {
-        const int first_child = first_child_[e];
-        if (first_child < 0) continue;
-        double* row = radiosity.data() + static_cast<size_t>(e) * kTile;
-        const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kTile;
-        for (int j = 0; j < w; ++j)
-          row[j] = 0.25 * (c0[j] + c0[kTile + j] + c0[2 * kTile + j] + c0[3 * kTile + j]);
-      }
-      // Each row stores its receiver's run (rows write disjoint receivers),
-      // so only the elements without a row are cleared: clearing the whole
-      // buffer was a memset of about 1 MB per tile and traversal.
-      for (int e : without_row_)
-        std::fill_n(accumulated.data() + static_cast<size_t>(e) * kTile, kTile, 0.0);
-      const int rows = static_cast<int>(receivers_.size());
-      // Rows write disjoint receivers: a tile run alone shares its rows
-      // among the threads; tiles run side by side run them inline. The
-      // pool's threads must use this thread's buffers, not their own
-      // thread-local ones.
-      const double* tile_radiosity = radiosity.data();
-      double* tile_accumulated = accumulated.data();
-      ParallelFor(
-          rows, row_threads,
-          [&](int row_begin, int row_end) {
-            for (int r = row_begin; r < row_end; ++r) {
-              // A row is summed in registers, a tile's run as SIMD
-              // packets: summed through the tile buffer it was stored
-              // after every link (the compiler cannot rule out that it
-              // aliases the sources), and that was most of a traversal.
-              // Each column's sum keeps its order, so the result is the
-              // same to the bit.
-              using Run = Eigen::Matrix<double, kTile, 1>;
-              Run row_sum = Run::Zero();
-              for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
-                row_sum += coefficients_[k] *
-                           Eigen::Map<const Run>(tile_radiosity +
-                                                 static_cast<size_t>(sources_[k]) * kTile);
-              Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kTile) =
-                  row_sum;
-            }
-          },
-          /*min_chunk=*/256);
-      ApplyClusters(radiosity.data(), kTile, w, accumulated.data());
-      // Push down each tree, then read the leaves.
-      for (int e = 0; e < n; ++e) {
-        const int parent = parent_[e];
-        if (parent < 0) continue;
-        double* row = accumulated.data() + static_cast<size_t>(e) * kTile;
-        const double* above = accumulated.data() + static_cast<size_t>(parent) * kTile;
-        for (int j = 0; j < kTile; ++j) row[j] += above[j];
-      }
-      double* tile_out = out + static_cast<size_t>(j0) * out_stride;
-      for (int k = 0; k < leaves; ++k) {
-        const double* run = accumulated.data() + static_cast<size_t>(leaves_[k]) * kTile;
-        const double scale = normalization_[k];
-        for (int j = 0; j < w; ++j) tile_out[j * out_stride + k] = run[j] * scale;
-      }
+      if (m - tile * kTile <= kNarrow)
+        run_tile(std::integral_constant<int, kNarrow>(), tile, row_threads);
+      else
+        run_tile(std::integral_constant<int, kTile>(), tile, row_threads);
     }
   };
   ParallelFor(
