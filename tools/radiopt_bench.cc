@@ -126,6 +126,10 @@ DEFINE_int64(scaling_max_memory_mib, 16384,
 DEFINE_int64(scaling_accuracy_max_triangles, 10000,
              "Sizes up to this many input triangles also get a reference run at "
              "--scaling_threshold / --reference_factor and an error column; 0 = none.");
+DEFINE_double(scaling_cluster_source_error_factor, 0.0,
+              "Clustered runs of the scaling suite: non-flat clusters may send their mean where "
+              "its error bound is within this fraction of the threshold "
+              "(RefinementOptions::cluster_source_error_factor); 0 = flat clusters only; 0..1.");
 DEFINE_string(write_scaling_scene, "",
               "Instead of benchmarking: write the building of this --scaling_sizes entry as "
               "--out/building.glb with --out/goals.json (one goal on room S0_R0_0's first desk, "
@@ -155,7 +159,8 @@ const radiopt_tools::ToolHelp kHelp{
      {"Truth suite", {"truth_photons", "truth_paths_per_point", "truth_goals"}},
      {"Scaling suite",
       {"scaling_sizes", "scaling_threshold", "scaling_unclustered", "scaling_max_run_seconds",
-       "scaling_max_memory_mib", "scaling_accuracy_max_triangles", "write_scaling_scene"}},
+       "scaling_max_memory_mib", "scaling_accuracy_max_triangles",
+       "scaling_cluster_source_error_factor", "write_scaling_scene"}},
      {"Machine", {"threads"}}},
     {"radiopt_bench --suite=analytic,default,splash2 --out=bench/results",
      "radiopt_bench --suite=optimizer --out=bench/results/optimizer",
@@ -216,6 +221,7 @@ int main(int argc, char** argv) {
   RADIOPT_BENCH_OPTION(scaling_max_run_seconds);
   RADIOPT_BENCH_OPTION(scaling_max_memory_mib);
   RADIOPT_BENCH_OPTION(scaling_accuracy_max_triangles);
+  RADIOPT_BENCH_OPTION(scaling_cluster_source_error_factor);
 #undef RADIOPT_BENCH_OPTION
   if (!FLAGS_write_scaling_scene.empty()) {
     const radiopt::StatusOr<radiopt::ScalingSize> size =

@@ -47,6 +47,10 @@ DEFINE_bool(clustering, false,
             "Link from one cluster hierarchy over the input triangles (far groups of flat "
             "triangles share a link; Monte Carlo cluster coefficients; README \"Scaling\"); "
             "false pairs every facing pair of input triangles first.");
+DEFINE_double(cluster_source_error_factor, 0.0,
+              "With --clustering: a cluster whose triangles face different ways may send its "
+              "mean radiosity where the bound on that mean's error is within this fraction of "
+              "the threshold (README \"Scaling\"); 0 = flat clusters only; 0..1.");
 DEFINE_int64(max_links, 0,
              "Budget on element and cluster links; when reached, links stay coarser (a "
              "warning says so); 0 = none; >= 0.");
@@ -91,6 +95,9 @@ bool ValidateFlags(radiopt::RadiosityOptions* options,
     return fail("--bf_threshold=" + std::to_string(FLAGS_bf_threshold) + " must be in (0, 1)");
   if (!(FLAGS_min_element_area > 0) || !std::isfinite(FLAGS_min_element_area))
     return fail("--min_element_area=" + std::to_string(FLAGS_min_element_area) + " must be > 0");
+  if (!(FLAGS_cluster_source_error_factor >= 0 && FLAGS_cluster_source_error_factor <= 1))
+    return fail("--cluster_source_error_factor=" +
+                std::to_string(FLAGS_cluster_source_error_factor) + " must be in [0, 1]");
   if (FLAGS_max_links < 0)
     return fail("--max_links=" + std::to_string(FLAGS_max_links) + " must be >= 0");
   if (FLAGS_visibility_samples < 1 || FLAGS_visibility_samples > 1024)
@@ -128,6 +135,7 @@ bool ValidateFlags(radiopt::RadiosityOptions* options,
   options->refinement.bf_threshold_relative = FLAGS_bf_threshold;
   options->refinement.min_element_area_m2 = FLAGS_min_element_area;
   options->refinement.clustering = FLAGS_clustering;
+  options->refinement.cluster_source_error_factor = FLAGS_cluster_source_error_factor;
   options->refinement.near_occluder_bf_factor = FLAGS_near_occluder_bf_factor;
   options->refinement.max_links = FLAGS_max_links;
   options->refinement.visibility.samples = FLAGS_visibility_samples;
@@ -151,9 +159,9 @@ const radiopt_tools::ToolHelp kHelp{
     "flags]",
     {{"Inputs", {"scene", "points", "grids"}},
      {"Accuracy",
-      {"bf_threshold", "min_element_area", "clustering", "max_links", "visibility_samples",
-       "quadrature_points", "tolerance", "max_refinement_passes", "normalize_rows",
-       "balance_columns", "leaf_visibility_samples", "near_occluder_bf_factor",
+      {"bf_threshold", "min_element_area", "clustering", "cluster_source_error_factor", "max_links",
+       "visibility_samples", "quadrature_points", "tolerance", "max_refinement_passes",
+       "normalize_rows", "balance_columns", "leaf_visibility_samples", "near_occluder_bf_factor",
        "point_near_field_ratio", "point_near_field_levels"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "verbose", "quiet"}},
      {"Machine", {"threads"}}},

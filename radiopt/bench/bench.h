@@ -87,6 +87,8 @@ struct BenchOptions {
   int scaling_max_run_seconds = 600;
   int64_t scaling_max_memory_mib = 16384;
   int64_t scaling_accuracy_max_triangles = 10000;
+  // RefinementOptions::cluster_source_error_factor of the clustered runs.
+  double scaling_cluster_source_error_factor = 0.0;
 };
 
 // One size of the scaling suite's ladder: the spec as given and the

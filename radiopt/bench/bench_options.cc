@@ -213,6 +213,10 @@ StatusOr<BenchPlan> MakeBenchPlan(const BenchOptions& o) {
     return InvalidArgumentError(
         "--scaling_accuracy_max_triangles=" + std::to_string(o.scaling_accuracy_max_triangles) +
         " must be >= 0 (0: no accuracy rows)");
+  if (!(o.scaling_cluster_source_error_factor >= 0 && o.scaling_cluster_source_error_factor <= 1))
+    return InvalidArgumentError("--scaling_cluster_source_error_factor=" +
+                                FormatNumber(o.scaling_cluster_source_error_factor) +
+                                " must be in [0, 1]");
   return plan;
 }
 

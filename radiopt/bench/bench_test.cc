@@ -104,6 +104,8 @@ TEST(MakeBenchPlan, BadOptionsNameTheFlagAndValue) {
       {[](BenchOptions* o) { o->reference_visibility_samples = 64; },
        "--reference_visibility_samples=64 must be in 1..65536 and more than every"},
       {[](BenchOptions* o) { o->repeat = 0; }, "--repeat=0 must be in 1..100"},
+      {[](BenchOptions* o) { o->scaling_cluster_source_error_factor = 2; },
+       "--scaling_cluster_source_error_factor=2 must be in [0, 1]"},
       {[](BenchOptions* o) { o->large_floors = "4x3"; }, "--large_floors: '4x3' must read"},
       {[](BenchOptions* o) { o->sweeps = "bf_threshold,speed"; },
        "--sweeps: unknown setting 'speed'"},

@@ -135,6 +135,8 @@ ScalingRow ScalingSuite::Measure(const BenchContext& context, const ScalingScene
   RadiosityOptions options = context.plan->radiosity;
   options.refinement.bf_threshold_relative = threshold;
   options.refinement.clustering = clustering;
+  if (clustering)
+    options.refinement.cluster_source_error_factor = o.scaling_cluster_source_error_factor;
   row.child = RunInChild(
       [&] {
         // CPU time of the solve: on a loaded machine the phases' wall times
@@ -202,7 +204,8 @@ void ScalingSuite::PrintRow(const BenchContext& context, const ScalingRow& r) co
 Status ScalingSuite::Run(const BenchContext& context, json* doc) {
   const BenchOptions& o = context.plan->options;
   std::ostream& log = *context.log;
-  log << "\nscaling: BF " << FormatNumber(o.scaling_threshold) << ", threads " << o.threads
+  log << "\nscaling: BF " << FormatNumber(o.scaling_threshold) << ", cluster source error factor "
+      << FormatNumber(o.scaling_cluster_source_error_factor) << ", threads " << o.threads
       << ", limit " << o.scaling_max_run_seconds << " s"
       << (o.scaling_max_memory_mib > 0
               ? ", memory cap " + std::to_string(o.scaling_max_memory_mib) + " MiB"
@@ -296,6 +299,7 @@ Status ScalingSuite::Run(const BenchContext& context, json* doc) {
   (*doc)["scaling"] = {
       {"bf_threshold", o.scaling_threshold},
       {"reference_factor", o.reference_factor},
+      {"cluster_source_error_factor", o.scaling_cluster_source_error_factor},
       {"error_reference",
        "the same size with clustering at bf_threshold / reference_factor; relative L1 of "
        "surfaces' mean radiosity Y (SelfConvergedError)"},

@@ -76,6 +76,8 @@ Status RefinementOptions::Validate() const {
   check.InRange("light_quadrature_points", light_quadrature_points, 1, 12);
   check.InRange("threads", threads, 1, 1024);
   check.Require(max_links >= 0, "max_links", static_cast<double>(max_links), "must be >= 0");
+  check.Require(cluster_source_error_factor >= 0.0 && cluster_source_error_factor <= 1.0,
+                "cluster_source_error_factor", cluster_source_error_factor, "must be in [0, 1]");
   return check.ToStatus();
 }
 
@@ -262,6 +264,19 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
       }
       cluster_estimate_[c] = cluster.area_m2 > 0.0 ? flux / cluster.area_m2 : 0.0;
     }
+    // The spread of the roots' estimates about each cluster's mean (each
+    // root is in about log n clusters).
+    cluster_spread_.assign(clusters_->size(), 0.0);
+    for (int c = 0; c < clusters_->size(); ++c) {
+      const Cluster& cluster = (*clusters_)[c];
+      double spread = 0.0;
+      for (int k = cluster.root_begin; k < cluster.root_end; ++k) {
+        const int r = roots[k];
+        const double b = r < static_cast<int>(radiosity_y.size()) ? radiosity_y[r] : 0.0;
+        spread += (*forest_)[r].area_m2 * std::abs(b - cluster_estimate_[c]);
+      }
+      cluster_spread_[c] = spread;
+    }
     // The brightest estimate below each root and in each cluster (TransferBound).
     const int listed = static_cast<int>(brightest_below_.size());
     const std::vector<double>& below = brightest_below_;
@@ -340,7 +355,8 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
   std::vector<Candidate> refine_clusters;
   std::vector<Link> kept_clusters;
   for (const Link& link : cluster_links_) {
-    if (TransferBound(link.receiver, link.source) > threshold_lm_) {
+    if (TransferBound(link.receiver, link.source) > threshold_lm_ ||
+        !SourceMayTakePart(link.receiver, link.source)) {
       refine_clusters.push_back({link.receiver, link.source});
     } else {
       kept_clusters.push_back(link);
@@ -636,6 +652,39 @@ double Refiner::TransferBound(int receiver, int source) const {
   return OrientedClusterTransferBound(r, s, b);
 }
 
+bool Refiner::SourceMayTakePart(int receiver, int source) const {
+  if (!IsClusterNode(source)) return true;
+  const int c = ClusterOfNode(source);
+  const Cluster& cluster = (*clusters_)[c];
+  if (cluster.normal_cos >= kFlatClusterCos) return true;
+  const double factor = options_.cluster_source_error_factor;
+  if (!(factor > 0.0) || !(cluster.area_m2 > 0.0)) return false;
+  const double allowed = factor * threshold_lm_;
+  // F̂ A_S: the oriented transfer bound at unit radiosity (links.h,
+  // "Non-flat sources"), then F̂ D_S / 2.
+  const BoundedNode r = NodeBounds(*forest_, *clusters_, receiver);
+  const BoundedNode s = NodeBounds(*forest_, *clusters_, source);
+  const double unit_transfer = OrientedClusterTransferBound(r, s, 1.0);
+  if (unit_transfer / cluster.area_m2 * 0.5 * cluster_spread_[c] <= allowed) return true;
+  if (cluster.is_leaf()) return false;
+  // The same over the two child clusters, whose narrower cones may face
+  // away from the receiver: F̂_1 D_1 / 2 + F̂_2 D_2 / 2 + |δ| max(F̂_1, F̂_2),
+  // δ = A_1 (B̄_1 − B̄) (links.h).
+  double bound = 0.0, f_max = 0.0;
+  for (int child = cluster.first_child; child < cluster.first_child + 2; ++child) {
+    const Cluster& k = (*clusters_)[child];
+    if (!(k.area_m2 > 0.0)) continue;
+    const BoundedNode kn = NodeBounds(*forest_, *clusters_, ClusterNode(child));
+    const double f = OrientedClusterTransferBound(r, kn, 1.0) / k.area_m2;
+    bound += 0.5 * f * cluster_spread_[child];
+    f_max = std::max(f_max, f);
+  }
+  const Cluster& first = (*clusters_)[cluster.first_child];
+  const double delta =
+      first.area_m2 * std::abs(cluster_estimate_[cluster.first_child] - cluster_estimate_[c]);
+  return bound + delta * f_max <= allowed;
+}
+
 void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
   const auto start = std::chrono::steady_clock::now();
   const ClusterTree& tree = *clusters_;
@@ -806,8 +855,11 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
       const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
       const bool flat_receiver =
           !r_cluster || tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos;
-      const bool flat_source =
-          !s_cluster || tree[ClusterOfNode(c.source)].normal_cos >= kFlatClusterCos;
+      // A non-flat source may take part where the error of sending its mean
+      // is bounded (links.h, "Non-flat sources").
+      const bool flat_source = !s_cluster ||
+                               tree[ClusterOfNode(c.source)].normal_cos >= kFlatClusterCos ||
+                               (bound <= threshold_lm_ && SourceMayTakePart(c.receiver, c.source));
       if (bound <= threshold_lm_ && flat_receiver && flat_source) {
         accepted.push_back(c);
         continue;

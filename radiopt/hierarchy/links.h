@@ -36,7 +36,8 @@
 // end faces away from the other box) is below the same threshold as the BF oracle and its cluster
 // ends are flat (every triangle's normal within ~2.6° of their mean: transport through a cluster is
 // isotropic, so a cluster of a chair's bright seat and dark underside must not send their mean to
-// the ceiling); else a cluster end is split (of two clusters, one that is not flat, else the
+// the ceiling; a non-flat source may where its mean's error is bounded, "Non-flat sources" below);
+// else a cluster end is split (of two clusters, one that is not flat, else the
 // larger). Pairs of two elements go to the triangle code above (form factor, facing test,
 // visibility, the partial-visibility split). An accepted cluster link's coefficient is a Monte
 // Carlo estimate: 16 point pairs, stratified by area over both ends, cos θ_R cos θ_S / (π r²) with
@@ -45,6 +46,21 @@
 // is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). Re-examination passes apply the
 // bound with the new estimate and split cluster links that fail it. Transport through clusters is
 // isotropic (solve/transport.h).
+//
+// Non-flat sources (`cluster_source_error_factor`, off by default): a
+// cluster S sends its area-weighted mean B̄ over a link to R, where the true
+// transfer is Σ_c A_c F_cR B_c over its input triangles c. The error is
+// Σ_c A_c F_cR (B_c − B̄); as Σ_c A_c (B_c − B̄) = 0 and 0 <= F_cR <= F̂ (the
+// oriented point form factor bound of OrientedClusterTransferBound, per unit
+// source area, with visibility <= 1), it is at most F̂ D_S / 2 with
+// D_S = Σ_c A_c |B_c − B̄| (the estimate's spread over the cluster; 0 when
+// it is uniform, whatever the orientations). Where that fails, the same
+// over its two child clusters, whose narrower cones may face away from R:
+// F̂_1 D_1 / 2 + F̂_2 D_2 / 2 + |δ| max(F̂_1, F̂_2), δ = A_1 (B̄_1 − B̄) (the
+// error within each child plus that of the children's means). A non-flat
+// source is accepted when either is at most the factor times the
+// threshold, besides the flux bound; else it is split. The receiver end stays flat: its irradiance
+// is pushed to every triangle alike, and no spread of the estimate makes that small.
 //
 // Accuracy: the estimates' sampling error and the isotropic push (a leaf
 // receives its cluster's mean view of a source, not its own) do not reach
@@ -164,6 +180,13 @@ struct RefinementOptions {
   // (hierarchy/cluster_tree.h) instead of first pairing every facing pair
   // of input triangles; false is the unclustered algorithm.
   bool clustering = false;
+  // Non-flat cluster sources ("Non-flat sources" above), in [0, 1]: a
+  // cluster whose triangles face different ways may send its mean radiosity
+  // over a link when, besides the link's flux bound, the bound on the error
+  // of sending that mean is at most this fraction of the threshold. 0 (the
+  // default): only flat clusters send; 1 bounds the flux alone (the bound
+  // on the error never exceeds it), the mean's error unchecked.
+  double cluster_source_error_factor = 0.0;
   // Budget on element and cluster links, >= 0 (0: none): when reached,
   // refinement keeps links at the level where they are instead of splitting
   // them further, and the summary says so.
@@ -266,6 +289,10 @@ class Refiner {
   void RefineClusterPairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y);
   // Upper bound on the flux (lm) `source` sends to `receiver`.
   double TransferBound(int receiver, int source) const;
+  // Whether cluster or element `source` may send its mean to `receiver`:
+  // flat, or (cluster_source_error_factor > 0) its mean's error bound
+  // within the factor times the threshold ("Non-flat sources").
+  bool SourceMayTakePart(int receiver, int source) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
   void EstimateClusterLinks(const std::vector<Candidate>& accepted);
   // Whether something lies within reach in front of part of element `e`, but
@@ -287,6 +314,8 @@ class Refiner {
   std::vector<double> cluster_estimate_;
   // The largest estimate below each root and in each cluster (this call's).
   std::vector<double> root_brightest_, cluster_brightest_;
+  // Per cluster, D_S = Σ_roots A |B − B̄| of this call's estimates ("Non-flat sources").
+  std::vector<double> cluster_spread_;
   // Links queued by RefineClusterPairs while RefinePairs runs (budget).
   int64_t queued_links_ = 0;
   std::vector<LightLink> light_links_;

@@ -3,6 +3,7 @@
 // light.
 #include <gtest/gtest.h>
 
+#include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
 
@@ -136,6 +137,87 @@ TEST(ClusteredRadiosity, ClosedBoxWithOneEmittingFaceAbsorbsWhatItEmits) {
   EXPECT_NEAR(emitted, 1.0, 1e-12);
   EXPECT_TRUE(solution->transport().balanced()) << summary.FullReport();
   EXPECT_NEAR(absorbed / emitted, 1.0, 1e-4) << summary.FullReport();
+}
+
+// Triangles of the parallelogram o + [0, 1] u + [0, 1] v cut into nu × nv
+// quads, fronts along u × v.
+std::vector<Triangle> Grid(const Vec3& o, const Vec3& u, const Vec3& v, int nu, int nv) {
+  std::vector<Triangle> triangles;
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      const Vec3 a = o + u * (static_cast<double>(i) / nu) + v * (static_cast<double>(j) / nv);
+      const Vec3 du = u / nu, dv = v / nv;
+      triangles.push_back({a, a + du, a + du + dv});
+      triangles.push_back({a, a + du + dv, a + dv});
+    }
+  }
+  return triangles;
+}
+
+// A cluster of two unit faces at right angles, lit unevenly: "Lit" (x = 0,
+// facing +x, exitance 1 lm/m²) and "Dark" (y = 0, facing −y, black), and a
+// unit "Receiver" 6 m along +x facing them, which sees only Lit: directly
+// opposed unit squares, H = E F with F from Howell's C-11. All black, so
+// the receiver's irradiance is its direct view of Lit. The cluster tree
+// holds the L (16 triangles) and the receiver (16) apart; the L is not
+// flat, and the link Receiver <- L passes the flux bound (about 0.026 lm
+// against 0.05 lm), so only the bound on the error of sending the L's mean
+// radiosity (0.5 lm/m², half of what the receiver sees) keeps it apart.
+struct RightAngleResult {
+  double received_lm = 0.0, threshold_lm = 0.0;
+  int64_t cluster_links = 0;
+};
+
+RightAngleResult SolveRightAngle(double cluster_source_error_factor) {
+  SceneBuilder b;
+  const int lit = b.AddMaterial("lit", Rgb::Constant(0.0), Rgb::Constant(1.0 / kPi));
+  const int black = b.AddMaterial("black", Rgb::Constant(0.0));
+  b.AddSurface("Lit", lit, Grid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2));
+  b.AddSurface("Dark", black, Grid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2));
+  b.AddSurface("Receiver", black, Grid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2));
+  RadiosityOptions options;
+  options.refinement.clustering = true;
+  options.refinement.bf_threshold_relative = 0.05;
+  options.refinement.cluster_source_error_factor = cluster_source_error_factor;
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveRadiosity(*std::move(b).Build(), options, &summary);
+  EXPECT_TRUE(solution.ok()) << solution.status();
+  RightAngleResult result;
+  if (!solution.ok()) return result;
+  const std::vector<int>& leaves = solution->transport().leaves();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const Element& e = solution->forest()[leaves[k]];
+    if (solution->scene().surfaces[e.surface].name == "Receiver")
+      result.received_lm += e.area_m2 * solution->leaf_irradiance()(static_cast<int>(k), 0);
+  }
+  // The radiated flux is the emitted 1 lm (all black).
+  result.threshold_lm = options.refinement.bf_threshold_relative * 1.0;
+  result.cluster_links = summary.cluster_links;
+  return result;
+}
+
+// The mean of a cluster whose faces point different ways is not what a
+// receiver in one face's direction sees: sent as it is (factor 1, the flux
+// bound alone), the receiver gets half its light, more than the bound's
+// promise of 0.01 × the threshold; with the error bound at 0.01 it meets
+// that promise, and so does the default (flat clusters only).
+TEST(ClusteredRadiosity, NonFlatSourceMeanIsSentOnlyWhereItsErrorIsBounded) {
+  EXPECT_EQ(RefinementOptions().cluster_source_error_factor, 0.0);
+  const double expected_lm = ParallelRectanglesFormFactor(1, 1, 6);
+  constexpr double kFactor = 0.01;
+  const RightAngleResult mean = SolveRightAngle(1.0);
+  EXPECT_GT(mean.cluster_links, 0);
+  EXPECT_GT(std::abs(mean.received_lm - expected_lm), kFactor * mean.threshold_lm)
+      << "received " << mean.received_lm << " lm, expected " << expected_lm;
+  for (const double factor : {kFactor, 0.0}) {
+    const RightAngleResult bounded = SolveRightAngle(factor);
+    EXPECT_GT(bounded.cluster_links, 0) << factor;
+    EXPECT_NEAR(bounded.received_lm, expected_lm, kFactor * bounded.threshold_lm)
+        << "factor " << factor;
+  }
+  RefinementOptions bad;
+  bad.cluster_source_error_factor = 1.5;
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 TEST(ClusteredRadiosity, MaxLinksIsReportedInTheSummary) {
