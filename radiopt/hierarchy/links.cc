@@ -466,12 +466,12 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
       return bf > options_.near_occluder_bf_factor * threshold_lm_;
     };
     if (near_split) {
-      covered_in_part_.resize(forest_->size(), -1);
+      covered_probes_.resize(forest_->size(), -1);
       std::vector<int> probe;
       for (const Link& link : accepted) {
         if (!near_candidate(link)) continue;
         for (int end : {link.receiver, link.source})
-          if (covered_in_part_[end] < 0 && (*forest_)[end].area_m2 > options_.min_element_area_m2)
+          if (covered_probes_[end] < 0 && (*forest_)[end].area_m2 > options_.min_element_area_m2)
             probe.push_back(end);
       }
       std::sort(probe.begin(), probe.end());
@@ -480,10 +480,10 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
       ParallelFor(
           static_cast<int>(probe.size()), options_.threads,
           [&](int begin, int end) {
-            for (int k = begin; k < end; ++k) covered[k] = CoveredInPart(probe[k]) ? 1 : 0;
+            for (int k = begin; k < end; ++k) covered[k] = CoveredProbes(probe[k]);
           },
           /*min_chunk=*/16);
-      for (size_t k = 0; k < probe.size(); ++k) covered_in_part_[probe[k]] = covered[k];
+      for (size_t k = 0; k < probe.size(); ++k) covered_probes_[probe[k]] = covered[k];
       summary_.visibility_tests += static_cast<int64_t>(probe.size()) * kCoverProbes;
     }
     summary_.visibility_time_s += SecondsSince(vis_start);
@@ -502,13 +502,28 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
         next.push_back(receiver_end ? Candidate{first + c, link.source}
                                     : Candidate{link.receiver, first + c});
     };
+    // Whether the end `e` of `link` is split for what covers it: its
+    // inherited visibility misplaces about 2 f (1 - f) of the link's BF (the
+    // covered fraction f receives and sends with the uncovered part's
+    // visibility, and the rest with the covered part's), so the test weighs
+    // the BF by 4 f (1 - f), 1 at f = 1/2: a sliver covered (a chair's
+    // leg on a floor element) or left bare costs little and is not split
+    // down to its edge.
+    auto near_split_end = [&](const Link& link, int e) {
+      const int hits = covered_probes_[e];
+      if (hits <= 0 || hits >= kCoverProbes ||
+          !((*forest_)[e].area_m2 > options_.min_element_area_m2))
+        return false;
+      const double f = static_cast<double>(hits) / kCoverProbes;
+      const double bf =
+          brightest(link.source) * link.oracle_form_factor * (*forest_)[link.receiver].area_m2;
+      return 4.0 * f * (1.0 - f) * bf > options_.near_occluder_bf_factor * threshold_lm_;
+    };
     for (const Link& link : accepted) {
       const double ra = (*forest_)[link.receiver].area_m2, sa = (*forest_)[link.source].area_m2;
       if (near_candidate(link)) {
-        const bool receiver_covered =
-            ra > options_.min_element_area_m2 && covered_in_part_[link.receiver] == 1;
-        const bool source_covered =
-            sa > options_.min_element_area_m2 && covered_in_part_[link.source] == 1;
+        const bool receiver_covered = near_split_end(link, link.receiver);
+        const bool source_covered = near_split_end(link, link.source);
         if ((receiver_covered || source_covered) && !OverBudget(committed, 4)) {
           split_end(link, receiver_covered && (!source_covered || ra >= sa));
           continue;
@@ -530,7 +545,7 @@ void Refiner::RefinePairs(std::vector<Candidate> pending, const std::vector<doub
   }
 }
 
-bool Refiner::CoveredInPart(int element) const {
+int Refiner::CoveredProbes(int element) const {
   const Element& e = (*forest_)[element];
   const double reach = std::min(std::sqrt(e.area_m2), options_.near_occluder_distance_m);
   // A barycentric grid over the triangle, its vertices and edges included
@@ -555,8 +570,7 @@ bool Refiner::CoveredInPart(int element) const {
   }
   std::vector<bool> occluded;
   caster_->Occluded(segments, &occluded);
-  const int hits = static_cast<int>(std::count(occluded.begin(), occluded.end(), true));
-  return hits > 0 && hits < static_cast<int>(segments.size());
+  return static_cast<int>(std::count(occluded.begin(), occluded.end(), true));
 }
 
 bool Refiner::OverBudget(int64_t committed, int children) {

@@ -78,7 +78,7 @@
 // points see the wall filling its view, so the pair is split until both
 // estimates are below the threshold. Cost: one more form factor per pair.
 //
-// Near occluders (`near_occluder_bf_factor`, off by default): a lamp 2 cm
+// Near occluders (`near_occluder_bf_factor`): a lamp 2 cm
 // below the ceiling, a painting 1 cm in front of a wall cover part of the
 // element behind them. Every link to such an element is partly occluded
 // the same way (the covered part sees almost nothing), and a leaf takes its
@@ -86,12 +86,17 @@
 // bright leaf beside the lamp sends with the mean over the dark part above
 // it (ceiling leaves of the privacy design sent 0.66 of what they see, and
 // the design lost 3.5 % of its light). With the option, an end of an
-// accepted link that rays along its normal find covered in part (some of 15
-// points have an occluder within reach, not all) is split while the link's
-// BF with the source's brightest estimate exceeds the fraction of the
-// threshold, whatever the probes' visibility (all probes blocked by the lamp
-// does not make the sliver beside it dark). CoveredInPart costs 15 short
-// rays per element, once.
+// accepted link that rays along its normal find covered in part (a
+// fraction f of 15 points have an occluder within reach, 0 < f < 1) is
+// split while the link's BF, with the source's brightest estimate and
+// weighed by 4 f (1 - f), exceeds the fraction of the threshold, whatever
+// the probes' visibility (all probes blocked by the lamp does not make the
+// sliver beside it dark). The weight is the share of the BF that inherited
+// visibility misplaces (2 f (1 - f): the covered part takes the bare part's
+// view and the other way round), 1 at f = 1/2, so an element covered or
+// bare over a sliver only is not split down to the sliver's edge: on the
+// default room it cuts the option's extra links by 37 % (README, "Truth
+// suite"). CoveredProbes costs 15 short rays per element, once.
 //
 // Memory: sizeof(Link) = 24 bytes (its form factor double dominates), in
 // the refiner; the transport keeps 20 bytes per link (source id, F, F V).
@@ -134,15 +139,16 @@ struct RefinementOptions {
   double partial_visibility_bf_factor = 1.0;
   // Near occluders (above): a link with an end that something covers in
   // part within `near_occluder_distance_m` in front of it has that end split
-  // while its BF, taken with the source's brightest estimate, exceeds this
-  // fraction of the threshold, in [0, 1]; 0 (the default) is off. Measured
-  // at 0.1 (README, "Truth suite"): default room L1 0.86 % -> 0.72 %
-  // (Television +15.5 % -> -0.7 %, Painting +5.6 % -> +0.6 %), the privacy
-  // design 3.1 % -> 2.1 % (absorbed/emitted 0.965 -> 0.976, true 0.997),
-  // SPLASH-2 energy 0.962 -> 0.972 (true 0.973) but L1 1.82 % -> 1.96 %,
-  // and the default room's energy 0.9993 -> 0.9953 (true 0.9990) in 1.9x
-  // the solve time, over the 1.5x budget: hence off.
-  double near_occluder_bf_factor = 0.0;
+  // while its BF, taken with the source's brightest estimate and weighed by
+  // the covered fraction, exceeds this fraction of the threshold, in [0, 1];
+  // 0 is off. Measured (README, "Truth suite"), off -> 0.2: default room L1
+  // 0.86 % -> 0.68 % (Television +15.5 % -> +2.0 %, Painting +5.6 % ->
+  // +1.9 %, absorbed/emitted 0.9993 -> 0.9969, true 0.9990), the privacy
+  // design 3.1 % -> 2.5 %, SPLASH-2 1.82 % -> 1.73 % (absorbed/emitted
+  // 0.962 -> 0.969, true 0.973), for 1.24x the default room's links and
+  // about 1.2x its solve time on one thread. 0.1 is closer to the truth
+  // (0.67 %, 0.9987; privacy 2.1 %) but about 1.5x the time.
+  double near_occluder_bf_factor = 0.2;
   // How far in front of an element (along its normal, at most its size
   // sqrt(A)) an occluder counts as covering it, > 0.
   double near_occluder_distance_m = 0.1;
@@ -268,9 +274,9 @@ class Refiner {
   double TransferBound(int receiver, int source) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
   void EstimateClusterLinks(const std::vector<Candidate>& accepted);
-  // Whether something lies within reach in front of part of element `e`, but
-  // not of all of it (rays along its normal from a few points).
-  bool CoveredInPart(int e) const;
+  // How many of kCoverProbes rays along element `e`'s normal, from points
+  // spread over it, find something within reach in front of it.
+  int CoveredProbes(int e) const;
   // Whether splitting one more link into `children` would pass max_links,
   // with `committed` links already accepted or queued.
   bool OverBudget(int64_t committed, int children);
@@ -292,8 +298,8 @@ class Refiner {
   std::vector<LightLink> light_links_;
   // The largest estimate below each element listed in this call's estimate.
   std::vector<double> brightest_below_;
-  // CoveredInPart per element: -1 not yet known, else 0 or 1.
-  std::vector<int8_t> covered_in_part_;
+  // CoveredProbes per element: -1 not yet known.
+  std::vector<int8_t> covered_probes_;
   RefinementSummary summary_;
   bool linked_ = false;
   std::function<void()> batch_callback_;

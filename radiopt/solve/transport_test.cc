@@ -274,7 +274,7 @@ TEST(TransportLeafVisibility, CeilingAboveAHangingPanelLosesLessWithNearOccluder
   double error[2];
   for (const bool split : {false, true}) {
     RadiosityOptions options;
-    options.refinement.near_occluder_bf_factor = split ? 0.1 : 0.0;
+    options.refinement.near_occluder_bf_factor = split ? 0.05 : 0.0;
     RadiositySummary summary;
     StatusOr<RadiositySolution> solution =
         SolveRadiosity(PanelUnderACeilingRoom(), options, &summary);
@@ -287,7 +287,8 @@ TEST(TransportLeafVisibility, CeilingAboveAHangingPanelLosesLessWithNearOccluder
   }
   // The room is closed: absorbed = emitted. Without the splits it loses
   // 2.1 % (the ceiling beside the panel sends with the mean visibility of
-  // elements the panel covers in part), with them 1.1 %; the rest is in
+  // elements the panel covers in part), with them at 0.05 0.9 % (at 0.1,
+  // with the covered-fraction weight, 1.3 %; 1.1 % before it); the rest is in
   // leaves the spot's light refinement made 50x finer than the links reach
   // (README, "Truth suite"), so the goal of 0.3 % is not met yet.
   EXPECT_GT(std::abs(error[0]), 3e-3);  // The defect, beyond the goal.
