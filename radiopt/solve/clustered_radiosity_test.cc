@@ -141,7 +141,7 @@ TEST(ClusteredRadiosity, ClosedBoxWithOneEmittingFaceAbsorbsWhatItEmits) {
 
 // Triangles of the parallelogram o + [0, 1] u + [0, 1] v cut into nu × nv
 // quads, fronts along u × v.
-std::vector<Triangle> Grid(const Vec3& o, const Vec3& u, const Vec3& v, int nu, int nv) {
+std::vector<Triangle> TriangleGrid(const Vec3& o, const Vec3& u, const Vec3& v, int nu, int nv) {
   std::vector<Triangle> triangles;
   for (int i = 0; i < nu; ++i) {
     for (int j = 0; j < nv; ++j) {
@@ -172,9 +172,9 @@ RightAngleResult SolveRightAngle(double cluster_source_error_factor) {
   SceneBuilder b;
   const int lit = b.AddMaterial("lit", Rgb::Constant(0.0), Rgb::Constant(1.0 / kPi));
   const int black = b.AddMaterial("black", Rgb::Constant(0.0));
-  b.AddSurface("Lit", lit, Grid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2));
-  b.AddSurface("Dark", black, Grid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2));
-  b.AddSurface("Receiver", black, Grid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2));
+  b.AddSurface("Lit", lit, TriangleGrid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2));
+  b.AddSurface("Dark", black, TriangleGrid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2));
+  b.AddSurface("Receiver", black, TriangleGrid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2));
   RadiosityOptions options;
   options.refinement.clustering = true;
   options.refinement.bf_threshold_relative = 0.05;
