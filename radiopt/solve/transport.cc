@@ -1,6 +1,7 @@
 #include "radiopt/solve/transport.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
 #include <type_traits>
@@ -10,6 +11,20 @@
 #include "radiopt/hierarchy/visibility.h"
 
 namespace radiopt {
+namespace {
+
+// A tile buffer of `doubles` whose start is on a cache line, so that every
+// element's run of 8 (4) doubles is one line (half a line): large vectors
+// start 16 bytes into their pages, and then each run of 8 straddled two
+// lines, twice the cache traffic per link.
+double* CacheLineAlignedRuns(std::vector<double>* buffer, size_t doubles) {
+  constexpr size_t kLine = 64;
+  buffer->resize(doubles + kLine / sizeof(double));
+  const auto address = reinterpret_cast<std::uintptr_t>(buffer->data());
+  return buffer->data() + (kLine - address % kLine) % kLine / sizeof(double);
+}
+
+}  // namespace
 
 TransportOperator::TransportOperator(const ElementForest& forest, const std::vector<Link>& links,
                                      bool normalize_rows, int quadrature_points, int threads,
@@ -390,16 +405,17 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
   constexpr int kNarrow = 4;
   auto run_tile = [&](auto width, int tile, int row_threads) {
     constexpr int kWidth = decltype(width)::value;
-    thread_local std::vector<double> radiosity, accumulated;
-    radiosity.resize(static_cast<size_t>(n) * kWidth);
-    accumulated.resize(static_cast<size_t>(n) * kWidth);
+    thread_local std::vector<double> radiosity_buffer, accumulated_buffer;
+    double* const radiosity = CacheLineAlignedRuns(&radiosity_buffer, static_cast<size_t>(n) * kWidth);
+    double* const accumulated =
+        CacheLineAlignedRuns(&accumulated_buffer, static_cast<size_t>(n) * kWidth);
     const int j0 = tile * kTile;
     const int w = std::min(kTile, m - j0);
     // Leaves: a transpose, each leaf's run written once from the
     // tile's columns (read as w sequential streams).
     const double* tile_in = in + static_cast<size_t>(j0) * in_stride;
     for (int k = 0; k < leaves; ++k) {
-      double* run = radiosity.data() + static_cast<size_t>(leaves_[k]) * kWidth;
+      double* run = radiosity + static_cast<size_t>(leaves_[k]) * kWidth;
       const double scale = source_scale_[k];
       for (int j = 0; j < w; ++j) run[j] = tile_in[j * in_stride + k] * scale;
     }
@@ -407,8 +423,8 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
     for (int e = n - 1; e >= 0; --e) {
       const int first_child = first_child_[e];
       if (first_child < 0) continue;
-      double* row = radiosity.data() + static_cast<size_t>(e) * kWidth;
-      const double* c0 = radiosity.data() + static_cast<size_t>(first_child) * kWidth;
+      double* row = radiosity + static_cast<size_t>(e) * kWidth;
+      const double* c0 = radiosity + static_cast<size_t>(first_child) * kWidth;
       for (int j = 0; j < w; ++j)
         row[j] = 0.25 * (c0[j] + c0[kWidth + j] + c0[2 * kWidth + j] + c0[3 * kWidth + j]);
     }
@@ -416,14 +432,12 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
     // so only the elements without a row are cleared: clearing the whole
     // buffer was a memset of about 1 MB per tile and traversal.
     for (int e : without_row_)
-      std::fill_n(accumulated.data() + static_cast<size_t>(e) * kWidth, kWidth, 0.0);
+      std::fill_n(accumulated + static_cast<size_t>(e) * kWidth, kWidth, 0.0);
     const int rows = static_cast<int>(receivers_.size());
     // Rows write disjoint receivers: a tile run alone shares its rows
     // among the threads; tiles run side by side run them inline. The
-    // pool's threads must use this thread's buffers, not their own
-    // thread-local ones.
-    const double* tile_radiosity = radiosity.data();
-    double* tile_accumulated = accumulated.data();
+    // pool's threads use this thread's buffers (the pointers above), not
+    // their own thread-local ones.
     ParallelFor(
         rows, row_threads,
         [&](int row_begin, int row_end) {
@@ -439,24 +453,24 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
             for (int k = row_begin_[r]; k < row_begin_[r + 1]; ++k)
               row_sum +=
                   coefficients_[k] *
-                  Eigen::Map<const Run>(tile_radiosity + static_cast<size_t>(sources_[k]) * kWidth);
-            Eigen::Map<Run>(tile_accumulated + static_cast<size_t>(receivers_[r]) * kWidth) =
+                  Eigen::Map<const Run>(radiosity + static_cast<size_t>(sources_[k]) * kWidth);
+            Eigen::Map<Run>(accumulated + static_cast<size_t>(receivers_[r]) * kWidth) =
                 row_sum;
           }
         },
         /*min_chunk=*/256);
-    ApplyClusters(radiosity.data(), kWidth, w, accumulated.data());
+    ApplyClusters(radiosity, kWidth, w, accumulated);
     // Push down each tree, then read the leaves.
     for (int e = 0; e < n; ++e) {
       const int parent = parent_[e];
       if (parent < 0) continue;
-      double* row = accumulated.data() + static_cast<size_t>(e) * kWidth;
-      const double* above = accumulated.data() + static_cast<size_t>(parent) * kWidth;
+      double* row = accumulated + static_cast<size_t>(e) * kWidth;
+      const double* above = accumulated + static_cast<size_t>(parent) * kWidth;
       for (int j = 0; j < kWidth; ++j) row[j] += above[j];
     }
     double* tile_out = out + static_cast<size_t>(j0) * out_stride;
     for (int k = 0; k < leaves; ++k) {
-      const double* run = accumulated.data() + static_cast<size_t>(leaves_[k]) * kWidth;
+      const double* run = accumulated + static_cast<size_t>(leaves_[k]) * kWidth;
       const double scale = normalization_[k];
       for (int j = 0; j < w; ++j) tile_out[j * out_stride + k] = run[j] * scale;
     }
