@@ -53,36 +53,37 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
                                rhs, tolerance_relative, max_iterations, x);
 }
 
-BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
-                                       const Eigen::MatrixXd& rho,
-                                       const std::vector<int>& rho_column,
-                                       const Eigen::MatrixXd& rhs, double tolerance_relative,
-                                       int max_iterations, Eigen::MatrixXd* x, int threads,
-                                       Eigen::MatrixXd* kx) {
+namespace {
+
+// A block of columns solved in lockstep (see the header): rhs, x and kx
+// are the block's columns of the caller's matrices, rho_column their
+// reflectance columns, rhs_norm their norms; kx null or of x's shape,
+// holding K x on entry when kx_given. `threads` share the block's per-column work and traversals.
+BlockSolveResult SolveColumnBlock(const TransportOperator& transport, const Eigen::MatrixXd& rho,
+                                  const int* rho_column,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& rhs,
+                                  double tolerance_relative, int max_iterations,
+                                  const double* rhs_norm, Eigen::Ref<Eigen::MatrixXd> x,
+                                  int threads, Eigen::Ref<Eigen::MatrixXd>* kx, bool kx_given) {
   BlockSolveResult result;
   const int n = static_cast<int>(rhs.rows());
   const int m = static_cast<int>(rhs.cols());
-  const bool x_given = x->rows() == n && x->cols() == m;
-  if (!x_given) *x = Eigen::MatrixXd::Zero(n, m);
-  const bool kx_given = x_given && kx != nullptr && kx->rows() == n && kx->cols() == m;
-  if (kx != nullptr && !kx_given) kx->setZero(n, m);
-  if (m == 0) {
-    result.converged = true;
-    return result;
-  }
   // The iteration works on packed blocks: their first `a` columns are the
   // systems still iterating (column i solves system active[i]), which the
   // traversals read in place; a converged system's X is written back and
   // the last active column takes its place. Work blocks are kept per
   // thread: influence solves repeat with the same shape every optimiser
   // iteration, and fresh multi-megabyte blocks cost more in page faults
-  // than the arithmetic. The pool threads below must see the caller's
+  // than the arithmetic; they only grow (the channels' block and the
+  // influence groups alternate, 3 and 8 columns wide), and only the first
+  // m columns are used. The pool threads below must see the caller's
   // blocks, not their own thread-local ones: bind references first and
   // capture those.
   thread_local Eigen::MatrixXd buffers[8];
   Eigen::MatrixXd &xa = buffers[0], &r = buffers[1], &r0 = buffers[2], &p = buffers[3],
                   &v = buffers[4], &s = buffers[5], &t = buffers[6], &k_out = buffers[7];
-  for (Eigen::MatrixXd& b : buffers) b.resize(n, m);
+  for (Eigen::MatrixXd& b : buffers)
+    if (b.rows() != n || b.cols() < m) b.resize(n, std::max(m, TransportOperator::kColumnTile));
   // Per packed column: its system, its scalars, and r0·r and r·r of its
   // current residual.
   std::vector<int> active(m);
@@ -91,13 +92,12 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   std::vector<int> from(m), leaving_system(m), leaving_from(m);
   for (int i = 0; i < m; ++i) from[i] = i;
   std::vector<double> rho_old(m, 1.0), alpha(m, 1.0), omega(m, 1.0), r0_r(m), r_r(m);
-  const Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
   auto rho_of = [&](int system) { return rho.col(rho_column[system]); };
   auto relative = [&](int system, double norm) {
     return rhs_norm[system] > 0.0 ? norm / rhs_norm[system] : norm;
   };
-  auto traverse = [&](const Eigen::MatrixXd& in, int columns) {
-    transport.ApplyMulti(in.leftCols(columns), k_out.leftCols(columns));
+  auto traverse = [&](const Eigen::Ref<const Eigen::MatrixXd>& in, int columns) {
+    transport.ApplyMulti(in.leftCols(columns), k_out.leftCols(columns), threads);
     ++result.traversals;
   };
   // Column loops run on `threads`; each column's work depends on it alone.
@@ -117,16 +117,16 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
   // threads; only the packing order is decided in turn.
   int a = 0;
   std::vector<double> start_rr(m);
-  auto start = [&](const Eigen::MatrixXd& k_of_x) {
+  auto start = [&](const Eigen::Ref<const Eigen::MatrixXd>& k_of_x) {
     for_columns(m, [&](int j) {
       if (rhs_norm[j] == 0.0) {
         // Solved exactly by X = 0.
-        x->col(j).setZero();
+        x.col(j).setZero();
         if (kx != nullptr) kx->col(j).setZero();
         start_rr[j] = 0.0;
         return;
       }
-      start_rr[j] = Residual(rho_of(j), rhs.col(j), x->col(j), k_of_x.col(j), t.col(j));
+      start_rr[j] = Residual(rho_of(j), rhs.col(j), x.col(j), k_of_x.col(j), t.col(j));
     });
     a = 0;
     result.worst_relative_residual = 0.0;
@@ -147,7 +147,7 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
       const int j = active[i];
       r.col(i) = t.col(j);
       r0.col(i) = t.col(j);
-      xa.col(i) = x->col(j);
+      xa.col(i) = x.col(j);
       p.col(i).setZero();
       v.col(i).setZero();
     });
@@ -173,10 +173,13 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
     if (kx != nullptr) for_columns(m, [&](int j) { kx->col(j) = k_out.col(j); });
   };
   if (!kx_given) {
-    traverse(*x, m);
+    traverse(x, m);
     copy_kx();
   }
-  start(kx_given ? *kx : k_out);
+  if (kx_given)
+    start(*kx);
+  else
+    start(k_out);
   // BiCGSTAB's recursive residual drifts from the true one, and a given
   // K X may be K of the start only to rounding (WarmStartHistory's comes by
   // linearity): a pass ends when every column's recursive residual meets
@@ -230,6 +233,9 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         r0_r[i] = r0r;
         r_r[i] = rr;
         omega[i] = om == 0.0 ? 1.0 : om;  // 1 keeps β finite next time.
+        // The next iteration's first step while r, p and v are in cache
+        // (wasted on a column about to leave; the compaction moves p).
+        update_direction(i);
       });
       // Converged systems leave the block; the last active column moves in.
       // The moves are planned on indices (from[i]: the packed column that
@@ -254,7 +260,7 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         r_r[i] = r_r[last];
       }
       if (left > 0) {
-        for_columns(left, [&](int q) { x->col(leaving_system[q]) = xa.col(leaving_from[q]); });
+        for_columns(left, [&](int q) { x.col(leaving_system[q]) = xa.col(leaving_from[q]); });
         // Sources are at or past the new `a`, destinations before it.
         for_columns(a, [&](int i) {
           if (from[i] == i) return;
@@ -262,10 +268,9 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
         });
         for (int i = 0; i < m; ++i) from[i] = i;
       }
-      if (a > 0) for_columns(a, update_direction);
     }
-    for_columns(a, [&](int i) { x->col(active[i]) = xa.col(i); });
-    traverse(*x, m);
+    for_columns(a, [&](int i) { x.col(active[i]) = xa.col(i); });
+    traverse(x, m);
     copy_kx();
     const bool budget_left = result.iterations < max_iterations;
     start(k_out);
@@ -273,6 +278,82 @@ BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
     if (a > 0) ++result.restarts;
   }
   result.converged = !(result.worst_relative_residual > tolerance_relative);
+  return result;
+}
+
+}  // namespace
+
+BlockSolveResult SolveTransportSystems(const TransportOperator& transport,
+                                       const Eigen::MatrixXd& rho,
+                                       const std::vector<int>& rho_column,
+                                       const Eigen::MatrixXd& rhs, double tolerance_relative,
+                                       int max_iterations, Eigen::MatrixXd* x, int threads,
+                                       Eigen::MatrixXd* kx) {
+  const int n = static_cast<int>(rhs.rows());
+  const int m = static_cast<int>(rhs.cols());
+  const bool x_given = x->rows() == n && x->cols() == m;
+  if (!x_given) *x = Eigen::MatrixXd::Zero(n, m);
+  bool kx_given = x_given && kx != nullptr && kx->rows() == n && kx->cols() == m;
+  if (kx != nullptr && !kx_given) kx->setZero(n, m);
+  BlockSolveResult result;
+  result.converged = true;
+  if (m == 0) return result;
+  // Groups of one traversal tile, each solved on one thread, the groups on
+  // the threads (header); a single group shares its work among them.
+  const int group_width = TransportOperator::kColumnTile;
+  const int groups = (m + group_width - 1) / group_width;
+  const Eigen::VectorXd rhs_norm = rhs.colwise().norm().transpose();
+  std::vector<BlockSolveResult> group_results(groups);
+  auto solve_group = [&](int g, int group_threads) {
+    const int begin = g * group_width;
+    const int width = std::min(group_width, m - begin);
+    Eigen::Ref<Eigen::MatrixXd> group_x = x->middleCols(begin, width);
+    Eigen::Ref<Eigen::MatrixXd> group_kx =
+        kx != nullptr ? kx->middleCols(begin, width) : x->middleCols(begin, width);
+    group_results[g] =
+        SolveColumnBlock(transport, rho, rho_column.data() + begin, rhs.middleCols(begin, width),
+                         tolerance_relative, max_iterations, rhs_norm.data() + begin, group_x,
+                         group_threads, kx != nullptr ? &group_kx : nullptr, kx_given);
+  };
+  if (groups == 1) {
+    solve_group(0, threads);
+  } else {
+    ParallelFor(
+        groups, threads,
+        [&](int begin, int end) {
+          for (int g = begin; g < end; ++g) solve_group(g, 1);
+        },
+        /*min_chunk=*/1);
+    // A group whose start met the tolerance kept the K X handed in, which
+    // is K of the start only to rounding. The answer must not depend on
+    // the grouping: when any group traversed, those groups take the final
+    // traversal too (as one block's would; a column whose true residual
+    // then misses restarts).
+    bool any_traversed = false;
+    for (const BlockSolveResult& group : group_results)
+      any_traversed = any_traversed || group.traversals > 0;
+    if (any_traversed) {
+      kx_given = false;
+      ParallelFor(
+          groups, threads,
+          [&](int begin, int end) {
+            for (int g = begin; g < end; ++g)
+              if (group_results[g].traversals == 0) solve_group(g, 1);
+          },
+          /*min_chunk=*/1);
+    }
+  }
+  for (const BlockSolveResult& group : group_results) {
+    result.iterations = std::max(result.iterations, group.iterations);
+    result.traversals += group.traversals;
+    result.restarts += group.restarts;
+    result.worst_relative_residual =
+        std::max(result.worst_relative_residual, group.worst_relative_residual);
+    result.relative_residuals.insert(result.relative_residuals.end(),
+                                     group.relative_residuals.begin(),
+                                     group.relative_residuals.end());
+    result.converged = result.converged && group.converged;
+  }
   return result;
 }
 

@@ -1,7 +1,7 @@
 // Many radiosity systems with one operator (solve/): the influence vectors
 // of objective/ and every colour channel's solve share the link network K,
 // so their BiCGSTAB iterations run in lockstep and each iteration applies K
-// to all right-hand sides in one traversal of the links
+// to a group's right-hand sides in one traversal of the links
 // (TransportOperator::ApplyMulti). Each column keeps its own scalars
 // (van der Vorst 1992) and its own reflectance (so the three colour
 // channels' systems share one block), and stops when its own relative
@@ -9,6 +9,16 @@
 // vector updates are fused (five passes over a column per iteration, in
 // cache-sized chunks, instead of a dozen vector operations), and the
 // traversals read the still-active columns in place.
+//
+// Groups: a block wider than one traversal tile (kColumnTile columns) is
+// solved as groups of a tile's columns, each on one thread, the groups
+// spread over the threads. A group's eight work vectors (6.6 MB on the
+// default room) stay in the last-level cache, where the whole block's (42
+// MB for the default goals' 51 columns) streamed from memory, and a group
+// needs no barrier between its steps. A column's arithmetic is its own,
+// so the answer is the same to the bit however the block is grouped
+// (block_solver_test): a BlockSolve of the 51 columns from zero,
+// radiosity_benchmark, 2 threads, 109–122 → 82–89 ms.
 //
 // A column is done when its true residual meets the tolerance, not only
 // the recursive one BiCGSTAB updates: that drifts, and a warm start's K X
@@ -59,7 +69,10 @@ struct BlockSolveResult {
 // *x (it replaces the first traversal: a warm start from the previous
 // solve's X and its K X, which do not depend on ρ or the right-hand side);
 // on exit it holds K X at the returned *x (from the traversal that checks
-// the true residual), e.g. for ∂H = K ∂B without another traversal.
+// the true residual), e.g. for ∂H = K ∂B without another traversal. When
+// every column's start meets the tolerance, nothing is traversed and kx
+// stays as handed in; when any column iterates, every column's K X is the
+// final traversal's.
 [[nodiscard]] BlockSolveResult SolveTransportSystems(
     const TransportOperator& transport, const Eigen::MatrixXd& rho,
     const std::vector<int>& rho_column, const Eigen::MatrixXd& rhs, double tolerance_relative,

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -50,6 +53,78 @@ TEST(BlockSolver, MatchesSingleSolvesAndSharesTraversals) {
   // A warm start at the answer needs no iteration.
   const BlockSolveResult again = SolveTransportSystems(t, rho, rhs, 1e-8, 500, &x);
   EXPECT_EQ(again.iterations, 0);
+}
+
+// A column's iterations depend on it alone: solved in a block of 20 (three
+// groups, on two threads, some columns restarting from a warm start) it
+// is the same to the bit as solved by itself, X and K X.
+TEST(BlockSolver, EachColumnIsSolvedAsIfAlone) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.8);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  constexpr int kColumns = 20;
+  Eigen::MatrixXd rho(n, 2);
+  rho.col(0).setConstant(0.8);
+  rho.col(1) = 0.5 * (Eigen::VectorXd::Random(n).array() + 1.0);
+  std::vector<int> rho_column(kColumns);
+  for (int j = 0; j < kColumns; ++j) rho_column[j] = j % 2;
+  const Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, kColumns).cwiseAbs();
+  for (int threads : {1, 2}) {
+    // A warm start: the half-converged answer of a loose solve.
+    Eigen::MatrixXd x, kx;
+    ASSERT_TRUE(
+        SolveTransportSystems(t, rho, rho_column, rhs, 1e-3, 500, &x, threads, &kx).converged);
+    const Eigen::MatrixXd x_start = x, kx_start = kx;
+    const BlockSolveResult block =
+        SolveTransportSystems(t, rho, rho_column, rhs, 1e-9, 500, &x, threads, &kx);
+    ASSERT_TRUE(block.converged);
+    ASSERT_EQ(block.relative_residuals.size(), static_cast<size_t>(kColumns));
+    int most_iterations = 0;
+    for (int j = 0; j < kColumns; ++j) {
+      Eigen::MatrixXd x_one = x_start.col(j), kx_one = kx_start.col(j);
+      const BlockSolveResult one = SolveTransportSystems(t, rho, {rho_column[j]}, rhs.col(j), 1e-9,
+                                                         500, &x_one, /*threads=*/1, &kx_one);
+      most_iterations = std::max(most_iterations, one.iterations);
+      EXPECT_EQ(one.relative_residuals[0], block.relative_residuals[j]) << "column " << j;
+      EXPECT_TRUE((x_one.col(0).array() == x.col(j).array()).all())
+          << threads << " threads, column " << j;
+      EXPECT_TRUE((kx_one.col(0).array() == kx.col(j).array()).all())
+          << threads << " threads, column " << j;
+    }
+    EXPECT_EQ(block.iterations, most_iterations);
+  }
+}
+
+// The block is solved in groups of columns, and the answer must not
+// depend on that: when any column iterates, K X on exit is the final
+// traversal's for every column, also for a group whose start met the
+// tolerance with a K X handed in that is K of its start only to rounding.
+TEST(BlockSolver, KTimesXIsTheFinalTraversalsInEveryGroupWhenAnyColumnIterates) {
+  const StatusOr<RadiositySolution> solution = SolvedRoomWithBlock(0.7);
+  ASSERT_TRUE(solution.ok()) << solution.status();
+  const TransportOperator& t = solution->transport();
+  const int n = t.leaf_count();
+  constexpr int kColumns = 20;
+  const Eigen::VectorXd rho = Eigen::VectorXd::Constant(n, 0.7);
+  const Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, kColumns).cwiseAbs();
+  // The first group's columns start at their answer with a K X off by
+  // rounding; the others start at zero.
+  Eigen::MatrixXd x, kx;
+  ASSERT_TRUE(SolveTransportSystems(t, Eigen::MatrixXd(rho), std::vector<int>(kColumns, 0), rhs,
+                                    1e-12, 500, &x, 2, &kx)
+                  .converged);
+  const int group = TransportOperator::kColumnTile;
+  kx.leftCols(group) *= 1.0 + 1e-15;
+  x.rightCols(kColumns - group).setZero();
+  kx.rightCols(kColumns - group).setZero();
+  const BlockSolveResult result = SolveTransportSystems(
+      t, Eigen::MatrixXd(rho), std::vector<int>(kColumns, 0), rhs, 1e-9, 500, &x, 2, &kx);
+  ASSERT_TRUE(result.converged);
+  ASSERT_GT(result.iterations, 0);
+  Eigen::MatrixXd fresh;
+  t.ApplyMulti(x, &fresh);
+  EXPECT_TRUE((kx.array() == fresh.array()).all());
 }
 
 // ApplyMulti runs tiles of 8 columns and a last tile of at most 4 columns

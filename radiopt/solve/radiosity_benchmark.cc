@@ -2,6 +2,13 @@
 // (testdata/default/conference_room.gltf, default RadiosityOptions):
 //   BM_SolveRadiosity/threads:N   the whole SolveRadiosity (N = 1, 2);
 //   BM_TransportApply             one H = K B sweep on the refined hierarchy;
+//   BM_TransportApplyMulti/threads:N  one sweep of 51 columns (the default
+//                                 goals' influence block) on N threads;
+//   BM_BlockSolve/threads:N       SolveTransportSystems of those 51 columns
+//                                 from zero to the influence tolerance, 1e-7
+//                                 (the optimiser's warm starts take fewer
+//                                 iterations; the cost per iteration is the
+//                                 same: counter ms_per_iteration);
 //   BM_RefineFirstPass            light links plus the first element linking
 //                                 against the ambient estimate (ray caster and
 //                                 forest built outside the timed loop);
@@ -17,6 +24,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +33,7 @@
 #include "radiopt/hierarchy/links.h"
 #include "radiopt/hierarchy/visibility.h"
 #include "radiopt/scene/gltf_reader.h"
+#include "radiopt/solve/block_solver.h"
 #include "radiopt/solve/radiosity.h"
 
 namespace radiopt {
@@ -104,6 +113,91 @@ void BM_TransportApply(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * transport.link_count());
 }
 BENCHMARK(BM_TransportApply)->Unit(benchmark::kMicrosecond);
+
+// The refined default scene solved with `threads` (its transport operator
+// traverses on as many), one per thread count asked for.
+const StatusOr<RadiositySolution>& DefaultSolutionOnThreads(int threads) {
+  static std::vector<std::unique_ptr<StatusOr<RadiositySolution>>>* const kSolutions =
+      new std::vector<std::unique_ptr<StatusOr<RadiositySolution>>>(3);
+  std::unique_ptr<StatusOr<RadiositySolution>>& solution = (*kSolutions)[threads];
+  if (solution == nullptr) {
+    const StatusOr<Scene>& scene = DefaultScene();
+    RadiosityOptions options;
+    options.threads = threads;
+    solution = std::make_unique<StatusOr<RadiositySolution>>(
+        scene.ok() ? SolveRadiosity(*scene, options, nullptr)
+                   : StatusOr<RadiositySolution>(scene.status()));
+  }
+  return *solution;
+}
+
+// 51 right-hand sides like an influence block's: the solution's green
+// radiosity modulated differently per column, and ρ = 0.5 on every leaf.
+constexpr int kBlockColumns = 51;
+Eigen::MatrixXd BlockRightHandSides(const RadiositySolution& solution) {
+  const Eigen::VectorXd base = solution.leaf_radiosity().col(1);
+  Eigen::MatrixXd rhs(base.size(), kBlockColumns);
+  for (int j = 0; j < kBlockColumns; ++j)
+    for (Eigen::Index k = 0; k < base.size(); ++k)
+      rhs(k, j) = base[k] * (1.0 + 0.5 * std::sin(0.37 * (j + 1) * static_cast<double>(k)));
+  return rhs;
+}
+
+void BM_TransportApplyMulti(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const StatusOr<RadiositySolution>& solution = DefaultSolutionOnThreads(threads);
+  if (!solution.ok()) {
+    state.SkipWithError(solution.status().message().c_str());
+    return;
+  }
+  const TransportOperator& transport = solution->transport();
+  const Eigen::MatrixXd radiosity = BlockRightHandSides(*solution);
+  Eigen::MatrixXd irradiance(radiosity.rows(), radiosity.cols());
+  for (auto _ : state) {
+    transport.ApplyMulti(radiosity, &irradiance);
+    benchmark::DoNotOptimize(irradiance.data());
+  }
+  state.SetItemsProcessed(state.iterations() * transport.link_count() * kBlockColumns);
+}
+BENCHMARK(BM_TransportApplyMulti)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_BlockSolve(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const StatusOr<RadiositySolution>& solution = DefaultSolutionOnThreads(threads);
+  if (!solution.ok()) {
+    state.SkipWithError(solution.status().message().c_str());
+    return;
+  }
+  const TransportOperator& transport = solution->transport();
+  const Eigen::MatrixXd rhs = BlockRightHandSides(*solution);
+  const Eigen::MatrixXd rho = Eigen::MatrixXd::Constant(rhs.rows(), 1, 0.5);
+  const std::vector<int> rho_column(kBlockColumns, 0);
+  int64_t iterations = 0;
+  for (auto _ : state) {
+    Eigen::MatrixXd x, kx;
+    const BlockSolveResult result =
+        SolveTransportSystems(transport, rho, rho_column, rhs, 1e-7, 1000, &x, threads, &kx);
+    if (!result.converged) {
+      state.SkipWithError("the block solve did not converge");
+      return;
+    }
+    iterations += result.iterations;
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_BlockSolve)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_RefineFirstPass(benchmark::State& state) {
   const StatusOr<Scene>& scene = DefaultScene();

@@ -375,7 +375,8 @@ void TransportOperator::ApplyMulti(const Eigen::MatrixXd& leaf_radiosity,
 }
 
 void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf_radiosity,
-                                   Eigen::Ref<Eigen::MatrixXd> leaf_irradiance) const {
+                                   Eigen::Ref<Eigen::MatrixXd> leaf_irradiance, int threads) const {
+  if (threads < 0) threads = threads_;
   const int n = element_count();
   const int leaves = leaf_count();
   const int m = static_cast<int>(leaf_radiosity.cols());
@@ -388,7 +389,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
   // thread: solvers call this hundreds of times with the same shape, and
   // fresh multi-megabyte allocations cost more in page faults than the
   // gathering).
-  constexpr int kTile = 8;
+  constexpr int kTile = kColumnTile;
   const int tiles = (m + kTile - 1) / kTile;
   const double* in = leaf_radiosity.data();
   double* out = leaf_irradiance.data();
@@ -398,7 +399,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
   // divide evenly (7 tiles of the default goals' 51 columns on 2 threads:
   // one thread would run 4) run one by one with their link rows shared, as
   // a lone tile's (the colour channels' block) are.
-  const int spread = threads_ > 1 && tiles > 1 ? tiles - tiles % threads_ : 0;
+  const int spread = threads > 1 && tiles > 1 ? tiles - tiles % threads : 0;
   // A tile of at most 4 columns (the colour channels' block, the 51
   // influence columns' last) runs 4 wide: half an 8-wide tile's buffers
   // and gathering, where the other half would be padding.
@@ -406,7 +407,8 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
   auto run_tile = [&](auto width, int tile, int row_threads) {
     constexpr int kWidth = decltype(width)::value;
     thread_local std::vector<double> radiosity_buffer, accumulated_buffer;
-    double* const radiosity = CacheLineAlignedRuns(&radiosity_buffer, static_cast<size_t>(n) * kWidth);
+    double* const radiosity =
+        CacheLineAlignedRuns(&radiosity_buffer, static_cast<size_t>(n) * kWidth);
     double* const accumulated =
         CacheLineAlignedRuns(&accumulated_buffer, static_cast<size_t>(n) * kWidth);
     const int j0 = tile * kTile;
@@ -454,8 +456,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
               row_sum +=
                   coefficients_[k] *
                   Eigen::Map<const Run>(radiosity + static_cast<size_t>(sources_[k]) * kWidth);
-            Eigen::Map<Run>(accumulated + static_cast<size_t>(receivers_[r]) * kWidth) =
-                row_sum;
+            Eigen::Map<Run>(accumulated + static_cast<size_t>(receivers_[r]) * kWidth) = row_sum;
           }
         },
         /*min_chunk=*/256);
@@ -484,9 +485,9 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
     }
   };
   ParallelFor(
-      spread, threads_, [&](int tile_begin, int tile_end) { run_tiles(tile_begin, tile_end, 1); },
+      spread, threads, [&](int tile_begin, int tile_end) { run_tiles(tile_begin, tile_end, 1); },
       /*min_chunk=*/1);
-  for (int tile = spread; tile < tiles; ++tile) run_tiles(tile, tile + 1, threads_);
+  for (int tile = spread; tile < tiles; ++tile) run_tiles(tile, tile + 1, threads);
 }
 
 void TransportOperator::SetUpClusters(const ClusterTree* clusters,

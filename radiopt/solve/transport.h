@@ -165,9 +165,13 @@ class TransportOperator {
   // traversal of the links.
   void ApplyMulti(const Eigen::MatrixXd& leaf_radiosity, Eigen::MatrixXd* leaf_irradiance) const;
   // The same into a block of the right shape (leaves × the input's
-  // columns), e.g. the first columns of a solver's work blocks in place.
+  // columns), e.g. the first columns of a solver's work blocks in place,
+  // on `threads` (-1: the operator's own).
   void ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf_radiosity,
-                  Eigen::Ref<Eigen::MatrixXd> leaf_irradiance) const;
+                  Eigen::Ref<Eigen::MatrixXd> leaf_irradiance, int threads = -1) const;
+  // ApplyMulti takes the columns in tiles of this many (its cost is about
+  // a tile's per tile, whatever the tile's columns).
+  static constexpr int kColumnTile = 8;
 
   // Area-weighted means of leaf values on every element (pull).
   Eigen::VectorXd PullToElements(const Eigen::VectorXd& leaf_values) const;
