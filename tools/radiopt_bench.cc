@@ -128,7 +128,8 @@ DEFINE_int64(scaling_accuracy_max_triangles, 10000,
              "--scaling_threshold / --reference_factor and an error column; 0 = none.");
 DEFINE_double(scaling_cluster_source_error_factor, 0.0,
               "Clustered runs of the scaling suite: non-flat clusters may send their mean where "
-              "its error bound is within this fraction of the threshold "
+              "its error bound is within this fraction of the threshold, and receive where half "
+              "the flux bound is "
               "(RefinementOptions::cluster_source_error_factor); 0 = flat clusters only; 0..1.");
 DEFINE_string(write_scaling_scene, "",
               "Instead of benchmarking: write the building of this --scaling_sizes entry as "

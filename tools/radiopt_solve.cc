@@ -50,7 +50,8 @@ DEFINE_bool(clustering, false,
 DEFINE_double(cluster_source_error_factor, 0.0,
               "With --clustering: a cluster whose triangles face different ways may send its "
               "mean radiosity where the bound on that mean's error is within this fraction of "
-              "the threshold (README \"Scaling\"); 0 = flat clusters only; 0..1.");
+              "the threshold, and receive where half the flux bound is (README \"Scaling\"); "
+              "0 = flat clusters only; 0..1.");
 DEFINE_int64(max_links, 0,
              "Budget on element and cluster links; when reached, links stay coarser (a "
              "warning says so); 0 = none; >= 0.");

@@ -66,7 +66,8 @@ json FlagsJson(const BenchPlan& plan) {
           {"scaling_unclustered", o.scaling_unclustered},
           {"scaling_max_run_seconds", o.scaling_max_run_seconds},
           {"scaling_max_memory_mib", o.scaling_max_memory_mib},
-          {"scaling_accuracy_max_triangles", o.scaling_accuracy_max_triangles}};
+          {"scaling_accuracy_max_triangles", o.scaling_accuracy_max_triangles},
+          {"scaling_cluster_source_error_factor", o.scaling_cluster_source_error_factor}};
 }
 
 }  // namespace

@@ -199,6 +199,11 @@ void ScalingSuite::PrintRow(const BenchContext& context, const ScalingRow& r) co
       << FormatNumber(r.BytesPerLink(), 3) << std::setw(6) << FormatNumber(r.load_1min, 2)
       << std::setw(10) << (r.error ? FormatPercent(*r.error) : std::string("-"))
       << (b.link_budget_reached ? "  (link budget reached)" : "") << "\n";
+  const LinkCensus& n = r.result.census;
+  log << "          links element-element " << n.element_element << " (input pairs "
+      << r.result.input_pair_links << "), element<-cluster " << n.element_cluster
+      << ", cluster<-element " << n.cluster_element << ", cluster-cluster " << n.cluster_cluster
+      << "\n";
 }
 
 Status ScalingSuite::Run(const BenchContext& context, json* doc) {
@@ -319,11 +324,18 @@ Status ScalingSuite::Run(const BenchContext& context, json* doc) {
                                  "lights_s",  "refine_s",      "solve_s",        "total_s",
                                  "cpu_s",     "peak_rss_mib",  "bytes_per_link", "error",
                                  "load_1min", "message"};
+  // Where the links go (TransportOperator::Census), after the rest.
+  const char* const census_columns[] = {"element_element_links", "input_pair_links",
+                                        "element_cluster_links", "cluster_element_links",
+                                        "cluster_cluster_links"};
+  std::vector<const char*> all_columns(std::begin(columns), std::end(columns));
+  all_columns.insert(all_columns.end(), std::begin(census_columns), std::end(census_columns));
   std::ostringstream csv, dat;
-  for (size_t c = 0; c < std::size(columns); ++c) csv << (c ? "," : "") << columns[c];
+  for (size_t c = 0; c < all_columns.size(); ++c) csv << (c ? "," : "") << all_columns[c];
   csv << "\n";
   for (const json& r : rows_json) {
-    for (size_t c = 0; c < std::size(columns); ++c) csv << (c ? "," : "") << CsvCell(r, columns[c]);
+    for (size_t c = 0; c < all_columns.size(); ++c)
+      csv << (c ? "," : "") << CsvCell(r, all_columns[c]);
     csv << "\n";
   }
   RADIOPT_RETURN_IF_ERROR(WriteFileAtomically(o.out + "/scaling.csv", csv.str()));

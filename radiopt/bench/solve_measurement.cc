@@ -51,6 +51,11 @@ json MeasurementJson(const SolveMeasurement& m) {
           {"solve_s", b.solve_time_s},
           {"total_s", b.total_time_s},
           {"wall_s", m.wall_s},
+          {"element_element_links", m.census.element_element},
+          {"input_pair_links", m.input_pair_links},
+          {"element_cluster_links", m.census.element_cluster},
+          {"cluster_element_links", m.census.cluster_element},
+          {"cluster_cluster_links", m.census.cluster_cluster},
           {"surfaces", SurfacesJson(m.surfaces)}};
 }
 
@@ -82,6 +87,11 @@ SolveMeasurement MeasurementFromJson(const json& j) {
   b.solve_time_s = j["solve_s"];
   b.total_time_s = j["total_s"];
   m.wall_s = j["wall_s"];
+  m.census.element_element = j.value("element_element_links", int64_t{0});
+  m.input_pair_links = j.value("input_pair_links", int64_t{0});
+  m.census.element_cluster = j.value("element_cluster_links", int64_t{0});
+  m.census.cluster_element = j.value("cluster_element_links", int64_t{0});
+  m.census.cluster_cluster = j.value("cluster_cluster_links", int64_t{0});
   for (const json& s : j["surfaces"]) {
     SurfaceMeans means;
     means.name = s["name"];
@@ -123,6 +133,9 @@ SolveMeasurement SolveAndMeasure(const Scene& scene, const RadiosityOptions& opt
   // the peer comparison needs every channel.
   const RadiositySolution& solution = *kept;
   const std::vector<SurfaceStatistics> stats = ComputeSurfaceStatistics(solution);
+  m.census = solution.transport().Census();
+  if (!m.census.element_links_by_level.empty())
+    m.input_pair_links = m.census.element_links_by_level[0];
   m.surfaces.resize(scene.surfaces.size());
   const std::vector<int>& leaves = solution.transport().leaves();
   for (size_t slot = 0; slot < leaves.size(); ++slot) {

@@ -355,8 +355,9 @@ int64_t Refiner::LinkElements(const std::vector<double>& radiosity_y) {
   std::vector<Candidate> refine_clusters;
   std::vector<Link> kept_clusters;
   for (const Link& link : cluster_links_) {
-    if (TransferBound(link.receiver, link.source) > threshold_lm_ ||
-        !SourceMayTakePart(link.receiver, link.source)) {
+    const double bound = TransferBound(link.receiver, link.source);
+    if (bound > threshold_lm_ || !SourceMayTakePart(link.receiver, link.source) ||
+        !ReceiverMayTakePart(link.receiver, bound)) {
       refine_clusters.push_back({link.receiver, link.source});
     } else {
       kept_clusters.push_back(link);
@@ -699,6 +700,15 @@ bool Refiner::SourceMayTakePart(int receiver, int source) const {
   return bound + delta * f_max <= allowed;
 }
 
+bool Refiner::ReceiverMayTakePart(int receiver, double bound) const {
+  if (!IsClusterNode(receiver)) return true;
+  if ((*clusters_)[ClusterOfNode(receiver)].normal_cos >= kFlatClusterCos) return true;
+  // The push's error is at most half the flux bound (links.h, "Non-flat
+  // receivers").
+  const double factor = options_.cluster_source_error_factor;
+  return factor > 0.0 && 0.5 * bound <= factor * threshold_lm_;
+}
+
 void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
   const auto start = std::chrono::steady_clock::now();
   const ClusterTree& tree = *clusters_;
@@ -867,8 +877,11 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
       // seat and dark underside would send the mean toward the ceiling,
       // which sees only the seat (the ceiling came out 0.8 % low).
       const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
-      const bool flat_receiver =
-          !r_cluster || tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos;
+      // A non-flat receiver may take part where the error of pushing its
+      // mean irradiance is bounded (links.h, "Non-flat receivers").
+      const bool flat_receiver = !r_cluster ||
+                                 tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos ||
+                                 (bound <= threshold_lm_ && ReceiverMayTakePart(c.receiver, bound));
       // A non-flat source may take part where the error of sending its mean
       // is bounded (links.h, "Non-flat sources").
       const bool flat_source = !s_cluster ||

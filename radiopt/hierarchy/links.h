@@ -36,7 +36,8 @@
 // end faces away from the other box) is below the same threshold as the BF oracle and its cluster
 // ends are flat (every triangle's normal within ~2.6° of their mean: transport through a cluster is
 // isotropic, so a cluster of a chair's bright seat and dark underside must not send their mean to
-// the ceiling; a non-flat source may where its mean's error is bounded, "Non-flat sources" below);
+// the ceiling; a non-flat source or receiver may where its mean's error is bounded, "Non-flat
+// sources" below);
 // else a cluster end is split (of two clusters, one that is not flat, else the
 // larger). Pairs of two elements go to the triangle code above (form factor, facing test,
 // visibility, the partial-visibility split). An accepted cluster link's coefficient is a Monte
@@ -59,8 +60,20 @@
 // F̂_1 D_1 / 2 + F̂_2 D_2 / 2 + |δ| max(F̂_1, F̂_2), δ = A_1 (B̄_1 − B̄) (the
 // error within each child plus that of the children's means). A non-flat
 // source is accepted when either is at most the factor times the
-// threshold, besides the flux bound; else it is split. The receiver end stays flat: its irradiance
-// is pushed to every triangle alike, and no spread of the estimate makes that small.
+// threshold, besides the flux bound; else it is split.
+//
+// Non-flat receivers (the same factor): a cluster R that takes a link from
+// S gathers its mean irradiance Ē and pushes it to every input triangle c
+// alike, where c's own is E_c = F_cS V_c B_S. The pushed flux is right in
+// total, Σ_c A_c Ē = Σ_c A_c E_c; its error per triangle sums to
+// Σ_c A_c |E_c − Ē|, at most A_R Ê / 2 for values in [0, Ê] (half at Ê,
+// half at 0), Ê the oriented bound per unit area with the source's
+// brightest estimate: half the link's flux bound. No estimate of the
+// triangles' views makes it smaller (visibility can take any of them to
+// 0), so a non-flat receiver is accepted when half the flux bound is at
+// most the factor times the threshold (a link 2F times below the
+// threshold: far and dim), else split like a non-flat source. A link with
+// non-flat clusters at both ends may err by F × the threshold at each.
 //
 // Accuracy: the estimates' sampling error and the isotropic push (a leaf
 // receives its cluster's mean view of a source, not its own) do not reach
@@ -191,7 +204,8 @@ struct RefinementOptions {
   // Non-flat cluster sources ("Non-flat sources" above), in [0, 1]: a
   // cluster whose triangles face different ways may send its mean radiosity
   // over a link when, besides the link's flux bound, the bound on the error
-  // of sending that mean is at most this fraction of the threshold. 0 (the
+  // of sending that mean is at most this fraction of the threshold, and
+  // receive one when half the flux bound is ("Non-flat receivers"). 0 (the
   // default): only flat clusters send; 1 bounds the flux alone (the bound
   // on the error never exceeds it), the mean's error unchecked.
   double cluster_source_error_factor = 0.0;
@@ -301,6 +315,11 @@ class Refiner {
   // flat, or (cluster_source_error_factor > 0) its mean's error bound
   // within the factor times the threshold ("Non-flat sources").
   bool SourceMayTakePart(int receiver, int source) const;
+  // Whether cluster or element `receiver` may take a link whose flux bound
+  // is `bound` and push its mean irradiance to its triangles: flat, or
+  // (cluster_source_error_factor > 0) half the bound within the factor
+  // times the threshold ("Non-flat receivers").
+  bool ReceiverMayTakePart(int receiver, double bound) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
   void EstimateClusterLinks(const std::vector<Candidate>& accepted);
   // How many of kCoverProbes rays along element `e`'s normal, from points

@@ -3,6 +3,10 @@
 // light.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+#include <vector>
+
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/solve/internal/test_box.h"
 #include "radiopt/solve/radiosity.h"
@@ -154,6 +158,48 @@ std::vector<Triangle> TriangleGrid(const Vec3& o, const Vec3& u, const Vec3& v, 
   return triangles;
 }
 
+// Per surface, the flux its leaves receive (lm), on a black scene whose
+// emitting surfaces radiate 1 lm in all, solved with clustering at BF 0.05.
+struct ReceivedFlux {
+  std::map<std::string, double> lm;
+  double threshold_lm = 0.0;
+  int64_t cluster_links = 0;
+};
+
+struct BlackSurface {
+  std::string name;
+  bool emitting = false;
+  std::vector<Triangle> triangles;
+};
+
+ReceivedFlux SolveBlackScene(std::vector<BlackSurface> surfaces,
+                             double cluster_source_error_factor) {
+  SceneBuilder b;
+  const int lit = b.AddMaterial("lit", Rgb::Constant(0.0), Rgb::Constant(1.0 / kPi));
+  const int black = b.AddMaterial("black", Rgb::Constant(0.0));
+  for (BlackSurface& s : surfaces)
+    b.AddSurface(s.name, s.emitting ? lit : black, std::move(s.triangles));
+  RadiosityOptions options;
+  options.refinement.clustering = true;
+  options.refinement.bf_threshold_relative = 0.05;
+  options.refinement.cluster_source_error_factor = cluster_source_error_factor;
+  RadiositySummary summary;
+  StatusOr<RadiositySolution> solution = SolveRadiosity(*std::move(b).Build(), options, &summary);
+  EXPECT_TRUE(solution.ok()) << solution.status();
+  ReceivedFlux result;
+  if (!solution.ok()) return result;
+  const std::vector<int>& leaves = solution->transport().leaves();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const Element& e = solution->forest()[leaves[k]];
+    result.lm[solution->scene().surfaces[e.surface].name] +=
+        e.area_m2 * solution->leaf_irradiance()(static_cast<int>(k), 0);
+  }
+  // The radiated flux is the emitted 1 lm (all black).
+  result.threshold_lm = options.refinement.bf_threshold_relative * 1.0;
+  result.cluster_links = summary.cluster_links;
+  return result;
+}
+
 // A cluster of two unit faces at right angles, lit unevenly: "Lit" (x = 0,
 // facing +x, exitance 1 lm/m²) and "Dark" (y = 0, facing −y, black), and a
 // unit "Receiver" 6 m along +x facing them, which sees only Lit: directly
@@ -163,37 +209,12 @@ std::vector<Triangle> TriangleGrid(const Vec3& o, const Vec3& u, const Vec3& v, 
 // flat, and the link Receiver <- L passes the flux bound (about 0.026 lm
 // against 0.05 lm), so only the bound on the error of sending the L's mean
 // radiosity (0.5 lm/m², half of what the receiver sees) keeps it apart.
-struct RightAngleResult {
-  double received_lm = 0.0, threshold_lm = 0.0;
-  int64_t cluster_links = 0;
-};
-
-RightAngleResult SolveRightAngle(double cluster_source_error_factor) {
-  SceneBuilder b;
-  const int lit = b.AddMaterial("lit", Rgb::Constant(0.0), Rgb::Constant(1.0 / kPi));
-  const int black = b.AddMaterial("black", Rgb::Constant(0.0));
-  b.AddSurface("Lit", lit, TriangleGrid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2));
-  b.AddSurface("Dark", black, TriangleGrid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2));
-  b.AddSurface("Receiver", black, TriangleGrid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2));
-  RadiosityOptions options;
-  options.refinement.clustering = true;
-  options.refinement.bf_threshold_relative = 0.05;
-  options.refinement.cluster_source_error_factor = cluster_source_error_factor;
-  RadiositySummary summary;
-  StatusOr<RadiositySolution> solution = SolveRadiosity(*std::move(b).Build(), options, &summary);
-  EXPECT_TRUE(solution.ok()) << solution.status();
-  RightAngleResult result;
-  if (!solution.ok()) return result;
-  const std::vector<int>& leaves = solution->transport().leaves();
-  for (size_t k = 0; k < leaves.size(); ++k) {
-    const Element& e = solution->forest()[leaves[k]];
-    if (solution->scene().surfaces[e.surface].name == "Receiver")
-      result.received_lm += e.area_m2 * solution->leaf_irradiance()(static_cast<int>(k), 0);
-  }
-  // The radiated flux is the emitted 1 lm (all black).
-  result.threshold_lm = options.refinement.bf_threshold_relative * 1.0;
-  result.cluster_links = summary.cluster_links;
-  return result;
+ReceivedFlux SolveRightAngle(double cluster_source_error_factor) {
+  return SolveBlackScene(
+      {{"Lit", true, TriangleGrid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2)},
+       {"Dark", false, TriangleGrid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2)},
+       {"Receiver", false, TriangleGrid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2)}},
+      cluster_source_error_factor);
 }
 
 // The mean of a cluster whose faces point different ways is not what a
@@ -205,19 +226,53 @@ TEST(ClusteredRadiosity, NonFlatSourceMeanIsSentOnlyWhereItsErrorIsBounded) {
   EXPECT_EQ(RefinementOptions().cluster_source_error_factor, 0.0);
   const double expected_lm = ParallelRectanglesFormFactor(1, 1, 6);
   constexpr double kFactor = 0.01;
-  const RightAngleResult mean = SolveRightAngle(1.0);
+  ReceivedFlux mean = SolveRightAngle(1.0);
   EXPECT_GT(mean.cluster_links, 0);
-  EXPECT_GT(std::abs(mean.received_lm - expected_lm), kFactor * mean.threshold_lm)
-      << "received " << mean.received_lm << " lm, expected " << expected_lm;
+  EXPECT_GT(std::abs(mean.lm["Receiver"] - expected_lm), kFactor * mean.threshold_lm)
+      << "received " << mean.lm["Receiver"] << " lm, expected " << expected_lm;
   for (const double factor : {kFactor, 0.0}) {
-    const RightAngleResult bounded = SolveRightAngle(factor);
+    ReceivedFlux bounded = SolveRightAngle(factor);
     EXPECT_GT(bounded.cluster_links, 0) << factor;
-    EXPECT_NEAR(bounded.received_lm, expected_lm, kFactor * bounded.threshold_lm)
+    EXPECT_NEAR(bounded.lm["Receiver"], expected_lm, kFactor * bounded.threshold_lm)
         << "factor " << factor;
   }
   RefinementOptions bad;
   bad.cluster_source_error_factor = 1.5;
   EXPECT_FALSE(bad.Validate().ok());
+}
+
+// The receiver side: a cluster of two unit faces at right angles, "Front"
+// (x = 0, facing +x) and "Side" (y = 0, facing −y), and a unit emitting
+// "Source" 6 m along +x facing them (exitance 1 lm/m²), all black. Front
+// sees Source (directly opposed unit squares, Howell's C-11); Side lies in
+// the plane of Source's edge, facing away, and sees none of it. The link
+// L <- Source passes the flux bound; if the L takes it as one receiver,
+// its mean irradiance is pushed to both faces alike and Side gets half of
+// what the L receives, wrong by more than 0.01 × the threshold; only the
+// bound on the push's error ("Non-flat receivers", hierarchy/links.h)
+// splits it.
+ReceivedFlux SolveReceivingL(double cluster_source_error_factor) {
+  return SolveBlackScene(
+      {{"Front", false, TriangleGrid(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 2, 2)},
+       {"Side", false, TriangleGrid(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 2, 2)},
+       {"Source", true, TriangleGrid(Vec3(6, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 4, 2)}},
+      cluster_source_error_factor);
+}
+
+TEST(ClusteredRadiosity, NonFlatReceiverTakesItsMeanOnlyWhereItsErrorIsBounded) {
+  const double expected_lm = ParallelRectanglesFormFactor(1, 1, 6);
+  constexpr double kFactor = 0.01;
+  ReceivedFlux mean = SolveReceivingL(1.0);
+  EXPECT_GT(mean.cluster_links, 0);
+  EXPECT_GT(mean.lm["Side"], kFactor * mean.threshold_lm)
+      << "Side received " << mean.lm["Side"] << " lm, expected 0";
+  for (const double factor : {kFactor, 0.0}) {
+    ReceivedFlux bounded = SolveReceivingL(factor);
+    EXPECT_GT(bounded.cluster_links, 0) << factor;
+    EXPECT_NEAR(bounded.lm["Side"], 0.0, kFactor * bounded.threshold_lm) << "factor " << factor;
+    EXPECT_NEAR(bounded.lm["Front"], expected_lm, kFactor * bounded.threshold_lm)
+        << "factor " << factor;
+  }
 }
 
 TEST(ClusteredRadiosity, MaxLinksIsReportedInTheSummary) {

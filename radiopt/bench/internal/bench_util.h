@@ -61,6 +61,10 @@ struct SolveMeasurement {
   RadiositySummary summary;
   double wall_s = 0.0;
   std::vector<SurfaceMeans> surfaces;
+  // Where the links go (TransportOperator::Census) and, of the element
+  // links, those between two input triangles.
+  LinkCensus census;
+  int64_t input_pair_links = 0;
 };
 
 // Solves `repeat` times and keeps the fastest run's numbers and per-surface
