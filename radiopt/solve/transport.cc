@@ -484,12 +484,16 @@ void TransportOperator::SetUpClusters(const ClusterTree* clusters,
   cluster_root_begin_.resize(count);
   cluster_root_end_.resize(count);
   cluster_area_.resize(count);
+  cluster_lower_.resize(count);
+  cluster_upper_.resize(count);
   for (int c = 0; c < count; ++c) {
     const Cluster& cluster = (*clusters)[c];
     cluster_first_child_[c] = cluster.first_child;
     cluster_root_begin_[c] = cluster.root_begin;
     cluster_root_end_[c] = cluster.root_end;
     cluster_area_[c] = cluster.area_m2;
+    cluster_lower_[c] = cluster.lower;
+    cluster_upper_[c] = cluster.upper;
   }
   cluster_parent_.resize(count);
   for (int c = 0; c < count; ++c) cluster_parent_[c] = (*clusters)[c].parent;
@@ -578,6 +582,7 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
   if (cluster_sources_.empty()) return 0.0;
   const Element& receiver = forest_[leaf];
   double sum = 0.0;
+  std::vector<int> stack;  // Source subclusters still to visit.
   auto add = [&](const Element& source) {
     sum += TriangleToTriangleFormFactor(receiver.triangle, receiver.unit_normal, source.triangle,
                                         source.unit_normal, quadrature_points);
@@ -592,10 +597,32 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
         continue;
       }
       // A source cluster's roots: their triangles are the cluster, whatever
-      // their element trees below.
-      const int c = ClusterOfNode(source);
-      for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
-        add(forest_[cluster_roots_[j]]);
+      // their element trees below. Subclusters whose box lies strictly
+      // behind the leaf's plane are skipped: each of their triangles'
+      // form factors is exactly 0 (clipped away), and the children's root
+      // ranges partition their parent's in order, so the sum is the same.
+      stack.assign(1, ClusterOfNode(source));
+      while (!stack.empty()) {
+        const int c = stack.back();
+        stack.pop_back();
+        const Vec3& lo = cluster_lower_[c];
+        const Vec3& hi = cluster_upper_[c];
+        const Vec3& n = receiver.unit_normal;
+        const Vec3 corner(n.x() > 0 ? hi.x() : lo.x(), n.y() > 0 ? hi.y() : lo.y(),
+                          n.z() > 0 ? hi.z() : lo.z());
+        // A margin far above rounding, so a triangle in the leaf's own
+        // plane is never skipped on a rounding error.
+        const double margin = 1e-9 * std::max(1.0, corner.cwiseAbs().maxCoeff());
+        if (n.dot(corner - receiver.triangle.p0) < -margin) continue;
+        const int first = cluster_first_child_[c];
+        if (first < 0) {
+          for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
+            add(forest_[cluster_roots_[j]]);
+        } else {
+          stack.push_back(first + 1);  // Popped after the first child's.
+          stack.push_back(first);
+        }
+      }
     }
   };
   int root = leaf;

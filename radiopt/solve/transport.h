@@ -34,7 +34,8 @@
 // far its cluster links' estimates and isotropic push are from its own view,
 // and a closed box of many triangles reaches E / (1 − ρ) at every leaf. Cost:
 // one triangle form factor per (leaf, cluster link above it, source
-// triangle), counted in cluster_view_form_factors().
+// triangle), counted in cluster_view_form_factors(), but for the source's
+// subclusters whose box lies behind the leaf's plane (exactly 0, skipped).
 //
 // Column balancing: rows being right makes a uniformly lit room right, but
 // energy conservation needs the columns: the light a leaf m sends, Σ_l A_l
@@ -236,6 +237,7 @@ class TransportOperator {
   // Row of a receiver in the cluster rows, by element and by cluster (-1: none).
   std::vector<int> cluster_row_of_element_, cluster_row_of_cluster_;
   std::vector<double> cluster_area_;
+  std::vector<Vec3> cluster_lower_, cluster_upper_;  // Bounds, for ClusterViewSum.
   std::vector<int> cluster_roots_;
   std::vector<double> cluster_root_area_;
   std::vector<int> cluster_receivers_, cluster_row_begin_, cluster_sources_;
