@@ -275,6 +275,33 @@ TEST(ClusteredRadiosity, NonFlatReceiverTakesItsMeanOnlyWhereItsErrorIsBounded) 
   }
 }
 
+// The clustered solve's parallel phases (cluster links' estimates, the row
+// normalisation's exact cluster views, the gathering) write disjoint outputs
+// in a fixed order, so one and two threads give the same bits; the furnace's
+// 768 triangles are enough for every ParallelFor to split, and its cluster
+// links include non-flat sources and receivers at error factor 0.01.
+TEST(ClusteredRadiosity, SameAnswerWithOneAndTwoThreads) {
+  RadiosityOptions one;
+  one.tolerance_relative = 1e-9;
+  one.refinement.clustering = true;
+  one.refinement.cluster_source_error_factor = 0.01;
+  RadiosityOptions two = one;
+  one.threads = 1;
+  two.threads = 2;
+  RadiositySummary summary_one, summary_two;
+  StatusOr<RadiositySolution> a = SolveRadiosity(SubdividedFurnace(8, 0.5), one, &summary_one);
+  StatusOr<RadiositySolution> b = SolveRadiosity(SubdividedFurnace(8, 0.5), two, &summary_two);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_GT(summary_one.cluster_links, 0) << summary_one.FullReport();
+  EXPECT_EQ(summary_one.links, summary_two.links);
+  EXPECT_EQ(summary_one.cluster_links, summary_two.cluster_links);
+  ASSERT_EQ(a->leaf_radiosity().rows(), b->leaf_radiosity().rows());
+  ASSERT_EQ(a->leaf_radiosity().cols(), b->leaf_radiosity().cols());
+  EXPECT_EQ((a->leaf_radiosity() - b->leaf_radiosity()).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((a->leaf_irradiance() - b->leaf_irradiance()).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(ClusteredRadiosity, MaxLinksIsReportedInTheSummary) {
   RadiosityOptions options;
   options.refinement.clustering = true;

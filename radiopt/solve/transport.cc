@@ -273,7 +273,7 @@ Eigen::VectorXd TransportOperator::ApplyUnscaled(const Eigen::VectorXd& leaf_rad
         }
       },
       /*min_chunk=*/256);
-  ApplyClusters(radiosity.data(), 1, 1, gathered.data());
+  ApplyClusters(radiosity.data(), 1, 1, threads_, gathered.data());
   return PushToLeaves(gathered);
 }
 
@@ -445,7 +445,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
           }
         },
         /*min_chunk=*/256);
-    ApplyClusters(radiosity.data(), kWidth, w, accumulated.data());
+    ApplyClusters(radiosity.data(), kWidth, w, row_threads, accumulated.data());
     // Push down each tree, then read the leaves.
     for (int e = 0; e < n; ++e) {
       const int parent = parent_[e];
@@ -658,23 +658,31 @@ void TransportOperator::PullClusters(const double* radiosity, int stride, int wi
 }
 
 void TransportOperator::GatherClusters(const double* radiosity, const double* cluster_radiosity,
-                                       int stride, int width, double* gathered,
+                                       int stride, int width, int threads, double* gathered,
                                        double* cluster_gathered) const {
   auto at = [&](int node, const double* elements, const double* clusters) {
     return IsClusterNode(node) ? clusters + static_cast<size_t>(ClusterOfNode(node)) * stride
                                : elements + static_cast<size_t>(node) * stride;
   };
-  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
-    const int receiver = cluster_receivers_[r];
-    double* sum = IsClusterNode(receiver)
-                      ? cluster_gathered + static_cast<size_t>(ClusterOfNode(receiver)) * stride
-                      : gathered + static_cast<size_t>(receiver) * stride;
-    for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
-      const double coefficient = cluster_coefficients_[k];
-      const double* source = at(cluster_sources_[k], radiosity, cluster_radiosity);
-      for (int j = 0; j < width; ++j) sum[j] += coefficient * source[j];
-    }
-  }
+  // Each row is one receiver's (rows write disjoint outputs), its links
+  // summed in their order: the same bits on any number of threads.
+  ParallelFor(
+      static_cast<int>(cluster_receivers_.size()), threads,
+      [&](int begin, int end) {
+        for (int r = begin; r < end; ++r) {
+          const int receiver = cluster_receivers_[r];
+          double* sum =
+              IsClusterNode(receiver)
+                  ? cluster_gathered + static_cast<size_t>(ClusterOfNode(receiver)) * stride
+                  : gathered + static_cast<size_t>(receiver) * stride;
+          for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
+            const double coefficient = cluster_coefficients_[k];
+            const double* source = at(cluster_sources_[k], radiosity, cluster_radiosity);
+            for (int j = 0; j < width; ++j) sum[j] += coefficient * source[j];
+          }
+        }
+      },
+      /*min_chunk=*/256);
 }
 
 void TransportOperator::PushClusters(double* cluster_gathered, int stride, int width,
@@ -696,7 +704,7 @@ void TransportOperator::PushClusters(double* cluster_gathered, int stride, int w
   }
 }
 
-void TransportOperator::ApplyClusters(const double* radiosity, int stride, int width,
+void TransportOperator::ApplyClusters(const double* radiosity, int stride, int width, int threads,
                                       double* gathered) const {
   if (cluster_sources_.empty()) return;
   thread_local std::vector<double> cluster_radiosity, cluster_gathered;
@@ -704,7 +712,7 @@ void TransportOperator::ApplyClusters(const double* radiosity, int stride, int w
   cluster_radiosity.assign(size, 0.0);
   cluster_gathered.assign(size, 0.0);
   PullClusters(radiosity, stride, width, cluster_radiosity.data());
-  GatherClusters(radiosity, cluster_radiosity.data(), stride, width, gathered,
+  GatherClusters(radiosity, cluster_radiosity.data(), stride, width, threads, gathered,
                  cluster_gathered.data());
   PushClusters(cluster_gathered.data(), stride, width, gathered);
 }

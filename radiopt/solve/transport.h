@@ -200,17 +200,20 @@ class TransportOperator {
   void PullClusters(const double* radiosity, int stride, int width,
                     double* cluster_radiosity) const;
   // Gather along the cluster links: into `gathered` for element receivers,
-  // `cluster_gathered` for cluster receivers.
+  // `cluster_gathered` for cluster receivers; rows (one per receiver) are
+  // shared among `threads`.
   void GatherClusters(const double* radiosity, const double* cluster_radiosity, int stride,
-                      int width, double* gathered, double* cluster_gathered) const;
+                      int width, int threads, double* gathered, double* cluster_gathered) const;
   // Push: a cluster's irradiance reaches every root in it (added to `gathered`).
   void PushClusters(double* cluster_gathered, int stride, int width, double* gathered) const;
   // The leaf's exact unoccluded view of the sources of the cluster links
   // that reach it (its own, its ancestors' and its clusters'), integrated
   // at its `quadrature_points`; adds the form factors spent to `spent`.
   double ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const;
-  // The three steps, adding the cluster links' irradiance to `gathered`.
-  void ApplyClusters(const double* radiosity, int stride, int width, double* gathered) const;
+  // The three steps, adding the cluster links' irradiance to `gathered`;
+  // the gathering on `threads`.
+  void ApplyClusters(const double* radiosity, int stride, int width, int threads,
+                     double* gathered) const;
   // Their transpose on element weights (collected) into `scattered`.
   void ApplyClustersTranspose(const Eigen::VectorXd& collected, Eigen::VectorXd* scattered) const;
   void BalanceColumns();
