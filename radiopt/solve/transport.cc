@@ -288,7 +288,7 @@ Eigen::VectorXd TransportOperator::ApplyUnscaled(const Eigen::VectorXd& leaf_rad
         }
       },
       /*min_chunk=*/256);
-  ApplyClusters(radiosity.data(), 1, 1, gathered.data());
+  ApplyClusters(radiosity.data(), 1, 1, threads_, gathered.data());
   return PushToLeaves(gathered);
 }
 
@@ -460,7 +460,7 @@ void TransportOperator::ApplyMulti(const Eigen::Ref<const Eigen::MatrixXd>& leaf
           }
         },
         /*min_chunk=*/256);
-    ApplyClusters(radiosity, kWidth, w, accumulated);
+    ApplyClusters(radiosity, kWidth, w, row_threads, accumulated);
     // Push down each tree, then read the leaves.
     for (int e = 0; e < n; ++e) {
       const int parent = parent_[e];
@@ -499,12 +499,16 @@ void TransportOperator::SetUpClusters(const ClusterTree* clusters,
   cluster_root_begin_.resize(count);
   cluster_root_end_.resize(count);
   cluster_area_.resize(count);
+  cluster_lower_.resize(count);
+  cluster_upper_.resize(count);
   for (int c = 0; c < count; ++c) {
     const Cluster& cluster = (*clusters)[c];
     cluster_first_child_[c] = cluster.first_child;
     cluster_root_begin_[c] = cluster.root_begin;
     cluster_root_end_[c] = cluster.root_end;
     cluster_area_[c] = cluster.area_m2;
+    cluster_lower_[c] = cluster.lower;
+    cluster_upper_[c] = cluster.upper;
   }
   cluster_parent_.resize(count);
   for (int c = 0; c < count; ++c) cluster_parent_[c] = (*clusters)[c].parent;
@@ -593,6 +597,7 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
   if (cluster_sources_.empty()) return 0.0;
   const Element& receiver = forest_[leaf];
   double sum = 0.0;
+  std::vector<int> stack;  // Source subclusters still to visit.
   auto add = [&](const Element& source) {
     sum += TriangleToTriangleFormFactor(receiver.triangle, receiver.unit_normal, source.triangle,
                                         source.unit_normal, quadrature_points);
@@ -607,10 +612,32 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
         continue;
       }
       // A source cluster's roots: their triangles are the cluster, whatever
-      // their element trees below.
-      const int c = ClusterOfNode(source);
-      for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
-        add(forest_[cluster_roots_[j]]);
+      // their element trees below. Subclusters whose box lies strictly
+      // behind the leaf's plane are skipped: each of their triangles'
+      // form factors is exactly 0 (clipped away), and the children's root
+      // ranges partition their parent's in order, so the sum is the same.
+      stack.assign(1, ClusterOfNode(source));
+      while (!stack.empty()) {
+        const int c = stack.back();
+        stack.pop_back();
+        const Vec3& lo = cluster_lower_[c];
+        const Vec3& hi = cluster_upper_[c];
+        const Vec3& n = receiver.unit_normal;
+        const Vec3 corner(n.x() > 0 ? hi.x() : lo.x(), n.y() > 0 ? hi.y() : lo.y(),
+                          n.z() > 0 ? hi.z() : lo.z());
+        // A margin far above rounding, so a triangle in the leaf's own
+        // plane is never skipped on a rounding error.
+        const double margin = 1e-9 * std::max(1.0, corner.cwiseAbs().maxCoeff());
+        if (n.dot(corner - receiver.triangle.p0) < -margin) continue;
+        const int first = cluster_first_child_[c];
+        if (first < 0) {
+          for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
+            add(forest_[cluster_roots_[j]]);
+        } else {
+          stack.push_back(first + 1);  // Popped after the first child's.
+          stack.push_back(first);
+        }
+      }
     }
   };
   int root = leaf;
@@ -646,23 +673,31 @@ void TransportOperator::PullClusters(const double* radiosity, int stride, int wi
 }
 
 void TransportOperator::GatherClusters(const double* radiosity, const double* cluster_radiosity,
-                                       int stride, int width, double* gathered,
+                                       int stride, int width, int threads, double* gathered,
                                        double* cluster_gathered) const {
   auto at = [&](int node, const double* elements, const double* clusters) {
     return IsClusterNode(node) ? clusters + static_cast<size_t>(ClusterOfNode(node)) * stride
                                : elements + static_cast<size_t>(node) * stride;
   };
-  for (size_t r = 0; r < cluster_receivers_.size(); ++r) {
-    const int receiver = cluster_receivers_[r];
-    double* sum = IsClusterNode(receiver)
-                      ? cluster_gathered + static_cast<size_t>(ClusterOfNode(receiver)) * stride
-                      : gathered + static_cast<size_t>(receiver) * stride;
-    for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
-      const double coefficient = cluster_coefficients_[k];
-      const double* source = at(cluster_sources_[k], radiosity, cluster_radiosity);
-      for (int j = 0; j < width; ++j) sum[j] += coefficient * source[j];
-    }
-  }
+  // Each row is one receiver's (rows write disjoint outputs), its links
+  // summed in their order: the same bits on any number of threads.
+  ParallelFor(
+      static_cast<int>(cluster_receivers_.size()), threads,
+      [&](int begin, int end) {
+        for (int r = begin; r < end; ++r) {
+          const int receiver = cluster_receivers_[r];
+          double* sum =
+              IsClusterNode(receiver)
+                  ? cluster_gathered + static_cast<size_t>(ClusterOfNode(receiver)) * stride
+                  : gathered + static_cast<size_t>(receiver) * stride;
+          for (int k = cluster_row_begin_[r]; k < cluster_row_begin_[r + 1]; ++k) {
+            const double coefficient = cluster_coefficients_[k];
+            const double* source = at(cluster_sources_[k], radiosity, cluster_radiosity);
+            for (int j = 0; j < width; ++j) sum[j] += coefficient * source[j];
+          }
+        }
+      },
+      /*min_chunk=*/256);
 }
 
 void TransportOperator::PushClusters(double* cluster_gathered, int stride, int width,
@@ -684,7 +719,7 @@ void TransportOperator::PushClusters(double* cluster_gathered, int stride, int w
   }
 }
 
-void TransportOperator::ApplyClusters(const double* radiosity, int stride, int width,
+void TransportOperator::ApplyClusters(const double* radiosity, int stride, int width, int threads,
                                       double* gathered) const {
   if (cluster_sources_.empty()) return;
   thread_local std::vector<double> cluster_radiosity, cluster_gathered;
@@ -692,7 +727,7 @@ void TransportOperator::ApplyClusters(const double* radiosity, int stride, int w
   cluster_radiosity.assign(size, 0.0);
   cluster_gathered.assign(size, 0.0);
   PullClusters(radiosity, stride, width, cluster_radiosity.data());
-  GatherClusters(radiosity, cluster_radiosity.data(), stride, width, gathered,
+  GatherClusters(radiosity, cluster_radiosity.data(), stride, width, threads, gathered,
                  cluster_gathered.data());
   PushClusters(cluster_gathered.data(), stride, width, gathered);
 }

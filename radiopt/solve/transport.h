@@ -34,7 +34,8 @@
 // far its cluster links' estimates and isotropic push are from its own view,
 // and a closed box of many triangles reaches E / (1 − ρ) at every leaf. Cost:
 // one triangle form factor per (leaf, cluster link above it, source
-// triangle), counted in cluster_view_form_factors().
+// triangle), counted in cluster_view_form_factors(), but for the source's
+// subclusters whose box lies behind the leaf's plane (exactly 0, skipped).
 //
 // Column balancing: rows being right makes a uniformly lit room right, but
 // energy conservation needs the columns: the light a leaf m sends, Σ_l A_l
@@ -203,17 +204,20 @@ class TransportOperator {
   void PullClusters(const double* radiosity, int stride, int width,
                     double* cluster_radiosity) const;
   // Gather along the cluster links: into `gathered` for element receivers,
-  // `cluster_gathered` for cluster receivers.
+  // `cluster_gathered` for cluster receivers; rows (one per receiver) are
+  // shared among `threads`.
   void GatherClusters(const double* radiosity, const double* cluster_radiosity, int stride,
-                      int width, double* gathered, double* cluster_gathered) const;
+                      int width, int threads, double* gathered, double* cluster_gathered) const;
   // Push: a cluster's irradiance reaches every root in it (added to `gathered`).
   void PushClusters(double* cluster_gathered, int stride, int width, double* gathered) const;
   // The leaf's exact unoccluded view of the sources of the cluster links
   // that reach it (its own, its ancestors' and its clusters'), integrated
   // at its `quadrature_points`; adds the form factors spent to `spent`.
   double ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const;
-  // The three steps, adding the cluster links' irradiance to `gathered`.
-  void ApplyClusters(const double* radiosity, int stride, int width, double* gathered) const;
+  // The three steps, adding the cluster links' irradiance to `gathered`;
+  // the gathering on `threads`.
+  void ApplyClusters(const double* radiosity, int stride, int width, int threads,
+                     double* gathered) const;
   // Their transpose on element weights (collected) into `scattered`.
   void ApplyClustersTranspose(const Eigen::VectorXd& collected, Eigen::VectorXd* scattered) const;
   void BalanceColumns();
@@ -240,6 +244,7 @@ class TransportOperator {
   // Row of a receiver in the cluster rows, by element and by cluster (-1: none).
   std::vector<int> cluster_row_of_element_, cluster_row_of_cluster_;
   std::vector<double> cluster_area_;
+  std::vector<Vec3> cluster_lower_, cluster_upper_;  // Bounds, for ClusterViewSum.
   std::vector<int> cluster_roots_;
   std::vector<double> cluster_root_area_;
   std::vector<int> cluster_receivers_, cluster_row_begin_, cluster_sources_;
