@@ -58,7 +58,8 @@ namespace {
 // A block of columns solved in lockstep (see the header): rhs, x and kx
 // are the block's columns of the caller's matrices, rho_column their
 // reflectance columns, rhs_norm their norms; kx null or of x's shape,
-// holding K x on entry when kx_given. `threads` share the block's per-column work and traversals.
+// holding K x on entry when kx_given. `threads` share the block's
+// per-column work and traversals.
 BlockSolveResult SolveColumnBlock(const TransportOperator& transport, const Eigen::MatrixXd& rho,
                                   const int* rho_column,
                                   const Eigen::Ref<const Eigen::MatrixXd>& rhs,
