@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,21 +115,28 @@ void BM_TransportApply(benchmark::State& state) {
 }
 BENCHMARK(BM_TransportApply)->Unit(benchmark::kMicrosecond);
 
-// The refined default scene solved with `threads` (its transport operator
-// traverses on as many), one per thread count asked for.
-const StatusOr<RadiositySolution>& DefaultSolutionOnThreads(int threads) {
-  static std::vector<std::unique_ptr<StatusOr<RadiositySolution>>>* const kSolutions =
-      new std::vector<std::unique_ptr<StatusOr<RadiositySolution>>>(3);
-  std::unique_ptr<StatusOr<RadiositySolution>>& solution = (*kSolutions)[threads];
-  if (solution == nullptr) {
+// The refined default scene solved on state.range(0) threads (its
+// transport operator traverses on as many), once per thread count; null
+// after SkipWithError when it cannot be solved.
+const RadiositySolution* DefaultSolutionOnThreads(benchmark::State& state) {
+  static std::map<int, StatusOr<RadiositySolution>>* const kSolutions =
+      new std::map<int, StatusOr<RadiositySolution>>();
+  const int threads = static_cast<int>(state.range(0));
+  auto found = kSolutions->find(threads);
+  if (found == kSolutions->end()) {
     const StatusOr<Scene>& scene = DefaultScene();
     RadiosityOptions options;
     options.threads = threads;
-    solution = std::make_unique<StatusOr<RadiositySolution>>(
-        scene.ok() ? SolveRadiosity(*scene, options, nullptr)
-                   : StatusOr<RadiositySolution>(scene.status()));
+    found = kSolutions
+                ->emplace(threads, scene.ok() ? SolveRadiosity(*scene, options, nullptr)
+                                              : StatusOr<RadiositySolution>(scene.status()))
+                .first;
   }
-  return *solution;
+  if (!found->second.ok()) {
+    state.SkipWithError(found->second.status().message().c_str());
+    return nullptr;
+  }
+  return &*found->second;
 }
 
 // 51 right-hand sides like an influence block's: the solution's green
@@ -144,12 +152,8 @@ Eigen::MatrixXd BlockRightHandSides(const RadiositySolution& solution) {
 }
 
 void BM_TransportApplyMulti(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(0));
-  const StatusOr<RadiositySolution>& solution = DefaultSolutionOnThreads(threads);
-  if (!solution.ok()) {
-    state.SkipWithError(solution.status().message().c_str());
-    return;
-  }
+  const RadiositySolution* solution = DefaultSolutionOnThreads(state);
+  if (solution == nullptr) return;
   const TransportOperator& transport = solution->transport();
   const Eigen::MatrixXd radiosity = BlockRightHandSides(*solution);
   Eigen::MatrixXd irradiance(radiosity.rows(), radiosity.cols());
@@ -167,12 +171,9 @@ BENCHMARK(BM_TransportApplyMulti)
     ->UseRealTime();
 
 void BM_BlockSolve(benchmark::State& state) {
+  const RadiositySolution* solution = DefaultSolutionOnThreads(state);
+  if (solution == nullptr) return;
   const int threads = static_cast<int>(state.range(0));
-  const StatusOr<RadiositySolution>& solution = DefaultSolutionOnThreads(threads);
-  if (!solution.ok()) {
-    state.SkipWithError(solution.status().message().c_str());
-    return;
-  }
   const TransportOperator& transport = solution->transport();
   const Eigen::MatrixXd rhs = BlockRightHandSides(*solution);
   const Eigen::MatrixXd rho = Eigen::MatrixXd::Constant(rhs.rows(), 1, 0.5);
