@@ -1,9 +1,12 @@
 // MakeFurnishedBuilding (procedural_scene.h): triangle counts by the
-// header's formula, closed rooms, furniture inside its room, determinism.
+// header's formula, closed rooms a partition apart with revealed doors,
+// furniture inside its room, determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,6 +32,20 @@ ParsedBuildingName ParseBuildingName(const std::string& name) {
 bool IsBuildingShell(const std::string& part) {
   return part == "Floor" || part == "Ceiling" || part.rfind("Wall", 0) == 0;
 }
+bool IsBuildingReveal(const std::string& part) { return part == "DoorX1" || part == "DoorZ1"; }
+
+// The walls' thickness (the header's 0.10 m partitions): each room's shell
+// is its grid cell inset by half of it.
+constexpr double kBuildingPartitionM = 0.10;
+
+// Room (s, i, j)'s shell box: its grid cell inset by half a partition.
+void BuildingRoomBox(const ProceduralBuildingOptions& o, int s, int i, int j, Vec3* lo, Vec3* hi) {
+  const double half = 0.5 * kBuildingPartitionM;
+  *lo =
+      Vec3(i * o.room_width_m + half, s * (o.room_height_m + o.slab_m), j * o.room_depth_m + half);
+  *hi = *lo + Vec3(o.room_width_m - kBuildingPartitionM, o.room_height_m,
+                   o.room_depth_m - kBuildingPartitionM);
+}
 
 bool EndsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -45,6 +62,7 @@ int ExpectedPartTriangles(const std::string& part, const ProceduralBuildingOptio
                                             {"WallZ0", j > 0},
                                             {"WallZ1", j + 1 < o.rooms_z}};
   if (door.count(part)) return door.at(part) ? 6 : 2;
+  if (IsBuildingReveal(part)) return 8;
   if (EndsWith(part, "_Top")) return 12;
   if (EndsWith(part, "_Legs")) return 4 * cylinder;
   if (EndsWith(part, "_Seat") || EndsWith(part, "_Back")) return 6 * 2 * k * k;
@@ -104,10 +122,15 @@ TEST(MakeFurnishedBuilding, TriangleCountsFollowTheHeaderFormula) {
     }
     EXPECT_EQ(total, BuildingTriangles(o));
     EXPECT_EQ(scene->TriangleCount(), BuildingTriangles(o));
-    // 6 shell + 5 per workstation + shelf + 2 plant + luminaires.
+    // 6 shell + the reveals of the doors at high x and z + 5 per
+    // workstation + shelf + 2 plant + luminaires.
     const int parts = 6 + 5 * o.workstations_per_room + 3 + o.luminaires_x * o.luminaires_z;
     ASSERT_EQ(static_cast<int>(parts_per_room.size()), o.storeys * o.rooms_x * o.rooms_z);
-    for (const auto& [room, count] : parts_per_room) EXPECT_EQ(count, parts) << room;
+    for (const auto& [room, count] : parts_per_room) {
+      int s = 0, i = 0, j = 0;
+      std::sscanf(room.c_str(), "%d/%d/%d", &s, &i, &j);
+      EXPECT_EQ(count, parts + (i + 1 < o.rooms_x) + (j + 1 < o.rooms_z)) << room;
+    }
   }
   // A default chair is "hundreds of triangles": 24 · 9 + 16 · 12 − 16.
   ProceduralBuildingOptions o;
@@ -116,20 +139,23 @@ TEST(MakeFurnishedBuilding, TriangleCountsFollowTheHeaderFormula) {
             392);
 }
 
-// Each room's shell is the box's boundary less the door openings, faces in,
-// and only interior walls have doors: with the doors, every storey is closed.
+// Each room's shell is the boundary of its box (the grid cell inset by half
+// a partition) less the door openings, faces in, and only interior walls
+// have doors: with the doors' reveals, every storey is closed.
 TEST(MakeFurnishedBuilding, RoomShellsAreClosedBoxesFacingIn) {
   for (const ProceduralBuildingOptions& o : Variants()) {
     StatusOr<Scene> scene = MakeFurnishedBuilding(o);
     ASSERT_TRUE(scene.ok()) << scene.status();
-    const double w = o.room_width_m, d = o.room_depth_m, h = o.room_height_m;
+    const double w = o.room_width_m - kBuildingPartitionM, h = o.room_height_m;
+    const double d = o.room_depth_m - kBuildingPartitionM;
     std::map<std::string, double> shell_area;
     std::map<std::string, int> doors;
     for (const Surface& s : scene->surfaces) {
       const ParsedBuildingName p = ParseBuildingName(s.name);
       if (!IsBuildingShell(p.part)) continue;
-      const Vec3 lo(p.i * w, p.s * (h + o.slab_m), p.j * d);
-      const Vec3 centre = lo + 0.5 * Vec3(w, h, d);
+      Vec3 lo, hi;
+      BuildingRoomBox(o, p.s, p.i, p.j, &lo, &hi);
+      const Vec3 centre = 0.5 * (lo + hi);
       const std::string room =
           std::to_string(p.s) + "/" + std::to_string(p.i) + "/" + std::to_string(p.j);
       for (const Triangle& t : s.triangles) {
@@ -160,12 +186,11 @@ TEST(MakeFurnishedBuilding, FurnitureStaysInsideItsRoomAndLuminairesFaceDown) {
   for (const ProceduralBuildingOptions& o : Variants()) {
     StatusOr<Scene> scene = MakeFurnishedBuilding(o);
     ASSERT_TRUE(scene.ok()) << scene.status();
-    const double w = o.room_width_m, d = o.room_depth_m, h = o.room_height_m;
     for (const Surface& s : scene->surfaces) {
       const ParsedBuildingName p = ParseBuildingName(s.name);
-      if (IsBuildingShell(p.part)) continue;
-      const Vec3 room_lo(p.i * w, p.s * (h + o.slab_m), p.j * d);
-      const Vec3 room_hi = room_lo + Vec3(w, h, d);
+      if (IsBuildingShell(p.part) || IsBuildingReveal(p.part)) continue;
+      Vec3 room_lo, room_hi;
+      BuildingRoomBox(o, p.s, p.i, p.j, &room_lo, &room_hi);
       Vec3 lo, hi;
       BuildingSurfaceBounds(s, &lo, &hi);
       for (int c = 0; c < 3; ++c) {
@@ -178,6 +203,74 @@ TEST(MakeFurnishedBuilding, FurnitureStaysInsideItsRoomAndLuminairesFaceDown) {
         for (const Triangle& t : s.triangles) EXPECT_LT(t.Normal().y(), -0.999) << s.name;
       } else {
         EXPECT_FALSE(scene->materials[s.material].IsEmitter()) << s.name;
+      }
+    }
+  }
+}
+
+// Neighbouring rooms' shells are a partition apart (never in one plane),
+// storeys a slab apart, and each interior door has one reveal: two jambs,
+// soffit and sill through the partition, facing into the opening.
+TEST(MakeFurnishedBuilding, RoomsArePartitionsApartAndDoorsHaveReveals) {
+  for (const ProceduralBuildingOptions& o : Variants()) {
+    StatusOr<Scene> scene = MakeFurnishedBuilding(o);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    std::map<std::string, std::pair<Vec3, Vec3>> shell_bounds;
+    std::map<std::string, int> reveals;
+    for (const Surface& s : scene->surfaces) {
+      const ParsedBuildingName p = ParseBuildingName(s.name);
+      const std::string room =
+          std::to_string(p.s) + "/" + std::to_string(p.i) + "/" + std::to_string(p.j);
+      if (IsBuildingShell(p.part)) {
+        Vec3 lo, hi;
+        BuildingSurfaceBounds(s, &lo, &hi);
+        auto [it, fresh] = shell_bounds.emplace(room, std::make_pair(lo, hi));
+        if (!fresh) {
+          it->second.first = it->second.first.cwiseMin(lo);
+          it->second.second = it->second.second.cwiseMax(hi);
+        }
+      }
+      if (!IsBuildingReveal(p.part)) continue;
+      ++reveals[room];
+      // The opening: centred on the grid line between room (i, j) and its
+      // neighbour at high x (DoorX1) or high z (DoorZ1).
+      const bool x = p.part == "DoorX1";
+      const double y0 = p.s * (o.room_height_m + o.slab_m);
+      const Vec3 centre = x ? Vec3((p.i + 1) * o.room_width_m, y0 + 0.5 * o.door_height_m,
+                                   (p.j + 0.5) * o.room_depth_m)
+                            : Vec3((p.i + 0.5) * o.room_width_m, y0 + 0.5 * o.door_height_m,
+                                   (p.j + 1) * o.room_depth_m);
+      const Vec3 half_size = 0.5 * (x ? Vec3(kBuildingPartitionM, o.door_height_m, o.door_width_m)
+                                      : Vec3(o.door_width_m, o.door_height_m, kBuildingPartitionM));
+      double area = 0.0;
+      for (const Triangle& t : s.triangles) {
+        area += t.AreaM2();
+        EXPECT_GT(t.Normal().dot(centre - t.Centroid()), 0.0) << s.name << " faces away";
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 off = (t.vertex(k) - centre).cwiseAbs() - half_size;
+          EXPECT_LT(off.maxCoeff(), 1e-12) << s.name << " leaves the opening";
+        }
+      }
+      const double expected =
+          2 * kBuildingPartitionM * (o.door_width_m + o.door_height_m);  // Jambs, soffit, sill.
+      EXPECT_NEAR(area, expected, 1e-9) << s.name;
+    }
+    for (const auto& [room, bounds] : shell_bounds) {
+      int s = 0, i = 0, j = 0;
+      std::sscanf(room.c_str(), "%d/%d/%d", &s, &i, &j);
+      EXPECT_EQ(reveals[room], (i + 1 < o.rooms_x) + (j + 1 < o.rooms_z)) << room;
+      Vec3 lo, hi;
+      BuildingRoomBox(o, s, i, j, &lo, &hi);
+      EXPECT_LT((bounds.first - lo).norm() + (bounds.second - hi).norm(), 1e-12) << room;
+    }
+    for (auto a = shell_bounds.begin(); a != shell_bounds.end(); ++a) {
+      for (auto b = std::next(a); b != shell_bounds.end(); ++b) {
+        const Vec3 gap =
+            (a->second.first - b->second.second).cwiseMax(b->second.first - a->second.second);
+        const bool apart =
+            std::max(gap.x(), gap.z()) > kBuildingPartitionM - 1e-9 || gap.y() > o.slab_m - 1e-9;
+        EXPECT_TRUE(apart) << "rooms " << a->first << " and " << b->first << " are closer than a "
+                           << "partition: gap " << gap.transpose();
       }
     }
   }

@@ -19,6 +19,10 @@ namespace {
 constexpr double kFloorGapM = 0.01;
 constexpr double kPanelSizeM = 0.6;
 constexpr double kPanelDropM = 0.02;
+// Thickness of every wall: each room's shell is its grid cell inset by half
+// of it on all four sides, so neighbouring rooms' walls are a partition's
+// thickness apart instead of back to back in one plane.
+constexpr double kPartitionM = 0.10;
 // Upper bound on the triangles a scene may have (about 2 GB of elements
 // before any refinement), so a typo in the options fails fast.
 constexpr double kMaxTriangles = 2e7;
@@ -157,6 +161,68 @@ std::vector<Triangle> WallTriangles(const Vec3& origin, const Vec3& along, doubl
   return triangles;
 }
 
+// The reveal of a door opening through a partition, closing the wall's
+// cavity around the opening: two jambs, the lintel's soffit and the sill,
+// each facing into the opening. `bottom_centre` is the opening's centre at
+// floor level on the partition's mid-plane, `along` the unit direction
+// along the wall, `across` the unit normal through it.
+std::vector<Triangle> DoorRevealTriangles(const Vec3& bottom_centre, const Vec3& along,
+                                          const Vec3& across, double door_width_m,
+                                          double door_height_m, int subdivision) {
+  const Vec3 up(0, 1, 0);
+  const int k = subdivision;
+  const Vec3 low = bottom_centre - 0.5 * door_width_m * along - 0.5 * kPartitionM * across;
+  const Vec3 through = kPartitionM * across, height = door_height_m * up;
+  const Vec3 width = door_width_m * along;
+  std::vector<Triangle> triangles;
+  AppendFacingQuad(low, through, height, along, k, &triangles);
+  AppendFacingQuad(low + width, through, height, -along, k, &triangles);
+  AppendFacingQuad(low + height, width, through, -up, k, &triangles);
+  AppendFacingQuad(low, width, through, up, k, &triangles);
+  return triangles;
+}
+
+// The shell of a room: floor, ceiling and four walls facing in over the
+// box `lo` + [0, size], the walls at the high x (z) side with a door if
+// door_x1 (door_z1), those at the low side if door_x0 (door_z0), each door
+// centred; then the reveals of the high-side doors ("DoorX1", "DoorZ1": a
+// door belongs to the room on its low side), centred on the partition half
+// a partition's thickness beyond the wall.
+struct ShellDoors {
+  bool x0 = false, x1 = false, z0 = false, z1 = false;
+};
+
+void AddRoomShell(const std::string& prefix, const Vec3& lo, const Vec3& size,
+                  const ShellDoors& doors, double door_width_m, double door_height_m, int k,
+                  int floor_material, int ceiling_material, int wall_material, SceneBuilder* b) {
+  const Vec3 ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+  const double w = size.x(), h = size.y(), d = size.z();
+  const double dw = door_width_m, dh = door_height_m;
+  std::vector<Triangle> t;
+  AppendFacingQuad(lo, w * ex, d * ez, ey, k, &t);
+  b->AddSurface(prefix + "Floor", floor_material, std::move(t));
+  t.clear();
+  AppendFacingQuad(lo + h * ey, w * ex, d * ez, -ey, k, &t);
+  b->AddSurface(prefix + "Ceiling", ceiling_material, std::move(t));
+  b->AddSurface(prefix + "WallX0", wall_material,
+                WallTriangles(lo, ez, d, h, ex, doors.x0, dw, dh, k));
+  b->AddSurface(prefix + "WallX1", wall_material,
+                WallTriangles(lo + w * ex, ez, d, h, -ex, doors.x1, dw, dh, k));
+  b->AddSurface(prefix + "WallZ0", wall_material,
+                WallTriangles(lo, ex, w, h, ez, doors.z0, dw, dh, k));
+  b->AddSurface(prefix + "WallZ1", wall_material,
+                WallTriangles(lo + d * ez, ex, w, h, -ez, doors.z1, dw, dh, k));
+  const double half = 0.5 * kPartitionM;
+  if (doors.x1) {
+    b->AddSurface(prefix + "DoorX1", wall_material,
+                  DoorRevealTriangles(lo + Vec3(w + half, 0, 0.5 * d), ez, ex, dw, dh, k));
+  }
+  if (doors.z1) {
+    b->AddSurface(prefix + "DoorZ1", wall_material,
+                  DoorRevealTriangles(lo + Vec3(0.5 * w, 0, d + half), ex, ez, dw, dh, k));
+  }
+}
+
 struct Materials {
   int carpet, paint, ceiling, wood, fabric, cabinet, panel;
   int leaves = -1, pot = -1;  // The building's plant only.
@@ -193,25 +259,13 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
   const std::string prefix = "Room" + std::to_string(i) + "_" + std::to_string(j) + "_";
   const Vec3 ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
 
-  // Shell, facing in.
+  // Shell, facing in, inset by half a partition from the grid cell.
+  const double shell_inset = 0.5 * kPartitionM;
+  const ShellDoors doors{i > 0, i + 1 < o.rooms_x, j > 0, j + 1 < o.rooms_z};
+  AddRoomShell(prefix, corner + Vec3(shell_inset, 0, shell_inset),
+               Vec3(w - kPartitionM, h, d - kPartitionM), doors, o.door_width_m, o.door_height_m, k,
+               m.carpet, m.ceiling, m.paint, b);
   std::vector<Triangle> t;
-  AppendFacingQuad(corner, w * ex, d * ez, ey, k, &t);
-  b->AddSurface(prefix + "Floor", m.carpet, std::move(t));
-  t.clear();
-  AppendFacingQuad(corner + h * ey, w * ex, d * ez, -ey, k, &t);
-  b->AddSurface(prefix + "Ceiling", m.ceiling, std::move(t));
-  b->AddSurface(
-      prefix + "WallX0", m.paint,
-      WallTriangles(corner, ez, d, h, ex, /*door=*/i > 0, o.door_width_m, o.door_height_m, k));
-  b->AddSurface(prefix + "WallX1", m.paint,
-                WallTriangles(corner + w * ex, ez, d, h, -ex, /*door=*/i + 1 < o.rooms_x,
-                              o.door_width_m, o.door_height_m, k));
-  b->AddSurface(
-      prefix + "WallZ0", m.paint,
-      WallTriangles(corner, ex, w, h, ez, /*door=*/j > 0, o.door_width_m, o.door_height_m, k));
-  b->AddSurface(prefix + "WallZ1", m.paint,
-                WallTriangles(corner + d * ez, ex, w, h, -ez, /*door=*/j + 1 < o.rooms_z,
-                              o.door_width_m, o.door_height_m, k));
 
   // Table: a 1.6 × 0.9 m top (0.72..0.76 m) on four 5 cm legs, near the
   // centre. The offsets stay small enough that, for rooms of at least
@@ -260,12 +314,14 @@ void AddRoom(int i, int j, const ProceduralFloorOptions& o, const Materials& m, 
                   BoxTriangles(Vec3(lo.x(), kFloorGapM, lo.z()), Vec3(hi.x(), 0.91, hi.z()), k));
   }
 
-  // Cabinet: 1.0 × 0.45 × 1.8 m, 5 cm off a z wall and 20 cm from an x
+  // Cabinet: 1.0 × 0.45 × 1.8 m, 2 cm off a z wall and 15 cm from an x
   // wall, in a corner drawn from the seed (doors are centred, corners free).
+  // Chairs reach 1.21 m from the room's centre along z, the cabinet's front
+  // stays 1.23 m from it in a room of 3.5 m (3.4 m inside its walls).
   const int cabinet_corner = rng->Below(4);
   const bool high_x = cabinet_corner & 1, high_z = cabinet_corner & 2;
-  const double x0 = high_x ? corner.x() + w - 1.2 : corner.x() + 0.2;
-  const double z0 = high_z ? corner.z() + d - 0.5 : corner.z() + 0.05;
+  const double x0 = high_x ? corner.x() + w - shell_inset - 1.15 : corner.x() + shell_inset + 0.15;
+  const double z0 = high_z ? corner.z() + d - shell_inset - 0.47 : corner.z() + shell_inset + 0.02;
   b->AddSurface(prefix + "Cabinet", m.cabinet,
                 BoxTriangles({x0, kFloorGapM, z0}, {x0 + 1.0, 1.81, z0 + 0.45}, k));
 
@@ -340,20 +396,15 @@ void AddBuildingRoom(int s, int i, int j, const ProceduralBuildingOptions& o, co
   const Vec3 ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
   const RoomLayout layout = DrawRoomLayout(o.seed, s, i, j);
 
-  // Shell, facing in, one quad per piece (the element trees subdivide).
+  // Shell, facing in, one quad per piece (the element trees subdivide),
+  // inset by half a partition from the grid cell; the furniture keeps its
+  // place in the cell.
+  const double shell_inset = 0.5 * kPartitionM;
+  const ShellDoors doors{i > 0, i + 1 < o.rooms_x, j > 0, j + 1 < o.rooms_z};
+  AddRoomShell(prefix, corner + Vec3(shell_inset, 0, shell_inset),
+               Vec3(w - kPartitionM, h, d - kPartitionM), doors, o.door_width_m, o.door_height_m, 1,
+               m.carpet, m.ceiling, m.paint, b);
   std::vector<Triangle> t;
-  AppendFacingQuad(corner, w * ex, d * ez, ey, 1, &t);
-  b->AddSurface(prefix + "Floor", m.carpet, std::move(t));
-  t.clear();
-  AppendFacingQuad(corner + h * ey, w * ex, d * ez, -ey, 1, &t);
-  b->AddSurface(prefix + "Ceiling", m.ceiling, std::move(t));
-  const double dw = o.door_width_m, dh = o.door_height_m;
-  b->AddSurface(prefix + "WallX0", m.paint, WallTriangles(corner, ez, d, h, ex, i > 0, dw, dh, 1));
-  b->AddSurface(prefix + "WallX1", m.paint,
-                WallTriangles(corner + w * ex, ez, d, h, -ex, i + 1 < o.rooms_x, dw, dh, 1));
-  b->AddSurface(prefix + "WallZ0", m.paint, WallTriangles(corner, ex, w, h, ez, j > 0, dw, dh, 1));
-  b->AddSurface(prefix + "WallZ1", m.paint,
-                WallTriangles(corner + d * ez, ex, w, h, -ez, j + 1 < o.rooms_z, dw, dh, 1));
 
   for (int k = 0; k < o.workstations_per_room; ++k) {
     const std::string desk = prefix + "Desk" + std::to_string(k);
@@ -394,10 +445,11 @@ void AddBuildingRoom(int s, int i, int j, const ProceduralBuildingOptions& o, co
     b->AddSurface(chair + "_Legs", m.cabinet, std::move(t));
   }
 
-  // Shelf against the low-x wall, clear of its door: sides, four boards
+  // Shelf 5 cm from the low-x wall, clear of its door: sides, four boards
   // between them and a back behind, each 5 mm from the next.
   {
-    const double x0 = corner.x() + 0.05, x1 = x0 + 0.35, z0 = corner.z() + 0.2, z1 = z0 + 1.0;
+    const double x0 = corner.x() + shell_inset + 0.05, x1 = x0 + 0.35;
+    const double z0 = corner.z() + shell_inset + 0.2, z1 = z0 + 1.0;
     const double side = 0.02, top = y0 + 1.8;
     t.clear();
     AppendBox(Vec3(x0, y0 + kFloorGapM, z0), Vec3(x1, top, z0 + side), 1, &t);
@@ -462,7 +514,7 @@ Status ProceduralFloorOptions::Validate() const {
     const double interior =
         static_cast<double>(rooms_x - 1) * rooms_z + static_cast<double>(rooms_x) * (rooms_z - 1);
     const double boxes = 6 + 2 * chairs_per_room;
-    const double quads = rooms * (6 + 6 * boxes + 4) + 4 * interior;  // At most 4 panels.
+    const double quads = rooms * (6 + 6 * boxes + 4) + 8 * interior;  // At most 4 panels.
     const double triangles = 2.0 * subdivision * subdivision * quads;
     check.Require(triangles <= kMaxTriangles, "subdivision", subdivision,
                   "small enough for at most " + FormatNumber(kMaxTriangles) +
@@ -519,7 +571,8 @@ Status ProceduralBuildingOptions::Validate() const {
 
 int64_t BuildingRoomTriangles(const ProceduralBuildingOptions& o, int i, int j) {
   const int doors = (i > 0) + (i + 1 < o.rooms_x) + (j > 0) + (j + 1 < o.rooms_z);
-  const int64_t shell = 4 + 4 * 2 + 4 * doors;
+  const int reveals = (i + 1 < o.rooms_x) + (j + 1 < o.rooms_z);
+  const int64_t shell = 4 + 4 * 2 + 4 * doors + 8 * reveals;
   const int64_t shelf = 7 * 12, plant = 6 * o.segments - 6;
   return shell + o.workstations_per_room * (ChairTriangles(o) + DeskTriangles(o)) + shelf + plant +
          2 * o.luminaires_x * o.luminaires_z;

@@ -2,13 +2,19 @@
 // benchmarks and scaling studies, built with SceneBuilder instead of read
 // from a file, so its polygon count is a parameter.
 //
-// The floor is a grid of rooms_x × rooms_z rooms, room (i, j) occupying
+// The floor is a grid of rooms_x × rooms_z rooms, room (i, j) in the cell
 //   x ∈ [i W, (i+1) W],  y ∈ [0, H],  z ∈ [j D, (j+1) D]      (metres, +Y up)
 // Each room has its own floor, ceiling and four walls, all facing into the
-// room. A wall between two rooms is two one-sided quads back to back in the
-// same plane (one per room), each with a door opening of
+// room, on the cell inset by t/2 = 5 cm on all four sides (t = 0.10 m, the
+// walls' thickness): x ∈ [i W + t/2, (i+1) W − t/2], likewise z. So a
+// partition between two rooms is two one-sided walls t apart (one per
+// room, backs to the cavity between them), each with a door opening of
 // door_width_m × door_height_m at its middle, so light passes from room to
-// room; walls on the outside of the floor have no door. Each room holds
+// room; the opening's reveal ("DoorX1" or "DoorZ1" of the room at its low
+// side: two jambs, the lintel's soffit and the sill, t deep, facing into
+// the opening) closes the cavity. Walls on the outside of the floor have
+// no door. Every room is thus closed but for its doors into its
+// neighbours, and no light reaches the back of a wall. Each room holds
 //   * a table: a top slab and four legs (five closed boxes),
 //   * `chairs_per_room` chairs: a seat and a backrest box each,
 //   * a cabinet in one corner (a closed box),
@@ -18,25 +24,29 @@
 // table, the cabinet's corner and the panel count fall is drawn from `seed`:
 // the same options give the same scene, bit for bit.
 //
-// `subdivision` = k splits every quad (room shell pieces, box faces, panels)
-// into k × k quads, i.e. 2 k² triangles, so the input polygon count — and
-// with it the number of element-tree roots and leaves — is controllable:
+// `subdivision` = k splits every quad (room shell pieces, reveals, box
+// faces, panels) into k × k quads, i.e. 2 k² triangles, so the input
+// polygon count — and with it the number of element-tree roots and leaves —
+// is controllable:
 //   triangles = 2 k² × quads,
-//   quads     = rooms × (6 + 6 × boxes_per_room) + 4 × interior_walls + panels
+//   quads     = rooms × (6 + 6 × boxes_per_room) + 8 × interior_walls + panels
 // with boxes_per_room = 6 + 2 × chairs_per_room and
 // interior_walls = (rooms_x − 1) rooms_z + rooms_x (rooms_z − 1) (each side
-// of an interior wall is three quads around its door instead of one).
+// of an interior wall is three quads around its door instead of one, and
+// the door's reveal four).
 //
 // Surface names are unique and say where a surface is: "Room<i>_<j>_" +
 // "Floor", "Ceiling", "WallX0" (the wall at low x, facing +x), "WallX1",
-// "WallZ0", "WallZ1", "TableTop", "TableLeg<k>", "Chair<c>_Seat",
-// "Chair<c>_Back", "Cabinet", "Panel<p>"; lights are "Room<i>_<j>_Spot".
+// "WallZ0", "WallZ1", "DoorX1" (the reveal of WallX1's door), "DoorZ1",
+// "TableTop", "TableLeg<k>", "Chair<c>_Seat", "Chair<c>_Back", "Cabinet",
+// "Panel<p>"; lights are "Room<i>_<j>_Spot".
 //
 // Units: metres, reflectance in [0, 1], panel luminance in cd/m² (exitance
 // E = π L lm/m²), spot flux in lumens.
 //
-// Example (9 456 input triangles; at the default BF threshold about 20 k
-// leaves and 18 M links, bench/README.md):
+// Example (10 000 input triangles; bench/README.md measured about 20 k
+// leaves and 18 M links at the default BF threshold on its 9 456-triangle
+// predecessor, before the walls had a thickness):
 //   ProceduralFloorOptions options;
 //   options.rooms_x = 4;
 //   options.rooms_z = 3;
@@ -94,10 +104,13 @@ StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options);
 // A furnished office building for scaling studies: `storeys` storeys of
 // rooms_x × rooms_z rooms, storey s lifted by s (room_height_m + slab_m),
 // each room with the closed shell of the floor above (floor, ceiling, four
-// walls facing in; a door opening in every interior wall, none outside, none
-// between storeys) and furniture at realistic triangle counts instead of
-// boxes. With n = `segments` and k = `cushion_subdivision`, the pieces are
-// (triangles in brackets)
+// walls facing in, inset 5 cm from its grid cell: 0.10 m partitions with a
+// cavity between the two rooms' walls; a door opening in every interior
+// wall with its reveal, none outside, none between storeys: the slab_m gap
+// between a ceiling and the floor above is closed off from every room) and
+// furniture at realistic triangle counts instead of boxes. With n =
+// `segments` and k = `cushion_subdivision`, the pieces are (triangles in
+// brackets)
 //   cylinder(n)  n side quads + two n-gon fan caps        [4n − 4]
 //   cone(n)      n side triangles + an n-gon fan base     [2n − 2]
 //   box(k)       six faces of k × k quads                 [12 k²]
@@ -106,16 +119,22 @@ StatusOr<Scene> MakeFurnishedFloor(const ProceduralFloorOptions& options);
 //   shelf        2 sides, 4 boards and a back, box(1) each  [84]
 //   plant        pot cylinder(n) + foliage cone(n)          [6 n − 6]
 //   luminaire    a 0.6 m emissive square, facing down       [2]
-//   shell        floor 2, ceiling 2, each wall 2 (6 with a door)
+//   shell        floor 2, ceiling 2, each wall 2 (6 with a door), and the
+//                reveal of each door at its high x or z side 8 (two jambs,
+//                soffit and sill through the partition, facing into the
+//                opening)
 // so a room holds
 //   shell + workstations_per_room × (chair + desk) + shelf + plant
 //   + 2 × luminaires_x × luminaires_z
-// triangles (BuildingRoomTriangles); the defaults give 1 330–1 346 per room
+// triangles (BuildingRoomTriangles); the defaults give 1 330–1 362 per room
 // (a chair of 392). Every piece is at least 5 mm from every other and 1 cm
-// above the floor (no coplanar contact); all face outward.
+// above the floor (no coplanar contact); all face outward. The furniture
+// keeps its place in the grid cell (the desks below), the shelf 5 cm from
+// the wall.
 //
 // Surface names: "S<s>_R<i>_<j>_" + "Floor", "Ceiling", "WallX0", "WallX1",
-// "WallZ0", "WallZ1", "Desk<w>_Top", "Desk<w>_Legs", "Chair<w>_Seat",
+// "WallZ0", "WallZ1", "DoorX1" and "DoorZ1" (the reveals of the doors in
+// WallX1 and WallZ1), "Desk<w>_Top", "Desk<w>_Legs", "Chair<w>_Seat",
 // "Chair<w>_Back", "Chair<w>_Legs", "Shelf", "Plant_Pot", "Plant_Foliage",
 // "Luminaire<p>". Desk w of room (i, j) on storey s has its top at y =
 // s (room_height_m + slab_m) + 0.74 m over [x0, x0 + 1.4] × [z0, z0 + 0.7]

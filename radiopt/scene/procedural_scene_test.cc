@@ -28,7 +28,12 @@ bool IsShell(const std::string& part) {
   return part == "Floor" || part == "Ceiling" || part.rfind("Wall", 0) == 0;
 }
 bool IsPanel(const std::string& part) { return part.rfind("Panel", 0) == 0; }
-bool IsBox(const std::string& part) { return !IsShell(part) && !IsPanel(part); }
+bool IsReveal(const std::string& part) { return part == "DoorX1" || part == "DoorZ1"; }
+bool IsBox(const std::string& part) { return !IsShell(part) && !IsPanel(part) && !IsReveal(part); }
+
+// The header's wall thickness: each room's shell is its grid cell inset by
+// half of it on all four sides.
+constexpr double kPartitionM = 0.10;
 
 void Bounds(const Surface& s, Vec3* lo, Vec3* hi) {
   *lo = Vec3::Constant(1e300);
@@ -47,7 +52,8 @@ int ExpectedQuads(const ProceduralFloorOptions& o, int panels) {
   const int rooms = o.rooms_x * o.rooms_z;
   const int interior = (o.rooms_x - 1) * o.rooms_z + o.rooms_x * (o.rooms_z - 1);
   const int boxes = 1 + 4 + 2 * o.chairs_per_room + 1;  // top, legs, chairs, cabinet.
-  return rooms * 6 + 2 * 2 * interior + rooms * boxes * 6 + panels;
+  // Two more quads on each side of an interior wall, four in its door's reveal.
+  return rooms * 6 + (2 * 2 + 4) * interior + rooms * boxes * 6 + panels;
 }
 
 double BoxArea(double a, double b, double c) { return 2.0 * (a * b + b * c + c * a); }
@@ -106,7 +112,8 @@ TEST(MakeFurnishedFloor, CountsFollowTheOptions) {
       EXPECT_LE(n, 4) << "room " << room.first << "_" << room.second;
     }
     const int boxes = 6 + 2 * o.chairs_per_room;
-    EXPECT_EQ(static_cast<int>(scene->surfaces.size()), rooms * (6 + boxes) + panels);
+    const int interior = (o.rooms_x - 1) * o.rooms_z + o.rooms_x * (o.rooms_z - 1);
+    EXPECT_EQ(static_cast<int>(scene->surfaces.size()), rooms * (6 + boxes) + interior + panels);
     EXPECT_EQ(scene->TriangleCount(), 2 * o.subdivision * o.subdivision * ExpectedQuads(o, panels));
     EXPECT_EQ(static_cast<int>(scene->lights.size()), rooms);
     EXPECT_NEAR(scene->EmittedFluxLm(),
@@ -127,7 +134,9 @@ TEST(MakeFurnishedFloor, AreasFollowTheOptions) {
   o.subdivision = 2;
   StatusOr<Scene> scene = MakeFurnishedFloor(o);
   ASSERT_TRUE(scene.ok()) << scene.status();
-  const double w = o.room_width_m, d = o.room_depth_m, h = o.room_height_m;
+  // The shell inside the walls, a partition less than the grid cell.
+  const double w = o.room_width_m - kPartitionM, d = o.room_depth_m - kPartitionM;
+  const double h = o.room_height_m;
   const double door = o.door_width_m * o.door_height_m;
   const double tol = 1e-9;
   for (const Surface& s : scene->surfaces) {
@@ -138,6 +147,7 @@ TEST(MakeFurnishedFloor, AreasFollowTheOptions) {
     if (p.part == "WallX1") expected = d * h - (p.i + 1 < o.rooms_x ? door : 0.0);
     if (p.part == "WallZ0") expected = w * h - (p.j > 0 ? door : 0.0);
     if (p.part == "WallZ1") expected = w * h - (p.j + 1 < o.rooms_z ? door : 0.0);
+    if (IsReveal(p.part)) expected = 2 * kPartitionM * (o.door_width_m + o.door_height_m);
     if (p.part == "TableTop") expected = BoxArea(1.6, 0.9, 0.04);
     if (p.part.rfind("TableLeg", 0) == 0) expected = BoxArea(0.05, 0.05, 0.70);
     if (p.part.size() > 5 && p.part.substr(p.part.size() - 5) == "_Seat")
@@ -159,7 +169,7 @@ TEST(MakeFurnishedFloor, RoomSurfacesFaceTheirRoomCentre) {
   int checked = 0;
   for (const Surface& s : scene->surfaces) {
     const Parsed p = ParseName(s.name);
-    if (IsBox(p.part)) continue;
+    if (IsBox(p.part) || IsReveal(p.part)) continue;
     const Vec3 centre((p.i + 0.5) * o.room_width_m, 0.5 * o.room_height_m,
                       (p.j + 0.5) * o.room_depth_m);
     for (const Triangle& t : s.triangles) {
@@ -200,11 +210,13 @@ TEST(MakeFurnishedFloor, BoxesAreClosedFaceOutwardAndStayApart) {
         weighted += t.AreaM2() * t.Normal();
       }
       EXPECT_LT(weighted.norm(), 1e-9 * s.AreaM2()) << s.name << " is not a closed box";
-      // Inside its room, off the floor, below the ceiling panels.
-      EXPECT_GT(lo.x(), p.i * o.room_width_m) << s.name << " seed " << seed;
-      EXPECT_LT(hi.x(), (p.i + 1) * o.room_width_m) << s.name << " seed " << seed;
-      EXPECT_GT(lo.z(), p.j * o.room_depth_m) << s.name << " seed " << seed;
-      EXPECT_LT(hi.z(), (p.j + 1) * o.room_depth_m) << s.name << " seed " << seed;
+      // Inside its room's walls (5 mm at least), off the floor, below the
+      // ceiling panels.
+      const double wall = 0.5 * kPartitionM + 0.005;
+      EXPECT_GT(lo.x(), p.i * o.room_width_m + wall) << s.name << " seed " << seed;
+      EXPECT_LT(hi.x(), (p.i + 1) * o.room_width_m - wall) << s.name << " seed " << seed;
+      EXPECT_GT(lo.z(), p.j * o.room_depth_m + wall) << s.name << " seed " << seed;
+      EXPECT_LT(hi.z(), (p.j + 1) * o.room_depth_m - wall) << s.name << " seed " << seed;
       EXPECT_GE(lo.y(), 0.01 - 1e-12) << s.name;
       EXPECT_LT(hi.y(), o.room_height_m - 0.1) << s.name;
       boxes[{p.i, p.j}].push_back({lo, hi});
@@ -233,7 +245,10 @@ bool Covers(const Triangle& t, const Vec3& point) {
   return a >= 0 && b >= 0 && c >= 0;
 }
 
-TEST(MakeFurnishedFloor, InteriorWallsAreBackToBackWithADoorGap) {
+// The two walls between rooms (0, 0) and (1, 0) are a partition apart,
+// each with the door opening, and the opening's reveal (Room0_0_DoorX1)
+// spans the partition between them, facing into the opening.
+TEST(MakeFurnishedFloor, InteriorWallsAreAPartitionApartWithARevealedDoor) {
   ProceduralFloorOptions o;
   o.rooms_x = 2;
   o.rooms_z = 2;
@@ -243,27 +258,54 @@ TEST(MakeFurnishedFloor, InteriorWallsAreBackToBackWithADoorGap) {
   const Surface& east = scene->surfaces[scene->FindSurface("Room0_0_WallX1")];
   const Surface& west = scene->surfaces[scene->FindSurface("Room1_0_WallX0")];
   const Surface& outer = scene->surfaces[scene->FindSurface("Room0_0_WallX0")];
-  const double x = o.room_width_m;
+  const double x = o.room_width_m, half = 0.5 * kPartitionM;
   for (const Triangle& t : east.triangles) {
     EXPECT_NEAR(t.Normal().x(), -1.0, 1e-12);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.vertex(k).x(), x, 1e-12);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.vertex(k).x(), x - half, 1e-12);
   }
-  for (const Triangle& t : west.triangles) EXPECT_NEAR(t.Normal().x(), 1.0, 1e-12);
+  for (const Triangle& t : west.triangles) {
+    EXPECT_NEAR(t.Normal().x(), 1.0, 1e-12);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.vertex(k).x(), x + half, 1e-12);
+  }
   const Vec3 door_centre(x, 0.5 * o.door_height_m, 0.5 * o.room_depth_m);
-  const Vec3 above_door(x, 0.5 * (o.door_height_m + o.room_height_m), 0.5 * o.room_depth_m);
+  const Vec3 above_door(x - half, 0.5 * (o.door_height_m + o.room_height_m), 0.5 * o.room_depth_m);
   bool east_covers_door = false, west_covers_door = false, covers_lintel = false;
   for (const Triangle& t : east.triangles) {
-    east_covers_door |= Covers(t, door_centre);
+    east_covers_door |= Covers(t, door_centre - Vec3(half, 0, 0));
     covers_lintel |= Covers(t, above_door);
   }
-  for (const Triangle& t : west.triangles) west_covers_door |= Covers(t, door_centre);
+  for (const Triangle& t : west.triangles)
+    west_covers_door |= Covers(t, door_centre + Vec3(half, 0, 0));
   EXPECT_FALSE(east_covers_door) << "Room0_0_WallX1 closes its door";
   EXPECT_FALSE(west_covers_door) << "Room1_0_WallX0 closes its door";
   EXPECT_TRUE(covers_lintel) << "the wall above the door is missing";
   bool outer_covers = false;
-  const Vec3 outer_point(0.0, 0.5 * o.door_height_m, 0.5 * o.room_depth_m);
+  const Vec3 outer_point(half, 0.5 * o.door_height_m, 0.5 * o.room_depth_m);
   for (const Triangle& t : outer.triangles) outer_covers |= Covers(t, outer_point);
   EXPECT_TRUE(outer_covers) << "an outside wall must have no door";
+
+  // The reveal: jambs at the opening's sides, soffit at its top, sill at
+  // the floor, all inside the partition and facing the opening's centre.
+  const int reveal = scene->FindSurface("Room0_0_DoorX1");
+  ASSERT_GE(reveal, 0);
+  EXPECT_LT(scene->FindSurface("Room1_0_DoorX1"), 0) << "no door to the outside";
+  EXPECT_GE(scene->FindSurface("Room0_0_DoorZ1"), 0);
+  EXPECT_LT(scene->FindSurface("Room0_1_DoorZ1"), 0) << "no door to the outside";
+  Vec3 lo, hi;
+  Bounds(scene->surfaces[reveal], &lo, &hi);
+  const Vec3 half_opening(half, 0.5 * o.door_height_m, 0.5 * o.door_width_m);
+  EXPECT_LT((lo - (door_centre - half_opening)).norm(), 1e-12) << lo.transpose();
+  EXPECT_LT((hi - (door_centre + half_opening)).norm(), 1e-12) << hi.transpose();
+  std::map<std::string, double> area_by_side;
+  for (const Triangle& t : scene->surfaces[reveal].triangles) {
+    EXPECT_GT(t.Normal().dot(door_centre - t.Centroid()), 0.0) << "a reveal quad faces away";
+    const Vec3 n = t.Normal();
+    const std::string side = std::abs(n.z()) > 0.999 ? "jamb" : (n.y() < 0 ? "soffit" : "sill");
+    area_by_side[side] += t.AreaM2();
+  }
+  EXPECT_NEAR(area_by_side["jamb"], 2 * kPartitionM * o.door_height_m, 1e-12);
+  EXPECT_NEAR(area_by_side["soffit"], kPartitionM * o.door_width_m, 1e-12);
+  EXPECT_NEAR(area_by_side["sill"], kPartitionM * o.door_width_m, 1e-12);
 }
 
 TEST(MakeFurnishedFloor, SameSeedSameSceneOtherSeedOtherLayout) {
