@@ -126,7 +126,8 @@ DEFINE_int64(scaling_max_memory_mib, 16384,
 DEFINE_int64(scaling_accuracy_max_triangles, 10000,
              "Sizes up to this many input triangles also get a reference run at "
              "--scaling_threshold / --reference_factor and an error column; 0 = none.");
-DEFINE_double(scaling_cluster_source_error_factor, 0.0,
+DEFINE_double(scaling_cluster_source_error_factor,
+              radiopt::RefinementOptions().cluster_source_error_factor,
               "Clustered runs of the scaling suite: non-flat clusters may send their mean where "
               "its error bound is within this fraction of the threshold, and receive where half "
               "the flux bound is "

@@ -43,11 +43,11 @@ DEFINE_string(grids, "", "Optional grids file (EN 12464-1 calculation grids, REA
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold, as a fraction of the radiated flux; in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
-DEFINE_bool(clustering, false,
+DEFINE_bool(clustering, radiopt::RefinementOptions().clustering,
             "Link from one cluster hierarchy over the input triangles (far groups of flat "
             "triangles share a link; Monte Carlo cluster coefficients; README \"Scaling\"); "
             "false pairs every facing pair of input triangles first.");
-DEFINE_double(cluster_source_error_factor, 0.0,
+DEFINE_double(cluster_source_error_factor, radiopt::RefinementOptions().cluster_source_error_factor,
               "With --clustering: a cluster whose triangles face different ways may send its "
               "mean radiosity where the bound on that mean's error is within this fraction of "
               "the threshold, and receive where half the flux bound is (README \"Scaling\"); "

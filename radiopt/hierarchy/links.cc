@@ -652,7 +652,7 @@ BoundedNode NodeBounds(const ElementForest& forest, const ClusterTree& clusters,
           e.unit_normal, 1.0};
 }
 
-double Refiner::TransferBound(int receiver, int source) const {
+double Refiner::TransferBound(int receiver, int source, bool unit_radiosity) const {
   const BoundedNode r = NodeBounds(*forest_, *clusters_, receiver);
   const BoundedNode s = NodeBounds(*forest_, *clusters_, source);
   // A one-sided element sends (or receives) nothing from a box behind it.
@@ -662,8 +662,9 @@ double Refiner::TransferBound(int receiver, int source) const {
   // the mean, but the true transfer may come from its brightest part
   // (a chair's lit seat, not its dark underside), so the bound holds for
   // both and for their difference.
-  const double b = IsClusterNode(source) ? cluster_brightest_[ClusterOfNode(source)]
-                                         : root_brightest_[(*forest_).RootOf(source)];
+  const double b = unit_radiosity          ? 1.0
+                   : IsClusterNode(source) ? cluster_brightest_[ClusterOfNode(source)]
+                                           : root_brightest_[(*forest_).RootOf(source)];
   return OrientedClusterTransferBound(r, s, b);
 }
 
@@ -709,7 +710,8 @@ bool Refiner::ReceiverMayTakePart(int receiver, double bound) const {
   return factor > 0.0 && 0.5 * bound <= factor * threshold_lm_;
 }
 
-void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
+void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted,
+                                   std::vector<Candidate>* unresolved) {
   const auto start = std::chrono::steady_clock::now();
   const ClusterTree& tree = *clusters_;
   std::vector<Link> estimated(accepted.size());
@@ -813,11 +815,19 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
         }
       },
       /*min_chunk=*/16);
+  unresolved->clear();
   for (int k = 0; k < static_cast<int>(accepted.size()); ++k) {
     summary_.visibility_tests += rays_cast[k];
-    // Fully occluded (or facing away) pairs carry nothing.
-    if (estimated[k].form_factor > 0.0 && estimated[k].visibility > 0.0f)
+    // Fully occluded pairs carry nothing. A pair whose samples never faced
+    // each other is not known to carry nothing: dropping it took its view
+    // out of its receivers' rows (a closed corridor at ρ = 0.999 reached
+    // 0.75 of E / (1 − ρ)), so it is split until its parts' estimates or
+    // the element pairs' form factors settle it.
+    if (rays_cast[k] == 0) {
+      unresolved->push_back(accepted[k]);
+    } else if (estimated[k].form_factor > 0.0 && estimated[k].visibility > 0.0f) {
       cluster_links_.push_back(estimated[k]);
+    }
   }
   summary_.visibility_time_s += SecondsSince(start);
 }
@@ -847,6 +857,7 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
     element_pairs.clear();
   };
   std::vector<int> split;
+  std::vector<Candidate> unresolved;
   while (!pending.empty()) {
     std::vector<Candidate> next, accepted;
     int64_t committed = static_cast<int64_t>(links_.size() + cluster_links_.size() +
@@ -859,6 +870,21 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
         element_pairs.push_back({receiver, source});
       }
     };
+    // Queues the pairs of one end's children with the other end; false
+    // (nothing queued) when that would pass the link budget.
+    auto split_end = [&](const Candidate& c, bool split_receiver) {
+      children(split_receiver ? c.receiver : c.source, &split);
+      if (OverBudget(committed, static_cast<int>(split.size()))) return false;
+      committed += static_cast<int64_t>(split.size()) - 1;
+      for (int child : split) {
+        if (split_receiver) {
+          add(child, c.source);
+        } else {
+          add(c.receiver, child);
+        }
+      }
+      return true;
+    };
     for (const Candidate& c : pending) {
       if (c.receiver == c.source) {
         // A cluster's light to itself is its children's to each other: always split.
@@ -870,7 +896,13 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
       }
       ++summary_.cluster_bounds;
       const double bound = TransferBound(c.receiver, c.source);
-      if (bound == 0.0) continue;
+      // A zero bound from a dark source (its estimate 0) is not a zero view:
+      // the pair is linked, since the operator later carries other
+      // radiosities and each leaf's row normalisation needs every source it
+      // sees (dropped, a closed corridor at ρ = 0.999 reached 0.75 of
+      // E / (1 − ρ)). Only pairs that cannot face each other are dropped.
+      if (bound == 0.0 && TransferBound(c.receiver, c.source, /*unit_radiosity=*/true) == 0.0)
+        continue;
       // A cluster receives only when its triangles face (nearly) one way:
       // its irradiance is pushed to all of them alike. It sends only then
       // too: its radiosity is their mean, so a cluster of a chair's bright
@@ -902,21 +934,18 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
               tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
         }
       }
-      children(split_receiver ? c.receiver : c.source, &split);
-      if (OverBudget(committed, static_cast<int>(split.size()))) {
-        accepted.push_back(c);
-        continue;
-      }
-      committed += static_cast<int64_t>(split.size()) - 1;
-      for (int child : split) {
-        if (split_receiver) {
-          add(child, c.source);
-        } else {
-          add(c.receiver, child);
-        }
-      }
+      if (!split_end(c, split_receiver)) accepted.push_back(c);
     }
-    EstimateClusterLinks(accepted);
+    EstimateClusterLinks(accepted, &unresolved);
+    for (const Candidate& c : unresolved) {
+      // Accepted, so both ends may take part: split the cluster end, of
+      // two the larger. Over the budget the pair is dropped, as before.
+      bool split_receiver = IsClusterNode(c.receiver);
+      if (split_receiver && IsClusterNode(c.source))
+        split_receiver =
+            tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
+      split_end(c, split_receiver);
+    }
     flush(kElementBatch, static_cast<int64_t>(next.size()));
     pending = std::move(next);
     if (batch_callback_) batch_callback_();

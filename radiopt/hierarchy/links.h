@@ -21,8 +21,8 @@
 // and the element, so even a narrow beam (n = 1000, ~4° wide) that falls
 // between quadrature points is found and resolved.
 //
-// Clustering (Smits, Arvo & Greenberg 1994; Sillion 1995), off by default
-// for now (`clustering`; see "Accuracy" below and the README's "Scaling"):
+// Clustering (Smits, Arvo & Greenberg 1994; Sillion 1995), on by default
+// (`clustering`; see "Accuracy" below and the README's "Scaling"):
 // instead of first pairing every facing pair of input triangles (O(n²)
 // links), refinement starts from one self-link of the root cluster of a
 // ClusterTree (cluster_tree.h) over the input triangles. A cluster's
@@ -44,11 +44,15 @@
 // Carlo estimate: 16 point pairs, stratified by area over both ends, cos θ_R cos θ_S / (π r²) with
 // one visibility ray each; the samples and rays depend on the unordered pair only, so the links R
 // <- S and S <- R are exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the estimate
-// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). Re-examination passes apply the
-// bound with the new estimate and split cluster links that fail it. Transport through clusters is
+// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). A pair none of whose samples
+// face each other is split rather than dropped (some of its triangles may face), and a pair is
+// dropped for a zero bound only when it is zero at unit radiosity (the ends cannot face): a dark
+// source is still seen, and every leaf's row normalisation needs all it sees (solve/transport.h).
+// Re-examination passes apply the bound with the new estimate and split cluster links that fail
+// it. Transport through clusters is
 // isotropic (solve/transport.h).
 //
-// Non-flat sources (`cluster_source_error_factor`, off by default): a
+// Non-flat sources (`cluster_source_error_factor`, 0.01 by default): a
 // cluster S sends its area-weighted mean B̄ over a link to R, where the true
 // transfer is Σ_c A_c F_cR B_c over its input triangles c. The error is
 // Σ_c A_c F_cR (B_c − B̄); as Σ_c A_c (B_c − B̄) = 0 and 0 <= F_cR <= F̂ (the
@@ -200,15 +204,15 @@ struct RefinementOptions {
   // Link from one cluster hierarchy over all input triangles
   // (hierarchy/cluster_tree.h) instead of first pairing every facing pair
   // of input triangles; false is the unclustered algorithm.
-  bool clustering = false;
+  bool clustering = true;
   // Non-flat cluster sources ("Non-flat sources" above), in [0, 1]: a
   // cluster whose triangles face different ways may send its mean radiosity
   // over a link when, besides the link's flux bound, the bound on the error
   // of sending that mean is at most this fraction of the threshold, and
-  // receive one when half the flux bound is ("Non-flat receivers"). 0 (the
-  // default): only flat clusters send; 1 bounds the flux alone (the bound
-  // on the error never exceeds it), the mean's error unchecked.
-  double cluster_source_error_factor = 0.0;
+  // receive one when half the flux bound is ("Non-flat receivers"). 0: only
+  // flat clusters send; 1 bounds the flux alone (the bound on the error
+  // never exceeds it), the mean's error unchecked.
+  double cluster_source_error_factor = 0.01;
   // Budget on element and cluster links, >= 0 (0: none): when reached,
   // refinement keeps links at the level where they are instead of splitting
   // them further, and the summary says so.
@@ -309,8 +313,9 @@ class Refiner {
   // Breadth-first refinement of pairs with a cluster at one end or both;
   // pairs of elements they split into go to RefinePairs.
   void RefineClusterPairs(std::vector<Candidate> pending, const std::vector<double>& radiosity_y);
-  // Upper bound on the flux (lm) `source` sends to `receiver`.
-  double TransferBound(int receiver, int source) const;
+  // Upper bound on the flux (lm) `source` sends to `receiver`; with
+  // `unit_radiosity`, were the source's radiosity 1 (0: they cannot face).
+  double TransferBound(int receiver, int source, bool unit_radiosity = false) const;
   // Whether cluster or element `source` may send its mean to `receiver`:
   // flat, or (cluster_source_error_factor > 0) its mean's error bound
   // within the factor times the threshold ("Non-flat sources").
@@ -321,7 +326,11 @@ class Refiner {
   // times the threshold ("Non-flat receivers").
   bool ReceiverMayTakePart(int receiver, double bound) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
-  void EstimateClusterLinks(const std::vector<Candidate>& accepted);
+  // Pairs none of whose samples face each other are returned in
+  // `unresolved` for splitting: their estimate, 0, says nothing of the
+  // triangles that do face (a cluster around a room's corner).
+  void EstimateClusterLinks(const std::vector<Candidate>& accepted,
+                            std::vector<Candidate>* unresolved);
   // How many of kCoverProbes rays along element `e`'s normal, from points
   // spread over it, find something within reach in front of it.
   int CoveredProbes(int e) const;

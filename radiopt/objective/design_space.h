@@ -56,7 +56,8 @@ class DesignSpace {
   // out of range, direction/exponent on a light that is not a spot, the same
   // parameter freed twice, lower >= upper, negative lower bounds, a
   // reflectance bound outside (0, 1) or one that lets a channel exceed 1.
-  // Initial values outside their bounds are clamped into them (InitialPoint).
+  // Initial values are clamped to at least 1e-6 of the range inside their
+  // bounds (InitialPoint), so that a barrier is finite at the start.
   static StatusOr<DesignSpace> Create(const Scene& scene, std::vector<VariableSpec> variables);
 
   int size() const { return size_; }  // Entries of the design vector.

@@ -86,9 +86,9 @@ INSTANTIATE_TEST_SUITE_P(Reflectances, ClusteredFurnaceTest, ::testing::Values(0
 
 // Clustered, the furnace conserves what the links carry: the area-weighted
 // mean radiosity (every leaf of a unit box) stays near E / (1 - ρ) even
-// where single leaves do not.
-TEST(ClusteredRadiosity, FurnaceMeanAndDefaultOff) {
-  EXPECT_FALSE(RefinementOptions().clustering);
+// where single leaves do not. Clustering is the default.
+TEST(ClusteredRadiosity, FurnaceMeanAndDefaultOn) {
+  EXPECT_TRUE(RefinementOptions().clustering);
   const double rho = 0.5, expected = 1.0 / (1.0 - rho);
   RadiositySummary summary;
   StatusOr<RadiositySolution> solution = SolveFurnace(rho, /*clustering=*/true, &summary);
@@ -158,6 +158,35 @@ std::vector<Triangle> TriangleGrid(const Vec3& o, const Vec3& u, const Vec3& v, 
   return triangles;
 }
 
+// Every leaf's row sums to 1, as in the closed box above, in a long closed corridor (6 × 1 × 0.5 m,
+// 32 triangles a face), whose clusters take faces of every orientation, with non-flat clusters at
+// the default factor and at 1 (the flux bound alone). Two ways a leaf lost part of its view (rows
+// 0.9945 and 0.99998): pairs whose bound was 0 only because their source's estimate was (a dark
+// source is not one that cannot be seen) were dropped, and so were pairs none of whose 16 samples
+// happened to face each other.
+TEST(ClusteredRadiosity, EveryLeafRowSumsToOneInAClosedCorridorWithNonFlatClusters) {
+  SceneBuilder b;
+  const int m = b.AddMaterial("furnace", Rgb::Constant(0.999), Rgb::Constant(1.0 / kPi));
+  for (const BoxFace& f : InwardBoxFaces(Vec3(6.0, 1.0, 0.5)))
+    b.AddSurface(f.name, m, TriangleGrid(f.o, f.u, f.v, 4, 4));
+  const Scene scene = *std::move(b).Build();
+  for (const double factor : {0.01, 1.0}) {
+    RadiosityOptions options;
+    options.tolerance_relative = 1e-10;
+    options.refinement.clustering = true;
+    options.refinement.cluster_source_error_factor = factor;
+    RadiositySummary summary;
+    StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, &summary);
+    ASSERT_TRUE(solution.ok()) << solution.status();
+    ASSERT_GT(summary.cluster_links, 0) << summary.FullReport();
+    const TransportOperator& transport = solution->transport();
+    Eigen::VectorXd rows;
+    transport.Apply(Eigen::VectorXd::Ones(transport.leaf_count()), &rows);
+    EXPECT_NEAR(rows.minCoeff(), 1.0, 1e-9) << "factor " << factor << "\n" << summary.FullReport();
+    EXPECT_NEAR(rows.maxCoeff(), 1.0, 1e-9) << "factor " << factor << "\n" << summary.FullReport();
+  }
+}
+
 // Per surface, the flux its leaves receive (lm), on a black scene whose
 // emitting surfaces radiate 1 lm in all, solved with clustering at BF 0.05.
 struct ReceivedFlux {
@@ -220,10 +249,10 @@ ReceivedFlux SolveRightAngle(double cluster_source_error_factor) {
 // The mean of a cluster whose faces point different ways is not what a
 // receiver in one face's direction sees: sent as it is (factor 1, the flux
 // bound alone), the receiver gets half its light, more than the bound's
-// promise of 0.01 × the threshold; with the error bound at 0.01 it meets
-// that promise, and so does the default (flat clusters only).
+// promise of 0.01 × the threshold; with the error bound at 0.01 (the
+// default) it meets that promise, and so do flat clusters only (0).
 TEST(ClusteredRadiosity, NonFlatSourceMeanIsSentOnlyWhereItsErrorIsBounded) {
-  EXPECT_EQ(RefinementOptions().cluster_source_error_factor, 0.0);
+  EXPECT_EQ(RefinementOptions().cluster_source_error_factor, 0.01);
   const double expected_lm = ParallelRectanglesFormFactor(1, 1, 6);
   constexpr double kFactor = 0.01;
   ReceivedFlux mean = SolveRightAngle(1.0);

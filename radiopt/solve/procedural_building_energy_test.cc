@@ -50,7 +50,13 @@ TEST(ProceduralBuildingEnergy, LittleLightReachesBackFacesAndNoneIsLost) {
   // What remains on back faces is the luminaires' backs, 2 cm below the
   // ceiling (0.23 % when this test was written).
   EXPECT_LT(energy.BackFraction(), 0.005);
-  EXPECT_EQ(energy.escaped_lm, 0.0);
+  // The ray caster skips the first 1e-6 of a segment (kRelativeEndTolerance,
+  // hierarchy/embree_ray_caster.cc), 8e-5 m of the estimate's 80 m rays, so
+  // a ray from a wall point closer than that to the floor, heading down,
+  // passes under the floor and leaves: 2 of the 65 536 rays from the
+  // clustered solve's leaves (6.2e-5 of the emitted flux), none from the
+  // unclustered one's. An opening in the building lets far more out.
+  EXPECT_LT(energy.escaped_lm, 1e-4 * energy.emitted_lm);
   EXPECT_NEAR(energy.absorbed_front_lm + energy.absorbed_back_lm, energy.emitted_lm,
               0.01 * energy.emitted_lm);
   const std::vector<std::string> warnings = SolveWarnings(*solution, summary, energy);

@@ -123,6 +123,8 @@ TEST(StabilityFurnace, LongCorridorAtReflectance0999ReachesEOverOneMinusRhoPerLe
   StatusOr<RadiositySolution> solution = SolveRadiosity(*scene, options, &summary);
   ASSERT_TRUE(solution.ok()) << solution.status();
   EXPECT_EQ(summary.outcome, SolveOutcome::kConverged) << summary.FullReport();
+  // The default is clustered, non-flat clusters included; this exercises it.
+  EXPECT_GT(summary.cluster_links, 0) << summary.FullReport();
   EXPECT_EQ(CheckLeavesFiniteAndNonNegative(*solution), "");
   const Eigen::VectorXd bl = solution->leaf_radiosity().col(0);
   Numbers numbers("furnace corridor rho=0.999");

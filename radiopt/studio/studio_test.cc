@@ -4,6 +4,7 @@
 // and static paths that try to leave the app folder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -434,7 +435,12 @@ TEST_F(StudioApi, RunFilesDownloadAndARunCanStartFromTheLastResult) {
   const Json& second = events.back().data["report"];
   ASSERT_EQ(second["variables"].size(), first["variables"].size());
   for (size_t v = 0; v < first["variables"].size(); ++v) {
-    const double was = first["variables"][v]["final"].get<double>();
+    // A design starts at least 1e-6 of each range inside its bounds
+    // (DesignSpace::InitialPoint), where an optimum may lie closer: the
+    // ceiling lights' emission ends within 0.02 lm/m² of 0 on some hierarchies.
+    const double range = first["variables"][v]["kind"] == "flux" ? 5000.0 : 20000.0;
+    const double was = std::clamp(first["variables"][v]["final"].get<double>(), 1e-6 * range,
+                                  range - 1e-6 * range);
     EXPECT_NEAR(second["variables"][v]["initial"].get<double>(), was, 1e-9 * std::abs(was) + 1e-9)
         << first["variables"][v]["target"];
   }
