@@ -5,6 +5,7 @@
 #include <stb/stb_image.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -389,7 +390,9 @@ TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
   const std::string out = TempDir("bad_flags");
   for (const std::string& flag :
        {std::string("--max_iterations=-5"), std::string("--bf_threshold=0"),
-        std::string("--rounds=0"), std::string("--rounds=11")}) {
+        std::string("--rounds=0"), std::string("--rounds=11"),
+        std::string("--cluster_source_error_factor=-0.1"),
+        std::string("--cluster_source_error_factor=1.5"), std::string("--max_links=-1")}) {
     const ToolRun run = RunTool(kTool, {flag, "--goals=" + kGoals, "--out=" + out});
     EXPECT_EQ(run.exit_code, 2) << flag << "\nstderr: " << run.err;
     const std::string name = flag.substr(0, flag.find('='));
@@ -399,6 +402,42 @@ TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
   EXPECT_EQ(stray.exit_code, 2) << stray.err;
   EXPECT_NE(stray.err.find("stray"), std::string::npos) << stray.err;
   EXPECT_FALSE(fs::exists(out + "/report.json"));
+  fs::remove_all(out);
+}
+
+// --clustering and --cluster_source_error_factor reach the refinement: the
+// fresh solve's links (solution.json totals) on the lamp box have no
+// cluster links without clustering, and a factor of 1 (the flux bound
+// alone) lets more non-flat clusters take links than 0 (flat ones only).
+TEST(OptimizeTool, ClusteringFlagsReachTheRefinement) {
+  const std::string out = TempDir("clustering");
+  fs::create_directories(out);
+  const std::string goals = out + "/goals.json";
+  std::ofstream(goals) << kLampBoxGoals;
+  auto cluster_links = [&](const std::vector<std::string>& flags) -> int64_t {
+    std::vector<std::string> args = {"--scene=" + kLampBox,
+                                     "--goals=" + goals,
+                                     "--out=" + out + "/run",
+                                     "--max_iterations=0",
+                                     "--rounds=1",
+                                     "--noimages",
+                                     "--quiet"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const ToolRun run = RunTool(kTool, args);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    std::ifstream in(out + "/run/solution.json");
+    const json solution = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!solution.is_object() || !solution["totals"].contains("cluster_links")) {
+      ADD_FAILURE() << "no solution.json totals.cluster_links: " << run.err;
+      return -1;
+    }
+    return solution["totals"]["cluster_links"].get<int64_t>();
+  };
+  EXPECT_EQ(cluster_links({"--clustering=false"}), 0);
+  const int64_t flat = cluster_links({"--clustering", "--cluster_source_error_factor=0"});
+  const int64_t any = cluster_links({"--clustering", "--cluster_source_error_factor=1"});
+  EXPECT_GT(flat, 0);
+  EXPECT_GT(any, flat) << "--cluster_source_error_factor did not change the links";
   fs::remove_all(out);
 }
 

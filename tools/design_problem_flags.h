@@ -1,6 +1,8 @@
 // The design-problem flags radiopt_optimize and radiopt_studio share
-// (--max_iterations, --bf_threshold, --min_element_area, --threads): one
-// check with one message per flag, and the DesignProblemOptions they give.
+// (--max_iterations, --bf_threshold, --min_element_area, --threads,
+// --clustering, --cluster_source_error_factor, --max_links): one check with
+// one message per flag, and the DesignProblemOptions they give. The
+// refinement flags a tool does not define keep RefinementOptions' defaults.
 // Each tool DEFINEs the flags itself (tools/tool_help.h lists a tool's own
 // flags) and passes their values here.
 //
@@ -14,6 +16,7 @@
 #include <iostream>
 
 #include "radiopt/base/parallel.h"
+#include "radiopt/hierarchy/links.h"
 #include "radiopt/optimize/design_problem.h"
 
 namespace radiopt_tools {
@@ -23,8 +26,10 @@ struct DesignProblemFlags {
   double bf_threshold;      // (0, 1).
   double min_element_area;  // m², > 0.
   int threads;              // 0 = all hardware threads, else 1..1024.
-  bool clustering = false;  // RefinementOptions::clustering.
-  int64_t max_links = 0;    // >= 0, 0 = none.
+  bool clustering = radiopt::RefinementOptions().clustering;
+  int64_t max_links = 0;  // >= 0, 0 = none.
+  // RefinementOptions::cluster_source_error_factor, in [0, 1].
+  double cluster_source_error_factor = radiopt::RefinementOptions().cluster_source_error_factor;
 };
 
 // False (after printing "TOOL: --flag=value must be ..." to stderr) for a
@@ -52,8 +57,14 @@ inline bool DesignProblemOptionsFromFlags(const char* tool, const DesignProblemF
     std::cerr << tool << ": --max_links=" << flags.max_links << " must be >= 0\n";
     return false;
   }
+  if (!(flags.cluster_source_error_factor >= 0 && flags.cluster_source_error_factor <= 1)) {
+    std::cerr << tool << ": --cluster_source_error_factor=" << flags.cluster_source_error_factor
+              << " must be in [0, 1]\n";
+    return false;
+  }
   options->radiosity.refinement.clustering = flags.clustering;
   options->radiosity.refinement.max_links = flags.max_links;
+  options->radiosity.refinement.cluster_source_error_factor = flags.cluster_source_error_factor;
   options->radiosity.threads = flags.threads == 0 ? radiopt::HardwareThreads() : flags.threads;
   options->radiosity.refinement.bf_threshold_relative = flags.bf_threshold;
   options->radiosity.refinement.min_element_area_m2 = flags.min_element_area;

@@ -38,6 +38,7 @@
 #include "radiopt/base/file_util.h"
 #include "radiopt/base/progress.h"
 #include "radiopt/base/timing.h"
+#include "radiopt/hierarchy/links.h"
 #include "radiopt/optimize/design_problem.h"
 #include "radiopt/optimize/goals.h"
 #include "radiopt/optimize/optimizer.h"
@@ -70,13 +71,18 @@ DEFINE_int32(rounds, 2,
 DEFINE_double(bf_threshold, 1e-4,
               "BF refinement threshold (fraction of radiated flux); in (0, 1).");
 DEFINE_double(min_element_area, 1e-3, "Smallest element area to split, m^2; > 0.");
-DEFINE_bool(clustering, false,
+DEFINE_bool(clustering, radiopt::RefinementOptions().clustering,
             "Link from one cluster hierarchy over the input triangles (far groups of flat "
             "triangles share a link; Monte Carlo cluster coefficients; README \"Scaling\"); "
             "false pairs every facing pair of input triangles first.");
 DEFINE_int64(max_links, 0,
              "Budget on element and cluster links; when reached, links stay coarser (a "
              "warning says so); 0 = none; >= 0.");
+DEFINE_double(cluster_source_error_factor, radiopt::RefinementOptions().cluster_source_error_factor,
+              "With --clustering: a cluster whose triangles face different ways may send its "
+              "mean radiosity where the bound on that mean's error is within this fraction of "
+              "the threshold, and receive where half the flux bound is (README \"Scaling\"); "
+              "0 = flat clusters only; 0..1.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(quiet, false, "No progress output (refinement, influence factors, iterations).");
 DEFINE_bool(images, true, "Also write before.png, after.png, falsecolor_after.png and baked.glb.");
@@ -102,7 +108,8 @@ const radiopt_tools::ToolHelp kHelp{
     "[--frames=DIR]",
     {{"Inputs", {"scene", "goals", "crop_box"}},
      {"Optimiser and accuracy",
-      {"max_iterations", "rounds", "bf_threshold", "min_element_area", "clustering", "max_links"}},
+      {"max_iterations", "rounds", "bf_threshold", "min_element_area", "clustering",
+       "cluster_source_error_factor", "max_links"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_optimize --goals=testdata/goals/clear.json --out=out/clear",
@@ -128,7 +135,7 @@ int main(int argc, char** argv) {
   if (!radiopt_tools::DesignProblemOptionsFromFlags(
           "radiopt_optimize",
           {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads,
-           FLAGS_clustering, FLAGS_max_links},
+           FLAGS_clustering, FLAGS_max_links, FLAGS_cluster_source_error_factor},
           &options))
     return 2;
   if (FLAGS_rounds < 1 || FLAGS_rounds > 10) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "radiopt/objective/internal/test_room.h"
@@ -10,32 +11,29 @@
 namespace radiopt {
 namespace {
 
-TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
-  const Scene scene = testing_internal::SmallTestRoom();
-  std::unique_ptr<LightingModel> model =
-      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
+// Every influence vector of `model` at its initial point against central
+// differences of its re-solved state, in area-weighted norms (what the
+// objectives integrate).
+void ExpectInfluenceVectorsMatchCentralDifferences(LightingModel* model) {
   const DesignSpace& space = model->space();
   Eigen::VectorXd x = space.InitialPoint();
   StatusOr<const LightingState*> state = model->Evaluate(x.data(), true);
   ASSERT_TRUE(state.ok()) << state.status();
   const Eigen::MatrixXd d_b = (*state)->d_radiosity, d_h = (*state)->d_illuminance;
   const Eigen::VectorXd area = model->leaf_area_m2();
+  auto norm = [&](const Eigen::VectorXd& v) { return testing_internal::AreaWeightedNorm(area, v); };
   for (int j = 0; j < space.size(); ++j) {
     const double step = 1e-4;
     Eigen::VectorXd plus = x, minus = x;
     plus[j] += step;
     minus[j] -= step;
     StatusOr<const LightingState*> sp = model->Evaluate(plus.data(), false);
-    ASSERT_TRUE(sp.ok());
+    ASSERT_TRUE(sp.ok()) << sp.status();
     const Eigen::VectorXd b_plus = (*sp)->radiosity_lm_per_m2, h_plus = (*sp)->illuminance_lux;
     StatusOr<const LightingState*> sm = model->Evaluate(minus.data(), false);
-    ASSERT_TRUE(sm.ok());
+    ASSERT_TRUE(sm.ok()) << sm.status();
     const Eigen::VectorXd fd_b = (b_plus - (*sm)->radiosity_lm_per_m2) / (2 * step);
     const Eigen::VectorXd fd_h = (h_plus - (*sm)->illuminance_lux) / (2 * step);
-    // Area-weighted norms: what the objectives integrate.
-    auto norm = [&](const Eigen::VectorXd& v) {
-      return testing_internal::AreaWeightedNorm(area, v);
-    };
     const double scale_b = std::max(norm(fd_b), 1e-9), scale_h = std::max(norm(fd_h), 1e-9);
     const double err_b = norm(fd_b - d_b.col(j)) / scale_b;
     const double err_h = norm(fd_h - d_h.col(j)) / scale_h;
@@ -48,6 +46,34 @@ TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
       EXPECT_GT(norm(fd_b), 0.0) << "entry " << j << " has no effect";
   }
   EXPECT_GT(model->counters().influence_solves, 0);
+}
+
+TEST(LightingModel, InfluenceVectorsMatchCentralDifferences) {
+  const Scene scene = testing_internal::SmallTestRoom();
+  std::unique_ptr<LightingModel> model =
+      testing_internal::MakeTightTestModel(scene, testing_internal::EveryKindOfVariable(scene));
+  ExpectInfluenceVectorsMatchCentralDifferences(model.get());
+}
+
+// The same check on a clustered hierarchy (cluster links with non-flat
+// sources and receivers, cluster_source_error_factor 0.01, as the
+// 100 000-triangle floor is solved): the influence vectors come through the
+// cluster pull, gather and push of the many-column influence block, the
+// differences through the radiosity block's few columns.
+TEST(LightingModel, InfluenceVectorsMatchCentralDifferencesOnAClusteredHierarchy) {
+  testing_internal::TestRoomOptions room;
+  room.quad_cells = 6;  // 8 quads × 72 = 576 input triangles.
+  const Scene scene = testing_internal::TestRoom(room);
+  RefinementOptions refinement;
+  refinement.bf_threshold_relative = 1e-3;
+  refinement.clustering = true;
+  refinement.cluster_source_error_factor = 0.01;
+  std::unique_ptr<LightingModel> model = testing_internal::MakeTightTestModel(
+      scene, testing_internal::EveryKindOfVariable(scene), 1000, 1, refinement);
+  ASSERT_NE(model, nullptr);
+  // Else the test would not exercise the cluster transport.
+  EXPECT_GT(model->solution().transport().cluster_link_count(), 0);
+  ExpectInfluenceVectorsMatchCentralDifferences(model.get());
 }
 
 // The evaluation's row-by-row work (direct light by receiver runs, shots,

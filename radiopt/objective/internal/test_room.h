@@ -13,6 +13,8 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "radiopt/objective/lighting_model.h"
@@ -30,6 +32,9 @@ struct TestRoomOptions {
   std::optional<double> lamp_lm;
   double spot_lm = 800.0;
   std::optional<double> spot_efficacy_lm_per_w;
+  // Each quad cut into k × k cells (2 k² triangles): a room of some hundred
+  // input triangles, for the clustered hierarchy's tests.
+  int quad_cells = 1;
 };
 
 // The area-weighted L2 norm of a per-leaf field, what the objectives
@@ -38,8 +43,28 @@ inline double AreaWeightedNorm(const Eigen::VectorXd& area, const Eigen::VectorX
   return std::sqrt((area.array() * v.array().square()).sum());
 }
 
+// A parallelogram as SceneBuilder::AddQuad's, cut into k × k cells.
+inline int AddTestRoomQuad(SceneBuilder& b, const std::string& name, int material,
+                           const Vec3& origin, const Vec3& u, const Vec3& v, int k) {
+  if (k <= 1) return b.AddQuad(name, material, origin, u, v);
+  std::vector<Triangle> triangles;
+  const Vec3 du = u / k, dv = v / k;
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < k; ++j) {
+      const Vec3 a = origin + du * static_cast<double>(i) + dv * static_cast<double>(j);
+      triangles.push_back({a, a + du, a + du + dv});
+      triangles.push_back({a, a + du + dv, a + dv});
+    }
+  }
+  return b.AddSurface(name, material, std::move(triangles));
+}
+
 inline Scene TestRoom(const TestRoomOptions& o) {
   SceneBuilder b;
+  const auto quad = [&](const std::string& name, int material, const Vec3& origin, const Vec3& u,
+                        const Vec3& v) {
+    AddTestRoomQuad(b, name, material, origin, u, v, o.quad_cells);
+  };
   const int wall = b.AddMaterial("wall", o.wall_reflectance);
   const int wall_x0 = o.wall_x0_reflectance
                           ? b.AddMaterial("wall_x0", Rgb::Constant(*o.wall_x0_reflectance))
@@ -48,14 +73,14 @@ inline Scene TestRoom(const TestRoomOptions& o) {
   const int desk = b.AddMaterial("desk", Rgb::Constant(0.4));
   const int panel =
       b.AddMaterial("panel", Rgb::Constant(0.2), Rgb::Constant(o.panel_luminance_cd_per_m2));
-  b.AddQuad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
-  b.AddQuad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX0", wall_x0, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
-  b.AddQuad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
-  b.AddQuad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
-  b.AddQuad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
-  b.AddQuad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
+  quad("Floor", floor, Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(4, 0, 0));
+  quad("Ceiling", wall, Vec3(0, 2.5, 0), Vec3(4, 0, 0), Vec3(0, 0, 3));
+  quad("WallX0", wall_x0, Vec3(0, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 3));
+  quad("WallX1", wall, Vec3(4, 0, 0), Vec3(0, 0, 3), Vec3(0, 2.5, 0));
+  quad("WallZ0", wall, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 2.5, 0));
+  quad("WallZ1", wall, Vec3(0, 0, 3), Vec3(0, 2.5, 0), Vec3(4, 0, 0));
+  quad("Desk", desk, Vec3(1.5, 0.75, 1.0), Vec3(0, 0, 1), Vec3(1, 0, 0));
+  quad("Panel", panel, Vec3(1.7, 2.45, 1.2), Vec3(0.6, 0, 0), Vec3(0, 0, 0.6));
   if (o.lamp_lm) b.AddPointLight("Lamp", Vec3(2.0, 2.0, 1.5), *o.lamp_lm);
   const int spot = b.AddSpotLight("Spot", Vec3(3.0, 2.4, 2.0), Vec3(-0.5, -1.0, -0.3).normalized(),
                                   8.0, o.spot_lm);
@@ -85,12 +110,14 @@ inline std::vector<VariableSpec> EveryKindOfVariable(const Scene& scene) {
 // tighter than any finite-difference step the tests take.
 // `max_solver_iterations` below the default makes solves stop early (for
 // the tests of the unconverged-solve counters).
-inline std::unique_ptr<LightingModel> MakeTightTestModel(const Scene& scene,
-                                                         std::vector<VariableSpec> specs,
-                                                         int max_solver_iterations = 1000,
-                                                         int threads = 1) {
+// `refinement` (default: RefinementOptions' with bf_threshold_relative
+// 1e-3) refines the hierarchy, e.g. with clustering.
+inline std::unique_ptr<LightingModel> MakeTightTestModel(
+    const Scene& scene, std::vector<VariableSpec> specs, int max_solver_iterations = 1000,
+    int threads = 1, std::optional<RefinementOptions> refinement = std::nullopt) {
   RadiosityOptions options;
   options.refinement.bf_threshold_relative = 1e-3;
+  if (refinement) options.refinement = *refinement;
   StatusOr<RadiositySolution> solution = SolveRadiosity(scene, options, nullptr);
   EXPECT_TRUE(solution.ok()) << solution.status();
   StatusOr<DesignSpace> space = DesignSpace::Create(scene, std::move(specs));
