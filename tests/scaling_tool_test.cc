@@ -171,6 +171,13 @@ TEST(ScalingTool, WrittenFloorOptimisesEndToEnd) {
   ASSERT_EQ(optimize.exit_code, 0) << optimize.out << optimize.err;
   const json report = json::parse(Slurp(dir + "/optimize/report.json"));
   ASSERT_TRUE(report.contains("constraints") || report.contains("goals")) << report.dump(1);
+  // The desk goal holds on the fresh solve of the final design: the goal's
+  // weight is enough against the energy term.
+  ASSERT_EQ(report["grid_goals"].size(), 1u) << report.dump(1);
+  const json& desk = report["grid_goals"][0];
+  EXPECT_TRUE(desk["satisfied"].get<bool>()) << desk.dump(1);
+  EXPECT_GE(desk["achieved"].get<double>(), 495.0) << desk.dump(1);
+  EXPECT_GT(desk["achieved"].get<double>(), desk["initial"].get<double>()) << desk.dump(1);
   fs::remove_all(dir);
 }
 

@@ -30,10 +30,14 @@ Status WriteScalingScene(const std::string& spec, const std::string& dir, std::o
                                 {{"min", nlohmann::json::array({desk.x0, desk.z0})},
                                  {"max", nlohmann::json::array({desk.x1, desk.z1})}}},
                                {"spacing_m", "en12464"}};
+  // The goal's quadratic penalty against the energy term leaves the mean
+  // v below 500 lx at the optimum, v ∝ 1 / weight: weight 10 stopped 1.3 %
+  // short on the two-room and the 100 000-triangle floors (not met: more
+  // than GoalSatisfiedViolation's 1 %), 100 0.1–0.3 % short.
   const nlohmann::json constraint = {{"grid", "Desk"},
                                      {"quantity", "mean"},
                                      {"min", 500},
-                                     {"weight", 10},
+                                     {"weight", 100},
                                      {"label", "desk mean at least 500 lx"}};
   const nlohmann::json goals = {
       {"description",
