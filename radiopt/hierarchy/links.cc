@@ -820,8 +820,8 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted,
     summary_.visibility_tests += rays_cast[k];
     // Fully occluded pairs carry nothing. A pair whose samples never faced
     // each other is not known to carry nothing: dropping it took its view
-    // out of its receivers' rows (a closed corridor at ρ = 0.999 reached
-    // 0.75 of E / (1 − ρ)), so it is split until its parts' estimates or
+    // out of its receivers' rows (in a closed corridor, rows summed to
+    // 0.99998 at factor 1), so it is split until its parts' estimates or
     // the element pairs' form factors settle it.
     if (rays_cast[k] == 0) {
       unresolved->push_back(accepted[k]);

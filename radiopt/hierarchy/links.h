@@ -49,8 +49,7 @@
 // dropped for a zero bound only when it is zero at unit radiosity (the ends cannot face): a dark
 // source is still seen, and every leaf's row normalisation needs all it sees (solve/transport.h).
 // Re-examination passes apply the bound with the new estimate and split cluster links that fail
-// it. Transport through clusters is
-// isotropic (solve/transport.h).
+// it. Transport through clusters is isotropic (solve/transport.h).
 //
 // Non-flat sources (`cluster_source_error_factor`, 0.01 by default): a
 // cluster S sends its area-weighted mean B̄ over a link to R, where the true
