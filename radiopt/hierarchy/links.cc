@@ -710,8 +710,7 @@ bool Refiner::ReceiverMayTakePart(int receiver, double bound) const {
   return factor > 0.0 && 0.5 * bound <= factor * threshold_lm_;
 }
 
-void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted,
-                                   std::vector<Candidate>* unresolved) {
+void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
   const auto start = std::chrono::steady_clock::now();
   const ClusterTree& tree = *clusters_;
   std::vector<Link> estimated(accepted.size());
@@ -815,19 +814,15 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted,
         }
       },
       /*min_chunk=*/16);
-  unresolved->clear();
   for (int k = 0; k < static_cast<int>(accepted.size()); ++k) {
     summary_.visibility_tests += rays_cast[k];
-    // Fully occluded pairs carry nothing. A pair whose samples never faced
-    // each other is not known to carry nothing: dropping it took its view
-    // out of its receivers' rows (in a closed corridor, rows summed to
-    // 0.99998 at factor 1), so it is split until its parts' estimates or
-    // the element pairs' form factors settle it.
-    if (rays_cast[k] == 0) {
-      unresolved->push_back(accepted[k]);
-    } else if (estimated[k].form_factor > 0.0 && estimated[k].visibility > 0.0f) {
+    // Fully occluded pairs, and pairs none of whose samples face each other,
+    // carry nothing. (The second may drop a view some of their triangles
+    // have: rows of 0.99998 in a closed corridor at factor 1, none at the
+    // default 0.01. Splitting such pairs instead took the 100k building
+    // from 117 to 201 user s and 340 to 697 MB, so they are dropped.)
+    if (estimated[k].form_factor > 0.0 && estimated[k].visibility > 0.0f)
       cluster_links_.push_back(estimated[k]);
-    }
   }
   summary_.visibility_time_s += SecondsSince(start);
 }
@@ -857,7 +852,6 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
     element_pairs.clear();
   };
   std::vector<int> split;
-  std::vector<Candidate> unresolved;
   while (!pending.empty()) {
     std::vector<Candidate> next, accepted;
     int64_t committed = static_cast<int64_t>(links_.size() + cluster_links_.size() +
@@ -869,21 +863,6 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
       } else {
         element_pairs.push_back({receiver, source});
       }
-    };
-    // Queues the pairs of one end's children with the other end; false
-    // (nothing queued) when that would pass the link budget.
-    auto split_end = [&](const Candidate& c, bool split_receiver) {
-      children(split_receiver ? c.receiver : c.source, &split);
-      if (OverBudget(committed, static_cast<int>(split.size()))) return false;
-      committed += static_cast<int64_t>(split.size()) - 1;
-      for (int child : split) {
-        if (split_receiver) {
-          add(child, c.source);
-        } else {
-          add(c.receiver, child);
-        }
-      }
-      return true;
     };
     for (const Candidate& c : pending) {
       if (c.receiver == c.source) {
@@ -934,18 +913,21 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
               tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
         }
       }
-      if (!split_end(c, split_receiver)) accepted.push_back(c);
+      children(split_receiver ? c.receiver : c.source, &split);
+      if (OverBudget(committed, static_cast<int>(split.size()))) {
+        accepted.push_back(c);
+        continue;
+      }
+      committed += static_cast<int64_t>(split.size()) - 1;
+      for (int child : split) {
+        if (split_receiver) {
+          add(child, c.source);
+        } else {
+          add(c.receiver, child);
+        }
+      }
     }
-    EstimateClusterLinks(accepted, &unresolved);
-    for (const Candidate& c : unresolved) {
-      // Accepted, so both ends may take part: split the cluster end, of
-      // two the larger. Over the budget the pair is dropped, as before.
-      bool split_receiver = IsClusterNode(c.receiver);
-      if (split_receiver && IsClusterNode(c.source))
-        split_receiver =
-            tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
-      split_end(c, split_receiver);
-    }
+    EstimateClusterLinks(accepted);
     flush(kElementBatch, static_cast<int64_t>(next.size()));
     pending = std::move(next);
     if (batch_callback_) batch_callback_();

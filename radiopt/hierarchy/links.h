@@ -44,10 +44,9 @@
 // Carlo estimate: 16 point pairs, stratified by area over both ends, cos θ_R cos θ_S / (π r²) with
 // one visibility ray each; the samples and rays depend on the unordered pair only, so the links R
 // <- S and S <- R are exactly reciprocal (A_R F_RS = A_S F_SR, equal visibility), and the estimate
-// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). A pair none of whose samples
-// face each other is split rather than dropped (some of its triangles may face), and a pair is
-// dropped for a zero bound only when it is zero at unit radiosity (the ends cannot face): a dark
-// source is still seen, and every leaf's row normalisation needs all it sees (solve/transport.h).
+// is clamped into the bound (A_R F_RS <= A_S min(1, A_R / (π d²))). A pair is dropped for a zero
+// bound only when it is zero at unit radiosity (the ends cannot face): a dark source is still
+// seen, and every leaf's row normalisation needs all it sees (solve/transport.h).
 // Re-examination passes apply the bound with the new estimate and split cluster links that fail
 // it. Transport through clusters is isotropic (solve/transport.h).
 //
@@ -325,11 +324,7 @@ class Refiner {
   // times the threshold ("Non-flat receivers").
   bool ReceiverMayTakePart(int receiver, double bound) const;
   // Monte Carlo estimates of accepted cluster links, appended when non-zero.
-  // Pairs none of whose samples face each other are returned in
-  // `unresolved` for splitting: their estimate, 0, says nothing of the
-  // triangles that do face (a cluster around a room's corner).
-  void EstimateClusterLinks(const std::vector<Candidate>& accepted,
-                            std::vector<Candidate>* unresolved);
+  void EstimateClusterLinks(const std::vector<Candidate>& accepted);
   // How many of kCoverProbes rays along element `e`'s normal, from points
   // spread over it, find something within reach in front of it.
   int CoveredProbes(int e) const;
