@@ -84,7 +84,14 @@ Status RefinementOptions::Validate() const {
 Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* caster,
                  const RefinementOptions& options)
     : scene_(scene), forest_(forest), caster_(caster), options_(options) {
-  if (options_.clustering) clusters_ = std::make_unique<ClusterTree>(*forest_);
+  if (!options_.clustering) return;
+  clusters_ = std::make_unique<ClusterTree>(*forest_);
+  sampled_roots_.reserve(clusters_->roots().size());
+  for (int root : clusters_->roots()) {
+    const Element& e = (*forest_)[root];
+    const Triangle& t = e.triangle;
+    sampled_roots_.push_back({t.p0, t.p1 - t.p0, t.p2 - t.p0, e.unit_normal, e.input_triangle});
+  }
 }
 
 void Refiner::LinkLights() {
@@ -721,7 +728,14 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
   };
   // A point uniform by area on a node; `u` picks the triangle of a cluster.
   auto sample = [&](int node, double u, SplitMix* rng) {
-    int element = node;
+    auto point = [rng](const Vec3& p0, const Vec3& edge1, const Vec3& edge2) {
+      double a = rng->Uniform(), b = rng->Uniform();
+      if (a + b > 1.0) {
+        a = 1.0 - a;
+        b = 1.0 - b;
+      }
+      return Vec3(p0 + a * edge1 + b * edge2);
+    };
     if (IsClusterNode(node)) {
       const Cluster& c = tree[ClusterOfNode(node)];
       const std::vector<double>& cum = tree.cumulative_area();
@@ -731,16 +745,12 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
                                cum.begin()) -
               1;
       k = std::clamp(k, c.root_begin, c.root_end - 1);
-      element = tree.roots()[k];
+      const SampledRoot& root = sampled_roots_[k];
+      return Sample{point(root.p0, root.edge1, root.edge2), root.unit_normal, root.input_triangle};
     }
-    const Element& e = (*forest_)[element];
-    double a = rng->Uniform(), b = rng->Uniform();
-    if (a + b > 1.0) {
-      a = 1.0 - a;
-      b = 1.0 - b;
-    }
+    const Element& e = (*forest_)[node];
     const Triangle& t = e.triangle;
-    return Sample{t.p0 + a * (t.p1 - t.p0) + b * (t.p2 - t.p0), e.unit_normal, e.input_triangle};
+    return Sample{point(t.p0, t.p1 - t.p0, t.p2 - t.p0), e.unit_normal, e.input_triangle};
   };
   ParallelFor(
       static_cast<int>(accepted.size()), options_.threads,
@@ -864,7 +874,57 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
         element_pairs.push_back({receiver, source});
       }
     };
-    for (const Candidate& c : pending) {
+    // The judgements are pure and the costly part (bounds and their cones'
+    // trigonometry), so they run on the threads; the decisions below depend
+    // on the order (the link budget) and stay serial, so the links are the
+    // same on any number of threads.
+    struct Judgement {
+      bool drop = false, flat_receiver = true, flat_source = true, accept = false;
+    };
+    std::vector<Judgement> judged(pending.size());
+    ParallelFor(
+        static_cast<int>(pending.size()), options_.threads,
+        [&](int begin, int end) {
+          for (int k = begin; k < end; ++k) {
+            const Candidate& c = pending[k];
+            if (c.receiver == c.source) continue;
+            Judgement& j = judged[k];
+            const double bound = TransferBound(c.receiver, c.source);
+            // A zero bound from a dark source (its estimate 0) is not a
+            // zero view: the pair is linked, since the operator later
+            // carries other radiosities and each leaf's row normalisation
+            // needs every source it sees (dropped, a closed corridor at
+            // ρ = 0.999 reached 0.75 of E / (1 − ρ)). Only pairs that
+            // cannot face each other are dropped.
+            if (bound == 0.0 &&
+                TransferBound(c.receiver, c.source, /*unit_radiosity=*/true) == 0.0) {
+              j.drop = true;
+              continue;
+            }
+            // A cluster receives only when its triangles face (nearly) one
+            // way: its irradiance is pushed to all of them alike. It sends
+            // only then too: its radiosity is their mean, so a cluster of
+            // a chair's bright seat and dark underside would send the mean
+            // toward the ceiling, which sees only the seat (the ceiling
+            // came out 0.8 % low).
+            const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
+            // A non-flat receiver may take part where the error of pushing
+            // its mean irradiance is bounded (links.h, "Non-flat
+            // receivers").
+            j.flat_receiver = !r_cluster ||
+                              tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos ||
+                              (bound <= threshold_lm_ && ReceiverMayTakePart(c.receiver, bound));
+            // A non-flat source may take part where the error of sending
+            // its mean is bounded (links.h, "Non-flat sources").
+            j.flat_source = !s_cluster ||
+                            tree[ClusterOfNode(c.source)].normal_cos >= kFlatClusterCos ||
+                            (bound <= threshold_lm_ && SourceMayTakePart(c.receiver, c.source));
+            j.accept = bound <= threshold_lm_ && j.flat_receiver && j.flat_source;
+          }
+        },
+        /*min_chunk=*/64);
+    for (size_t k = 0; k < pending.size(); ++k) {
+      const Candidate& c = pending[k];
       if (c.receiver == c.source) {
         // A cluster's light to itself is its children's to each other: always split.
         children(c.receiver, &split);
@@ -874,34 +934,14 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
         continue;
       }
       ++summary_.cluster_bounds;
-      const double bound = TransferBound(c.receiver, c.source);
-      // A zero bound from a dark source (its estimate 0) is not a zero view:
-      // the pair is linked, since the operator later carries other
-      // radiosities and each leaf's row normalisation needs every source it
-      // sees (dropped, a closed corridor at ρ = 0.999 reached 0.75 of
-      // E / (1 − ρ)). Only pairs that cannot face each other are dropped.
-      if (bound == 0.0 && TransferBound(c.receiver, c.source, /*unit_radiosity=*/true) == 0.0)
-        continue;
-      // A cluster receives only when its triangles face (nearly) one way:
-      // its irradiance is pushed to all of them alike. It sends only then
-      // too: its radiosity is their mean, so a cluster of a chair's bright
-      // seat and dark underside would send the mean toward the ceiling,
-      // which sees only the seat (the ceiling came out 0.8 % low).
-      const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
-      // A non-flat receiver may take part where the error of pushing its
-      // mean irradiance is bounded (links.h, "Non-flat receivers").
-      const bool flat_receiver = !r_cluster ||
-                                 tree[ClusterOfNode(c.receiver)].normal_cos >= kFlatClusterCos ||
-                                 (bound <= threshold_lm_ && ReceiverMayTakePart(c.receiver, bound));
-      // A non-flat source may take part where the error of sending its mean
-      // is bounded (links.h, "Non-flat sources").
-      const bool flat_source = !s_cluster ||
-                               tree[ClusterOfNode(c.source)].normal_cos >= kFlatClusterCos ||
-                               (bound <= threshold_lm_ && SourceMayTakePart(c.receiver, c.source));
-      if (bound <= threshold_lm_ && flat_receiver && flat_source) {
+      const Judgement& j = judged[k];
+      if (j.drop) continue;
+      if (j.accept) {
         accepted.push_back(c);
         continue;
       }
+      const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
+      const bool flat_receiver = j.flat_receiver, flat_source = j.flat_source;
       // Split the cluster end; of two clusters, one that may not take part
       // as it is, else the larger.
       bool split_receiver = r_cluster;

@@ -144,13 +144,62 @@ std::vector<CoplanarOverlap> FindCoplanarOverlaps(const Scene& scene,
     o.area_m2 += area;
     o.normal = ta.Normal();
   };
+  // Within a bucket and its next one, pairs are found by sort and sweep
+  // along the axis of their widest spread: a building's floors share one
+  // plane, and all pairs of its thousands of triangles would take seconds.
+  // Pairs whose boxes are apart by more than the tolerance cannot overlap
+  // (CoplanarOverlapAreaM2 rejects them too), so none is missed.
+  struct Swept {
+    Entry entry;
+    bool next_bucket;
+    Vec3 lower, upper;
+  };
+  std::vector<Swept> swept;
   for (const auto& [key, entries] : buckets) {
-    for (size_t i = 0; i < entries.size(); ++i)
-      for (size_t j = i + 1; j < entries.size(); ++j) visit(entries[i], entries[j]);
+    swept.clear();
+    auto add = [&](const std::vector<Entry>& list, bool next_bucket) {
+      for (const Entry& e : list) {
+        const Triangle& t = scene.surfaces[e.surface].triangles[e.triangle];
+        swept.push_back({e, next_bucket, t.p0.cwiseMin(t.p1).cwiseMin(t.p2),
+                         t.p0.cwiseMax(t.p1).cwiseMax(t.p2)});
+      }
+    };
+    add(entries, false);
     const auto next = buckets.find(key + 1);
-    if (next == buckets.end()) continue;
-    for (const Entry& a : entries)
-      for (const Entry& b : next->second) visit(a, b);
+    if (next != buckets.end()) add(next->second, true);
+    Vec3 lower = swept[0].lower, upper = swept[0].upper;
+    for (const Swept& w : swept) {
+      lower = lower.cwiseMin(w.lower);
+      upper = upper.cwiseMax(w.upper);
+    }
+    int axis = 0;
+    (upper - lower).maxCoeff(&axis);
+    std::stable_sort(swept.begin(), swept.end(), [axis](const Swept& x, const Swept& y) {
+      return x.lower[axis] < y.lower[axis];
+    });
+    const double tolerance = options.plane_tolerance_m;
+    for (size_t i = 0; i < swept.size(); ++i) {
+      for (size_t j = i + 1; j < swept.size(); ++j) {
+        const Swept &a = swept[i], &b = swept[j];
+        if (b.lower[axis] > a.upper[axis] + tolerance) break;
+        // Pairs within the next bucket are that bucket's own.
+        if (a.next_bucket && b.next_bucket) continue;
+        if ((a.lower.array() > b.upper.array() + tolerance).any() ||
+            (b.lower.array() > a.upper.array() + tolerance).any())
+          continue;
+        // In the order of an all-pairs pass: this bucket's entry first,
+        // else the one added first (the area is taken in the first's plane).
+        const bool a_first = a.next_bucket != b.next_bucket
+                                 ? !a.next_bucket
+                                 : std::make_pair(a.entry.surface, a.entry.triangle) <
+                                       std::make_pair(b.entry.surface, b.entry.triangle);
+        if (a_first) {
+          visit(a.entry, b.entry);
+        } else {
+          visit(b.entry, a.entry);
+        }
+      }
+    }
   }
   std::vector<CoplanarOverlap> overlaps;
   for (auto& [key, o] : pairs) {

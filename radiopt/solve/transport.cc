@@ -172,6 +172,16 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   // sources of a leaf's links and its ancestors' partition everything it
   // sees), at a cost of one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum) + cluster_row_sum_;
+  // The cluster views read every triangle of a source cluster, for every
+  // leaf: in cluster order, those reads are sequential rather than a cache
+  // miss each across the forest (the 100k building's normalisation took
+  // 32 s on two threads that way).
+  std::vector<ViewSource> roots;
+  if (!cluster_sources_.empty()) {
+    roots.reserve(cluster_roots_.size());
+    for (int root : cluster_roots_)
+      roots.push_back({forest[root].triangle, forest[root].unit_normal});
+  }
   std::vector<int64_t> cluster_spent(leaf_count(), 0);
   ParallelFor(
       leaf_count(), threads_,
@@ -179,7 +189,7 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
         for (int k = begin; k < end; ++k) {
           const Element& leaf = forest[leaves_[k]];
           double exact = unoccluded_sum[leaves_[k]] +
-                         ClusterViewSum(leaves_[k], quadrature_points, &cluster_spent[k]);
+                         ClusterViewSum(leaves_[k], roots, quadrature_points, &cluster_spent[k]);
           for (int a = leaf.parent; a >= 0; a = forest[a].parent) {
             const int row = row_of_element_[a];
             if (row < 0) continue;
@@ -593,14 +603,15 @@ LinkCensus TransportOperator::Census() const {
   return census;
 }
 
-double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const {
+double TransportOperator::ClusterViewSum(int leaf, const std::vector<ViewSource>& roots,
+                                         int quadrature_points, int64_t* spent) const {
   if (cluster_sources_.empty()) return 0.0;
   const Element& receiver = forest_[leaf];
   double sum = 0.0;
   std::vector<int> stack;  // Source subclusters still to visit.
-  auto add = [&](const Element& source) {
-    sum += TriangleToTriangleFormFactor(receiver.triangle, receiver.unit_normal, source.triangle,
-                                        source.unit_normal, quadrature_points);
+  auto add = [&](const Triangle& triangle, const Vec3& unit_normal) {
+    sum += TriangleToTriangleFormFactor(receiver.triangle, receiver.unit_normal, triangle,
+                                        unit_normal, quadrature_points);
     ++*spent;
   };
   auto add_row = [&](int row) {
@@ -608,7 +619,7 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
     for (int k = cluster_row_begin_[row]; k < cluster_row_begin_[row + 1]; ++k) {
       const int source = cluster_sources_[k];
       if (!IsClusterNode(source)) {
-        add(forest_[source]);
+        add(forest_[source].triangle, forest_[source].unit_normal);
         continue;
       }
       // A source cluster's roots: their triangles are the cluster, whatever
@@ -632,7 +643,7 @@ double TransportOperator::ClusterViewSum(int leaf, int quadrature_points, int64_
         const int first = cluster_first_child_[c];
         if (first < 0) {
           for (int j = cluster_root_begin_[c]; j < cluster_root_end_[c]; ++j)
-            add(forest_[cluster_roots_[j]]);
+            add(roots[j].triangle, roots[j].unit_normal);
         } else {
           stack.push_back(first + 1);  // Popped after the first child's.
           stack.push_back(first);

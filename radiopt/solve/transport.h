@@ -213,7 +213,13 @@ class TransportOperator {
   // The leaf's exact unoccluded view of the sources of the cluster links
   // that reach it (its own, its ancestors' and its clusters'), integrated
   // at its `quadrature_points`; adds the form factors spent to `spent`.
-  double ClusterViewSum(int leaf, int quadrature_points, int64_t* spent) const;
+  // `roots` are the clusters' roots' geometry in cluster order.
+  struct ViewSource {
+    Triangle triangle;
+    Vec3 unit_normal;
+  };
+  double ClusterViewSum(int leaf, const std::vector<ViewSource>& roots, int quadrature_points,
+                        int64_t* spent) const;
   // The three steps, adding the cluster links' irradiance to `gathered`;
   // the gathering on `threads`.
   void ApplyClusters(const double* radiosity, int stride, int width, int threads,
