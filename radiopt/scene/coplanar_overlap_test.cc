@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+
 namespace radiopt {
 namespace {
 
@@ -109,6 +112,44 @@ TEST(CoplanarOverlap, ClippingRemovesExactlyTheCoveredPart) {
   for (const std::string& note : notes)
     said |= note.find("not clipped ('Sheet' is double-sided)") != std::string::npos;
   EXPECT_TRUE(said);
+}
+
+// A floor of 3 200 triangles in one plane (the case the sort and sweep is
+// for), under a long strip across it, a square rug in its middle and a mat
+// 4e-5 m above it, within the tolerance but in the next plane bucket: each
+// is found with its whole area, so no pair is lost to the sweep.
+TEST(CoplanarOverlap, EveryPairOfAFinelyMeshedFloorIsFound) {
+  SceneBuilder b;
+  const int grey = b.AddMaterial("grey", Rgb::Constant(0.5));
+  constexpr int kCells = 40;
+  constexpr double kCell = 0.2, kFloorY = 0.005 - 2e-5;  // A bucket step is 0.01 m.
+  std::vector<Triangle> floor;
+  for (int i = 0; i < kCells; ++i) {
+    for (int j = 0; j < kCells; ++j) {
+      const Vec3 a(i * kCell, kFloorY, j * kCell), du(kCell, 0, 0), dv(0, 0, kCell);
+      // Front +y: (dv) × (du) points up.
+      floor.push_back({a, a + dv, a + du + dv});
+      floor.push_back({a, a + du + dv, a + du});
+    }
+  }
+  b.AddSurface("Floor", grey, std::move(floor));
+  b.AddQuad("Strip", grey, Vec3(0.3, kFloorY, 3.05), Vec3(0, 0, 0.2), Vec3(7.0, 0, 0));
+  b.AddQuad("Rug", grey, Vec3(3.1, kFloorY, 3.9), Vec3(0, 0, 1.3), Vec3(1.3, 0, 0));
+  b.AddQuad("Mat", grey, Vec3(1.05, kFloorY + 4e-5, 5.5), Vec3(0, 0, 0.5), Vec3(0.5, 0, 0));
+  StatusOr<Scene> scene = std::move(b).Build();
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  for (const char* name : {"Floor", "Strip", "Mat"})
+    ASSERT_GT(scene->surfaces[scene->FindSurface(name)].triangles[0].Normal().y(), 0.99) << name;
+  const std::vector<CoplanarOverlap> overlaps = FindCoplanarOverlaps(*scene);
+  std::map<std::string, double> area;
+  for (const CoplanarOverlap& o : overlaps) {
+    EXPECT_EQ(scene->surfaces[o.covered].name, "Floor");
+    area[scene->surfaces[o.cover].name] = o.area_m2;
+  }
+  ASSERT_EQ(area.size(), 3u);
+  EXPECT_NEAR(area["Strip"], 1.4, 1e-9);
+  EXPECT_NEAR(area["Rug"], 1.69, 1e-9);
+  EXPECT_NEAR(area["Mat"], 0.25, 1e-9);
 }
 
 }  // namespace
