@@ -174,8 +174,8 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum) + cluster_row_sum_;
   // The cluster views read every triangle of a source cluster, for every
   // leaf: in cluster order, those reads are sequential rather than a cache
-  // miss each across the forest (the 100k building's normalisation took
-  // 32 s on two threads that way).
+  // miss each across the forest (README, Scaling: "The partitioned 100k
+  // building in 49 s").
   std::vector<ViewSource> roots;
   if (!cluster_sources_.empty()) {
     roots.reserve(cluster_roots_.size());
