@@ -65,7 +65,7 @@ DEFINE_bool(balance_columns, true,
 DEFINE_int32(leaf_visibility_samples, 4,
              "Rays per (leaf, partly occluded ancestor link) for the leaves' own visibility; "
              "0 = leaves inherit the ancestor's; 0..1024.");
-DEFINE_double(near_occluder_bf_factor, 0.0,
+DEFINE_double(near_occluder_bf_factor, radiopt::RefinementOptions().near_occluder_bf_factor,
               "Split a link's end that something covers in part within 0.1 m in front of it "
               "(a wall behind a painting, a ceiling above a lamp) while its BF, with the "
               "source's brightest estimate and weighed by 4 f (1 - f) for a covered fraction "
