@@ -1,6 +1,7 @@
 // The design-problem flags radiopt_optimize and radiopt_studio share
 // (--max_iterations, --bf_threshold, --min_element_area, --threads,
-// --clustering, --cluster_source_error_factor, --max_links): one check with
+// --clustering, --cluster_source_error_factor, --max_links,
+// --near_occluder_bf_factor): one check with
 // one message per flag, and the DesignProblemOptions they give. The
 // refinement flags a tool does not define keep RefinementOptions' defaults.
 // Each tool DEFINEs the flags itself (tools/tool_help.h lists a tool's own
@@ -30,6 +31,8 @@ struct DesignProblemFlags {
   int64_t max_links = 0;  // >= 0, 0 = none.
   // RefinementOptions::cluster_source_error_factor, in [0, 1].
   double cluster_source_error_factor = radiopt::RefinementOptions().cluster_source_error_factor;
+  // RefinementOptions::near_occluder_bf_factor, in [0, 1].
+  double near_occluder_bf_factor = radiopt::RefinementOptions().near_occluder_bf_factor;
 };
 
 // False (after printing "TOOL: --flag=value must be ..." to stderr) for a
@@ -62,9 +65,15 @@ inline bool DesignProblemOptionsFromFlags(const char* tool, const DesignProblemF
               << " must be in [0, 1]\n";
     return false;
   }
+  if (!(flags.near_occluder_bf_factor >= 0 && flags.near_occluder_bf_factor <= 1)) {
+    std::cerr << tool << ": --near_occluder_bf_factor=" << flags.near_occluder_bf_factor
+              << " must be in [0, 1]\n";
+    return false;
+  }
   options->radiosity.refinement.clustering = flags.clustering;
   options->radiosity.refinement.max_links = flags.max_links;
   options->radiosity.refinement.cluster_source_error_factor = flags.cluster_source_error_factor;
+  options->radiosity.refinement.near_occluder_bf_factor = flags.near_occluder_bf_factor;
   options->radiosity.threads = flags.threads == 0 ? radiopt::HardwareThreads() : flags.threads;
   options->radiosity.refinement.bf_threshold_relative = flags.bf_threshold;
   options->radiosity.refinement.min_element_area_m2 = flags.min_element_area;

@@ -83,6 +83,11 @@ DEFINE_double(cluster_source_error_factor, radiopt::RefinementOptions().cluster_
               "mean radiosity where the bound on that mean's error is within this fraction of "
               "the threshold, and receive where half the flux bound is (README \"Scaling\"); "
               "0 = flat clusters only; 0..1.");
+DEFINE_double(near_occluder_bf_factor, radiopt::RefinementOptions().near_occluder_bf_factor,
+              "Split a link's end that something covers in part within 0.1 m in front of it "
+              "(a wall behind a painting, a ceiling above a lamp) while its BF, weighed by "
+              "4 f (1 - f) for a covered fraction f, exceeds this fraction of the threshold "
+              "(radiopt_solve's flag); 0 = off; 0..1.");
 DEFINE_int32(threads, 0, "Worker threads; 0 = all hardware threads; 0..1024.");
 DEFINE_bool(quiet, false, "No progress output (refinement, influence factors, iterations).");
 DEFINE_bool(images, true, "Also write before.png, after.png, falsecolor_after.png and baked.glb.");
@@ -109,7 +114,7 @@ const radiopt_tools::ToolHelp kHelp{
     {{"Inputs", {"scene", "goals", "crop_box"}},
      {"Optimiser and accuracy",
       {"max_iterations", "rounds", "bf_threshold", "min_element_area", "clustering",
-       "cluster_source_error_factor", "max_links"}},
+       "cluster_source_error_factor", "max_links", "near_occluder_bf_factor"}},
      {"Outputs", {"out", "images", "image_width", "image_height", "frames", "quiet"}},
      {"Machine", {"threads"}}},
     {"radiopt_optimize --goals=testdata/goals/clear.json --out=out/clear",
@@ -135,7 +140,8 @@ int main(int argc, char** argv) {
   if (!radiopt_tools::DesignProblemOptionsFromFlags(
           "radiopt_optimize",
           {FLAGS_max_iterations, FLAGS_bf_threshold, FLAGS_min_element_area, FLAGS_threads,
-           FLAGS_clustering, FLAGS_max_links, FLAGS_cluster_source_error_factor},
+           FLAGS_clustering, FLAGS_max_links, FLAGS_cluster_source_error_factor,
+           FLAGS_near_occluder_bf_factor},
           &options))
     return 2;
   if (FLAGS_rounds < 1 || FLAGS_rounds > 10) {

@@ -109,7 +109,7 @@
 // points see the wall filling its view, so the pair is split until both
 // estimates are below the threshold. Cost: one more form factor per pair.
 //
-// Near occluders (`near_occluder_bf_factor`, 0.2 by default): a lamp 2 cm
+// Near occluders (`near_occluder_bf_factor`, off by default): a lamp 2 cm
 // below the ceiling, a painting 1 cm in front of a wall cover part of the
 // element behind them. Every link to such an element is partly occluded
 // the same way (the covered part sees almost nothing), and a leaf takes its
@@ -172,15 +172,18 @@ struct RefinementOptions {
   // part within `near_occluder_distance_m` in front of it has that end split
   // while its BF, taken with the source's brightest estimate and weighed by
   // the covered fraction, exceeds this fraction of the threshold, in [0, 1];
-  // 0 is off. Measured with clustering on (README, "The covered-fraction
-  // weight"), off -> 0.2: default room L1 0.87 % -> 0.68 % (Television
+  // 0 is off (the default: on, at 0.1, 0.2 or 0.3, the default goals'
+  // optimisation stops after 29 iterations at energy 0.0187, the local
+  // minimum of earlier builds, where off it goes on to 0.0054 by 250).
+  // Measured with clustering on (README, "The covered-fraction weight"),
+  // off -> 0.2: default room L1 0.87 % -> 0.68 % (Television
   // +15.5 % -> +2.1 %, Painting +5.7 % -> +2.0 %, absorbed/emitted
   // 0.9992 -> 0.9968, true 0.9990), SPLASH-2 1.81 % -> 1.73 %
   // (absorbed/emitted 0.962 -> 0.969, true 0.973), for 1.26x the default
   // room's links and about 1.2x its solve time on one thread; the privacy
   // design (unclustered) 3.1 % -> 2.5 %. 0.1 is closer to the truth
   // (unclustered 0.67 %, 0.9987; privacy 2.1 %) but about 1.5x the time.
-  double near_occluder_bf_factor = 0.2;
+  double near_occluder_bf_factor = 0.0;
   // How far in front of an element (along its normal, at most its size
   // sqrt(A)) an occluder counts as covering it, > 0.
   double near_occluder_distance_m = 0.1;
