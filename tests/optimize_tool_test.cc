@@ -392,7 +392,9 @@ TEST(OptimizeTool, BadFlagsExitTwoNamingTheFlag) {
        {std::string("--max_iterations=-5"), std::string("--bf_threshold=0"),
         std::string("--rounds=0"), std::string("--rounds=11"),
         std::string("--cluster_source_error_factor=-0.1"),
-        std::string("--cluster_source_error_factor=1.5"), std::string("--max_links=-1")}) {
+        std::string("--cluster_source_error_factor=1.5"), std::string("--max_links=-1"),
+        std::string("--near_occluder_bf_factor=-0.1"),
+        std::string("--near_occluder_bf_factor=1.5")}) {
     const ToolRun run = RunTool(kTool, {flag, "--goals=" + kGoals, "--out=" + out});
     EXPECT_EQ(run.exit_code, 2) << flag << "\nstderr: " << run.err;
     const std::string name = flag.substr(0, flag.find('='));

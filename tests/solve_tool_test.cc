@@ -103,7 +103,8 @@ TEST(SolveTool, BadFlagsExitTwoNamingTheFlag) {
         std::string("--visibility_samples=0"), std::string("--quadrature_points=13"),
         std::string("--tolerance=-1"), std::string("--threads=-3"),
         std::string("--min_element_area=0"), std::string("--max_refinement_passes=1000"),
-        std::string("--cluster_source_error_factor=1.5")}) {
+        std::string("--cluster_source_error_factor=1.5"),
+        std::string("--near_occluder_bf_factor=1.5")}) {
     const ToolRun run = RunTool(kTool, {flag, "--out=" + TempDir("badflag")});
     EXPECT_EQ(run.exit_code, 2) << flag;
     const std::string name = flag.substr(0, flag.find('='));
