@@ -80,6 +80,11 @@ ClusterTree::ClusterTree(const ElementForest& forest) {
   cumulative_area_.assign(n + 1, 0.0);
   for (int k = 0; k < n; ++k)
     cumulative_area_[k + 1] = cumulative_area_[k] + forest[roots_[k]].area_m2;
+  root_geometry_.reserve(n);
+  for (int root : roots_) {
+    const Element& e = forest[root];
+    root_geometry_.push_back({e.triangle, e.unit_normal, e.input_triangle});
+  }
 }
 
 double BoxDistanceSquared(const Vec3& lower_a, const Vec3& upper_a, const Vec3& lower_b,

@@ -18,7 +18,7 @@
 //
 // Memory: sizeof(Cluster) = 80 bytes (the box's six doubles dominate),
 // about n/2 clusters for n input triangles, plus 16 bytes per root
-// (permutation, cumulative area, leaf cluster).
+// (permutation, cumulative area, leaf cluster) and 104 for its geometry.
 //
 // Thread safety: immutable after construction; const access from any thread.
 #ifndef RADIOPT_HIERARCHY_CLUSTER_TREE_H_
@@ -47,6 +47,14 @@ struct Cluster {
   bool is_leaf() const { return first_child < 0; }
 };
 
+// A root's geometry, as the cluster links' samples and the rows' exact
+// views read it.
+struct ClusterRoot {
+  Triangle triangle;
+  Vec3 unit_normal = Vec3::Zero();
+  int input_triangle = -1;
+};
+
 class ClusterTree {
  public:
   // Most input triangles in a leaf cluster.
@@ -64,6 +72,10 @@ class ClusterTree {
   // Cumulative area: cumulative_area()[k] = Σ area of roots()[0 .. k), so
   // sampling a cluster's triangles by area is a binary search.
   const std::vector<double>& cumulative_area() const { return cumulative_area_; }
+  // The roots' geometry in roots() order: a cluster's triangles are read
+  // one after another, not a cache miss each across the forest (README,
+  // Scaling: "The partitioned 100k building in 49 s").
+  const std::vector<ClusterRoot>& root_geometry() const { return root_geometry_; }
   // The leaf cluster holding root element `root`.
   int LeafClusterOf(int root) const { return leaf_of_root_[root]; }
 
@@ -71,6 +83,7 @@ class ClusterTree {
   std::vector<Cluster> clusters_;
   std::vector<int> roots_;
   std::vector<double> cumulative_area_;
+  std::vector<ClusterRoot> root_geometry_;
   std::vector<int> leaf_of_root_;
 };
 

@@ -95,6 +95,19 @@ TEST(ClusterTree, EveryRootInOneLeafBoundsContainAreasAddUp) {
   EXPECT_NEAR(tree[0].area_m2, 2.0, 1e-12);
 }
 
+TEST(ClusterTree, RootGeometryIsTheRootsInClusterOrder) {
+  const ElementForest forest(FacingPlates(5));
+  const ClusterTree tree(forest);
+  ASSERT_EQ(tree.root_geometry().size(), tree.roots().size());
+  for (size_t k = 0; k < tree.roots().size(); ++k) {
+    const Element& e = forest[tree.roots()[k]];
+    const ClusterRoot& g = tree.root_geometry()[k];
+    for (int v = 0; v < 3; ++v) EXPECT_EQ(g.triangle.vertex(v), e.triangle.vertex(v)) << k;
+    EXPECT_EQ(g.unit_normal, e.unit_normal) << k;
+    EXPECT_EQ(g.input_triangle, e.input_triangle) << k;
+  }
+}
+
 TEST(ClusterTree, EmptyForestHasNoClusters) {
   SceneBuilder b;
   b.AddMaterial("grey", Rgb::Constant(0.5));

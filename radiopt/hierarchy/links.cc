@@ -86,12 +86,6 @@ Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* cas
     : scene_(scene), forest_(forest), caster_(caster), options_(options) {
   if (!options_.clustering) return;
   clusters_ = std::make_unique<ClusterTree>(*forest_);
-  sampled_roots_.reserve(clusters_->roots().size());
-  for (int root : clusters_->roots()) {
-    const Element& e = (*forest_)[root];
-    const Triangle& t = e.triangle;
-    sampled_roots_.push_back({t.p0, t.p1 - t.p0, t.p2 - t.p0, e.unit_normal, e.input_triangle});
-  }
 }
 
 void Refiner::LinkLights() {
@@ -745,8 +739,9 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
                                cum.begin()) -
               1;
       k = std::clamp(k, c.root_begin, c.root_end - 1);
-      const SampledRoot& root = sampled_roots_[k];
-      return Sample{point(root.p0, root.edge1, root.edge2), root.unit_normal, root.input_triangle};
+      const ClusterRoot& root = tree.root_geometry()[k];
+      const Triangle& t = root.triangle;
+      return Sample{point(t.p0, t.p1 - t.p0, t.p2 - t.p0), root.unit_normal, root.input_triangle};
     }
     const Element& e = (*forest_)[node];
     const Triangle& t = e.triangle;

@@ -341,15 +341,6 @@ class Refiner {
   double threshold_lm_ = 0.0;
   std::vector<Link> links_;
   std::unique_ptr<ClusterTree> clusters_;
-  // The clusters' roots in cluster order, as EstimateClusterLinks samples
-  // them: there its reads are near each other, not a cache miss each
-  // across the forest.
-  struct SampledRoot {
-    Vec3 p0, edge1, edge2;  // p1 − p0, p2 − p0.
-    Vec3 unit_normal;
-    int input_triangle;
-  };
-  std::vector<SampledRoot> sampled_roots_;
   std::vector<Link> cluster_links_;
   // Area-weighted mean of the roots' estimates per cluster (this call's).
   std::vector<double> cluster_estimate_;

@@ -63,7 +63,7 @@ TransportOperator::TransportOperator(const ElementForest& forest, const std::vec
   SetUpClusters(clusters, cluster_links);
   normalization_ = Eigen::VectorXd::Ones(leaf_count());
   source_scale_ = Eigen::VectorXd::Ones(leaf_count());
-  if (normalize_rows) NormalizeRows(unoccluded_sum, quadrature_points);
+  if (normalize_rows) NormalizeRows(unoccluded_sum, quadrature_points, clusters);
   if (balance_columns) BalanceColumns();
 }
 
@@ -163,8 +163,8 @@ std::vector<TransportOperator::TableEntry> TransportOperator::LeafVisibilityCorr
   return corrections;
 }
 
-void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
-                                      int quadrature_points) {
+void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points,
+                                      const ClusterTree* clusters) {
   const ElementForest& forest = forest_;
   // A leaf's own links were integrated at its own quadrature points; only
   // its ancestors' links were not. Re-integrating those at the leaf's points
@@ -173,15 +173,8 @@ void TransportOperator::NormalizeRows(const Eigen::VectorXd& unoccluded_sum,
   // sees), at a cost of one form factor per (leaf, ancestor link).
   const Eigen::VectorXd hierarchical_sum = PushToLeaves(unoccluded_sum) + cluster_row_sum_;
   // The cluster views read every triangle of a source cluster, for every
-  // leaf: in cluster order, those reads are sequential rather than a cache
-  // miss each across the forest (README, Scaling: "The partitioned 100k
-  // building in 49 s").
-  std::vector<ViewSource> roots;
-  if (!cluster_sources_.empty()) {
-    roots.reserve(cluster_roots_.size());
-    for (int root : cluster_roots_)
-      roots.push_back({forest[root].triangle, forest[root].unit_normal});
-  }
+  // leaf, from the tree's roots in cluster order.
+  const ClusterRoot* roots = cluster_sources_.empty() ? nullptr : clusters->root_geometry().data();
   std::vector<int64_t> cluster_spent(leaf_count(), 0);
   ParallelFor(
       leaf_count(), threads_,
@@ -603,8 +596,8 @@ LinkCensus TransportOperator::Census() const {
   return census;
 }
 
-double TransportOperator::ClusterViewSum(int leaf, const std::vector<ViewSource>& roots,
-                                         int quadrature_points, int64_t* spent) const {
+double TransportOperator::ClusterViewSum(int leaf, const ClusterRoot* roots, int quadrature_points,
+                                         int64_t* spent) const {
   if (cluster_sources_.empty()) return 0.0;
   const Element& receiver = forest_[leaf];
   double sum = 0.0;

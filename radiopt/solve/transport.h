@@ -195,7 +195,8 @@ class TransportOperator {
   Eigen::VectorXd BuildTable(std::vector<TableEntry> entries);
   // The corrections of "Leaf visibility", for the table as it stands.
   std::vector<TableEntry> LeafVisibilityCorrections(const LeafVisibilityOptions& options);
-  void NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points);
+  void NormalizeRows(const Eigen::VectorXd& unoccluded_sum, int quadrature_points,
+                     const ClusterTree* clusters);
   // Copies the tree, builds the cluster rows and cluster_row_sum_.
   void SetUpClusters(const ClusterTree* clusters, const std::vector<Link>* cluster_links);
   // Cluster transport (Smits, Arvo & Greenberg 1994), isotropic: on element
@@ -213,12 +214,8 @@ class TransportOperator {
   // The leaf's exact unoccluded view of the sources of the cluster links
   // that reach it (its own, its ancestors' and its clusters'), integrated
   // at its `quadrature_points`; adds the form factors spent to `spent`.
-  // `roots` are the clusters' roots' geometry in cluster order.
-  struct ViewSource {
-    Triangle triangle;
-    Vec3 unit_normal;
-  };
-  double ClusterViewSum(int leaf, const std::vector<ViewSource>& roots, int quadrature_points,
+  // `roots` are the clusters' roots' geometry (ClusterTree::root_geometry()).
+  double ClusterViewSum(int leaf, const ClusterRoot* roots, int quadrature_points,
                         int64_t* spent) const;
   // The three steps, adding the cluster links' irradiance to `gathered`;
   // the gathering on `threads`.
