@@ -62,16 +62,20 @@ class StageCallback : public ceres::IterationCallback {
       : objective_(objective), x_(x), options_(options), cancelled_(cancelled) {}
 
   // Where the stage about to run sits in the whole solve.
-  void BeginStage(int stage, int first_iteration, double time_offset_s, double barrier_weight) {
+  // `resumes`: the run starts at the previous run's last point (a later
+  // stage, or a restart).
+  void BeginStage(int stage, int first_iteration, double time_offset_s, double barrier_weight,
+                  bool resumes) {
     stage_ = stage;
+    resumes_ = resumes;
     first_iteration_ = first_iteration;
     time_offset_s_ = time_offset_s;
     barrier_weight_ = barrier_weight;
   }
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    // A later stage's iteration 0 is the previous stage's last point.
-    if (stage_ > 0 && summary.iteration == 0) return ceres::SOLVER_CONTINUE;
+    // A later run's iteration 0 is the previous run's last point.
+    if (resumes_ && summary.iteration == 0) return ceres::SOLVER_CONTINUE;
     const bool go_on =
         Report(first_iteration_ + summary.iteration, summary.gradient_max_norm, summary.step_norm,
                time_offset_s_ + summary.cumulative_time_in_seconds);
@@ -121,6 +125,7 @@ class StageCallback : public ceres::IterationCallback {
   const OptimizerOptions& options_;
   bool* cancelled_;
   int stage_ = 0;
+  bool resumes_ = false;
   int first_iteration_ = 0;
   int last_reported_ = -1;
   double time_offset_s_ = 0.0;
@@ -167,6 +172,30 @@ std::vector<double> BarrierSchedule(double initial_weight, const OptimizerOption
   return weights;
 }
 
+// Trials per line search (Ceres' max_num_line_search_step_size_iterations).
+constexpr int kLineSearchTrials = 6;
+
+// Whether a Ceres run that reports convergence stopped on a step whose line
+// search used all its trials (optimizer.h, "Restarts"). Ceres 2.1's Wolfe
+// search, when its zoom runs out of trials, returns the best point it found
+// that meets the Armijo condition as a success; when that point is a hair
+// from the start, the relative cost change (or the step) falls below its
+// tolerance and Ceres reports convergence wherever the gradient is. It
+// follows a bad BFGS direction: after a step that switched a penalty on,
+// whose gradient jumped from 0 in entries the step had not moved, the
+// update sent the default goals' next direction ~1 000 times too far along
+// one spot's flux into the desk goal's wall, and the zoom's cubic kept to
+// the bracket's low end. A search may also succeed on its last trial;
+// restarting then costs one steepest-descent iteration.
+bool StoppedOnAnExhaustedSearch(const ceres::GradientProblemSolver::Summary& summary) {
+  if (summary.termination_type != ceres::CONVERGENCE) return false;
+  // iterations[0] is the start; a run whose only step exhausted its search
+  // is a restart that could not move (a steepest-descent step that finds no
+  // better point): restarting again would not help.
+  if (summary.iterations.size() < 3) return false;
+  return summary.iterations.back().line_search_iterations >= kLineSearchTrials;
+}
+
 }  // namespace
 
 Status OptimizerOptions::Validate() const {
@@ -209,6 +238,7 @@ std::string OptimizerSummary::FullReport() const {
      << "termination           " << termination << "\n"
      << "iterations            " << iterations << "\n"
      << "barrier stages        " << stages << " (final weight " << final_barrier_weight << ")\n"
+     << "restarts              " << restarts << "\n"
      << "initial objective     " << initial_objective << "\n"
      << "final objective       " << final_objective << "\n"
      << "cost evaluations      " << cost_evaluations << "\n"
@@ -264,56 +294,67 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
   s.cost_evaluations = 0;
   s.gradient_evaluations = 0;
   s.stages = 0;
+  s.restarts = 0;
   ceres::GradientProblemSolver::Summary ceres_summary;
   for (size_t stage = 0; stage < schedule.size(); ++stage) {
     const bool last = stage + 1 == schedule.size();
     if (barrier >= 0 && stage > 0)
       FollowCentralPath(objective, space, schedule[stage - 1], schedule[stage], x.data());
     if (barrier >= 0) objective->set_weight(barrier, schedule[stage]);
-    const double scale = 1.0 / TangentGradientMaxNorm(objective, *manifold, x.data());
-    scaled->set_scale(scale);
-    ceres::GradientProblemSolver::Options ceres_options;
-    ceres_options.line_search_direction_type = ceres::BFGS;
-    ceres_options.max_num_iterations = options.max_iterations - iterations;
-    ceres_options.max_solver_time_in_seconds = std::max(options.max_time_s - time_s, 1e-3);
-    ceres_options.function_tolerance =
-        last ? options.function_tolerance : options.stage_function_tolerance;
-    // Absolute in the caller's units, whatever the stage's scale.
-    ceres_options.gradient_tolerance = options.gradient_tolerance * scale;
-    ceres_options.parameter_tolerance = options.parameter_tolerance;
-    ceres_options.update_state_every_iteration = true;
-    // A Wolfe zoom that has not succeeded in 6 trials rarely does in 20 (on
-    // the default scene: 99 instead of 152 evaluations, same answer); Ceres
-    // then goes on from the best point the search found.
-    ceres_options.max_num_line_search_step_size_iterations = 6;
-    // At most doubling the step while bracketing keeps a search from leaping
-    // into the chart's flat tails (10, Ceres' default, stalled the energy/goal
-    // trade-off test at the bound and took 50 iterations on the default scene).
-    ceres_options.max_line_search_step_expansion = 2.0;
-    // GLOG_v=3 shows Ceres' own per-iteration and line-search log.
-    ceres_options.logging_type = VLOG_IS_ON(3) ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-    ceres_options.callbacks.push_back(&callback);
-    callback.BeginStage(static_cast<int>(stage), iterations, time_s,
-                        barrier >= 0 ? schedule[stage] : 0.0);
+    // One BFGS run, or more when the last stage is restarted (see
+    // StoppedOnAnExhaustedSearch).
+    for (bool restart = false;; restart = true) {
+      const double scale = 1.0 / TangentGradientMaxNorm(objective, *manifold, x.data());
+      scaled->set_scale(scale);
+      ceres::GradientProblemSolver::Options ceres_options;
+      ceres_options.line_search_direction_type = ceres::BFGS;
+      ceres_options.max_num_iterations = options.max_iterations - iterations;
+      ceres_options.max_solver_time_in_seconds = std::max(options.max_time_s - time_s, 1e-3);
+      ceres_options.function_tolerance =
+          last ? options.function_tolerance : options.stage_function_tolerance;
+      // Absolute in the caller's units, whatever the stage's scale.
+      ceres_options.gradient_tolerance = options.gradient_tolerance * scale;
+      ceres_options.parameter_tolerance = options.parameter_tolerance;
+      ceres_options.update_state_every_iteration = true;
+      // A Wolfe zoom that has not succeeded in 6 trials rarely does in 20 (on
+      // the default scene: 99 instead of 152 evaluations, same answer); Ceres
+      // then goes on from the best point the search found.
+      ceres_options.max_num_line_search_step_size_iterations = kLineSearchTrials;
+      // At most doubling the step while bracketing keeps a search from leaping
+      // into the chart's flat tails (10, Ceres' default, stalled the energy/goal
+      // trade-off test at the bound and took 50 iterations on the default scene).
+      ceres_options.max_line_search_step_expansion = 2.0;
+      // GLOG_v=3 shows Ceres' own per-iteration and line-search log.
+      ceres_options.logging_type = VLOG_IS_ON(3) ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+      ceres_options.callbacks.push_back(&callback);
+      callback.BeginStage(static_cast<int>(stage), iterations, time_s,
+                          barrier >= 0 ? schedule[stage] : 0.0, stage > 0 || restart);
 
-    ceres_summary = ceres::GradientProblemSolver::Summary();
-    ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
-    // Ceres' point is feasible (the chart and the spheres keep it so);
-    // projecting it anyway renormalised its directions by rounding, and the
-    // model, memoised on the exact x, then evaluated the stage's last point
-    // twice more (the report's cost and the next stage's gradient).
-    if (!space.IsFeasible(x.data())) space.Project(x.data());
-    iterations += std::max(static_cast<int>(ceres_summary.iterations.size()) - 1, 0);
-    time_s += ceres_summary.total_time_in_seconds;
-    s.cost_evaluations += ceres_summary.num_cost_evaluations;
-    s.gradient_evaluations += ceres_summary.num_gradient_evaluations;
-    s.stages = static_cast<int>(stage) + 1;
-    if (!cancelled) callback.ReportStageEnd(iterations, time_s);
-    s.final_barrier_weight = barrier >= 0 ? schedule[stage] : 0.0;
-    VLOG(1) << "barrier stage " << stage << " weight " << schedule[stage] << ": "
-            << ceres_summary.iterations.size() - 1 << " iterations, cost "
-            << ceres_summary.initial_cost << " -> " << ceres_summary.final_cost << ", "
-            << ceres_summary.total_time_in_seconds << " s: " << ceres_summary.message;
+      ceres_summary = ceres::GradientProblemSolver::Summary();
+      ceres::Solve(ceres_options, problem, x.data(), &ceres_summary);
+      // Ceres' point is feasible (the chart and the spheres keep it so);
+      // projecting it anyway renormalised its directions by rounding, and the
+      // model, memoised on the exact x, then evaluated the stage's last point
+      // twice more (the report's cost and the next stage's gradient).
+      if (!space.IsFeasible(x.data())) space.Project(x.data());
+      iterations += std::max(static_cast<int>(ceres_summary.iterations.size()) - 1, 0);
+      time_s += ceres_summary.total_time_in_seconds;
+      s.cost_evaluations += ceres_summary.num_cost_evaluations;
+      s.gradient_evaluations += ceres_summary.num_gradient_evaluations;
+      s.stages = static_cast<int>(stage) + 1;
+      if (!cancelled) callback.ReportStageEnd(iterations, time_s);
+      s.final_barrier_weight = barrier >= 0 ? schedule[stage] : 0.0;
+      VLOG(1) << "barrier stage " << stage << (restart ? " (restarted)" : "") << " weight "
+              << schedule[stage] << ": " << ceres_summary.iterations.size() - 1
+              << " iterations, cost " << ceres_summary.initial_cost << " -> "
+              << ceres_summary.final_cost << ", " << ceres_summary.total_time_in_seconds
+              << " s: " << ceres_summary.message;
+      // Before the last stage the next stage is the restart.
+      if (!last || cancelled || iterations >= options.max_iterations ||
+          time_s >= options.max_time_s || !StoppedOnAnExhaustedSearch(ceres_summary))
+        break;
+      ++s.restarts;
+    }
     // A stage that fails (a line search without a valid step) leaves x where
     // it was; the next, weaker barrier often moves on from there.
     if (cancelled || iterations >= options.max_iterations || time_s >= options.max_time_s) break;
@@ -335,6 +376,9 @@ StatusOr<Eigen::VectorXd> Optimize(const SumFunction& caller_objective, const De
   s.iterations = iterations;
   s.termination = ceres_summary.message;
   if (s.stages > 1) s.termination += " (barrier stage " + std::to_string(s.stages) + ")";
+  if (s.restarts > 0)
+    s.termination +=
+        " (after " + std::to_string(s.restarts) + (s.restarts == 1 ? " restart)" : " restarts)");
   s.time_s = time_s;
   if (cancelled) {
     s.outcome = OptimizerOutcome::kCancelled;

@@ -26,6 +26,17 @@
 // reweight a copy, and the summary's term values are evaluated with the
 // last stage's weight (what was minimised).
 //
+// Restarts: Ceres' Wolfe line search, when its zoom runs out of trials,
+// returns the best point it has found as a success, and a point a hair from
+// the start then meets the function tolerance: Ceres reports convergence
+// wherever the gradient is. So a last-stage run that converges on a step
+// whose search used all its trials is started again from its answer (a
+// fresh BFGS, rescaled as at a stage's start), unless that run's only step
+// was the failed one (summary.restarts counts them). On the default goals
+// with near occluders on, a bad direction after a penalty switched on had
+// stopped the run at 0.0187 where it now goes on to 0.0054 (README "The
+// optimiser's restarts").
+//
 // Two entry points, in the manner of ceres::Solve: one for a whole design
 // problem (optimize/design_problem.h; the summary then also carries every
 // goal's initial and final value and whether it is met), one for a bare
@@ -131,7 +142,10 @@ struct OptimizerSummary {
   OptimizerOutcome outcome = OptimizerOutcome::kFailed;
   std::string termination;  // Ceres' message.
   int iterations = -1;      // Over all stages.
-  int stages = -1;          // BFGS runs (1 without barrier continuation).
+  int stages = -1;          // Barrier stages run (1 without barrier continuation).
+  // BFGS runs of the last stage started again from its answer, after a run
+  // that converged on a line search out of trials (see above).
+  int restarts = -1;
   double final_barrier_weight = 0.0;
   double initial_objective = -1.0;
   double final_objective = -1.0;

@@ -18,6 +18,7 @@
 
 #include "radiopt/hierarchy/analytic_form_factors.h"
 #include "radiopt/objective/design_space.h"
+#include "radiopt/objective/gradient_check.h"
 #include "radiopt/objective/internal/test_room.h"
 #include "radiopt/objective/lighting_model.h"
 #include "radiopt/objective/objective_terms.h"
@@ -579,6 +580,79 @@ TEST(Optimizer, CancelStopsAtTheNextIterationWithAFeasibleDesign) {
   EXPECT_TRUE(model->space().IsFeasible(x->data()));
   EXPECT_LE(summary.final_objective, summary.initial_objective) << summary.FullReport();
   std::cout << "[ numbers  ] " << summary.BriefReport() << "\n";
+}
+
+// 8. A run that "converges" on a line search out of trials is restarted.
+// An analytic objective over three entries (no lighting): an energy-like
+// a·u0 and a quadratic hinge penalty on E = u0·q(u1, u2), the analogue of
+// a spot's flux and aim under a desk goal,
+//   f = a u0 + K max(0, 1 − E/E0)²,   q = 1 − (u1 − 0.3)² − (u2 − 0.6)²,
+// whose minimum is at q = 1, u0 = E0 (1 − r), r = a E0 / (2K):
+//   f* = a E0 − a² E0² / (4K).
+// Started with the penalty inactive, BFGS's steps switch it on and off, and
+// one of its directions runs into the penalty's wall (value 1.2e5 at the
+// first trial, 26.4 at the start, in Ceres' units); the zoom's
+// interpolation keeps to the bracket's low end, runs out of trials, and
+// Ceres reports convergence on the function tolerance: without the restart
+// the run stopped at 5.276e-6, 5.5 % above f*.
+class HingeTestTerm : public ObjectiveTerm {
+ public:
+  static constexpr double kA = 1e-5, kK = 1.0, kE0 = 0.5;
+  std::string name() const override { return "hinge"; }
+  bool NeedsLighting() const override { return false; }
+  bool Evaluate(const TermInput& input, double* value, TermGradient* gradient) const override {
+    const double* u = input.x;
+    const double d1 = u[1] - 0.3, d2 = u[2] - 0.6;
+    const double q = 1.0 - d1 * d1 - d2 * d2;
+    const double r = std::max(0.0, 1.0 - u[0] * q / kE0);
+    *value = kA * u[0] + kK * r * r;
+    if (gradient != nullptr) {
+      const double df_de = -2.0 * kK * r / kE0;
+      gradient->d_x[0] += kA + df_de * q;
+      gradient->d_x[1] += df_de * u[0] * (-2.0 * d1);
+      gradient->d_x[2] += df_de * u[0] * (-2.0 * d2);
+    }
+    return true;
+  }
+};
+
+TEST(Optimizer, ARunThatConvergesOnAnExhaustedLineSearchIsRestarted) {
+  const Scene scene = SmallRoom(0.6);
+  std::unique_ptr<LightingModel> model = MakeCoarseTestModel(
+      scene, {{VariableKind::kEmission, scene.FindSurface("Panel"), 0.0, 3000.0},
+              {VariableKind::kFlux, scene.FindLight("Lamp"), 0.0, 5000.0},
+              {VariableKind::kReflectance, scene.FindSurface("WallX0"), 0.1, 0.9}});
+  ASSERT_NE(model, nullptr);
+  const auto term = std::make_shared<HingeTestTerm>();
+  // Its gradient, against differences.
+  SumFunction objective(model.get(), {{term, 1.0}});
+  Eigen::VectorXd x0(3);
+  x0 << 0.99, 0.9, 0.8;
+  const GradientCheckResult check = CheckGradient(objective, x0.data(), model->space());
+  ASSERT_TRUE(check.evaluated) << check.error;
+  EXPECT_LT(check.max_relative_error, 1e-6) << check.Table();
+  std::vector<int> reported;
+  OptimizerOptions options;
+  options.max_iterations = 1000;
+  options.callback = [&](const IterationReport& it) {
+    reported.push_back(it.iteration);
+    return true;
+  };
+  OptimizerSummary summary;
+  StatusOr<Eigen::VectorXd> x = Optimize(objective, model->space(), x0, options, &summary);
+  ASSERT_TRUE(x.ok()) << x.status();
+  std::cout << "[ numbers  ] " << summary.BriefReport() << "; x " << x->transpose() << "\n";
+  const double a = HingeTestTerm::kA, k = HingeTestTerm::kK, e0 = HingeTestTerm::kE0;
+  const double f_min = a * e0 - a * a * e0 * e0 / (4.0 * k);
+  EXPECT_EQ(summary.outcome, OptimizerOutcome::kConverged) << summary.FullReport();
+  EXPECT_GE(summary.restarts, 1) << summary.FullReport();
+  EXPECT_LT(summary.final_objective, f_min * (1.0 + 1e-4)) << summary.FullReport();
+  EXPECT_NEAR((*x)[1], 0.3, 1e-2);
+  EXPECT_NEAR((*x)[2], 0.6, 1e-2);
+  // Iterations are numbered on across the restart, each reported once.
+  ASSERT_FALSE(reported.empty());
+  for (size_t i = 0; i < reported.size(); ++i) EXPECT_EQ(reported[i], static_cast<int>(i));
+  EXPECT_EQ(reported.back(), summary.iterations);
 }
 
 }  // namespace
