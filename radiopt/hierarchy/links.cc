@@ -84,8 +84,7 @@ Status RefinementOptions::Validate() const {
 Refiner::Refiner(const Scene& scene, ElementForest* forest, const RayCaster* caster,
                  const RefinementOptions& options)
     : scene_(scene), forest_(forest), caster_(caster), options_(options) {
-  if (!options_.clustering) return;
-  clusters_ = std::make_unique<ClusterTree>(*forest_);
+  if (options_.clustering) clusters_ = std::make_unique<ClusterTree>(*forest_);
 }
 
 void Refiner::LinkLights() {
@@ -722,13 +721,13 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
   };
   // A point uniform by area on a node; `u` picks the triangle of a cluster.
   auto sample = [&](int node, double u, SplitMix* rng) {
-    auto point = [rng](const Vec3& p0, const Vec3& edge1, const Vec3& edge2) {
+    auto point = [rng](const Triangle& t) {
       double a = rng->Uniform(), b = rng->Uniform();
       if (a + b > 1.0) {
         a = 1.0 - a;
         b = 1.0 - b;
       }
-      return Vec3(p0 + a * edge1 + b * edge2);
+      return Vec3(t.p0 + a * (t.p1 - t.p0) + b * (t.p2 - t.p0));
     };
     if (IsClusterNode(node)) {
       const Cluster& c = tree[ClusterOfNode(node)];
@@ -740,12 +739,10 @@ void Refiner::EstimateClusterLinks(const std::vector<Candidate>& accepted) {
               1;
       k = std::clamp(k, c.root_begin, c.root_end - 1);
       const ClusterRoot& root = tree.root_geometry()[k];
-      const Triangle& t = root.triangle;
-      return Sample{point(t.p0, t.p1 - t.p0, t.p2 - t.p0), root.unit_normal, root.input_triangle};
+      return Sample{point(root.triangle), root.unit_normal, root.input_triangle};
     }
     const Element& e = (*forest_)[node];
-    const Triangle& t = e.triangle;
-    return Sample{point(t.p0, t.p1 - t.p0, t.p2 - t.p0), e.unit_normal, e.input_triangle};
+    return Sample{point(e.triangle), e.unit_normal, e.input_triangle};
   };
   ParallelFor(
       static_cast<int>(accepted.size()), options_.threads,
@@ -936,13 +933,12 @@ void Refiner::RefineClusterPairs(std::vector<Candidate> pending,
         continue;
       }
       const bool r_cluster = IsClusterNode(c.receiver), s_cluster = IsClusterNode(c.source);
-      const bool flat_receiver = j.flat_receiver, flat_source = j.flat_source;
       // Split the cluster end; of two clusters, one that may not take part
       // as it is, else the larger.
       bool split_receiver = r_cluster;
       if (r_cluster && s_cluster) {
-        if (flat_receiver != flat_source) {
-          split_receiver = !flat_receiver;
+        if (j.flat_receiver != j.flat_source) {
+          split_receiver = !j.flat_receiver;
         } else {
           split_receiver =
               tree[ClusterOfNode(c.receiver)].area_m2 >= tree[ClusterOfNode(c.source)].area_m2;
